@@ -1,0 +1,1 @@
+//! `colregs`: not built yet; see the README for the plan.

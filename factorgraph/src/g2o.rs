@@ -1,0 +1,235 @@
+//! Reading and writing SE(2) pose graphs in the g2o text format (`VERTEX_SE2`, `EDGE_SE2`).
+//!
+//! An `EDGE_SE2 i j dx dy dθ I11 I12 I13 I22 I23 I33` line is a [`BetweenFactor<Pose2>`] from `x_i`
+//! to `x_j` whose noise is the given information matrix (upper triangle, row by row).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use nalgebra::{DMatrix, Matrix3};
+
+use crate::{BetweenFactor, Error, FactorGraph, Key, NoiseModel, Pose2, PriorFactor, Values, X};
+
+/// One `EDGE_SE2`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Edge2 {
+    /// Vertex id of the first pose.
+    pub from: u64,
+    /// Vertex id of the second pose.
+    pub to: u64,
+    /// The measured `x_from⁻¹ x_to`.
+    pub measured: Pose2,
+    /// The information matrix, tangent order `(x, y, θ)`.
+    pub information: Matrix3<f64>,
+}
+
+/// A 2-D pose graph as read from a g2o file: vertices (in file order) and edges.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PoseGraph2 {
+    /// `(id, pose)` of each `VERTEX_SE2`, in file order.
+    pub vertices: Vec<(u64, Pose2)>,
+    /// Every `EDGE_SE2`, in file order.
+    pub edges: Vec<Edge2>,
+}
+
+/// The key of g2o vertex `id`: `x{id}`.
+pub fn vertex_key(id: u64) -> Key {
+    X(id)
+}
+
+fn parse_f(tok: Option<&str>, line: usize, what: &str) -> Result<f64, Error> {
+    let t = tok.ok_or_else(|| Error::G2o { line, message: format!("missing {what}") })?;
+    let v: f64 = t.parse().map_err(|_| Error::G2o { line, message: format!("{what} '{t}' is not a number") })?;
+    if !v.is_finite() {
+        return Err(Error::G2o { line, message: format!("{what} '{t}' is not finite") });
+    }
+    Ok(v)
+}
+
+fn parse_id(tok: Option<&str>, line: usize, what: &str) -> Result<u64, Error> {
+    let t = tok.ok_or_else(|| Error::G2o { line, message: format!("missing {what}") })?;
+    t.parse().map_err(|_| Error::G2o { line, message: format!("{what} '{t}' is not a vertex id") })
+}
+
+impl PoseGraph2 {
+    /// Parses g2o text. Unknown record types are an error naming the line (3-D records are not
+    /// read by this 2-D reader); blank lines and `#` comments are skipped.
+    ///
+    /// ```
+    /// let text = "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 1 1 0 0 100 0 0 100 0 1000\n";
+    /// let g = factorgraph::g2o::PoseGraph2::parse(text)?;
+    /// assert_eq!((g.vertices.len(), g.edges.len()), (2, 1));
+    /// let bad = factorgraph::g2o::PoseGraph2::parse("VERTEX_SE2 0 0 zero 0\n");
+    /// assert_eq!(bad.unwrap_err().to_string(), "g2o line 1: vertex y 'zero' is not a number");
+    /// # Ok::<(), factorgraph::Error>(())
+    /// ```
+    pub fn parse(text: &str) -> Result<PoseGraph2, Error> {
+        let mut g = PoseGraph2::default();
+        let mut seen = std::collections::HashSet::new();
+        for (i, raw) in text.lines().enumerate() {
+            let line = i + 1;
+            let l = raw.trim();
+            if l.is_empty() || l.starts_with('#') {
+                continue;
+            }
+            let mut t = l.split_whitespace();
+            match t.next() {
+                Some("VERTEX_SE2") => {
+                    let id = parse_id(t.next(), line, "vertex id")?;
+                    let x = parse_f(t.next(), line, "vertex x")?;
+                    let y = parse_f(t.next(), line, "vertex y")?;
+                    let th = parse_f(t.next(), line, "vertex theta")?;
+                    if !seen.insert(id) {
+                        return Err(Error::G2o { line, message: format!("vertex {id} is defined twice") });
+                    }
+                    g.vertices.push((id, Pose2::new(x, y, th)));
+                }
+                Some("EDGE_SE2") => {
+                    let from = parse_id(t.next(), line, "edge source id")?;
+                    let to = parse_id(t.next(), line, "edge target id")?;
+                    let dx = parse_f(t.next(), line, "edge dx")?;
+                    let dy = parse_f(t.next(), line, "edge dy")?;
+                    let dth = parse_f(t.next(), line, "edge dtheta")?;
+                    let mut u = [0.0; 6];
+                    for (k, v) in u.iter_mut().enumerate() {
+                        *v = parse_f(t.next(), line, &format!("information entry {}", k + 1))?;
+                    }
+                    let information = Matrix3::new(u[0], u[1], u[2], u[1], u[3], u[4], u[2], u[4], u[5]);
+                    if from == to {
+                        return Err(Error::G2o { line, message: format!("edge from vertex {from} to itself") });
+                    }
+                    g.edges.push(Edge2 { from, to, measured: Pose2::new(dx, dy, dth), information });
+                }
+                Some(other) => {
+                    return Err(Error::G2o {
+                        line,
+                        message: format!("unsupported record '{other}' (this reader takes VERTEX_SE2 and EDGE_SE2)"),
+                    });
+                }
+                None => {}
+            }
+            if let Some(extra) = t.next() {
+                return Err(Error::G2o { line, message: format!("unexpected extra field '{extra}'") });
+            }
+        }
+        for (i, e) in g.edges.iter().enumerate() {
+            for id in [e.from, e.to] {
+                if !seen.contains(&id) {
+                    return Err(Error::G2o {
+                        line: 0,
+                        message: format!("edge {} refers to vertex {id}, which has no VERTEX_SE2", i + 1),
+                    });
+                }
+            }
+        }
+        Ok(g)
+    }
+
+    /// Reads a g2o file.
+    pub fn read(path: impl AsRef<Path>) -> Result<PoseGraph2, Error> {
+        let p = path.as_ref();
+        let text = std::fs::read_to_string(p)
+            .map_err(|e| Error::Io { path: p.display().to_string(), message: e.to_string() })?;
+        PoseGraph2::parse(&text)
+    }
+
+    /// The factor graph: one between factor per edge, plus (if `anchor_sigma` is given) a prior
+    /// fixing the first vertex at its initial pose with that standard deviation in every component
+    /// (the reference results use `1e-3`, variance `1e-6`).
+    pub fn factor_graph(&self, anchor_sigma: Option<f64>) -> Result<FactorGraph, Error> {
+        let mut graph = FactorGraph::new();
+        if let (Some(s), Some((id, pose))) = (anchor_sigma, self.vertices.first()) {
+            graph.add(PriorFactor::new(vertex_key(*id), *pose, NoiseModel::isotropic(3, s)?)?)?;
+        }
+        for (i, e) in self.edges.iter().enumerate() {
+            let info = DMatrix::from_column_slice(3, 3, e.information.as_slice());
+            let noise = NoiseModel::from_information(info).map_err(|err| Error::G2o {
+                line: 0,
+                message: format!("edge {} ({} → {}): {err}", i + 1, e.from, e.to),
+            })?;
+            graph.add(BetweenFactor::new(vertex_key(e.from), vertex_key(e.to), e.measured, noise)?)?;
+        }
+        Ok(graph)
+    }
+
+    /// The initial estimate: every vertex under [`vertex_key`].
+    pub fn initial_values(&self) -> Result<Values, Error> {
+        let mut v = Values::new();
+        for (id, p) in &self.vertices {
+            v.insert(vertex_key(*id), *p)?;
+        }
+        Ok(v)
+    }
+
+    /// g2o text of this graph with vertex poses taken from `values` (those missing keep theirs).
+    pub fn to_g2o(&self, values: &Values) -> String {
+        let mut s = String::new();
+        for (id, p) in &self.vertices {
+            let q = values.get::<Pose2>(vertex_key(*id)).copied().unwrap_or(*p);
+            let _ = writeln!(s, "VERTEX_SE2 {id} {} {} {}", q.x(), q.y(), q.theta());
+        }
+        for e in &self.edges {
+            let i = &e.information;
+            let _ = writeln!(
+                s,
+                "EDGE_SE2 {} {} {} {} {} {} {} {} {} {} {}",
+                e.from,
+                e.to,
+                e.measured.x(),
+                e.measured.y(),
+                e.measured.theta(),
+                i[(0, 0)],
+                i[(0, 1)],
+                i[(0, 2)],
+                i[(1, 1)],
+                i[(1, 2)],
+                i[(2, 2)]
+            );
+        }
+        s
+    }
+
+    /// Writes [`to_g2o`](PoseGraph2::to_g2o) to a file.
+    pub fn write(&self, path: impl AsRef<Path>, values: &Values) -> Result<(), Error> {
+        let p = path.as_ref();
+        std::fs::write(p, self.to_g2o(values))
+            .map_err(|e| Error::Io { path: p.display().to_string(), message: e.to_string() })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip() {
+        let text = "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1.5 0.25 0.5\nEDGE_SE2 0 1 1.5 0.25 0.5 100 1 2 200 3 1000\n";
+        let g = PoseGraph2::parse(text).unwrap();
+        let v = g.initial_values().unwrap();
+        let again = PoseGraph2::parse(&g.to_g2o(&v)).unwrap();
+        assert_eq!(g, again);
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let cases = [
+            ("VERTEX_SE2 0 0 0\n", "g2o line 1: missing vertex theta"),
+            ("\nVERTEX_SE2 a 0 0 0\n", "g2o line 2: vertex id 'a' is not a vertex id"),
+            (
+                "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\n",
+                "g2o line 1: unsupported record 'VERTEX_SE3:QUAT' (this reader takes VERTEX_SE2 and EDGE_SE2)",
+            ),
+            ("VERTEX_SE2 0 0 0 nan\n", "g2o line 1: vertex theta 'nan' is not finite"),
+            ("VERTEX_SE2 0 0 0 0 7\n", "g2o line 1: unexpected extra field '7'"),
+            ("VERTEX_SE2 0 0 0 0\nVERTEX_SE2 0 0 0 0\n", "g2o line 2: vertex 0 is defined twice"),
+        ];
+        for (text, msg) in cases {
+            assert_eq!(PoseGraph2::parse(text).unwrap_err().to_string(), msg);
+        }
+        let dangling = PoseGraph2::parse("VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 5 1 0 0 1 0 0 1 0 1\n").unwrap_err();
+        assert!(dangling.to_string().contains("vertex 5"));
+        let indefinite =
+            PoseGraph2::parse("VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 0 0 0\nEDGE_SE2 0 1 1 0 0 1 5 0 1 0 1\n").unwrap();
+        assert!(indefinite.factor_graph(None).unwrap_err().to_string().contains("not symmetric positive definite"));
+    }
+}

@@ -1,0 +1,63 @@
+//! # factorgraph
+//!
+//! GTSAM-style nonlinear least squares on manifolds, for people who write their own factors.
+//!
+//! - [`Key`]s (`X(3)` prints `x3`) name variables in [`Values`], a typed heterogeneous container
+//!   of anything that implements [`Variable`] (fixed and dynamic vectors, [`Rot2`], [`Pose2`], yours).
+//! - A [`Factor`] gives an unwhitened error and its Jacobians; [`Residual1`] / [`Residual2`] /
+//!   [`Residual3`] with [`Factor1`] / [`Factor2`] / [`Factor3`] make a typed factor with fixed-size
+//!   Jacobians in about twenty lines. [`PriorFactor`] and [`BetweenFactor`] cover every
+//!   [`LieGroup`].
+//! - [`NoiseModel`]s whiten errors; robust kernels ([`RobustKernel`]) reweight as GTSAM does.
+//! - [`FactorGraph`] sums the losses; [`GaussNewton`] and [`LevenbergMarquardt`] minimise them with a
+//!   sparse Cholesky (faer) whose symbolic analysis is computed once per graph structure
+//!   ([`linear`]), and report iterations, errors, the stop reason and the time per phase.
+//! - [`check_jacobians`] compares analytic Jacobians with central differences on the manifold and
+//!   names the key, block and entry that disagree; the `testing` feature adds proptest strategies.
+//! - [`g2o`] reads and writes SE(2) pose graphs.
+//!
+//! ```
+//! use factorgraph::{BetweenFactor, FactorGraph, LevenbergMarquardt, NoiseModel, PriorFactor, Values, X};
+//! use nalgebra::Vector2;
+//! let mut graph = FactorGraph::new();
+//! graph.add(PriorFactor::new(X(0), Vector2::new(0.0, 0.0), NoiseModel::isotropic(2, 0.1)?)?)?;
+//! graph.add(BetweenFactor::new(X(0), X(1), Vector2::new(1.0, 0.0), NoiseModel::isotropic(2, 0.1)?)?)?;
+//! let mut initial = Values::new();
+//! initial.insert(X(0), Vector2::new(0.3, -0.2))?;
+//! initial.insert(X(1), Vector2::new(0.0, 0.5))?;
+//! let solution = LevenbergMarquardt::default().optimize(&graph, &initial)?;
+//! assert!((solution.values.get::<Vector2<f64>>(X(1))?.x - 1.0).abs() < 1e-9);
+//! # Ok::<(), factorgraph::Error>(())
+//! ```
+pub mod error;
+pub mod factor;
+pub mod g2o;
+pub mod geometry;
+pub mod graph;
+pub mod jacobian;
+pub mod key;
+pub mod linear;
+pub mod noise;
+pub mod optimizer;
+#[cfg(feature = "testing")]
+pub mod testing;
+pub mod values;
+pub mod variable;
+
+pub use error::Error;
+pub use factor::{BetweenFactor, Factor, Factor1, Factor2, Factor3, PriorFactor, Residual1, Residual2, Residual3};
+pub use geometry::{Pose2, Rot2};
+pub use graph::{FactorGraph, LinearizedSystem};
+pub use jacobian::{JacobianCheck, JacobianMismatch, check_jacobians, check_jacobians_with};
+pub use key::{Key, L, V, X};
+pub use noise::{NoiseModel, RobustKernel};
+pub use optimizer::{
+    GaussNewton, GaussNewtonParams, IterationInfo, LevenbergMarquardt, LevenbergMarquardtParams, Marginals,
+    OptimizationReport, PhaseTimes, Solution, StopReason, Workspace,
+};
+pub use values::Values;
+pub use variable::{LieGroup, Variable};
+
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+struct ReadmeDoctests;

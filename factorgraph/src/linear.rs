@@ -1,0 +1,402 @@
+//! Linearisation and the sparse linear solver.
+//!
+//! The whitened Jacobian `A` and right-hand side `b` of a graph are never stored: each factor's
+//! blocks are scattered straight into the lower triangle of the normal equations `H = AᵀA`,
+//! `g = Aᵀb`, whose sparsity pattern ([`HessianPattern`]) depends only on the graph's structure.
+//! The pattern, the fill-reducing ordering (AMD on the variable graph, expanded to scalars) and
+//! faer's symbolic Cholesky are computed once per structure and reused for every iteration; each
+//! numeric factorisation and solve then works in preallocated buffers.
+
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
+};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side};
+
+use crate::key::KeyMap;
+use crate::{Error, Factor, Key, Values};
+
+/// The order of the variables in the linear system: each key's column offset and dimension.
+///
+/// ```
+/// use factorgraph::{linear::Ordering, Values, X};
+/// use nalgebra::Vector2;
+/// let mut v = Values::new();
+/// v.insert(X(1), Vector2::new(0.0, 0.0))?;
+/// v.insert(X(0), Vector2::new(0.0, 0.0))?;
+/// let o = Ordering::from_keys(&[X(0), X(1)], &v)?;
+/// assert_eq!(o.offset(X(1)), Some(2));
+/// assert_eq!(o.total_dim(), 4);
+/// # Ok::<(), factorgraph::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Ordering {
+    keys: Vec<Key>,
+    offsets: Vec<usize>,
+    dims: Vec<usize>,
+    index: KeyMap<usize>,
+    total: usize,
+}
+
+impl Ordering {
+    /// The given keys in the given order, with dimensions from `values`.
+    pub fn from_keys(keys: &[Key], values: &Values) -> Result<Ordering, Error> {
+        let mut index = KeyMap::default();
+        let (mut offsets, mut dims) = (Vec::with_capacity(keys.len()), Vec::with_capacity(keys.len()));
+        let mut total = 0;
+        for (i, &k) in keys.iter().enumerate() {
+            let d = values.dim(k)?;
+            if index.insert(k, i).is_some() {
+                return Err(Error::RepeatedKey(k));
+            }
+            offsets.push(total);
+            dims.push(d);
+            total += d;
+        }
+        Ok(Ordering { keys: keys.to_vec(), offsets, dims, index, total })
+    }
+    /// Number of variables.
+    pub fn len(&self) -> usize {
+        self.keys.len()
+    }
+    /// Whether there are no variables.
+    pub fn is_empty(&self) -> bool {
+        self.keys.is_empty()
+    }
+    /// The keys in order.
+    pub fn keys(&self) -> &[Key] {
+        &self.keys
+    }
+    /// Position of `key`.
+    pub fn position(&self, key: Key) -> Option<usize> {
+        self.index.get(&key).copied()
+    }
+    /// Scalar offset of `key`.
+    pub fn offset(&self, key: Key) -> Option<usize> {
+        self.position(key).map(|i| self.offsets[i])
+    }
+    /// Tangent dimension of the variable at position `i`.
+    pub fn dim_at(&self, i: usize) -> usize {
+        self.dims[i]
+    }
+    /// Scalar offset of the variable at position `i`.
+    pub fn offset_at(&self, i: usize) -> usize {
+        self.offsets[i]
+    }
+    /// Total scalar dimension.
+    pub fn total_dim(&self) -> usize {
+        self.total
+    }
+    /// The key owning scalar column `col`.
+    pub fn key_of_column(&self, col: usize) -> Option<Key> {
+        let i = self.offsets.partition_point(|&o| o <= col);
+        (i > 0 && col < self.total).then(|| self.keys[i - 1])
+    }
+}
+
+/// The lower-triangular sparsity pattern of `H = AᵀA` for one graph structure, with, for every factor,
+/// where each of its Jacobian block products lands.
+#[derive(Debug, Clone)]
+pub struct HessianPattern {
+    /// Ordering positions of each factor's keys, flattened (`factor_start[f]..factor_start[f+1]`).
+    factor_vars: Vec<u32>,
+    factor_start: Vec<usize>,
+    /// For each factor, for each key pair `(a, b)`, `a < b` in the factor: the row offset of the
+    /// block inside its block column (past the diagonal block), flattened (`pair_start[f]..`).
+    pair_acc: Vec<usize>,
+    pair_start: Vec<usize>,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    /// Block-level neighbours `(rows > col)` of each block column, for the block AMD.
+    block_col_ptr: Vec<usize>,
+    block_row_idx: Vec<usize>,
+    max_rows: usize,
+    max_cols: usize,
+}
+
+impl HessianPattern {
+    /// The pattern of a set of factors under an ordering.
+    pub fn new(factors: &[Box<dyn Factor>], ordering: &Ordering) -> Result<HessianPattern, Error> {
+        let nv = ordering.len();
+        let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); nv];
+        let mut factor_vars = Vec::new();
+        let mut factor_start = vec![0];
+        let (mut max_rows, mut max_cols) = (0, 0);
+        for f in factors {
+            let mut cols = 0;
+            for &k in f.keys() {
+                let p = ordering.position(k).ok_or(Error::MissingKey(k))?;
+                factor_vars.push(p as u32);
+                cols += ordering.dim_at(p);
+            }
+            let vars = &factor_vars[factor_start[factor_start.len() - 1]..];
+            for (i, &a) in vars.iter().enumerate() {
+                for &b in &vars[i + 1..] {
+                    let (row, col) = if a > b { (a, b) } else { (b, a) };
+                    neighbours[col as usize].push(row);
+                }
+            }
+            factor_start.push(factor_vars.len());
+            max_rows = max_rows.max(f.residual_dim());
+            max_cols = max_cols.max(cols);
+        }
+        for n in &mut neighbours {
+            n.sort_unstable();
+            n.dedup();
+        }
+        // Row offsets of each neighbour block inside its block column (past the diagonal block).
+        let acc: Vec<Vec<usize>> = neighbours
+            .iter()
+            .map(|n| {
+                let mut s = 0;
+                n.iter()
+                    .map(|&r| {
+                        let o = s;
+                        s += ordering.dim_at(r as usize);
+                        o
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut pair_acc = Vec::new();
+        let mut pair_start = vec![0];
+        for f in 0..factors.len() {
+            let vars = &factor_vars[factor_start[f]..factor_start[f + 1]];
+            for (i, &a) in vars.iter().enumerate() {
+                for &b in &vars[i + 1..] {
+                    let (row, col) = if a > b { (a, b) } else { (b, a) };
+                    let n = &neighbours[col as usize];
+                    let pos = n.binary_search(&row).map_err(|_| Error::InvalidProblem("internal: pattern".into()))?;
+                    pair_acc.push(acc[col as usize][pos]);
+                }
+            }
+            pair_start.push(pair_acc.len());
+        }
+        let n = ordering.total_dim();
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut row_idx = Vec::new();
+        col_ptr.push(0);
+        for (j, nb) in neighbours.iter().enumerate() {
+            let (oj, dj) = (ordering.offset_at(j), ordering.dim_at(j));
+            for c in 0..dj {
+                row_idx.extend(oj + c..oj + dj);
+                for &r in nb {
+                    let (or, dr) = (ordering.offset_at(r as usize), ordering.dim_at(r as usize));
+                    row_idx.extend(or..or + dr);
+                }
+                col_ptr.push(row_idx.len());
+            }
+        }
+        // Build the upper pattern (transpose of the lower neighbour lists).
+        let mut upper: Vec<Vec<usize>> = (0..nv).map(|j| vec![j]).collect();
+        for (c, nb) in neighbours.iter().enumerate() {
+            for &r in nb {
+                upper[r as usize].push(c);
+            }
+        }
+        // faer's AMD reads the upper triangle: block column j lists rows i ≤ j.
+        let mut block_col_ptr = vec![0];
+        let mut block_row_idx = Vec::new();
+        for mut u in upper {
+            u.sort_unstable();
+            block_row_idx.extend(u);
+            block_col_ptr.push(block_row_idx.len());
+        }
+        Ok(HessianPattern {
+            factor_vars,
+            factor_start,
+            pair_acc,
+            pair_start,
+            col_ptr,
+            row_idx,
+            block_col_ptr,
+            block_row_idx,
+            max_rows,
+            max_cols,
+        })
+    }
+
+    /// Scalar dimension.
+    pub fn dim(&self) -> usize {
+        self.col_ptr.len() - 1
+    }
+    /// Number of stored (lower-triangle) entries.
+    pub fn nnz(&self) -> usize {
+        self.row_idx.len()
+    }
+    /// Column pointers of the lower triangle (CSC).
+    pub fn col_ptr(&self) -> &[usize] {
+        &self.col_ptr
+    }
+    /// Row indices of the lower triangle (CSC, sorted per column, diagonal first).
+    pub fn row_idx(&self) -> &[usize] {
+        &self.row_idx
+    }
+    /// Largest residual dimension and Jacobian width of any factor (scratch sizes).
+    pub fn max_factor_shape(&self) -> (usize, usize) {
+        (self.max_rows, self.max_cols)
+    }
+
+    /// Adds one factor's whitened `Jᵀ J` and `Jᵀ e` into `h` (lower values) and `g`.
+    /// `jac` is column-major with `m` rows, blocks in the factor's key order.
+    #[allow(clippy::too_many_arguments)] // the pieces of one scatter: indices, block, targets
+    pub(crate) fn scatter(
+        &self,
+        f: usize,
+        ordering: &Ordering,
+        m: usize,
+        e: &[f64],
+        jac: &[f64],
+        h: &mut [f64],
+        g: &mut [f64],
+    ) {
+        let vars = &self.factor_vars[self.factor_start[f]..self.factor_start[f + 1]];
+        let pairs = &self.pair_acc[self.pair_start[f]..self.pair_start[f + 1]];
+        let col = |c: usize| &jac[c * m..(c + 1) * m];
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let mut ca = 0;
+        let mut pair = 0;
+        for (i, &va) in vars.iter().enumerate() {
+            let (oa, da) = (ordering.offset_at(va as usize), ordering.dim_at(va as usize));
+            for r in 0..da {
+                g[oa + r] += dot(col(ca + r), e);
+            }
+            // diagonal block, lower part: entry (r, c), r ≥ c, at col_ptr[oa + c] + (r − c)
+            for c in 0..da {
+                let base = self.col_ptr[oa + c];
+                let jc = col(ca + c);
+                for r in c..da {
+                    h[base + r - c] += dot(col(ca + r), jc);
+                }
+            }
+            let mut cb = ca + da;
+            for &vb in &vars[i + 1..] {
+                let db = ordering.dim_at(vb as usize);
+                let acc = pairs[pair];
+                pair += 1;
+                // block (row var, col var) = the later and the earlier in the ordering
+                let (cr, dr, vc, cc, dc) = if vb > va { (cb, db, va, ca, da) } else { (ca, da, vb, cb, db) };
+                let oc = ordering.offset_at(vc as usize);
+                for c in 0..dc {
+                    let base = self.col_ptr[oc + c] + (dc - c) + acc;
+                    let jc = col(cc + c);
+                    for r in 0..dr {
+                        h[base + r] += dot(col(cr + r), jc);
+                    }
+                }
+                cb += db;
+            }
+            ca += da;
+        }
+    }
+
+    /// A fill-reducing permutation of the scalar columns: AMD on the variable graph, each variable's
+    /// columns kept together (so supernodes follow variables).
+    fn block_amd(&self, ordering: &Ordering) -> Result<(Vec<usize>, Vec<usize>), Error> {
+        let nv = ordering.len();
+        let mut bperm = vec![0usize; nv];
+        let mut bperm_inv = vec![0usize; nv];
+        let sym = SymbolicSparseColMatRef::new_checked(nv, nv, &self.block_col_ptr, None, &self.block_row_idx);
+        let req = faer::sparse::linalg::amd::order_scratch::<usize>(nv, self.block_row_idx.len());
+        let mut mem = MemBuffer::try_new(req).map_err(|_| Error::InvalidProblem("out of memory for AMD".into()))?;
+        faer::sparse::linalg::amd::order(&mut bperm, &mut bperm_inv, sym, Default::default(), MemStack::new(&mut mem))
+            .map_err(|e| Error::InvalidProblem(format!("AMD ordering failed: {e:?}")))?;
+        let n = ordering.total_dim();
+        let mut perm = Vec::with_capacity(n);
+        for &b in &bperm {
+            let (o, d) = (ordering.offset_at(b), ordering.dim_at(b));
+            perm.extend(o..o + d);
+        }
+        let mut inv = vec![0; n];
+        for (i, &p) in perm.iter().enumerate() {
+            inv[p] = i;
+        }
+        Ok((perm, inv))
+    }
+}
+
+/// A sparse Cholesky `LLᵀ` of a matrix with a fixed [`HessianPattern`]: symbolic analysis once, then
+/// numeric factorisations and solves without allocation.
+pub struct SparseCholesky {
+    symbolic: SymbolicCholesky<usize>,
+    l_values: Vec<f64>,
+    mem: MemBuffer,
+    solve_cols: usize,
+}
+
+impl SparseCholesky {
+    /// Symbolic analysis of `pattern` under a block AMD ordering.
+    pub fn analyze(pattern: &HessianPattern, ordering: &Ordering) -> Result<SparseCholesky, Error> {
+        let n = pattern.dim();
+        let (perm, inv) = pattern.block_amd(ordering)?;
+        let sym = SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
+        // ok: perm is a permutation of 0..n by construction
+        let p = faer::perm::PermRef::new_checked(&perm, &inv, n);
+        let symbolic = factorize_symbolic_cholesky(
+            sym,
+            Side::Lower,
+            SymmetricOrdering::Custom(p),
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| Error::InvalidProblem(format!("symbolic Cholesky failed: {e:?}")))?;
+        let l_values = vec![0.0; symbolic.len_val()];
+        let mut s = SparseCholesky { symbolic, l_values, mem: MemBuffer::new(StackReq::empty()), solve_cols: 0 };
+        s.reserve(1)?;
+        Ok(s)
+    }
+
+    fn reserve(&mut self, rhs_cols: usize) -> Result<(), Error> {
+        if rhs_cols <= self.solve_cols {
+            return Ok(());
+        }
+        let req = StackReq::any_of(&[
+            self.symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+            self.symbolic.solve_in_place_scratch::<f64>(rhs_cols, Par::Seq),
+        ]);
+        self.mem = MemBuffer::try_new(req)
+            .map_err(|_| Error::InvalidProblem("out of memory for the Cholesky workspace".into()))?;
+        self.solve_cols = rhs_cols;
+        Ok(())
+    }
+
+    /// Number of stored entries of `L` (a measure of fill-in).
+    pub fn factor_nnz(&self) -> usize {
+        self.l_values.len()
+    }
+
+    /// Numeric factorisation of the matrix with `pattern` and lower values `values`. On a
+    /// non-positive pivot, returns the scalar column (in the original ordering) where it failed.
+    pub fn factorize(&mut self, pattern: &HessianPattern, values: &[f64]) -> Result<(), usize> {
+        let n = pattern.dim();
+        let sym = SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
+        let a = SparseColMatRef::new(sym, values);
+        let stack = MemStack::new(&mut self.mem);
+        match self.symbolic.factorize_numeric_llt(
+            &mut self.l_values,
+            a,
+            Side::Lower,
+            LltRegularization::default(),
+            Par::Seq,
+            stack,
+            Default::default(),
+        ) {
+            Ok(_) => Ok(()),
+            Err(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index }) => {
+                let col = self.symbolic.perm().map(|p| p.arrays().0[index.min(n.saturating_sub(1))]).unwrap_or(index);
+                Err(col)
+            }
+        }
+    }
+
+    /// Solves `L Lᵀ x = rhs` in place for `cols` right-hand sides (column-major, `n` rows each).
+    pub fn solve_in_place(&mut self, rhs: &mut [f64], cols: usize) -> Result<(), Error> {
+        let n = self.symbolic.nrows();
+        self.reserve(cols)?;
+        let llt = faer::sparse::linalg::cholesky::LltRef::new(&self.symbolic, &self.l_values);
+        let mat = MatMut::from_column_major_slice_mut(rhs, n, cols);
+        llt.solve_in_place_with_conj(Conj::No, mat, Par::Seq, MemStack::new(&mut self.mem));
+        Ok(())
+    }
+}

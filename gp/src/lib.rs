@@ -1,0 +1,1 @@
+//! `gp`: not built yet; see the README for the plan.

@@ -1,0 +1,1 @@
+//! `planning`: not built yet; see the README for the plan.

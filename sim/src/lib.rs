@@ -1,0 +1,1 @@
+//! `sim`: not built yet; see the README for the plan.

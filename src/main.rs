@@ -1,0 +1,119 @@
+//! `dgpmp2`: the command-line program.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use factorgraph::g2o::PoseGraph2;
+use factorgraph::{GaussNewton, LevenbergMarquardt, Solution};
+
+#[derive(Parser)]
+#[command(name = "dgpmp2", version, about = "Gaussian-process motion planning for unmanned surface vehicles")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Optimise a 2-D pose graph (g2o VERTEX_SE2 / EDGE_SE2) from its initial guess.
+    G2o {
+        /// The g2o file.
+        file: PathBuf,
+        /// Which optimiser.
+        #[arg(long, value_enum, default_value_t = OptimizerKind::Lm)]
+        optimizer: OptimizerKind,
+        /// Write the optimised graph here (g2o).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Standard deviation of the prior that anchors the first pose (GTSAM's convention: 1e-3).
+        #[arg(long, default_value_t = 1e-3)]
+        anchor_sigma: f64,
+    },
+}
+
+#[derive(Copy, Clone, ValueEnum)]
+enum OptimizerKind {
+    /// Levenberg-Marquardt (GTSAM's defaults).
+    Lm,
+    /// Gauss-Newton.
+    Gn,
+}
+
+fn run_g2o(
+    file: &PathBuf,
+    optimizer: OptimizerKind,
+    out: Option<&PathBuf>,
+    json: bool,
+    anchor_sigma: f64,
+) -> Result<(), String> {
+    let pg = PoseGraph2::read(file).map_err(|e| e.to_string())?;
+    let graph = pg.factor_graph(Some(anchor_sigma)).map_err(|e| e.to_string())?;
+    let initial = pg.initial_values().map_err(|e| e.to_string())?;
+    let result: Solution = match optimizer {
+        OptimizerKind::Lm => LevenbergMarquardt::default().optimize(&graph, &initial),
+        OptimizerKind::Gn => GaussNewton::default().optimize(&graph, &initial),
+    }
+    .map_err(|e| e.to_string())?;
+    let r = &result.report;
+    if let Some(path) = out {
+        pg.write(path, &result.values).map_err(|e| e.to_string())?;
+    }
+    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+    if json {
+        let v = serde_json::json!({
+            "file": file.display().to_string(),
+            "optimizer": match optimizer { OptimizerKind::Lm => "lm", OptimizerKind::Gn => "gn" },
+            "poses": pg.vertices.len(),
+            "edges": pg.edges.len(),
+            "iterations": r.iterations,
+            "linear_solves": r.linear_solves,
+            "initial_error": r.initial_error,
+            "final_error": r.final_error,
+            "converged": r.stop_reason.converged(),
+            "stop_reason": format!("{:?}", r.stop_reason),
+            "time_ms": ms(r.times.total),
+            "timings_ms": {
+                "symbolic": ms(r.times.symbolic),
+                "linearize": ms(r.times.linearize),
+                "solve": ms(r.times.solve),
+                "error": ms(r.times.error),
+            },
+        });
+        println!("{v}");
+    } else {
+        println!("{}: {} poses, {} edges", file.display(), pg.vertices.len(), pg.edges.len());
+        println!(
+            "iterations {} ({} linear solves), error {:.6} -> {:.6}, stopped: {:?}",
+            r.iterations, r.linear_solves, r.initial_error, r.final_error, r.stop_reason
+        );
+        println!(
+            "time {:.1} ms (symbolic {:.1}, linearize {:.1}, solve {:.1}, error {:.1})",
+            ms(r.times.total),
+            ms(r.times.symbolic),
+            ms(r.times.linearize),
+            ms(r.times.solve),
+            ms(r.times.error)
+        );
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let res = match &cli.command {
+        Command::G2o { file, optimizer, out, json, anchor_sigma } => {
+            run_g2o(file, *optimizer, out.as_ref(), *json, *anchor_sigma)
+        }
+    };
+    match res {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,88 @@
+//! `dgpmp2 g2o` on the standard pose graphs reaches the reference final errors.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/posegraph").join(name)
+}
+
+fn reference() -> serde_json::Value {
+    let text = std::fs::read_to_string(data("reference.json"))
+        .expect("shared/data/posegraph/reference.json beside the checkout");
+    serde_json::from_str(&text).expect("reference.json parses")
+}
+
+fn run(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_dgpmp2")).args(args).output().expect("dgpmp2 runs")
+}
+
+fn optimise(set: &str) -> serde_json::Value {
+    let r = reference();
+    let optimizer = r[set]["optimizer"].as_str().unwrap();
+    let file = data(&format!("{set}.g2o"));
+    let out = run(&["g2o", file.to_str().unwrap(), "--optimizer", optimizer, "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let expected = r[set]["final_error"].as_f64().unwrap();
+    let got = v["final_error"].as_f64().unwrap();
+    assert!((got - expected).abs() / expected <= 1e-3, "{set}: final error {got}, reference {expected}");
+    for field in ["iterations", "initial_error", "time_ms"] {
+        assert!(v[field].is_number(), "{field} missing: {v}");
+    }
+    assert!(v["initial_error"].as_f64().unwrap() > got);
+    v
+}
+
+#[test]
+fn m3500_lm() {
+    let v = optimise("M3500");
+    assert!(v["iterations"].as_u64().unwrap() <= 10);
+}
+
+#[test]
+fn manhattan_olson_3500_lm() {
+    optimise("manhattanOlson3500");
+}
+
+#[test]
+fn city10000_lm() {
+    optimise("city10000");
+}
+
+#[test]
+fn intel_gn() {
+    optimise("intel");
+}
+
+#[test]
+fn the_embedded_default_runs_and_writes_the_optimised_graph() {
+    let out_path = std::env::temp_dir().join(format!("dgpmp2-m3500-{}.g2o", std::process::id()));
+    let input = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/posegraph/M3500.g2o");
+    let out = run(&["g2o", input.to_str().unwrap(), "--out", out_path.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("iterations") && text.contains("error"), "{text}");
+    // the written graph is the optimum: optimising it again starts at the final error
+    let again = run(&["g2o", out_path.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    assert!(v["initial_error"].as_f64().unwrap() < 69.5, "{v}");
+    std::fs::remove_file(out_path).ok();
+}
+
+#[test]
+fn a_bad_file_is_a_clear_error_not_a_panic() {
+    let dir = std::env::temp_dir().join(format!("dgpmp2-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.g2o");
+    std::fs::write(&bad, "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 1 1 0 oops 1 0 0 1 0 1\n").unwrap();
+    let out = run(&["g2o", bad.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("g2o line 3") && err.contains("oops"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let missing = run(&["g2o", dir.join("nope.g2o").to_str().unwrap()]);
+    assert!(!missing.status.success());
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("nope.g2o"));
+    std::fs::remove_dir_all(dir).ok();
+}

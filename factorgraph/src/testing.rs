@@ -15,11 +15,14 @@
 //! });
 //! ```
 
-use nalgebra::{DVector, SVector};
+use nalgebra::{DVector, SMatrix, SVector, Vector1, Vector4};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 
-use crate::{Factor, Pose2, Rot2, Values, check_jacobians};
+use crate::{
+    BetweenFactor, Factor, Factor1, FactorGraph, NoiseModel, Pose2, PriorFactor, Residual1, Rot2, Values, X,
+    check_jacobians,
+};
 
 /// Coordinates in `[-10, 10]`.
 pub fn any_coordinate() -> impl Strategy<Value = f64> {
@@ -60,4 +63,54 @@ pub fn any_tangent(n: usize) -> impl Strategy<Value = Vec<f64>> {
 /// mismatch message (key, block, entry).
 pub fn assert_jacobians(factor: &dyn Factor, values: &Values) -> Result<(), TestCaseError> {
     check_jacobians(factor, values).map_err(|e| TestCaseError::fail(e.to_string()))
+}
+
+/// Keeps the position part of a `[x, y, vx, vy]` state at least `radius` from a centre (a smooth
+/// stand-in for an obstacle cost): `e = radius − ‖p − c‖`.
+pub struct Ring {
+    /// The centre.
+    pub centre: [f64; 2],
+    /// The radius.
+    pub radius: f64,
+}
+
+impl Residual1<1, 4> for Ring {
+    type V1 = Vector4<f64>;
+    fn residual(&self, x: &Vector4<f64>, j: Option<&mut SMatrix<f64, 1, 4>>) -> Vector1<f64> {
+        let (dx, dy) = (x[0] - self.centre[0], x[1] - self.centre[1]);
+        let r = (dx * dx + dy * dy).sqrt().max(1e-9);
+        if let Some(j) = j {
+            *j = SMatrix::<f64, 1, 4>::new(-dx / r, -dy / r, 0.0, 0.0);
+        }
+        Vector1::new(self.radius - r)
+    }
+}
+
+/// A graph with the shape of a planning problem: `n` 4-dimensional states `x0 … x(n−1)` in a chain of
+/// between factors, a prior on the first, and a nonlinear unary [`Ring`] factor on each; with an
+/// initial guess off the optimum. Used by the allocation test and the `chain` benchmark.
+///
+/// ```
+/// let (graph, values) = factorgraph::testing::chain_problem(10);
+/// assert_eq!((graph.len(), values.len()), (20, 10));
+/// ```
+pub fn chain_problem(n: u64) -> (FactorGraph, Values) {
+    let mut g = FactorGraph::new();
+    let mut v = Values::new();
+    let step = Vector4::new(1.0, 0.0, 0.0, 0.0);
+    let fixed = |r: Result<(), crate::Error>| r.expect("fixed, valid problem"); // ok: constants
+    fixed(g.add(
+        PriorFactor::new(X(0), Vector4::zeros(), NoiseModel::Isotropic { dim: 4, inv_sigma: 1e3 }).expect("prior"),
+    ));
+    for i in 0..n {
+        let guess = Vector4::new(i as f64, 0.3 * (i as f64 * 0.1).sin(), 1.0, 0.0);
+        fixed(v.insert(X(i), guess));
+        if i + 1 < n {
+            let f = BetweenFactor::new(X(i), X(i + 1), step, NoiseModel::Isotropic { dim: 4, inv_sigma: 10.0 });
+            fixed(g.add(f.expect("between")));
+        }
+        let ring = Ring { centre: [i as f64, 2.0], radius: 1.5 };
+        fixed(g.add(Factor1::new([X(i)], NoiseModel::Isotropic { dim: 1, inv_sigma: 2.0 }, ring).expect("ring")));
+    }
+    (g, v)
 }

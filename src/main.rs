@@ -32,7 +32,18 @@ enum Command {
         /// Standard deviation of the prior that anchors the first pose (GTSAM's convention: 1e-3).
         #[arg(long, default_value_t = 1e-3)]
         anchor_sigma: f64,
+        /// Where to start: the file's poses, or a LAGO estimate computed from the edges.
+        #[arg(long, value_enum, default_value_t = InitKind::File)]
+        init: InitKind,
     },
+}
+
+#[derive(Copy, Clone, ValueEnum)]
+enum InitKind {
+    /// The VERTEX_SE2 poses of the file.
+    File,
+    /// LAGO: linear orientation estimate with loop closures regularised by 2π, then positions.
+    Lago,
 }
 
 #[derive(Copy, Clone, ValueEnum)]
@@ -43,16 +54,26 @@ enum OptimizerKind {
     Gn,
 }
 
-fn run_g2o(
-    file: &PathBuf,
+struct G2oArgs<'a> {
+    file: &'a PathBuf,
     optimizer: OptimizerKind,
-    out: Option<&PathBuf>,
+    out: Option<&'a PathBuf>,
     json: bool,
     anchor_sigma: f64,
-) -> Result<(), String> {
+    init: InitKind,
+}
+
+fn run_g2o(a: G2oArgs<'_>) -> Result<(), String> {
+    let G2oArgs { file, optimizer, out, json, anchor_sigma, init } = a;
     let pg = PoseGraph2::read(file).map_err(|e| e.to_string())?;
     let graph = pg.factor_graph(Some(anchor_sigma)).map_err(|e| e.to_string())?;
-    let initial = pg.initial_values().map_err(|e| e.to_string())?;
+    let t_init = std::time::Instant::now();
+    let initial = match init {
+        InitKind::File => pg.initial_values(),
+        InitKind::Lago => pg.lago_initial(),
+    }
+    .map_err(|e| e.to_string())?;
+    let init_ms = t_init.elapsed().as_secs_f64() * 1e3;
     let result: Solution = match optimizer {
         OptimizerKind::Lm => LevenbergMarquardt::default().optimize(&graph, &initial),
         OptimizerKind::Gn => GaussNewton::default().optimize(&graph, &initial),
@@ -67,6 +88,8 @@ fn run_g2o(
         let v = serde_json::json!({
             "file": file.display().to_string(),
             "optimizer": match optimizer { OptimizerKind::Lm => "lm", OptimizerKind::Gn => "gn" },
+            "init": match init { InitKind::File => "file", InitKind::Lago => "lago" },
+            "init_ms": init_ms,
             "poses": pg.vertices.len(),
             "edges": pg.edges.len(),
             "iterations": r.iterations,
@@ -86,6 +109,9 @@ fn run_g2o(
         println!("{v}");
     } else {
         println!("{}: {} poses, {} edges", file.display(), pg.vertices.len(), pg.edges.len());
+        if let InitKind::Lago = init {
+            println!("LAGO initial estimate in {init_ms:.1} ms");
+        }
         println!(
             "iterations {} ({} linear solves), error {:.6} -> {:.6}, stopped: {:?}",
             r.iterations, r.linear_solves, r.initial_error, r.final_error, r.stop_reason
@@ -105,9 +131,14 @@ fn run_g2o(
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let res = match &cli.command {
-        Command::G2o { file, optimizer, out, json, anchor_sigma } => {
-            run_g2o(file, *optimizer, out.as_ref(), *json, *anchor_sigma)
-        }
+        Command::G2o { file, optimizer, out, json, anchor_sigma, init } => run_g2o(G2oArgs {
+            file,
+            optimizer: *optimizer,
+            out: out.as_ref(),
+            json: *json,
+            anchor_sigma: *anchor_sigma,
+            init: *init,
+        }),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,

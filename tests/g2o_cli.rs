@@ -56,6 +56,19 @@ fn intel_gn() {
 }
 
 #[test]
+fn intel_lm_converges_from_a_lago_start() {
+    // From the file's guess LM stalls (as GTSAM's and factrs's do); from LAGO it reaches the optimum.
+    let file = data("intel.g2o");
+    let out = run(&["g2o", file.to_str().unwrap(), "--init", "lago", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let expected = reference()["intel"]["final_error"].as_f64().unwrap();
+    let got = v["final_error"].as_f64().unwrap();
+    assert!((got - expected).abs() / expected <= 1e-3, "intel LM from LAGO: {got}, reference {expected}");
+    assert_eq!(v["converged"], true);
+}
+
+#[test]
 fn the_embedded_default_runs_and_writes_the_optimised_graph() {
     let out_path = std::env::temp_dir().join(format!("dgpmp2-m3500-{}.g2o", std::process::id()));
     let input = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/posegraph/M3500.g2o");

@@ -161,6 +161,94 @@ impl PoseGraph2 {
         Ok(v)
     }
 
+    /// An initial estimate by LAGO (Carlone et al., "A fast and accurate approximation for planar pose
+    /// graph optimization", IJRR 2014), as GTSAM's `lago::initialize`: orientations from a linear
+    /// least-squares problem whose loop-closure angles are regularised by multiples of 2π against a
+    /// spanning tree of the odometry, then positions from a linear problem given those orientations.
+    /// Both linear problems are solved with this crate. Vertices not connected to the first one keep
+    /// their file pose. Levenberg-Marquardt from this estimate converges where it stalls from a poor
+    /// odometric guess (intel).
+    pub fn lago_initial(&self) -> Result<Values, Error> {
+        use nalgebra::{Matrix2, Vector1, Vector2};
+        use std::collections::{HashMap, VecDeque};
+        use std::f64::consts::TAU;
+        let Some(&(root, root_pose)) = self.vertices.first() else { return Ok(Values::new()) };
+        let mut adj: HashMap<u64, Vec<usize>> = HashMap::new();
+        for (i, e) in self.edges.iter().enumerate() {
+            adj.entry(e.from).or_default().push(i);
+            adj.entry(e.to).or_default().push(i);
+        }
+        // spanning-tree orientations by breadth-first composition of the measured rotations
+        let mut theta: HashMap<u64, f64> = HashMap::from([(root, root_pose.theta())]);
+        let mut queue = VecDeque::from([root]);
+        while let Some(v) = queue.pop_front() {
+            for &i in adj.get(&v).map_or(&[][..], |a| a.as_slice()) {
+                let e = &self.edges[i];
+                let (other, th) = if e.from == v {
+                    (e.to, theta[&v] + e.measured.theta())
+                } else {
+                    (e.from, theta[&v] - e.measured.theta())
+                };
+                if let std::collections::hash_map::Entry::Vacant(slot) = theta.entry(other) {
+                    slot.insert(th);
+                    queue.push_back(other);
+                }
+            }
+        }
+        let solve = |graph: &FactorGraph, initial: &Values| -> Result<Values, Error> {
+            // linear problems: one Gauss-Newton step is exact
+            let params = crate::GaussNewtonParams { max_iterations: 2, ..Default::default() };
+            Ok(crate::GaussNewton::new(params).optimize(graph, initial)?.values)
+        };
+        let key = |id: u64| Key::symbol('o', id);
+        // orientations
+        let mut g = FactorGraph::new();
+        let mut init = Values::new();
+        for (&id, &th) in &theta {
+            init.insert(key(id), Vector1::new(th))?;
+        }
+        g.add(PriorFactor::new(key(root), Vector1::new(root_pose.theta()), NoiseModel::isotropic(1, 1e-3)?)?)?;
+        for e in &self.edges {
+            let (Some(ti), Some(tj)) = (theta.get(&e.from), theta.get(&e.to)) else { continue };
+            let k = ((tj - ti - e.measured.theta()) / TAU).round();
+            let d = e.measured.theta() + TAU * k;
+            let sigma = 1.0 / e.information[(2, 2)].max(1e-12).sqrt();
+            g.add(BetweenFactor::new(key(e.from), key(e.to), Vector1::new(d), NoiseModel::isotropic(1, sigma)?)?)?;
+        }
+        let orientations = solve(&g, &init)?;
+        let th = |id: u64| orientations.get::<Vector1<f64>>(key(id)).map(|v| v[0]);
+        // positions given the orientations: t_j − t_i = R(θ_i) Δt_ij
+        let mut g = FactorGraph::new();
+        let mut init = Values::new();
+        for &(id, p) in &self.vertices {
+            if theta.contains_key(&id) {
+                init.insert(key(id), p.translation())?;
+            }
+        }
+        g.add(PriorFactor::new(key(root), root_pose.translation(), NoiseModel::isotropic(2, 1e-3)?)?)?;
+        for e in &self.edges {
+            if !theta.contains_key(&e.from) || !theta.contains_key(&e.to) {
+                continue;
+            }
+            let r = crate::Rot2::new(th(e.from)?).matrix();
+            let info_body: Matrix2<f64> = e.information.fixed_view::<2, 2>(0, 0).into();
+            let info = r * info_body * r.transpose();
+            let noise = NoiseModel::from_information(DMatrix::from_column_slice(2, 2, info.as_slice()))?;
+            let d: Vector2<f64> = r * e.measured.translation();
+            g.add(BetweenFactor::new(key(e.from), key(e.to), d, noise)?)?;
+        }
+        let positions = solve(&g, &init)?;
+        let mut out = Values::new();
+        for &(id, p) in &self.vertices {
+            let pose = match (positions.get::<Vector2<f64>>(key(id)), th(id)) {
+                (Ok(t), Ok(a)) => Pose2::new(t.x, t.y, a),
+                _ => p,
+            };
+            out.insert(vertex_key(id), pose)?;
+        }
+        Ok(out)
+    }
+
     /// g2o text of this graph with vertex poses taken from `values` (those missing keep theirs).
     pub fn to_g2o(&self, values: &Values) -> String {
         let mut s = String::new();

@@ -11,19 +11,30 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use factorgraph::testing::chain_problem;
 use factorgraph::{LevenbergMarquardt, LevenbergMarquardtParams};
 
+/// Counts allocations made by threads that opted in (so the test harness's own threads, which may
+/// format output at any moment, are not counted).
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static TRACKED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn count() {
+    if TRACKED.try_with(|t| t.get()).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -59,6 +70,7 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("chain200/lm_5_iterations_whole_call", |b| b.iter(|| lm.optimize(&graph, &values)));
 
+    TRACKED.with(|t| t.set(true));
     let counts = Arc::new(Mutex::new(Vec::with_capacity(64)));
     let sink = counts.clone();
     let mut counted = LevenbergMarquardt::new(params())

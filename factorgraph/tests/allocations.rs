@@ -10,19 +10,30 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use factorgraph::testing::chain_problem;
 use factorgraph::{GaussNewton, LevenbergMarquardt};
 
+/// Counts allocations made by threads that opted in (so the test harness's own threads, which may
+/// format output at any moment, are not counted).
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static TRACKED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn count() {
+    if TRACKED.try_with(|t| t.get()).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -39,6 +50,7 @@ fn allocations_between_callbacks(run: impl FnOnce(Arc<Mutex<Vec<usize>>>) -> usi
 
 #[test]
 fn no_allocation_inside_the_iteration_loop() {
+    TRACKED.with(|t| t.set(true));
     let (g, v) = chain_problem(200);
     // LM with tight tolerances so it runs several iterations
     let (lm_diffs, lm_iters) = allocations_between_callbacks(|counts| {

@@ -16,6 +16,17 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Plan a trajectory for a scenario file (TOML) and report it.
+    Plan {
+        /// The scenario file.
+        scenario: PathBuf,
+        /// Print one JSON object instead of a summary.
+        #[arg(long)]
+        json: bool,
+        /// Write the dense trajectory as CSV (t,x,y,vx,vy).
+        #[arg(long)]
+        csv: Option<PathBuf>,
+    },
     /// Optimise a 2-D pose graph (g2o VERTEX_SE2 / EDGE_SE2) from its initial guess.
     G2o {
         /// The g2o file.
@@ -128,9 +139,55 @@ fn run_g2o(a: G2oArgs<'_>) -> Result<(), String> {
     Ok(())
 }
 
+fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>) -> Result<(), String> {
+    let scenario = planning::scenario::Scenario::load(path).map_err(|e| e.to_string())?;
+    let mut planner = planning::planner::Planner::new(scenario.settings.clone()).map_err(|e| e.to_string())?;
+    let mut plan = planner.plan(&scenario.problem, None).map_err(|e| e.to_string())?;
+    plan.timings.sdf_ms = scenario.sdf_ms;
+    if let Some(csv) = csv {
+        let mut text = String::from("t,x,y,vx,vy\n");
+        for (t, x) in &plan.dense {
+            text.push_str(&format!("{t},{},{},{},{}\n", x[0], x[1], x[2], x[3]));
+        }
+        std::fs::write(csv, text).map_err(|e| format!("{}: {e}", csv.display()))?;
+    }
+    let t = &plan.timings;
+    if json {
+        let v = serde_json::json!({
+            "scenario": scenario.name,
+            "path_length_m": plan.path_length_m,
+            "min_clearance_m": plan.min_clearance_m,
+            "safety_distance_m": scenario.settings.safety_distance_m,
+            "iterations": plan.iterations,
+            "final_error": plan.final_error,
+            "converged": plan.converged,
+            "support_states": plan.support.len(),
+            "timings_ms": { "sdf": t.sdf_ms, "graph": t.graph_ms, "optimize": t.optimize_ms, "total": t.total_ms + t.sdf_ms },
+        });
+        println!("{v}");
+    } else {
+        let (s, g) = (scenario.problem.start, scenario.problem.goal);
+        println!(
+            "{}: ({:.1}, {:.1}) -> ({:.1}, {:.1}) in {:.1} s",
+            scenario.name, s[0], s[1], g[0], g[1], scenario.settings.total_time_s
+        );
+        println!(
+            "path {:.2} m, minimum clearance to land {:.2} m (safety distance {:.1} m)",
+            plan.path_length_m, plan.min_clearance_m, scenario.settings.safety_distance_m
+        );
+        println!(
+            "LM: {} iterations, final error {:.4}, converged: {}",
+            plan.iterations, plan.final_error, plan.converged
+        );
+        println!("time: sdf {:.2} ms, graph {:.2} ms, optimise {:.2} ms", t.sdf_ms, t.graph_ms, t.optimize_ms);
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let res = match &cli.command {
+        Command::Plan { scenario, json, csv } => run_plan(scenario, *json, csv.as_ref()),
         Command::G2o { file, optimizer, out, json, anchor_sigma, init } => run_g2o(G2oArgs {
             file,
             optimizer: *optimizer,

@@ -1,1 +1,45 @@
-//! `planning`: not built yet; see the README for the plan.
+//! # planning
+//!
+//! Maps ([`map`]), signed distance fields ([`sdf`]), the hull and the static-obstacle factor
+//! ([`obstacle`]), the GPMP2 planner ([`planner`]) and scenario files ([`scenario`]) for surface
+//! vessels. Frame: x east, y north, metres, seconds; states `[x, y, vx, vy]`.
+//!
+//! ```no_run
+//! let scenario = planning::scenario::Scenario::load("scenarios/lake.toml")?;
+//! let mut planner = planning::planner::Planner::new(scenario.settings.clone())?;
+//! let plan = planner.plan(&scenario.problem, None)?;
+//! println!("{:.1} m, clearance {:.1} m", plan.path_length_m, plan.min_clearance_m);
+//! # Ok::<(), planning::Error>(())
+//! ```
+
+pub mod map;
+pub mod obstacle;
+pub mod planner;
+pub mod scenario;
+pub mod sdf;
+
+/// Errors from maps, scenarios and planning; each names what is wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A value of a scenario or a setting is not acceptable.
+    #[error("{field}: {message}")]
+    Invalid { field: String, message: String },
+    /// A file could not be read.
+    #[error("{path}: {message}")]
+    Io { path: String, message: String },
+    /// A scenario file does not parse (the message names the line and the key).
+    #[error("{path}: {message}")]
+    Parse { path: String, message: String },
+    /// From the factor graph.
+    #[error(transparent)]
+    Graph(#[from] factorgraph::Error),
+    /// From the GP prior.
+    #[error(transparent)]
+    Gp(#[from] gp::Error),
+}
+
+impl Error {
+    pub(crate) fn invalid(field: impl Into<String>, message: impl Into<String>) -> Error {
+        Error::Invalid { field: field.into(), message: message.into() }
+    }
+}

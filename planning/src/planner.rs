@@ -1,0 +1,326 @@
+//! The GPMP2 planner for a surface vessel (paper §2 and §6.2): GP prior between support states,
+//! priors on the start and goal states, static-obstacle factors at every support state and
+//! GP-interpolated ones between them, solved by Levenberg-Marquardt.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use factorgraph::{
+    Factor1, Factor2, FactorGraph, Key, LevenbergMarquardt, LevenbergMarquardtParams, NoiseModel, PriorFactor, Values,
+    X,
+};
+use gp::{Cv2, Interpolated};
+use nalgebra::{Vector2, Vector4};
+
+use crate::Error;
+use crate::obstacle::{ShipBody, StaticObstacle};
+use crate::sdf::SignedDistanceField;
+
+/// Planner settings. The defaults are gpmp2's batch planner with its LM setting (`λ₀ = 100`, relative
+/// tolerance `1e-2`, at most 50 iterations) and the paper's lake problem (T = 100 s, N = 20).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerSettings {
+    /// Duration of the trajectory, seconds.
+    pub total_time_s: f64,
+    /// Number of intervals between support states (`N`; there are `N + 1` states).
+    pub intervals: usize,
+    /// GP-interpolated obstacle factors per interval, at `τ_j = j Δt / (n + 1)`.
+    pub interpolation_points: usize,
+    /// Power-spectral density of the white-noise acceleration, `Qc = qc I` (m²/s³).
+    pub qc: f64,
+    /// Standard deviation of the start and goal priors (position m, velocity m/s).
+    pub boundary_sigma: f64,
+    /// Standard deviation of the static-obstacle likelihood (the paper's σ_obs), metres.
+    pub obstacle_sigma: f64,
+    /// Safety distance `ε` to land, metres.
+    pub safety_distance_m: f64,
+    /// Points per interval in the dense trajectory (the plan's output and its clearance checks).
+    pub dense_points_per_interval: usize,
+    /// The optimiser's parameters.
+    pub lm: LevenbergMarquardtParams,
+}
+
+impl Default for PlannerSettings {
+    fn default() -> Self {
+        PlannerSettings {
+            total_time_s: 100.0,
+            intervals: 20,
+            interpolation_points: 5,
+            qc: 1.0,
+            boundary_sigma: 1e-4,
+            obstacle_sigma: 0.05,
+            safety_distance_m: 20.0,
+            dense_points_per_interval: 20,
+            lm: LevenbergMarquardtParams {
+                lambda_initial: 100.0,
+                relative_error_tol: 1e-2,
+                max_iterations: 50,
+                ..Default::default()
+            },
+        }
+    }
+}
+
+impl PlannerSettings {
+    /// Checks every number; the error names the setting.
+    pub fn validate(&self) -> Result<(), Error> {
+        let pos = |field: &'static str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::invalid(field, format!("must be positive and finite, got {v}")))
+            }
+        };
+        pos("planner.total_time_s", self.total_time_s)?;
+        pos("planner.qc", self.qc)?;
+        pos("planner.boundary_sigma", self.boundary_sigma)?;
+        pos("planner.obstacle_sigma", self.obstacle_sigma)?;
+        if !(self.safety_distance_m.is_finite() && self.safety_distance_m >= 0.0) {
+            return Err(Error::invalid(
+                "planner.safety_distance_m",
+                format!("must be finite and not negative, got {}", self.safety_distance_m),
+            ));
+        }
+        if self.intervals == 0 {
+            return Err(Error::invalid("planner.intervals", "needs at least one interval"));
+        }
+        if self.dense_points_per_interval == 0 {
+            return Err(Error::invalid("planner.dense_points_per_interval", "needs at least one point"));
+        }
+        Ok(())
+    }
+}
+
+/// One planning problem: the signed distance field of the map, the hull, start and goal states
+/// `[x, y, vx, vy]` (m, m/s).
+#[derive(Debug, Clone)]
+pub struct Problem {
+    /// The map's signed distance field (shared, never copied into factors).
+    pub sdf: Arc<SignedDistanceField>,
+    /// The own ship's hull.
+    pub body: ShipBody,
+    /// Start state.
+    pub start: Vector4<f64>,
+    /// Goal state.
+    pub goal: Vector4<f64>,
+}
+
+/// Time spent in each phase, milliseconds (the paper's Table 9).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Timings {
+    /// Building the signed distance field (done once per map, reported by whoever built it).
+    pub sdf_ms: f64,
+    /// Building the factor graph and the initial values.
+    pub graph_ms: f64,
+    /// Levenberg-Marquardt.
+    pub optimize_ms: f64,
+    /// Graph and optimisation and the dense trajectory.
+    pub total_ms: f64,
+}
+
+/// A planned trajectory and what it measured.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// Times of the support states, seconds from the start.
+    pub support_times: Vec<f64>,
+    /// The support states `[x, y, vx, vy]`.
+    pub support: Vec<Vector4<f64>>,
+    /// The dense trajectory by GP interpolation: `(t, state)`.
+    pub dense: Vec<(f64, Vector4<f64>)>,
+    /// Length of the dense path, metres.
+    pub path_length_m: f64,
+    /// Smallest signed distance from any hull circle's edge to land along the dense trajectory,
+    /// metres (negative: a collision).
+    pub min_clearance_m: f64,
+    /// LM iterations.
+    pub iterations: usize,
+    /// Final error (GTSAM's convention).
+    pub final_error: f64,
+    /// Whether LM met a tolerance (not its iteration or lambda limit).
+    pub converged: bool,
+    /// Whether the symbolic factorisation of an earlier plan of the same shape was reused.
+    pub reused_structure: bool,
+    /// Time per phase.
+    pub timings: Timings,
+}
+
+/// The GPMP2 planner. It keeps its optimiser between calls, so re-planning a problem of the same
+/// shape reuses the ordering and the symbolic factorisation.
+///
+/// ```
+/// use std::sync::Arc;
+/// use planning::map::OccupancyGrid;
+/// use planning::planner::{Planner, PlannerSettings, Problem};
+/// use planning::sdf::SignedDistanceField;
+/// use nalgebra::{Vector2, Vector4};
+/// let grid = OccupancyGrid::from_shapes(Vector2::zeros(), 1.0, 100, 100, &[])?;
+/// let problem = Problem {
+///     sdf: Arc::new(SignedDistanceField::from_grid(&grid)),
+///     body: Default::default(),
+///     start: Vector4::new(20.0, 50.0, 0.0, 0.0),
+///     goal: Vector4::new(80.0, 50.0, 0.0, 0.0),
+/// };
+/// let settings = PlannerSettings { total_time_s: 10.0, safety_distance_m: 1.0, obstacle_sigma: 0.1, ..Default::default() };
+/// let plan = Planner::new(settings)?.plan(&problem, None)?;
+/// assert!((plan.path_length_m - 60.0).abs() < 1e-6);
+/// # Ok::<(), planning::Error>(())
+/// ```
+pub struct Planner {
+    settings: PlannerSettings,
+    prior: Cv2,
+    lm: LevenbergMarquardt,
+}
+
+fn state_key(i: usize) -> Key {
+    X(i as u64)
+}
+
+impl Planner {
+    /// A planner with validated settings.
+    pub fn new(settings: PlannerSettings) -> Result<Planner, Error> {
+        settings.validate()?;
+        let prior = Cv2::isotropic(settings.qc)?;
+        let lm = LevenbergMarquardt::new(settings.lm);
+        Ok(Planner { settings, prior, lm })
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &PlannerSettings {
+        &self.settings
+    }
+
+    /// The factor graph of `problem`: priors on start and goal, GP priors, obstacle factors.
+    pub fn build_graph(&self, problem: &Problem) -> Result<FactorGraph, Error> {
+        let s = &self.settings;
+        let n = s.intervals;
+        let dt = s.total_time_s / n as f64;
+        let mut g = FactorGraph::new();
+        let boundary = NoiseModel::isotropic(4, s.boundary_sigma)?;
+        g.add(PriorFactor::new(state_key(0), problem.start, boundary.clone())?)?;
+        g.add(PriorFactor::new(state_key(n), problem.goal, boundary)?)?;
+        let obstacle = NoiseModel::isotropic(1, s.obstacle_sigma)?;
+        let interps = (1..=s.interpolation_points)
+            .map(|j| self.prior.interpolator(dt, j as f64 * dt / (s.interpolation_points + 1) as f64))
+            .collect::<Result<Vec<_>, _>>()?;
+        for i in 0..=n {
+            for c in &problem.body.circles {
+                let f = StaticObstacle::new(problem.sdf.clone(), *c, s.safety_distance_m);
+                g.add(Factor1::new([state_key(i)], obstacle.clone(), f)?)?;
+            }
+            if i == n {
+                break;
+            }
+            g.add(gp::prior_factor(state_key(i), state_key(i + 1), &self.prior, dt)?)?;
+            for it in &interps {
+                for c in &problem.body.circles {
+                    let f = Interpolated::new(StaticObstacle::new(problem.sdf.clone(), *c, s.safety_distance_m), *it);
+                    g.add(Factor2::new([state_key(i), state_key(i + 1)], obstacle.clone(), f)?)?;
+                }
+            }
+        }
+        Ok(g)
+    }
+
+    /// The straight line from start to goal at constant velocity `(goal − start) / T`.
+    pub fn straight_line(&self, problem: &Problem) -> Vec<Vector4<f64>> {
+        let n = self.settings.intervals;
+        let (a, b) = (problem.start.fixed_rows::<2>(0), problem.goal.fixed_rows::<2>(0));
+        let v = (b - a) / self.settings.total_time_s;
+        (0..=n)
+            .map(|i| {
+                let p = a + (b - a) * (i as f64 / n as f64);
+                Vector4::new(p.x, p.y, v.x, v.y)
+            })
+            .collect()
+    }
+
+    /// Plans from `problem.start` to `problem.goal`, from the straight line or from `warm_start`
+    /// (support states of an earlier plan with the same number of intervals).
+    pub fn plan(&mut self, problem: &Problem, warm_start: Option<&[Vector4<f64>]>) -> Result<Plan, Error> {
+        for (field, v) in [("start", &problem.start), ("goal", &problem.goal)] {
+            if !v.iter().all(|x| x.is_finite()) {
+                return Err(Error::invalid(field, "every coordinate must be finite"));
+            }
+        }
+        let t0 = Instant::now();
+        let n = self.settings.intervals;
+        let graph = self.build_graph(problem)?;
+        let init = match warm_start {
+            Some(w) if w.len() == n + 1 => w.to_vec(),
+            Some(w) => {
+                return Err(Error::invalid(
+                    "warm_start",
+                    format!("{} states for {} intervals (needs {})", w.len(), n, n + 1),
+                ));
+            }
+            None => self.straight_line(problem),
+        };
+        let mut values = Values::new();
+        for (i, x) in init.iter().enumerate() {
+            values.insert(state_key(i), *x)?;
+        }
+        let graph_ms = t0.elapsed().as_secs_f64() * 1e3;
+        let t1 = Instant::now();
+        let solution = self.lm.optimize(&graph, &values)?;
+        let optimize_ms = t1.elapsed().as_secs_f64() * 1e3;
+        let support: Vec<Vector4<f64>> =
+            (0..=n).map(|i| solution.values.get::<Vector4<f64>>(state_key(i)).copied()).collect::<Result<_, _>>()?;
+        let dt = self.settings.total_time_s / n as f64;
+        let dense = self.densify(&support, dt)?;
+        let path_length_m =
+            dense.windows(2).map(|w| (w[1].1.fixed_rows::<2>(0) - w[0].1.fixed_rows::<2>(0)).norm()).sum();
+        let min_clearance_m = min_clearance(&problem.sdf, &problem.body, dense.iter().map(|(_, x)| x));
+        let r = solution.report;
+        Ok(Plan {
+            support_times: (0..=n).map(|i| i as f64 * dt).collect(),
+            support,
+            dense,
+            path_length_m,
+            min_clearance_m,
+            iterations: r.iterations,
+            final_error: r.final_error,
+            converged: r.stop_reason.converged(),
+            reused_structure: r.symbolic_reused,
+            timings: Timings { sdf_ms: 0.0, graph_ms, optimize_ms, total_ms: t0.elapsed().as_secs_f64() * 1e3 },
+        })
+    }
+
+    /// The dense trajectory: `dense_points_per_interval` GP-interpolated states per interval, plus
+    /// the final state.
+    fn densify(&self, support: &[Vector4<f64>], dt: f64) -> Result<Vec<(f64, Vector4<f64>)>, Error> {
+        let k = self.settings.dense_points_per_interval;
+        let interps =
+            (0..k).map(|j| self.prior.interpolator(dt, j as f64 * dt / k as f64)).collect::<Result<Vec<_>, _>>()?;
+        let mut out = Vec::with_capacity(support.len() * k);
+        for (i, w) in support.windows(2).enumerate() {
+            for (j, it) in interps.iter().enumerate() {
+                out.push(((i as f64 + j as f64 / k as f64) * dt, it.interpolate(&w[0], &w[1])));
+            }
+        }
+        if let Some(last) = support.last() {
+            out.push(((support.len() - 1) as f64 * dt, *last));
+        }
+        Ok(out)
+    }
+}
+
+/// The smallest `d(centre) − r` over the hull circles at the given states (metres).
+pub fn min_clearance<'a>(
+    sdf: &SignedDistanceField,
+    body: &ShipBody,
+    states: impl Iterator<Item = &'a Vector4<f64>>,
+) -> f64 {
+    let mut best = f64::INFINITY;
+    for x in states {
+        for c in &body.circles {
+            let (centre, _) = c.centre(x);
+            best = best.min(sdf.value(&centre) - c.radius_m);
+        }
+    }
+    best
+}
+
+/// `Vector2` of the position part of a state.
+pub fn position(x: &Vector4<f64>) -> Vector2<f64> {
+    Vector2::new(x[0], x[1])
+}

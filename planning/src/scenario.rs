@@ -1,0 +1,334 @@
+//! Scenario files (TOML): the map (an image relative to the file, or shapes), start, goal, hull and
+//! planner settings. Every field carries its unit in its name; unknown fields are errors, and every
+//! error names the field.
+//!
+//! ```toml
+//! name = "island"
+//! [map]
+//! width_m = 100.0        # with cell_m: 100 columns
+//! height_m = 100.0
+//! cell_m = 1.0
+//! circles = [{ x_m = 50.0, y_m = 50.0, radius_m = 10.0 }]
+//! [start]
+//! x_m = 20.0
+//! y_m = 50.0
+//! [goal]
+//! x_m = 80.0
+//! y_m = 52.0
+//! [planner]
+//! total_time_s = 10.0
+//! safety_distance_m = 2.0
+//! ```
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use nalgebra::{Vector2, Vector4};
+use serde::Deserialize;
+
+use crate::Error;
+use crate::map::{OccupancyGrid, Shape};
+use crate::obstacle::{BodyCircle, ShipBody};
+use crate::planner::{PlannerSettings, Problem};
+use crate::sdf::SignedDistanceField;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    name: Option<String>,
+    #[allow(dead_code)] // documentation for people reading the file
+    description: Option<String>,
+    map: MapSpec,
+    start: StateSpec,
+    goal: StateSpec,
+    #[serde(default)]
+    body: Vec<CircleBody>,
+    #[serde(default)]
+    planner: PlannerSpec,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MapSpec {
+    width_m: Option<f64>,
+    height_m: Option<f64>,
+    cell_m: f64,
+    #[serde(default)]
+    origin_x_m: f64,
+    #[serde(default)]
+    origin_y_m: f64,
+    image: Option<String>,
+    dark_below: Option<u8>,
+    #[serde(default)]
+    circles: Vec<CircleShape>,
+    #[serde(default)]
+    rectangles: Vec<RectangleShape>,
+    #[serde(default)]
+    polygons: Vec<PolygonShape>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CircleShape {
+    x_m: f64,
+    y_m: f64,
+    radius_m: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RectangleShape {
+    x_min_m: f64,
+    x_max_m: f64,
+    y_min_m: f64,
+    y_max_m: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PolygonShape {
+    points_m: Vec<[f64; 2]>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StateSpec {
+    x_m: f64,
+    y_m: f64,
+    #[serde(default)]
+    vx_mps: f64,
+    #[serde(default)]
+    vy_mps: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CircleBody {
+    #[serde(default)]
+    forward_m: f64,
+    #[serde(default)]
+    left_m: f64,
+    radius_m: f64,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlannerSpec {
+    total_time_s: Option<f64>,
+    intervals: Option<usize>,
+    interpolation_points: Option<usize>,
+    qc: Option<f64>,
+    boundary_sigma: Option<f64>,
+    obstacle_sigma: Option<f64>,
+    safety_distance_m: Option<f64>,
+    dense_points_per_interval: Option<usize>,
+    lm_lambda_initial: Option<f64>,
+    lm_relative_error_tol: Option<f64>,
+    lm_max_iterations: Option<usize>,
+}
+
+/// A loaded, validated scenario: the map, its SDF, the problem and the planner settings.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// The scenario's name (the file stem if none is given).
+    pub name: String,
+    /// The map.
+    pub grid: OccupancyGrid,
+    /// The problem (its SDF built from the map).
+    pub problem: Problem,
+    /// The planner settings (defaults where the file is silent).
+    pub settings: PlannerSettings,
+    /// Time to build the SDF, ms.
+    pub sdf_ms: f64,
+}
+
+fn finite(field: &str, v: f64) -> Result<f64, Error> {
+    if v.is_finite() { Ok(v) } else { Err(Error::invalid(field, format!("must be finite, got {v}"))) }
+}
+
+fn cells(field: &str, length_m: f64, cell: f64) -> Result<usize, Error> {
+    let length_m = finite(field, length_m)?;
+    let n = (length_m / cell).round();
+    if length_m <= 0.0 || (n * cell - length_m).abs() > 1e-6 * length_m.max(1.0) {
+        return Err(Error::invalid(field, format!("{length_m} m is not a positive whole number of {cell} m cells")));
+    }
+    Ok(n as usize)
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file; a map image is read relative to the file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Scenario, Error> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        Scenario::from_toml(&text, &base, &stem).map_err(|e| match e {
+            Error::Parse { message, .. } => Error::Parse { path: path.display().to_string(), message },
+            other => other,
+        })
+    }
+
+    /// Parses and validates scenario text; `base` is where a map image is looked up.
+    pub fn from_toml(text: &str, base: &Path, default_name: &str) -> Result<Scenario, Error> {
+        let f: ScenarioFile =
+            toml::from_str(text).map_err(|e| Error::Parse { path: "<scenario>".into(), message: e.to_string() })?;
+        let m = &f.map;
+        let cell = finite("map.cell_m", m.cell_m)?;
+        if cell <= 0.0 {
+            return Err(Error::invalid("map.cell_m", format!("must be positive, got {cell}")));
+        }
+        let origin = Vector2::new(finite("map.origin_x_m", m.origin_x_m)?, finite("map.origin_y_m", m.origin_y_m)?);
+        let mut shapes = Vec::new();
+        for (i, c) in m.circles.iter().enumerate() {
+            let field = |n: &str| format!("map.circles[{i}].{n}");
+            let r = finite(&field("radius_m"), c.radius_m)?;
+            if r <= 0.0 {
+                return Err(Error::invalid(field("radius_m"), format!("must be positive, got {r}")));
+            }
+            shapes.push(Shape::Circle {
+                centre: Vector2::new(finite(&field("x_m"), c.x_m)?, finite(&field("y_m"), c.y_m)?),
+                radius: r,
+            });
+        }
+        for (i, r) in m.rectangles.iter().enumerate() {
+            let field = |n: &str| format!("map.rectangles[{i}].{n}");
+            let (x0, x1) = (finite(&field("x_min_m"), r.x_min_m)?, finite(&field("x_max_m"), r.x_max_m)?);
+            let (y0, y1) = (finite(&field("y_min_m"), r.y_min_m)?, finite(&field("y_max_m"), r.y_max_m)?);
+            if x1 < x0 || y1 < y0 {
+                return Err(Error::invalid(format!("map.rectangles[{i}]"), "max must not be below min"));
+            }
+            shapes.push(Shape::Rectangle { min: Vector2::new(x0, y0), max: Vector2::new(x1, y1) });
+        }
+        for (i, p) in m.polygons.iter().enumerate() {
+            let field = format!("map.polygons[{i}].points_m");
+            if p.points_m.len() < 3 {
+                return Err(Error::invalid(field, "a polygon needs at least 3 points"));
+            }
+            let mut pts = Vec::with_capacity(p.points_m.len());
+            for q in &p.points_m {
+                pts.push(Vector2::new(finite(&field, q[0])?, finite(&field, q[1])?));
+            }
+            shapes.push(Shape::Polygon { points: pts });
+        }
+        let grid = match &m.image {
+            Some(img) => {
+                if !shapes.is_empty() {
+                    return Err(Error::invalid("map.image", "give either an image or shapes, not both"));
+                }
+                let g = OccupancyGrid::from_image(&base.join(img), origin, cell, m.dark_below.unwrap_or(128))?;
+                for (field, given, n) in [("map.width_m", m.width_m, g.cols()), ("map.height_m", m.height_m, g.rows())]
+                {
+                    if let Some(w) = given
+                        && cells(field, w, cell)? != n
+                    {
+                        return Err(Error::invalid(
+                            field,
+                            format!("{w} m does not match the image's {n} pixels of {cell} m"),
+                        ));
+                    }
+                }
+                g
+            }
+            None => {
+                let w = m.width_m.ok_or_else(|| Error::invalid("map.width_m", "missing (needed without an image)"))?;
+                let h =
+                    m.height_m.ok_or_else(|| Error::invalid("map.height_m", "missing (needed without an image)"))?;
+                OccupancyGrid::from_shapes(
+                    origin,
+                    cell,
+                    cells("map.width_m", w, cell)?,
+                    cells("map.height_m", h, cell)?,
+                    &shapes,
+                )?
+            }
+        };
+        let t = Instant::now();
+        let sdf = Arc::new(SignedDistanceField::from_grid(&grid));
+        let sdf_ms = t.elapsed().as_secs_f64() * 1e3;
+
+        let mut settings = PlannerSettings::default();
+        let p = &f.planner;
+        settings.total_time_s = p.total_time_s.unwrap_or(settings.total_time_s);
+        settings.intervals = p.intervals.unwrap_or(settings.intervals);
+        settings.interpolation_points = p.interpolation_points.unwrap_or(settings.interpolation_points);
+        settings.qc = p.qc.unwrap_or(settings.qc);
+        settings.boundary_sigma = p.boundary_sigma.unwrap_or(settings.boundary_sigma);
+        settings.obstacle_sigma = p.obstacle_sigma.unwrap_or(settings.obstacle_sigma);
+        settings.safety_distance_m = p.safety_distance_m.unwrap_or(settings.safety_distance_m);
+        settings.dense_points_per_interval = p.dense_points_per_interval.unwrap_or(settings.dense_points_per_interval);
+        settings.lm.lambda_initial = p.lm_lambda_initial.unwrap_or(settings.lm.lambda_initial);
+        settings.lm.relative_error_tol = p.lm_relative_error_tol.unwrap_or(settings.lm.relative_error_tol);
+        settings.lm.max_iterations = p.lm_max_iterations.unwrap_or(settings.lm.max_iterations);
+        settings.validate()?;
+        for (field, v) in [
+            ("planner.lm_lambda_initial", settings.lm.lambda_initial),
+            ("planner.lm_relative_error_tol", settings.lm.relative_error_tol),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::invalid(field, format!("must be finite and not negative, got {v}")));
+            }
+        }
+
+        let mut body = ShipBody { circles: Vec::new() };
+        for (i, c) in f.body.iter().enumerate() {
+            let field = |n: &str| format!("body[{i}].{n}");
+            let r = finite(&field("radius_m"), c.radius_m)?;
+            if r < 0.0 {
+                return Err(Error::invalid(field("radius_m"), format!("must not be negative, got {r}")));
+            }
+            body.circles.push(BodyCircle {
+                forward_m: finite(&field("forward_m"), c.forward_m)?,
+                left_m: finite(&field("left_m"), c.left_m)?,
+                radius_m: r,
+            });
+        }
+        if body.circles.is_empty() {
+            body = ShipBody::default();
+        }
+
+        let state = |name: &str, s: &StateSpec| -> Result<Vector4<f64>, Error> {
+            let x = Vector4::new(
+                finite(&format!("{name}.x_m"), s.x_m)?,
+                finite(&format!("{name}.y_m"), s.y_m)?,
+                finite(&format!("{name}.vx_mps"), s.vx_mps)?,
+                finite(&format!("{name}.vy_mps"), s.vy_mps)?,
+            );
+            let (lo, hi) = (sdf.origin(), sdf.extent());
+            if x[0] < lo.x || x[0] > hi.x || x[1] < lo.y || x[1] > hi.y {
+                return Err(Error::invalid(
+                    name,
+                    format!("({}, {}) is outside the map [{}, {}] × [{}, {}] m", x[0], x[1], lo.x, hi.x, lo.y, hi.y),
+                ));
+            }
+            let d = sdf.value(&Vector2::new(x[0], x[1]));
+            if d <= 0.0 {
+                return Err(Error::invalid(
+                    name,
+                    format!("({}, {}) is on land (signed distance {d:.2} m)", x[0], x[1]),
+                ));
+            }
+            Ok(x)
+        };
+        let start = state("start", &f.start)?;
+        let goal = state("goal", &f.goal)?;
+        Ok(Scenario {
+            name: f.name.clone().unwrap_or_else(|| default_name.to_string()),
+            grid,
+            problem: Problem { sdf, body, start, goal },
+            settings,
+            sdf_ms,
+        })
+    }
+}
+
+/// The scenario files of a folder, sorted.
+pub fn scenario_files(dir: &Path) -> Result<Vec<PathBuf>, Error> {
+    let rd =
+        std::fs::read_dir(dir).map_err(|e| Error::Io { path: dir.display().to_string(), message: e.to_string() })?;
+    let mut v: Vec<PathBuf> =
+        rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
+    v.sort();
+    Ok(v)
+}

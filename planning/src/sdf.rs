@@ -1,0 +1,220 @@
+//! Signed distance fields: an exact Euclidean distance transform (Felzenszwalb and Huttenlocher,
+//! linear time) of the land and of the water, `d = D − D̄` in metres (paper eq. 11), with bilinear
+//! value and gradient.
+//!
+//! `D` is the distance from a cell centre to the nearest land cell centre (zero on land), `D̄` the
+//! distance to the nearest water cell centre (zero on water), as gpmp2's `signedDistanceField2D`
+//! computes them: water next to land is one cell from it, land next to water minus one cell.
+//!
+//! Queries are defined everywhere. Inside the grid (`origin` to `origin + (n − 1) · cell`, edges
+//! included) the field is bilinear in the cell containing the point (the top and right edges use the
+//! last cell, not one past it). Outside, the point is clamped to the grid and the distance it lies
+//! beyond is subtracted, `d(p) = d(clamp(p)) − ‖p − clamp(p)‖`, so leaving the map costs like
+//! approaching land and the planner is pushed back; the field stays continuous and finite.
+
+use nalgebra::Vector2;
+
+use crate::Error;
+use crate::map::OccupancyGrid;
+
+/// Distance used for `D` when a map has no land at all (gpmp2's examples use the same 1000 m).
+pub const NO_LAND_DISTANCE_M: f64 = 1000.0;
+
+/// A signed distance field on a grid: positive over water, negative over land, in metres.
+///
+/// ```
+/// use planning::map::{OccupancyGrid, Shape};
+/// use planning::sdf::SignedDistanceField;
+/// use nalgebra::Vector2;
+/// let island = Shape::Circle { centre: Vector2::new(20.0, 20.0), radius: 5.0 };
+/// let grid = OccupancyGrid::from_shapes(Vector2::zeros(), 1.0, 40, 40, &[island])?;
+/// let sdf = SignedDistanceField::from_grid(&grid);
+/// let (d, g) = sdf.value_and_gradient(&Vector2::new(30.0, 20.0));
+/// assert!((d - 5.0).abs() < 0.1 && g.x > 0.9); // 5 m off the shore, distance grows eastwards
+/// assert!(sdf.value(&Vector2::new(20.0, 20.0)) < -4.0); // inside the island
+/// # Ok::<(), planning::Error>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct SignedDistanceField {
+    origin: Vector2<f64>,
+    cell: f64,
+    rows: usize,
+    cols: usize,
+    data: Vec<f64>,
+}
+
+/// One-dimensional squared distance transform of `f` into `d` (Felzenszwalb & Huttenlocher 2012):
+/// `d[q] = min_p (q − p)² + f[p]` over the finite `f[p]`, as the lower envelope of parabolas; `v`
+/// holds the envelope's parabola positions and `z` its boundaries (length `n + 1`).
+fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
+    let mut k: Option<usize> = None;
+    for (q, &fq) in f.iter().enumerate() {
+        if !fq.is_finite() {
+            continue;
+        }
+        loop {
+            let Some(kk) = k else {
+                k = Some(0);
+                v[0] = q;
+                z[0] = f64::NEG_INFINITY;
+                z[1] = f64::INFINITY;
+                break;
+            };
+            let p = v[kk];
+            let s = ((fq + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q - p) as f64);
+            if s <= z[kk] {
+                // the new parabola hides the last one: drop it (z[0] = −∞, so k never underflows)
+                k = kk.checked_sub(1);
+                continue;
+            }
+            v[kk + 1] = q;
+            z[kk + 1] = s;
+            z[kk + 2] = f64::INFINITY;
+            k = Some(kk + 1);
+            break;
+        }
+    }
+    if k.is_none() {
+        d.fill(f64::INFINITY);
+        return;
+    }
+    let mut j = 0;
+    for (q, dq) in d.iter_mut().enumerate() {
+        while z[j + 1] < q as f64 {
+            j += 1;
+        }
+        let p = v[j];
+        *dq = (q as f64 - p as f64).powi(2) + f[p];
+    }
+}
+
+/// Squared Euclidean distance (in cells) from every cell to the nearest cell where `site` is true.
+fn squared_edt(rows: usize, cols: usize, site: impl Fn(usize) -> bool) -> Vec<f64> {
+    let mut g: Vec<f64> = (0..rows * cols).map(|i| if site(i) { 0.0 } else { f64::INFINITY }).collect();
+    let n = rows.max(cols);
+    let (mut f, mut d) = (vec![0.0; n], vec![0.0; n]);
+    let (mut v, mut z) = (vec![0usize; n], vec![0.0; n + 2]);
+    // along x (within each row)
+    for r in 0..rows {
+        let row = &mut g[r * cols..(r + 1) * cols];
+        f[..cols].copy_from_slice(row);
+        edt_1d(&f[..cols], &mut d[..cols], &mut v, &mut z);
+        row.copy_from_slice(&d[..cols]);
+    }
+    // along y (within each column)
+    for c in 0..cols {
+        for r in 0..rows {
+            f[r] = g[r * cols + c];
+        }
+        edt_1d(&f[..rows], &mut d[..rows], &mut v, &mut z);
+        for r in 0..rows {
+            g[r * cols + c] = d[r];
+        }
+    }
+    g
+}
+
+impl SignedDistanceField {
+    /// The field of an occupancy grid, in linear time.
+    pub fn from_grid(grid: &OccupancyGrid) -> SignedDistanceField {
+        let (rows, cols, cell) = (grid.rows(), grid.cols(), grid.cell());
+        let occ = grid.cells();
+        let to_land = squared_edt(rows, cols, |i| occ[i]);
+        let to_water = squared_edt(rows, cols, |i| !occ[i]);
+        let data = to_land
+            .iter()
+            .zip(&to_water)
+            .map(|(&dl, &dw)| {
+                let d = if dl.is_finite() { dl.sqrt() * cell } else { NO_LAND_DISTANCE_M };
+                let dbar = if dw.is_finite() { dw.sqrt() * cell } else { 0.0 };
+                d - dbar
+            })
+            .collect();
+        SignedDistanceField { origin: grid.origin(), cell, rows, cols, data }
+    }
+
+    /// A field from raw values (metres), row-major with `rows` rows along y.
+    pub fn from_data(origin: Vector2<f64>, cell: f64, rows: usize, cols: usize, data: Vec<f64>) -> Result<Self, Error> {
+        if !(cell.is_finite() && cell > 0.0) {
+            return Err(Error::invalid("cell", format!("must be positive and finite, got {cell}")));
+        }
+        if rows < 2 || cols < 2 || data.len() != rows * cols {
+            return Err(Error::invalid(
+                "data",
+                format!("{} values for {rows} × {cols} (at least 2 × 2) cells", data.len()),
+            ));
+        }
+        if !data.iter().chain(origin.iter()).all(|v| v.is_finite()) {
+            return Err(Error::invalid("data", "every value and the origin must be finite"));
+        }
+        Ok(SignedDistanceField { origin, cell, rows, cols, data })
+    }
+
+    /// Rows (along y).
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+    /// Columns (along x).
+    pub fn cols(&self) -> usize {
+        self.cols
+    }
+    /// Cell size in metres.
+    pub fn cell(&self) -> f64 {
+        self.cell
+    }
+    /// Centre of cell (0, 0).
+    pub fn origin(&self) -> Vector2<f64> {
+        self.origin
+    }
+    /// The value at cell `(row, col)`.
+    pub fn at(&self, row: usize, col: usize) -> f64 {
+        self.data[row * self.cols + col]
+    }
+    /// The far corner of the grid (centre of the last cell).
+    pub fn extent(&self) -> Vector2<f64> {
+        self.origin + Vector2::new((self.cols - 1) as f64, (self.rows - 1) as f64) * self.cell
+    }
+
+    /// The signed distance at `p`.
+    pub fn value(&self, p: &Vector2<f64>) -> f64 {
+        self.value_and_gradient(p).0
+    }
+
+    /// The signed distance at `p` and its gradient `(∂d/∂x, ∂d/∂y)`.
+    pub fn value_and_gradient(&self, p: &Vector2<f64>) -> (f64, Vector2<f64>) {
+        let hi = self.extent();
+        let q = Vector2::new(p.x.clamp(self.origin.x, hi.x), p.y.clamp(self.origin.y, hi.y));
+        let (d, g) = self.bilinear(&q);
+        let out = p - q;
+        let beyond = out.norm();
+        if beyond == 0.0 {
+            return (d, g);
+        }
+        // outside: subtract the distance beyond the border; the clamped directions take the
+        // outward derivative −(p − q)/‖p − q‖, the others keep the field's own.
+        let mut grad = -out / beyond;
+        if out.x == 0.0 {
+            grad.x += g.x;
+        }
+        if out.y == 0.0 {
+            grad.y += g.y;
+        }
+        (d - beyond, grad)
+    }
+
+    fn bilinear(&self, p: &Vector2<f64>) -> (f64, Vector2<f64>) {
+        let fx = (p.x - self.origin.x) / self.cell;
+        let fy = (p.y - self.origin.y) / self.cell;
+        let c0 = (fx.floor().max(0.0) as usize).min(self.cols - 2);
+        let r0 = (fy.floor().max(0.0) as usize).min(self.rows - 2);
+        let (tx, ty) = (fx - c0 as f64, fy - r0 as f64);
+        let v00 = self.at(r0, c0);
+        let v01 = self.at(r0, c0 + 1);
+        let v10 = self.at(r0 + 1, c0);
+        let v11 = self.at(r0 + 1, c0 + 1);
+        let value = (1.0 - ty) * ((1.0 - tx) * v00 + tx * v01) + ty * ((1.0 - tx) * v10 + tx * v11);
+        let gx = ((1.0 - ty) * (v01 - v00) + ty * (v11 - v10)) / self.cell;
+        let gy = ((1.0 - tx) * (v10 - v00) + tx * (v11 - v01)) / self.cell;
+        (value, Vector2::new(gx, gy))
+    }
+}

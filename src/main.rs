@@ -26,6 +26,9 @@ enum Command {
         /// Write the dense trajectory as CSV (t,x,y,vx,vy).
         #[arg(long)]
         csv: Option<PathBuf>,
+        /// Draw the map, its signed distance field and the trajectory (.png or .svg).
+        #[arg(long)]
+        plot: Option<PathBuf>,
     },
     /// Optimise a 2-D pose graph (g2o VERTEX_SE2 / EDGE_SE2) from its initial guess.
     G2o {
@@ -139,7 +142,7 @@ fn run_g2o(a: G2oArgs<'_>) -> Result<(), String> {
     Ok(())
 }
 
-fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>) -> Result<(), String> {
+fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>, plot: Option<&PathBuf>) -> Result<(), String> {
     let scenario = planning::scenario::Scenario::load(path).map_err(|e| e.to_string())?;
     let mut planner = planning::planner::Planner::new(scenario.settings.clone()).map_err(|e| e.to_string())?;
     let mut plan = planner.plan(&scenario.problem, None).map_err(|e| e.to_string())?;
@@ -150,6 +153,15 @@ fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>) -> Result<(), Str
             text.push_str(&format!("{t},{},{},{},{}\n", x[0], x[1], x[2], x[3]));
         }
         std::fs::write(csv, text).map_err(|e| format!("{}: {e}", csv.display()))?;
+    }
+    if let Some(file) = plot {
+        let input = planning::plot::PlotInput {
+            title: format!("{}: D-GPMP2 plan", scenario.name),
+            sdf: &scenario.problem.sdf,
+            plan: &plan,
+            safety_distance_m: scenario.settings.safety_distance_m,
+        };
+        planning::plot::plot_plan(file, &input).map_err(|e| e.to_string())?;
     }
     let t = &plan.timings;
     if json {
@@ -187,7 +199,7 @@ fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>) -> Result<(), Str
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let res = match &cli.command {
-        Command::Plan { scenario, json, csv } => run_plan(scenario, *json, csv.as_ref()),
+        Command::Plan { scenario, json, csv, plot } => run_plan(scenario, *json, csv.as_ref(), plot.as_ref()),
         Command::G2o { file, optimizer, out, json, anchor_sigma, init } => run_g2o(G2oArgs {
             file,
             optimizer: *optimizer,

@@ -15,6 +15,7 @@
 pub mod map;
 pub mod obstacle;
 pub mod planner;
+pub mod plot;
 pub mod scenario;
 pub mod sdf;
 

@@ -46,7 +46,7 @@ pub struct SignedDistanceField {
 /// One-dimensional squared distance transform of `f` into `d` (Felzenszwalb & Huttenlocher 2012):
 /// `d[q] = min_p (q − p)² + f[p]` over the finite `f[p]`, as the lower envelope of parabolas; `v`
 /// holds the envelope's parabola positions and `z` its boundaries (length `n + 1`).
-fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
+fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64], half_inv: &[f64]) {
     let mut k: Option<usize> = None;
     for (q, &fq) in f.iter().enumerate() {
         if !fq.is_finite() {
@@ -61,7 +61,8 @@ fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
                 break;
             };
             let p = v[kk];
-            let s = ((fq + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q - p) as f64);
+            // intersection of the parabolas from p and q; half_inv[k] = 1/(2k) avoids a division
+            let s = ((fq + (q * q) as f64) - (f[p] + (p * p) as f64)) * half_inv[q - p];
             if s <= z[kk] {
                 // the new parabola hides the last one: drop it (z[0] = −∞, so k never underflows)
                 k = kk.checked_sub(1);
@@ -88,28 +89,33 @@ fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
     }
 }
 
-/// Squared Euclidean distance (in cells) from every cell to the nearest cell where `site` is true.
+/// Squared Euclidean distance (in cells) from every cell to the nearest cell where `site` is true,
+/// returned column-major (`[c * rows + r]`). First pass: the exact 1-D distance along each row by a
+/// forward and a backward sweep (a binary image needs no parabolas there); second pass: the lower
+/// envelope of parabolas along each column, on contiguous column copies.
 fn squared_edt(rows: usize, cols: usize, site: impl Fn(usize) -> bool) -> Vec<f64> {
-    let mut g: Vec<f64> = (0..rows * cols).map(|i| if site(i) { 0.0 } else { f64::INFINITY }).collect();
-    let n = rows.max(cols);
-    let (mut f, mut d) = (vec![0.0; n], vec![0.0; n]);
-    let (mut v, mut z) = (vec![0usize; n], vec![0.0; n + 2]);
-    // along x (within each row)
+    const INF: f64 = f64::INFINITY;
+    // row pass, written transposed (column-major) so the column pass reads contiguous memory
+    let mut g = vec![INF; rows * cols];
+    let mut line = vec![INF; cols];
     for r in 0..rows {
-        let row = &mut g[r * cols..(r + 1) * cols];
-        f[..cols].copy_from_slice(row);
-        edt_1d(&f[..cols], &mut d[..cols], &mut v, &mut z);
-        row.copy_from_slice(&d[..cols]);
+        let mut d = INF;
+        for c in 0..cols {
+            d = if site(r * cols + c) { 0.0 } else { d + 1.0 };
+            line[c] = d;
+        }
+        let mut d = INF;
+        for c in (0..cols).rev() {
+            d = if line[c] == 0.0 { 0.0 } else { d + 1.0 };
+            let v = line[c].min(d);
+            g[c * rows + r] = v * v;
+        }
     }
-    // along y (within each column)
-    for c in 0..cols {
-        for r in 0..rows {
-            f[r] = g[r * cols + c];
-        }
-        edt_1d(&f[..rows], &mut d[..rows], &mut v, &mut z);
-        for r in 0..rows {
-            g[r * cols + c] = d[r];
-        }
+    let (mut d, mut v, mut z) = (vec![0.0; rows], vec![0usize; rows], vec![0.0; rows + 2]);
+    let half_inv: Vec<f64> = (0..rows).map(|k| if k == 0 { 0.0 } else { 0.5 / k as f64 }).collect();
+    for col in g.chunks_exact_mut(rows) {
+        edt_1d(col, &mut d, &mut v, &mut z, &half_inv);
+        col.copy_from_slice(&d);
     }
     g
 }
@@ -119,17 +125,28 @@ impl SignedDistanceField {
     pub fn from_grid(grid: &OccupancyGrid) -> SignedDistanceField {
         let (rows, cols, cell) = (grid.rows(), grid.cols(), grid.cell());
         let occ = grid.cells();
-        let to_land = squared_edt(rows, cols, |i| occ[i]);
-        let to_water = squared_edt(rows, cols, |i| !occ[i]);
-        let data = to_land
-            .iter()
-            .zip(&to_water)
-            .map(|(&dl, &dw)| {
-                let d = if dl.is_finite() { dl.sqrt() * cell } else { NO_LAND_DISTANCE_M };
-                let dbar = if dw.is_finite() { dw.sqrt() * cell } else { 0.0 };
-                d - dbar
-            })
-            .collect();
+        // the two transforms are independent: one on each of two threads
+        let (to_land, to_water) = std::thread::scope(|scope| {
+            let water = scope.spawn(|| squared_edt(rows, cols, |i| !occ[i]));
+            let land = squared_edt(rows, cols, |i| occ[i]);
+            // ok: the closure cannot panic on a well-formed grid (indices are in range by construction)
+            (land, water.join().expect("distance transform thread"))
+        });
+        // both transforms are column-major: combine tile by tile into the row-major field
+        let mut data = vec![0.0; rows * cols];
+        const TILE: usize = 64;
+        for r0 in (0..rows).step_by(TILE) {
+            for c0 in (0..cols).step_by(TILE) {
+                for c in c0..(c0 + TILE).min(cols) {
+                    for r in r0..(r0 + TILE).min(rows) {
+                        let (dl, dw) = (to_land[c * rows + r], to_water[c * rows + r]);
+                        let d = if dl.is_finite() { dl.sqrt() * cell } else { NO_LAND_DISTANCE_M };
+                        let dbar = if dw.is_finite() { dw.sqrt() * cell } else { 0.0 };
+                        data[r * cols + c] = d - dbar;
+                    }
+                }
+            }
+        }
         SignedDistanceField { origin: grid.origin(), cell, rows, cols, data }
     }
 

@@ -1,0 +1,98 @@
+//! The planner against the C++ gpmp2 anchor (`../shared/data/anchors/README.md`, measured on this
+//! kind of machine): SDF construction on the 500 × 500 P2 map, graph build + optimisation of P1 and
+//! P2 (a fresh planner each time, as gpmp2's batch planner), and a warm-started re-plan of P2 that
+//! reuses the graph structure and symbolic factorisation (the receding-horizon case). Prints the
+//! medians and the ratios against the anchor's numbers.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use planning::planner::Planner;
+use planning::scenario::Scenario;
+use planning::sdf::SignedDistanceField;
+
+/// gpmp2's medians, ms: SDF (exact EDT in C++), P1 build + LM, P2 build + LM.
+const ANCHOR_SDF_MS: f64 = 7.4;
+const ANCHOR_P1_MS: f64 = 0.77 + 3.75;
+const ANCHOR_P2_MS: f64 = 19.0 + 7.27;
+
+fn load(name: &str) -> Scenario {
+    Scenario::load(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/anchors").join(name))
+        .expect("anchor scenario")
+}
+
+fn median_ms(mut f: impl FnMut(), runs: usize) -> f64 {
+    let mut t: Vec<f64> = (0..runs)
+        .map(|_| {
+            let s = Instant::now();
+            f();
+            s.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    t[runs / 2]
+}
+
+fn bench(c: &mut Criterion) {
+    let p1 = load("p1.toml");
+    let p2 = load("p2.toml");
+    let mut group = c.benchmark_group("planning");
+    group.measurement_time(Duration::from_secs(4));
+    group.bench_function("sdf_500x500", |b| b.iter(|| SignedDistanceField::from_grid(&p2.grid)));
+    group.bench_function("p1_build_and_optimise", |b| {
+        b.iter(|| Planner::new(p1.settings.clone()).expect("settings").plan(&p1.problem, None).expect("plan"))
+    });
+    group.bench_function("p2_build_and_optimise", |b| {
+        b.iter(|| Planner::new(p2.settings.clone()).expect("settings").plan(&p2.problem, None).expect("plan"))
+    });
+    let mut replanner = Planner::new(p2.settings.clone()).expect("settings");
+    let first = replanner.plan(&p2.problem, None).expect("plan");
+    group.bench_function("p2_replan_warm_start", |b| {
+        b.iter(|| replanner.plan(&p2.problem, Some(&first.support)).expect("plan"))
+    });
+    group.finish();
+
+    let sdf = median_ms(|| drop(SignedDistanceField::from_grid(&p2.grid)), 51);
+    let phase = |s: &Scenario| {
+        let mut plans = Vec::new();
+        let ms = median_ms(
+            || plans.push(Planner::new(s.settings.clone()).expect("settings").plan(&s.problem, None).expect("plan")),
+            51,
+        );
+        (ms, plans.pop().expect("plan"))
+    };
+    let (p1_ms, p1_plan) = phase(&p1);
+    let (p2_ms, p2_plan) = phase(&p2);
+    let replan = median_ms(|| drop(replanner.plan(&p2.problem, Some(&first.support)).expect("plan")), 51);
+    println!("\nplanner against the gpmp2 anchor (median of 51, ms):");
+    println!("{:<34} {:>9} {:>9} {:>12}", "", "ours", "gpmp2", "gpmp2/ours");
+    println!("{:<34} {:>9.3} {:>9.3} {:>12.1}", "SDF 500 x 500", sdf, ANCHOR_SDF_MS, ANCHOR_SDF_MS / sdf);
+    println!(
+        "{:<34} {:>9.3} {:>9.3} {:>12.1}",
+        "P1 build + optimise (whole plan)",
+        p1_ms,
+        ANCHOR_P1_MS,
+        ANCHOR_P1_MS / p1_ms
+    );
+    println!(
+        "{:<34} {:>9.3} {:>9.3} {:>12.1}",
+        "P2 build + optimise (whole plan)",
+        p2_ms,
+        ANCHOR_P2_MS,
+        ANCHOR_P2_MS / p2_ms
+    );
+    println!("{:<34} {:>9.3} {:>9} {:>12}", "P2 re-plan, warm start", replan, "-", "-");
+    println!(
+        "P1: {} iterations, error {:.7} (gpmp2 6, 21.6000009); P2: {} iterations, error {:.5}, path {:.1} m, clearance {:.3} m (gpmp2 8, 4.52412, 195.6 m, 19.955 m)",
+        p1_plan.iterations,
+        p1_plan.final_error,
+        p2_plan.iterations,
+        p2_plan.final_error,
+        p2_plan.path_length_m,
+        p2_plan.min_clearance_m
+    );
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -100,9 +100,9 @@ fn squared_edt(rows: usize, cols: usize, site: impl Fn(usize) -> bool) -> Vec<f6
     let mut line = vec![INF; cols];
     for r in 0..rows {
         let mut d = INF;
-        for c in 0..cols {
+        for (c, l) in line.iter_mut().enumerate() {
             d = if site(r * cols + c) { 0.0 } else { d + 1.0 };
-            line[c] = d;
+            *l = d;
         }
         let mut d = INF;
         for c in (0..cols).rev() {

@@ -100,13 +100,13 @@ impl Ordering {
 /// where each of its Jacobian block products lands.
 #[derive(Debug, Clone)]
 pub struct HessianPattern {
-    /// Ordering positions of each factor's keys, flattened (`factor_start[f]..factor_start[f+1]`).
-    factor_vars: Vec<u32>,
-    factor_start: Vec<usize>,
-    /// For each factor, for each key pair `(a, b)`, `a < b` in the factor: the row offset of the
-    /// block inside its block column (past the diagonal block), flattened (`pair_start[f]..`).
-    pair_acc: Vec<usize>,
-    pair_start: Vec<usize>,
+    /// For each factor, every lower-triangle entry of `H` it touches: (Jacobian column, Jacobian
+    /// column, position in the values of `H`), flattened (`entry_start[f]..entry_start[f + 1]`).
+    entries: Vec<(u32, u32, usize)>,
+    entry_start: Vec<usize>,
+    /// For each factor, the position in `g` of each Jacobian column, flattened (`factor_col_start`).
+    gpos: Vec<usize>,
+    factor_col_start: Vec<usize>,
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
     /// Block-level neighbours `(rows > col)` of each block column, for the block AMD.
@@ -196,6 +196,46 @@ impl HessianPattern {
                 upper[r as usize].push(c);
             }
         }
+        // Where each factor's Jacobian products land: positions of lower-triangle entries of H.
+        // Block (row var, col var) entry (r, c) is at col_ptr[o_col + c] + (d_col − c) + acc + r
+        // (past the diagonal block's lower part); diagonal entries (r ≥ c) at col_ptr[o + c] + r − c.
+        let mut entries = Vec::new();
+        let mut entry_start = vec![0];
+        let mut gpos = Vec::new();
+        let mut factor_col_start = vec![0];
+        for f in 0..factors.len() {
+            let vars = &factor_vars[factor_start[f]..factor_start[f + 1]];
+            let pairs = &pair_acc[pair_start[f]..pair_start[f + 1]];
+            let mut pair = 0;
+            let mut ca = 0;
+            for (i, &va) in vars.iter().enumerate() {
+                let (oa, da) = (ordering.offset_at(va as usize), ordering.dim_at(va as usize));
+                gpos.extend(oa..oa + da);
+                for c in 0..da {
+                    for r in c..da {
+                        entries.push(((ca + r) as u32, (ca + c) as u32, col_ptr[oa + c] + r - c));
+                    }
+                }
+                let mut cb = ca + da;
+                for &vb in &vars[i + 1..] {
+                    let db = ordering.dim_at(vb as usize);
+                    let acc = pairs[pair];
+                    pair += 1;
+                    let (cr, dr, vc, cc, dc) = if vb > va { (cb, db, va, ca, da) } else { (ca, da, vb, cb, db) };
+                    let oc = ordering.offset_at(vc as usize);
+                    for c in 0..dc {
+                        let base = col_ptr[oc + c] + (dc - c) + acc;
+                        for r in 0..dr {
+                            entries.push(((cr + r) as u32, (cc + c) as u32, base + r));
+                        }
+                    }
+                    cb += db;
+                }
+                ca += da;
+            }
+            entry_start.push(entries.len());
+            factor_col_start.push(gpos.len());
+        }
         // faer's AMD reads the upper triangle: block column j lists rows i ≤ j.
         let mut block_col_ptr = vec![0];
         let mut block_row_idx = Vec::new();
@@ -205,10 +245,10 @@ impl HessianPattern {
             block_col_ptr.push(block_row_idx.len());
         }
         Ok(HessianPattern {
-            factor_vars,
-            factor_start,
-            pair_acc,
-            pair_start,
+            entries,
+            entry_start,
+            gpos,
+            factor_col_start,
             col_ptr,
             row_idx,
             block_col_ptr,
@@ -241,54 +281,26 @@ impl HessianPattern {
 
     /// Adds one factor's whitened `Jᵀ J` and `Jᵀ e` into `h` (lower values) and `g`.
     /// `jac` is column-major with `m` rows, blocks in the factor's key order.
-    #[allow(clippy::too_many_arguments)] // the pieces of one scatter: indices, block, targets
-    pub(crate) fn scatter(
-        &self,
-        f: usize,
-        ordering: &Ordering,
-        m: usize,
-        e: &[f64],
-        jac: &[f64],
-        h: &mut [f64],
-        g: &mut [f64],
-    ) {
-        let vars = &self.factor_vars[self.factor_start[f]..self.factor_start[f + 1]];
-        let pairs = &self.pair_acc[self.pair_start[f]..self.pair_start[f + 1]];
+    pub(crate) fn scatter(&self, f: usize, m: usize, e: &[f64], jac: &[f64], h: &mut [f64], g: &mut [f64]) {
+        let cols = &self.gpos[self.factor_col_start[f]..self.factor_col_start[f + 1]];
+        let entries = &self.entries[self.entry_start[f]..self.entry_start[f + 1]];
+        if m == 1 {
+            // one error row (obstacle factors): H += jᵀj, g += jᵀe as plain products
+            for (c, &p) in cols.iter().enumerate() {
+                g[p] += jac[c] * e[0];
+            }
+            for &(a, b, p) in entries {
+                h[p] += jac[a as usize] * jac[b as usize];
+            }
+            return;
+        }
         let col = |c: usize| &jac[c * m..(c + 1) * m];
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-        let mut ca = 0;
-        let mut pair = 0;
-        for (i, &va) in vars.iter().enumerate() {
-            let (oa, da) = (ordering.offset_at(va as usize), ordering.dim_at(va as usize));
-            for r in 0..da {
-                g[oa + r] += dot(col(ca + r), e);
-            }
-            // diagonal block, lower part: entry (r, c), r ≥ c, at col_ptr[oa + c] + (r − c)
-            for c in 0..da {
-                let base = self.col_ptr[oa + c];
-                let jc = col(ca + c);
-                for r in c..da {
-                    h[base + r - c] += dot(col(ca + r), jc);
-                }
-            }
-            let mut cb = ca + da;
-            for &vb in &vars[i + 1..] {
-                let db = ordering.dim_at(vb as usize);
-                let acc = pairs[pair];
-                pair += 1;
-                // block (row var, col var) = the later and the earlier in the ordering
-                let (cr, dr, vc, cc, dc) = if vb > va { (cb, db, va, ca, da) } else { (ca, da, vb, cb, db) };
-                let oc = ordering.offset_at(vc as usize);
-                for c in 0..dc {
-                    let base = self.col_ptr[oc + c] + (dc - c) + acc;
-                    let jc = col(cc + c);
-                    for r in 0..dr {
-                        h[base + r] += dot(col(cr + r), jc);
-                    }
-                }
-                cb += db;
-            }
-            ca += da;
+        for (c, &p) in cols.iter().enumerate() {
+            g[p] += dot(col(c), e);
+        }
+        for &(a, b, p) in entries {
+            h[p] += dot(col(a as usize), col(b as usize));
         }
     }
 

@@ -183,7 +183,7 @@ impl Workspace {
             f.evaluate(values, e, Some(jac))?;
             check_finite(i, f.as_ref(), e, jac)?;
             total += f.noise_model().whiten_system(e, jac);
-            self.pattern.scatter(i, &self.ordering, m, e, jac, &mut self.h, &mut self.g);
+            self.pattern.scatter(i, m, e, jac, &mut self.h, &mut self.g);
         }
         Ok(total)
     }

@@ -174,7 +174,18 @@ fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>, plot: Option<&Pat
             "final_error": plan.final_error,
             "converged": plan.converged,
             "support_states": plan.support.len(),
-            "timings_ms": { "sdf": t.sdf_ms, "graph": t.graph_ms, "optimize": t.optimize_ms, "total": t.total_ms + t.sdf_ms },
+            "targets": plan.targets.iter().map(|r| serde_json::json!({
+                "min_separation_m": r.min_separation_m,
+                "time_of_min_s": r.time_of_min_s,
+                "safe_radius_m": r.safe_radius_m,
+            })).collect::<Vec<_>>(),
+            "timings_ms": {
+                "sdf": t.sdf_ms,
+                "dynamic_model": t.dynamic_model_ms,
+                "graph": t.graph_ms,
+                "optimize": t.optimize_ms,
+                "total": t.total_ms + t.sdf_ms,
+            },
         });
         println!("{v}");
     } else {
@@ -187,6 +198,12 @@ fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>, plot: Option<&Pat
             "path {:.2} m, minimum clearance to land {:.2} m (safety distance {:.1} m)",
             plan.path_length_m, plan.min_clearance_m, scenario.settings.safety_distance_m
         );
+        for (k, r) in plan.targets.iter().enumerate() {
+            println!(
+                "target {k}: closest {:.2} m at t = {:.1} s (time-aligned; safe radius {:.1} m)",
+                r.min_separation_m, r.time_of_min_s, r.safe_radius_m
+            );
+        }
         println!(
             "LM: {} iterations, final error {:.4}, converged: {}",
             plan.iterations, plan.final_error, plan.converged

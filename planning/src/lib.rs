@@ -12,6 +12,7 @@
 //! # Ok::<(), planning::Error>(())
 //! ```
 
+pub mod dynamic;
 pub mod map;
 pub mod obstacle;
 pub mod planner;

@@ -13,6 +13,7 @@ use gp::{Cv2, Interpolated};
 use nalgebra::{Vector2, Vector4};
 
 use crate::Error;
+use crate::dynamic::{DynamicModel, DynamicObstacle, Target};
 use crate::obstacle::{ShipBody, StaticObstacle};
 use crate::sdf::SignedDistanceField;
 
@@ -36,6 +37,10 @@ pub struct PlannerSettings {
     pub safety_distance_m: f64,
     /// Points per interval in the dense trajectory (the plan's output and its clearance checks).
     pub dense_points_per_interval: usize,
+    /// Standard deviation of the dynamic-obstacle likelihood (the paper's "likelihood weight").
+    pub dynamic_sigma: f64,
+    /// The dynamic-obstacle model.
+    pub dynamic: DynamicModel,
     /// The optimiser's parameters.
     pub lm: LevenbergMarquardtParams,
 }
@@ -51,6 +56,8 @@ impl Default for PlannerSettings {
             obstacle_sigma: 0.05,
             safety_distance_m: 20.0,
             dense_points_per_interval: 20,
+            dynamic_sigma: 0.05,
+            dynamic: DynamicModel::default(),
             lm: LevenbergMarquardtParams {
                 lambda_initial: 100.0,
                 relative_error_tol: 1e-2,
@@ -75,6 +82,23 @@ impl PlannerSettings {
         pos("planner.qc", self.qc)?;
         pos("planner.boundary_sigma", self.boundary_sigma)?;
         pos("planner.obstacle_sigma", self.obstacle_sigma)?;
+        pos("planner.dynamic_sigma", self.dynamic_sigma)?;
+        let d = &self.dynamic;
+        pos("dynamic_model.zeta", d.zeta)?;
+        pos("dynamic_model.a", d.a)?;
+        for (field, v) in [("dynamic_model.eta", d.eta), ("dynamic_model.b", d.b)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::invalid(field, format!("must be finite and not negative, got {v}")));
+            }
+        }
+        if let crate::dynamic::Prediction::ConstantVelocity { growth_mps } = d.prediction
+            && !(growth_mps.is_finite() && growth_mps >= 0.0)
+        {
+            return Err(Error::invalid(
+                "dynamic_model.growth_mps",
+                format!("must be finite and not negative, got {growth_mps}"),
+            ));
+        }
         if !(self.safety_distance_m.is_finite() && self.safety_distance_m >= 0.0) {
             return Err(Error::invalid(
                 "planner.safety_distance_m",
@@ -103,6 +127,8 @@ pub struct Problem {
     pub start: Vector4<f64>,
     /// Goal state.
     pub goal: Vector4<f64>,
+    /// Target vessels at the start of the plan (constant velocity).
+    pub targets: Vec<Target>,
 }
 
 /// Time spent in each phase, milliseconds (the paper's Table 9).
@@ -110,7 +136,9 @@ pub struct Problem {
 pub struct Timings {
     /// Building the signed distance field (done once per map, reported by whoever built it).
     pub sdf_ms: f64,
-    /// Building the factor graph and the initial values.
+    /// Building the dynamic-obstacle fields of every target at every state's time.
+    pub dynamic_model_ms: f64,
+    /// Building the factor graph and the initial values (including the dynamic model).
     pub graph_ms: f64,
     /// Levenberg-Marquardt.
     pub optimize_ms: f64,
@@ -140,8 +168,30 @@ pub struct Plan {
     pub converged: bool,
     /// Whether the symbolic factorisation of an earlier plan of the same shape was reused.
     pub reused_structure: bool,
+    /// Per target, measured from the dense trajectory against the target's motion at the same times.
+    pub targets: Vec<TargetReport>,
     /// Time per phase.
     pub timings: Timings,
+}
+
+/// How close a plan came to one target, time-aligned: own position at `t` against the target's
+/// constant-velocity position at `t`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TargetReport {
+    /// The smallest distance between the own ship's reference point and the target's, metres.
+    pub min_separation_m: f64,
+    /// When it happened, seconds from the start.
+    pub time_of_min_s: f64,
+    /// The target's safe radius `R`, metres.
+    pub safe_radius_m: f64,
+}
+
+/// The time-aligned closest approach of a dense trajectory to a constant-velocity target.
+pub fn closest_approach(dense: &[(f64, Vector4<f64>)], target: &Target) -> (f64, f64) {
+    dense
+        .iter()
+        .map(|(t, x)| ((Vector2::new(x[0], x[1]) - target.position_at(*t)).norm(), *t))
+        .fold((f64::INFINITY, 0.0), |a, b| if b.0 < a.0 { b } else { a })
 }
 
 /// The GPMP2 planner. It keeps its optimiser between calls, so re-planning a problem of the same
@@ -159,6 +209,7 @@ pub struct Plan {
 ///     body: Default::default(),
 ///     start: Vector4::new(20.0, 50.0, 0.0, 0.0),
 ///     goal: Vector4::new(80.0, 50.0, 0.0, 0.0),
+///     targets: vec![],
 /// };
 /// let settings = PlannerSettings { total_time_s: 10.0, safety_distance_m: 1.0, obstacle_sigma: 0.1, ..Default::default() };
 /// let plan = Planner::new(settings)?.plan(&problem, None)?;
@@ -189,8 +240,13 @@ impl Planner {
         &self.settings
     }
 
-    /// The factor graph of `problem`: priors on start and goal, GP priors, obstacle factors.
+    /// The factor graph of `problem`: priors on start and goal, GP priors, obstacle factors, and
+    /// dynamic-obstacle factors for every target at every support and interpolated state.
     pub fn build_graph(&self, problem: &Problem) -> Result<FactorGraph, Error> {
+        Ok(self.build_graph_timed(problem)?.0)
+    }
+
+    fn build_graph_timed(&self, problem: &Problem) -> Result<(FactorGraph, f64), Error> {
         let s = &self.settings;
         let n = s.intervals;
         let dt = s.total_time_s / n as f64;
@@ -199,26 +255,49 @@ impl Planner {
         g.add(PriorFactor::new(state_key(0), problem.start, boundary.clone())?)?;
         g.add(PriorFactor::new(state_key(n), problem.goal, boundary)?)?;
         let obstacle = NoiseModel::isotropic(1, s.obstacle_sigma)?;
-        let interps = (1..=s.interpolation_points)
-            .map(|j| self.prior.interpolator(dt, j as f64 * dt / (s.interpolation_points + 1) as f64))
-            .collect::<Result<Vec<_>, _>>()?;
+        let dynamic = NoiseModel::isotropic(1, s.dynamic_sigma)?;
+        let taus: Vec<f64> =
+            (1..=s.interpolation_points).map(|j| j as f64 * dt / (s.interpolation_points + 1) as f64).collect();
+        let interps = taus.iter().map(|&tau| self.prior.interpolator(dt, tau)).collect::<Result<Vec<_>, _>>()?;
+        for (k, t) in problem.targets.iter().enumerate() {
+            t.validate(&format!("targets[{k}]"))?;
+        }
+        let mut dynamic_ms = 0.0;
         for i in 0..=n {
+            let ti = i as f64 * dt;
             for c in &problem.body.circles {
                 let f = StaticObstacle::new(problem.sdf.clone(), *c, s.safety_distance_m);
                 g.add(Factor1::new([state_key(i)], obstacle.clone(), f)?)?;
+            }
+            let td = Instant::now();
+            let fields: Vec<_> = problem.targets.iter().map(|t| s.dynamic.field(t, ti)).collect();
+            dynamic_ms += td.elapsed().as_secs_f64() * 1e3;
+            for field in &fields {
+                for c in &problem.body.circles {
+                    g.add(Factor1::new([state_key(i)], dynamic.clone(), DynamicObstacle::new(*field, *c))?)?;
+                }
             }
             if i == n {
                 break;
             }
             g.add(gp::prior_factor(state_key(i), state_key(i + 1), &self.prior, dt)?)?;
-            for it in &interps {
+            for (it, tau) in interps.iter().zip(&taus) {
                 for c in &problem.body.circles {
                     let f = Interpolated::new(StaticObstacle::new(problem.sdf.clone(), *c, s.safety_distance_m), *it);
                     g.add(Factor2::new([state_key(i), state_key(i + 1)], obstacle.clone(), f)?)?;
                 }
+                for t in &problem.targets {
+                    let td = Instant::now();
+                    let field = s.dynamic.field(t, ti + tau);
+                    dynamic_ms += td.elapsed().as_secs_f64() * 1e3;
+                    for c in &problem.body.circles {
+                        let f = Interpolated::new(DynamicObstacle::new(field, *c), *it);
+                        g.add(Factor2::new([state_key(i), state_key(i + 1)], dynamic.clone(), f)?)?;
+                    }
+                }
             }
         }
-        Ok(g)
+        Ok((g, dynamic_ms))
     }
 
     /// The straight line from start to goal at constant velocity `(goal − start) / T`.
@@ -234,7 +313,43 @@ impl Planner {
             .collect()
     }
 
-    /// Plans from `problem.start` to `problem.goal`, from the straight line or from `warm_start`
+    /// The initial guess: the straight line, bent to starboard when it would meet a target.
+    ///
+    /// A Gaussian risk has zero gradient at its centre, so a straight line that meets a target at
+    /// the same time (a head-on or an exactly timed crossing) is a stationary point the optimiser
+    /// cannot leave. When the straight line's time-aligned separation from a (constant-velocity)
+    /// target is below twice its safe radius, the interior states are displaced to starboard of the
+    /// start–goal line by `2R · sin(π t / T)` (and the velocities by its derivative), the side
+    /// COLREG rules 14 and 15 prefer; the optimiser then settles the actual passing distance.
+    pub fn initial_guess(&self, problem: &Problem) -> Vec<Vector4<f64>> {
+        let mut init = self.straight_line(problem);
+        let n = self.settings.intervals;
+        let total = self.settings.total_time_s;
+        let dt = total / n as f64;
+        let samples: Vec<(f64, Vector4<f64>)> = init.iter().enumerate().map(|(i, x)| (i as f64 * dt, *x)).collect();
+        let amplitude = problem
+            .targets
+            .iter()
+            .filter_map(|t| {
+                let r = self.settings.dynamic.safe_radius(t);
+                (closest_approach(&samples, t).0 < 2.0 * r).then_some(2.0 * r)
+            })
+            .fold(0.0, f64::max);
+        let d = position(&problem.goal) - position(&problem.start);
+        if amplitude == 0.0 || d.norm() == 0.0 {
+            return init;
+        }
+        let starboard = Vector2::new(d.y, -d.x) / d.norm();
+        for (i, x) in init.iter_mut().enumerate().take(n).skip(1) {
+            let phase = std::f64::consts::PI * i as f64 / n as f64;
+            let off = starboard * (amplitude * phase.sin());
+            let dv = starboard * (amplitude * std::f64::consts::PI / total * phase.cos());
+            *x += Vector4::new(off.x, off.y, dv.x, dv.y);
+        }
+        init
+    }
+
+    /// Plans from `problem.start` to `problem.goal`, from [`initial_guess`](Planner::initial_guess) or from `warm_start`
     /// (support states of an earlier plan with the same number of intervals).
     pub fn plan(&mut self, problem: &Problem, warm_start: Option<&[Vector4<f64>]>) -> Result<Plan, Error> {
         for (field, v) in [("start", &problem.start), ("goal", &problem.goal)] {
@@ -244,7 +359,7 @@ impl Planner {
         }
         let t0 = Instant::now();
         let n = self.settings.intervals;
-        let graph = self.build_graph(problem)?;
+        let (graph, dynamic_model_ms) = self.build_graph_timed(problem)?;
         let init = match warm_start {
             Some(w) if w.len() == n + 1 => w.to_vec(),
             Some(w) => {
@@ -253,7 +368,7 @@ impl Planner {
                     format!("{} states for {} intervals (needs {})", w.len(), n, n + 1),
                 ));
             }
-            None => self.straight_line(problem),
+            None => self.initial_guess(problem),
         };
         let mut values = Values::new();
         for (i, x) in init.iter().enumerate() {
@@ -270,6 +385,14 @@ impl Planner {
         let path_length_m =
             dense.windows(2).map(|w| (w[1].1.fixed_rows::<2>(0) - w[0].1.fixed_rows::<2>(0)).norm()).sum();
         let min_clearance_m = min_clearance(&problem.sdf, &problem.body, dense.iter().map(|(_, x)| x));
+        let targets = problem
+            .targets
+            .iter()
+            .map(|t| {
+                let (min_separation_m, time_of_min_s) = closest_approach(&dense, t);
+                TargetReport { min_separation_m, time_of_min_s, safe_radius_m: self.settings.dynamic.safe_radius(t) }
+            })
+            .collect();
         let r = solution.report;
         Ok(Plan {
             support_times: (0..=n).map(|i| i as f64 * dt).collect(),
@@ -281,7 +404,14 @@ impl Planner {
             final_error: r.final_error,
             converged: r.stop_reason.converged(),
             reused_structure: r.symbolic_reused,
-            timings: Timings { sdf_ms: 0.0, graph_ms, optimize_ms, total_ms: t0.elapsed().as_secs_f64() * 1e3 },
+            targets,
+            timings: Timings {
+                sdf_ms: 0.0,
+                dynamic_model_ms,
+                graph_ms,
+                optimize_ms,
+                total_ms: t0.elapsed().as_secs_f64() * 1e3,
+            },
         })
     }
 

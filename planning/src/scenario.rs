@@ -28,6 +28,7 @@ use nalgebra::{Vector2, Vector4};
 use serde::Deserialize;
 
 use crate::Error;
+use crate::dynamic::{Normalization, Prediction, Target, TargetSize};
 use crate::map::{OccupancyGrid, Shape};
 use crate::obstacle::{BodyCircle, ShipBody};
 use crate::planner::{PlannerSettings, Problem};
@@ -46,6 +47,38 @@ struct ScenarioFile {
     body: Vec<CircleBody>,
     #[serde(default)]
     planner: PlannerSpec,
+    #[serde(default)]
+    targets: Vec<TargetSpec>,
+    #[serde(default)]
+    dynamic_model: DynamicSpec,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TargetSpec {
+    x_m: f64,
+    y_m: f64,
+    speed_mps: f64,
+    /// Degrees clockwise from north.
+    course_deg: f64,
+    length_m: Option<f64>,
+    width_m: Option<f64>,
+    ais_a_m: Option<f64>,
+    ais_b_m: Option<f64>,
+    ais_c_m: Option<f64>,
+    ais_d_m: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DynamicSpec {
+    zeta: Option<f64>,
+    eta: Option<f64>,
+    a: Option<f64>,
+    b: Option<f64>,
+    normalization: Option<String>,
+    prediction: Option<String>,
+    growth_mps: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -126,6 +159,7 @@ struct PlannerSpec {
     lm_lambda_initial: Option<f64>,
     lm_relative_error_tol: Option<f64>,
     lm_max_iterations: Option<usize>,
+    dynamic_sigma: Option<f64>,
 }
 
 /// A loaded, validated scenario: the map, its SDF, the problem and the planner settings.
@@ -261,6 +295,43 @@ impl Scenario {
         settings.lm.lambda_initial = p.lm_lambda_initial.unwrap_or(settings.lm.lambda_initial);
         settings.lm.relative_error_tol = p.lm_relative_error_tol.unwrap_or(settings.lm.relative_error_tol);
         settings.lm.max_iterations = p.lm_max_iterations.unwrap_or(settings.lm.max_iterations);
+        settings.dynamic_sigma = p.dynamic_sigma.unwrap_or(settings.dynamic_sigma);
+        let dm = &f.dynamic_model;
+        let d = &mut settings.dynamic;
+        d.zeta = dm.zeta.unwrap_or(d.zeta);
+        d.eta = dm.eta.unwrap_or(d.eta);
+        d.a = dm.a.unwrap_or(d.a);
+        d.b = dm.b.unwrap_or(d.b);
+        d.normalization = match dm.normalization.as_deref() {
+            None | Some("unit_peak") => Normalization::UnitPeak,
+            Some("density") => Normalization::Density,
+            Some(other) => {
+                return Err(Error::invalid(
+                    "dynamic_model.normalization",
+                    format!("'{other}' is not one of unit_peak, density"),
+                ));
+            }
+        };
+        d.prediction = match dm.prediction.as_deref() {
+            Some("frozen") => {
+                if dm.growth_mps.is_some() {
+                    return Err(Error::invalid(
+                        "dynamic_model.growth_mps",
+                        "only applies to prediction = \"constant_velocity\"",
+                    ));
+                }
+                Prediction::Frozen
+            }
+            None | Some("constant_velocity") => {
+                Prediction::ConstantVelocity { growth_mps: dm.growth_mps.unwrap_or(0.0) }
+            }
+            Some(other) => {
+                return Err(Error::invalid(
+                    "dynamic_model.prediction",
+                    format!("'{other}' is not one of frozen, constant_velocity"),
+                ));
+            }
+        };
         settings.validate()?;
         for (field, v) in [
             ("planner.lm_lambda_initial", settings.lm.lambda_initial),
@@ -313,10 +384,28 @@ impl Scenario {
         };
         let start = state("start", &f.start)?;
         let goal = state("goal", &f.goal)?;
+        let mut targets = Vec::new();
+        for (i, s) in f.targets.iter().enumerate() {
+            let field = format!("targets[{i}]");
+            let size = match (s.length_m, s.width_m, s.ais_a_m, s.ais_b_m, s.ais_c_m, s.ais_d_m) {
+                (Some(length), Some(width), None, None, None, None) => TargetSize::LengthWidth { length, width },
+                (None, None, Some(a), Some(b), Some(c), Some(d)) => TargetSize::Ais { a, b, c, d },
+                _ => {
+                    return Err(Error::invalid(
+                        format!("{field}.size"),
+                        "give either length_m and width_m, or all of ais_a_m, ais_b_m, ais_c_m, ais_d_m",
+                    ));
+                }
+            };
+            let t =
+                Target { position: Vector2::new(s.x_m, s.y_m), speed_mps: s.speed_mps, course_deg: s.course_deg, size };
+            t.validate(&field)?;
+            targets.push(t);
+        }
         Ok(Scenario {
             name: f.name.clone().unwrap_or_else(|| default_name.to_string()),
             grid,
-            problem: Problem { sdf, body, start, goal },
+            problem: Problem { sdf, body, start, goal, targets },
             settings,
             sdf_ms,
         })

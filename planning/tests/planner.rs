@@ -25,6 +25,7 @@ fn problem(shapes: &[Shape], start: (f64, f64), goal: (f64, f64)) -> Problem {
         body: Default::default(),
         start: Vector4::new(start.0, start.1, 0.0, 0.0),
         goal: Vector4::new(goal.0, goal.1, 0.0, 0.0),
+        targets: vec![],
     }
 }
 

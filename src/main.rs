@@ -160,6 +160,8 @@ fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>, plot: Option<&Pat
             sdf: &scenario.problem.sdf,
             plan: &plan,
             safety_distance_m: scenario.settings.safety_distance_m,
+            targets: &scenario.problem.targets,
+            model: &scenario.settings.dynamic,
         };
         planning::plot::plot_plan(file, &input).map_err(|e| e.to_string())?;
     }

@@ -2,8 +2,6 @@
 //! Levenberg-Marquardt iteration with the cached symbolic factorisation, and heap allocations inside
 //! the iteration loop (counted between per-iteration callbacks; the goal is none).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -11,36 +9,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use factorgraph::testing::chain_problem;
 use factorgraph::{LevenbergMarquardt, LevenbergMarquardtParams};
 
-/// Counts allocations made by threads that opted in (so the test harness's own threads, which may
-/// format output at any moment, are not counted).
-struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-thread_local! {
-    static TRACKED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-fn count() {
-    if TRACKED.try_with(|t| t.get()).unwrap_or(false) {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: factorgraph::testing::CountingAllocator = factorgraph::testing::CountingAllocator;
 
 fn params() -> LevenbergMarquardtParams {
     // fixed work per call: five iterations, never converged early
@@ -70,11 +40,11 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("chain200/lm_5_iterations_whole_call", |b| b.iter(|| lm.optimize(&graph, &values)));
 
-    TRACKED.with(|t| t.set(true));
+    factorgraph::testing::track_allocations();
     let counts = Arc::new(Mutex::new(Vec::with_capacity(64)));
     let sink = counts.clone();
     let mut counted = LevenbergMarquardt::new(params())
-        .with_callback(move |_| sink.lock().expect("lock").push(ALLOCATIONS.load(Ordering::Relaxed)));
+        .with_callback(move |_| sink.lock().expect("lock").push(factorgraph::testing::allocations()));
     counted.optimize(&graph, &values).expect("chain optimises");
     let c = counts.lock().expect("lock");
     let per_iteration: Vec<usize> = c.windows(2).map(|w| w[1] - w[0]).collect();

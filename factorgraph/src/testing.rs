@@ -15,6 +15,10 @@
 //! });
 //! ```
 
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use nalgebra::{DVector, SMatrix, SVector, Vector1, Vector4};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
@@ -113,4 +117,53 @@ pub fn chain_problem(n: u64) -> (FactorGraph, Values) {
         fixed(g.add(Factor1::new([X(i)], NoiseModel::Isotropic { dim: 1, inv_sigma: 2.0 }, ring).expect("ring")));
     }
     (g, v)
+}
+
+/// A global allocator that counts allocations made by threads that opted in with
+/// [`track_allocations`] (so a test harness's own threads, which may format output at any moment,
+/// are not counted). Install it in a test or benchmark binary:
+///
+/// ```ignore
+/// #[global_allocator]
+/// static GLOBAL: factorgraph::testing::CountingAllocator = factorgraph::testing::CountingAllocator;
+/// ```
+pub struct CountingAllocator;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static TRACKED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count_allocation() {
+    if TRACKED.try_with(Cell::get).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+// SAFETY: forwards to the system allocator unchanged; only counts.
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count_allocation();
+        // SAFETY: same contract as the caller's
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count_allocation();
+        // SAFETY: same contract as the caller's
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+/// Counts this thread's allocations from now on (with [`CountingAllocator`] installed).
+pub fn track_allocations() {
+    TRACKED.with(|t| t.set(true));
+}
+
+/// Allocations counted so far by tracked threads.
+pub fn allocations() -> usize {
+    ALLOCATIONS.load(Ordering::Relaxed)
 }

@@ -10,18 +10,18 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn ours(path: &str, runs: usize) -> (f64, usize, f64) {
-    let pg = factorgraph::g2o::PoseGraph2::read(path).expect("readable g2o");
-    let graph = pg.factor_graph(Some(1e-3)).expect("graph");
-    let initial = pg.initial_values().expect("values");
+    let pg = factorgraph::g2o::PoseGraph2::read(path).expect("readable g2o"); // ok: a benchmark tool
+    let graph = pg.factor_graph(Some(1e-3)).expect("graph"); // ok: a benchmark tool
+    let initial = pg.initial_values().expect("values"); // ok: a benchmark tool
     let mut times = Vec::new();
     let mut last = None;
     for _ in 0..runs {
         let t = Instant::now();
-        let s = factorgraph::LevenbergMarquardt::default().optimize(&graph, &initial).expect("converges");
+        let s = factorgraph::LevenbergMarquardt::default().optimize(&graph, &initial).expect("converges"); // ok: a benchmark tool
         times.push(t.elapsed().as_secs_f64());
         last = Some(s.report);
     }
-    let r = last.expect("at least one run");
+    let r = last.expect("at least one run"); // ok: a benchmark tool
     (median(times), r.iterations, r.final_error)
 }
 
@@ -33,7 +33,7 @@ fn factrs_lm(path: &str, runs: usize) -> (f64, f64) {
         let (graph, init) = factrs::utils::load_g20(path);
         let mut opt = factrs::core::LevenMarquardt::new(Default::default(), graph);
         let t = Instant::now();
-        let values = opt.optimize(init).expect("factrs converges");
+        let values = opt.optimize(init).expect("factrs converges"); // ok: a benchmark tool
         times.push(t.elapsed().as_secs_f64());
         error = opt.graph().error(&values);
     }

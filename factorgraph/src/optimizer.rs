@@ -254,8 +254,8 @@ fn prepare<'a>(
         *slot = Some(Workspace::new(graph, values)?);
     }
     let elapsed = t.elapsed();
-    // ok: just filled above
-    Ok((slot.as_mut().expect("workspace"), elapsed, reused))
+    let ws = slot.as_mut().ok_or_else(|| Error::InvalidProblem("internal: no workspace".into()))?;
+    Ok((ws, elapsed, reused))
 }
 
 /// Parameters of [`GaussNewton`] (GTSAM's defaults).

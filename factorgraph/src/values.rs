@@ -81,9 +81,9 @@ impl<T: Variable> Store for TypedStore<T> {
 }
 
 fn downcast<T: Variable>(s: &dyn Store) -> &TypedStore<T> {
-    // ok: stores are only ever paired with the store of the same slot of a Values of the same
-    // structure (checked by `same_structure`), so the types agree.
-    s.as_any().downcast_ref::<TypedStore<T>>().expect("store type mismatch between values of one structure")
+    // Stores are only ever paired with the store of the same slot of a Values of the same
+    // structure (checked by `same_structure` or by comparing TypeIds), so the types agree.
+    s.as_any().downcast_ref::<TypedStore<T>>().expect("store types agree") // ok: invariant above
 }
 
 /// A set of variables, each under its [`Key`], of any [`Variable`] types.

@@ -129,8 +129,8 @@ impl SignedDistanceField {
         let (to_land, to_water) = std::thread::scope(|scope| {
             let water = scope.spawn(|| squared_edt(rows, cols, |i| !occ[i]));
             let land = squared_edt(rows, cols, |i| occ[i]);
-            // ok: the closure cannot panic on a well-formed grid (indices are in range by construction)
-            (land, water.join().expect("distance transform thread"))
+            // the transform cannot panic on a well-formed grid (indices are in range by construction)
+            (land, water.join().expect("distance transform thread")) // ok: re-raises a panic only
         });
         // both transforms are column-major: combine tile by tile into the row-major field
         let mut data = vec![0.0; rows * cols];

@@ -16,6 +16,21 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run every scenario of a folder (or a seeded random suite) in both prediction modes and
+    /// tabulate what was measured from the trajectories.
+    Bench {
+        /// Folder of scenario files (*.toml); not with --random.
+        suite: Option<PathBuf>,
+        /// Make and run a seeded random suite of this many encounters instead.
+        #[arg(long)]
+        random: Option<usize>,
+        /// Seed of the random suite (the same seed gives the same suite).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Print a JSON array, one object per scenario and mode.
+        #[arg(long)]
+        json: bool,
+    },
     /// Plan a trajectory for a scenario file (TOML) and report it.
     Plan {
         /// The scenario file.
@@ -215,9 +230,97 @@ fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>, plot: Option<&Pat
     Ok(())
 }
 
+fn run_bench(suite: Option<&PathBuf>, random: Option<usize>, seed: u64, json: bool) -> Result<(), String> {
+    use planning::suite::{CaseResult, modes, random_encounter, run_case, run_scenario};
+    use std::io::IsTerminal;
+    let progress = std::io::stderr().is_terminal();
+    let mut rows: Vec<CaseResult> = Vec::new();
+    match (suite, random) {
+        (Some(_), Some(_)) | (None, None) => return Err("give a scenario folder or --random N, not both".into()),
+        (Some(dir), None) => {
+            let files = planning::scenario::scenario_files(dir).map_err(|e| e.to_string())?;
+            if files.is_empty() {
+                return Err(format!("{}: no scenario files (*.toml)", dir.display()));
+            }
+            for (k, f) in files.iter().enumerate() {
+                if progress {
+                    eprint!("\r[{}/{}] {}          ", k + 1, files.len(), f.display());
+                }
+                let s = planning::scenario::Scenario::load(f).map_err(|e| e.to_string())?;
+                rows.extend(run_scenario(&s).map_err(|e| format!("{}: {e}", f.display()))?);
+            }
+        }
+        (None, Some(n)) => {
+            let base = planning::planner::PlannerSettings::default();
+            for k in 0..n {
+                if progress {
+                    eprint!("\r[{}/{n}] random encounters", k + 1);
+                }
+                let (name, problem, settings) =
+                    random_encounter(seed.wrapping_mul(1_000_003).wrapping_add(k as u64), &base);
+                for m in modes() {
+                    rows.push(run_case(&name, &problem, &settings, 1.0, m).map_err(|e| format!("{name}: {e}"))?);
+                }
+            }
+        }
+    }
+    if progress {
+        eprintln!();
+    }
+    if json {
+        let v: Vec<_> = rows
+            .iter()
+            .map(|r| {
+                serde_json::json!({
+                    "scenario": r.scenario, "mode": r.mode, "success": r.success,
+                    "path_length_m": r.path_length_m, "min_clearance_m": r.min_clearance_m,
+                    "min_separation_over_r": r.min_separation_over_r, "plan_ms": r.plan_ms,
+                })
+            })
+            .collect();
+        println!("{}", serde_json::Value::Array(v));
+        return Ok(());
+    }
+    println!(
+        "{:<28} {:<18} {:>9} {:>10} {:>8} {:>8} {:>9}",
+        "scenario", "mode", "path m", "clear m", "sep/R", "success", "plan ms"
+    );
+    for r in &rows {
+        let sep = r.min_separation_over_r.map_or("-".to_string(), |v| format!("{v:.2}"));
+        println!(
+            "{:<28} {:<18} {:>9.1} {:>10.1} {:>8} {:>8} {:>9.2}",
+            r.scenario, r.mode, r.path_length_m, r.min_clearance_m, sep, r.success, r.plan_ms
+        );
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        if v.is_empty() { f64::NAN } else { v[v.len() / 2] }
+    };
+    let p99 = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        if v.is_empty() { f64::NAN } else { v[((v.len() as f64 * 0.99).ceil() as usize).clamp(1, v.len()) - 1] }
+    };
+    println!();
+    for (mode, _) in modes() {
+        let m: Vec<&CaseResult> = rows.iter().filter(|r| r.mode == mode).collect();
+        let ok = m.iter().filter(|r| r.success).count();
+        println!(
+            "{mode:<18} success {ok}/{} ({:.0} %), median sep/R {:.2}, median path {:.1} m, plan median {:.2} ms, p99 {:.2} ms",
+            m.len(),
+            100.0 * ok as f64 / m.len().max(1) as f64,
+            median(m.iter().filter_map(|r| r.min_separation_over_r).collect()),
+            median(m.iter().map(|r| r.path_length_m).collect()),
+            median(m.iter().map(|r| r.plan_ms).collect()),
+            p99(m.iter().map(|r| r.plan_ms).collect()),
+        );
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let res = match &cli.command {
+        Command::Bench { suite, random, seed, json } => run_bench(suite.as_ref(), *random, *seed, *json),
         Command::Plan { scenario, json, csv, plot } => run_plan(scenario, *json, csv.as_ref(), plot.as_ref()),
         Command::G2o { file, optimizer, out, json, anchor_sigma, init } => run_g2o(G2oArgs {
             file,

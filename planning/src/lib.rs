@@ -19,6 +19,7 @@ pub mod planner;
 pub mod plot;
 pub mod scenario;
 pub mod sdf;
+pub mod suite;
 
 /// Errors from maps, scenarios and planning; each names what is wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

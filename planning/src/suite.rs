@@ -1,0 +1,153 @@
+//! Benchmark suites: run scenarios in both prediction modes and measure each plan from its
+//! trajectory, and make seeded random encounter suites.
+//!
+//! Success is measured, never taken from the planner: the time-aligned separation from every target
+//! is at least its safe radius `R`, and the clearance to land is at least `ε` less half a map cell
+//! (the resolution the map is known to).
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use nalgebra::{Vector2, Vector4};
+
+use crate::Error;
+use crate::dynamic::{Prediction, Target, TargetSize};
+use crate::map::OccupancyGrid;
+use crate::planner::{Planner, PlannerSettings, Problem, closest_approach};
+use crate::scenario::Scenario;
+use crate::sdf::SignedDistanceField;
+
+/// One planned case and what was measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseResult {
+    /// Scenario name.
+    pub scenario: String,
+    /// `frozen` or `constant_velocity`.
+    pub mode: &'static str,
+    /// Separation ≥ R for every target and clearance ≥ ε − cell/2.
+    pub success: bool,
+    /// Path length, metres.
+    pub path_length_m: f64,
+    /// Minimum clearance to land, metres.
+    pub min_clearance_m: f64,
+    /// Smallest time-aligned separation over safe radius, over the targets (`None` without targets).
+    pub min_separation_over_r: Option<f64>,
+    /// Graph build and optimisation, milliseconds.
+    pub plan_ms: f64,
+}
+
+/// The two prediction modes, in report order.
+pub fn modes() -> [(&'static str, Prediction); 2] {
+    [("frozen", Prediction::Frozen), ("constant_velocity", Prediction::ConstantVelocity { growth_mps: 0.0 })]
+}
+
+/// Plans `problem` with `settings` in `mode` and measures the result.
+pub fn run_case(
+    name: &str,
+    problem: &Problem,
+    settings: &PlannerSettings,
+    cell_m: f64,
+    mode: (&'static str, Prediction),
+) -> Result<CaseResult, Error> {
+    let mut s = settings.clone();
+    s.dynamic.prediction = mode.1;
+    let mut planner = Planner::new(s.clone())?;
+    let t = Instant::now();
+    let plan = planner.plan(problem, None)?;
+    let plan_ms = t.elapsed().as_secs_f64() * 1e3;
+    let ratio = problem
+        .targets
+        .iter()
+        .map(|tg| closest_approach(&plan.dense, tg).0 / s.dynamic.safe_radius(tg))
+        .fold(None, |a: Option<f64>, r| Some(a.map_or(r, |a| a.min(r))));
+    let clear = plan.min_clearance_m >= s.safety_distance_m - 0.5 * cell_m;
+    Ok(CaseResult {
+        scenario: name.to_string(),
+        mode: mode.0,
+        success: clear && ratio.is_none_or(|r| r >= 1.0),
+        path_length_m: plan.path_length_m,
+        min_clearance_m: plan.min_clearance_m,
+        min_separation_over_r: ratio,
+        plan_ms,
+    })
+}
+
+/// Runs a loaded scenario in both prediction modes.
+pub fn run_scenario(s: &Scenario) -> Result<Vec<CaseResult>, Error> {
+    modes().into_iter().map(|m| run_case(&s.name, &s.problem, &s.settings, s.grid.cell(), m)).collect()
+}
+
+/// SplitMix64: a small, well-mixed, seedable generator (the suites need reproducibility, not
+/// cryptography).
+#[derive(Debug, Clone)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// Seeded.
+    pub fn new(seed: u64) -> Self {
+        SplitMix64(seed)
+    }
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in `[lo, hi)`.
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// A seeded random encounter on 200 × 200 m of open water: the own ship between two random points
+/// at 2–4 m/s, and one to three targets on or near a collision course (each meets the own ship's
+/// straight line at a random time within 8 m), with random course, speed 1–10 m/s and length 3–15 m.
+///
+/// ```
+/// let a = planning::suite::random_encounter(7, &Default::default());
+/// let b = planning::suite::random_encounter(7, &Default::default());
+/// assert_eq!(a.1.start, b.1.start);
+/// assert_eq!(a.1.targets, b.1.targets);
+/// ```
+pub fn random_encounter(seed: u64, base: &PlannerSettings) -> (String, Problem, PlannerSettings) {
+    let mut rng = SplitMix64::new(seed);
+    let (w, cell) = (200.0, 1.0);
+    // ok: constant, valid geometry
+    let grid = OccupancyGrid::from_shapes(Vector2::zeros(), cell, 200, 200, &[]).expect("open water");
+    let sdf = Arc::new(SignedDistanceField::from_grid(&grid));
+    let angle = rng.uniform(0.0, std::f64::consts::TAU);
+    let length = rng.uniform(80.0, 140.0);
+    let centre = Vector2::new(w / 2.0, w / 2.0);
+    let dir = Vector2::new(angle.cos(), angle.sin());
+    let (a, b) = (centre - dir * length / 2.0, centre + dir * length / 2.0);
+    let speed = rng.uniform(2.0, 4.0);
+    let total = length / speed;
+    let n_targets = 1 + (rng.next_u64() % 3) as usize;
+    let targets = (0..n_targets)
+        .map(|_| {
+            let tm = rng.uniform(0.3, 0.7) * total;
+            let meet = a + (b - a) * (tm / total) + Vector2::new(rng.uniform(-8.0, 8.0), rng.uniform(-8.0, 8.0));
+            let course = rng.uniform(0.0, 360.0);
+            let v = rng.uniform(1.0, 10.0);
+            let len = rng.uniform(3.0, 15.0);
+            let t = Target {
+                position: Vector2::zeros(),
+                speed_mps: v,
+                course_deg: course,
+                size: TargetSize::LengthWidth { length: len, width: 0.4 * len },
+            };
+            Target { position: meet - t.velocity() * tm, ..t }
+        })
+        .collect();
+    let problem = Problem {
+        sdf,
+        body: Default::default(),
+        start: Vector4::new(a.x, a.y, 0.0, 0.0),
+        goal: Vector4::new(b.x, b.y, 0.0, 0.0),
+        targets,
+    };
+    let settings = PlannerSettings { total_time_s: total, safety_distance_m: 1.0, obstacle_sigma: 0.1, ..base.clone() };
+    (format!("random-{seed}"), problem, settings)
+}

@@ -1,0 +1,53 @@
+//! `dgpmp2 bench` on the paper's suite and on a seeded random suite.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn run(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_dgpmp2")).args(args).output().expect("dgpmp2 runs")
+}
+
+fn json(args: &[&str]) -> Vec<serde_json::Value> {
+    let out = run(args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap().as_array().unwrap().clone()
+}
+
+#[test]
+fn the_paper_suite_in_both_modes() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper");
+    let rows = json(&["bench", dir.to_str().unwrap(), "--json"]);
+    assert!(rows.len() >= 4 && rows.len().is_multiple_of(2));
+    for r in &rows {
+        for f in ["scenario", "mode", "success", "path_length_m", "min_clearance_m", "min_separation_over_r", "plan_ms"]
+        {
+            assert!(!r[f].is_null(), "{f} missing in {r}");
+        }
+        // success is what was measured: separation at least R
+        assert_eq!(r["success"].as_bool().unwrap(), r["min_separation_over_r"].as_f64().unwrap() >= 1.0, "{r}");
+    }
+    let modes: Vec<&str> = rows.iter().map(|r| r["mode"].as_str().unwrap()).collect();
+    assert!(modes.contains(&"frozen") && modes.contains(&"constant_velocity"));
+}
+
+#[test]
+fn a_seeded_random_suite_is_reproducible() {
+    let strip = |rows: Vec<serde_json::Value>| -> Vec<(String, String, f64)> {
+        rows.iter()
+            .map(|r| (r["scenario"].to_string(), r["mode"].to_string(), r["path_length_m"].as_f64().unwrap()))
+            .collect()
+    };
+    let a = strip(json(&["bench", "--random", "3", "--seed", "11", "--json"]));
+    let b = strip(json(&["bench", "--random", "3", "--seed", "11", "--json"]));
+    let c = strip(json(&["bench", "--random", "3", "--seed", "12", "--json"]));
+    assert_eq!(a.len(), 6);
+    assert_eq!(a, b);
+    assert_ne!(a, c);
+}
+
+#[test]
+fn bench_needs_a_folder_or_random() {
+    let out = run(&["bench"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--random"));
+}

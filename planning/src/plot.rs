@@ -68,6 +68,43 @@ fn colour(d: f64) -> RGBColor {
     }
 }
 
+/// The legend (upper left, on a translucent box) and writing the file.
+fn finish<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    root: &DrawingArea<DB, Shift>,
+    path: &Path,
+) -> Result<(), Error> {
+    let e = err(path);
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(&e)?;
+    root.present().map_err(&e)?;
+    Ok(())
+}
+
+/// The file format from the extension.
+enum Format {
+    Png,
+    Svg,
+}
+
+fn format_of(path: &Path) -> Result<Format, Error> {
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("png") => Ok(Format::Png),
+        Some("svg") => Ok(Format::Svg),
+        _ => Err(Error::invalid("plot", format!("{}: the plot file must end in .png or .svg", path.display()))),
+    }
+}
+
 fn err<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> Error + '_ {
     move |e| Error::Io { path: path.display().to_string(), message: format!("plotting failed: {e:?}") }
 }
@@ -75,12 +112,10 @@ fn err<E: std::fmt::Debug>(path: &Path) -> impl Fn(E) -> Error + '_ {
 /// Draws `input` to `path` (`.png` or `.svg`), 900 × 900 pixels.
 pub fn plot_plan(path: &Path, input: &PlotInput<'_>) -> Result<(), Error> {
     register_font();
-    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    match ext.as_deref() {
-        Some("png") => draw(BitMapBackend::new(path, (900, 900)).into_drawing_area(), input, path, 250),
+    match format_of(path)? {
+        Format::Png => draw(BitMapBackend::new(path, (900, 900)).into_drawing_area(), input, path, 250),
         // fewer field blocks in SVG, where each is an element (about 1 MB)
-        Some("svg") => draw(SVGBackend::new(path, (900, 900)).into_drawing_area(), input, path, 100),
-        _ => Err(Error::invalid("plot", format!("{}: the plot file must end in .png or .svg", path.display()))),
+        Format::Svg => draw(SVGBackend::new(path, (900, 900)).into_drawing_area(), input, path, 100),
     }
 }
 
@@ -228,16 +263,7 @@ fn draw<DB: DrawingBackend>(
             .label("goal")
             .legend(|(x, y)| Circle::new((x + 10, y), 6, RED.filled()));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(&e)?;
-    root.present().map_err(&e)?;
-    Ok(())
+    finish(&mut chart, &root, path)
 }
 
 /// The along-track standard deviation over `R` against speed, 0 to 15 m/s, for `model` and for the
@@ -245,11 +271,9 @@ fn draw<DB: DrawingBackend>(
 /// point that the calibrated growth per m/s does not fade. PNG or SVG by extension.
 pub fn plot_stretch(path: &Path, model: &DynamicModel) -> Result<(), Error> {
     register_font();
-    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    match ext.as_deref() {
-        Some("png") => draw_stretch(BitMapBackend::new(path, (800, 500)).into_drawing_area(), model, path),
-        Some("svg") => draw_stretch(SVGBackend::new(path, (800, 500)).into_drawing_area(), model, path),
-        _ => Err(Error::invalid("plot", format!("{}: the plot file must end in .png or .svg", path.display()))),
+    match format_of(path)? {
+        Format::Png => draw_stretch(BitMapBackend::new(path, (800, 500)).into_drawing_area(), model, path),
+        Format::Svg => draw_stretch(SVGBackend::new(path, (800, 500)).into_drawing_area(), model, path),
     }
 }
 
@@ -292,14 +316,5 @@ fn draw_stretch<DB: DrawingBackend>(
         .map_err(&e)?
         .label("uncalibrated: √(ηv + 1), eq. 18 (growth fades)")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(&e)?;
-    root.present().map_err(&e)?;
-    Ok(())
+    finish(&mut chart, &root, path)
 }

@@ -114,8 +114,7 @@ impl SplitMix64 {
 pub fn random_encounter(seed: u64, base: &PlannerSettings) -> (String, Problem, PlannerSettings) {
     let mut rng = SplitMix64::new(seed);
     let (w, cell) = (200.0, 1.0);
-    // ok: constant, valid geometry
-    let grid = OccupancyGrid::from_shapes(Vector2::zeros(), cell, 200, 200, &[]).expect("open water");
+    let grid = OccupancyGrid::from_shapes(Vector2::zeros(), cell, 200, 200, &[]).expect("open water"); // ok: constants
     let sdf = Arc::new(SignedDistanceField::from_grid(&grid));
     let angle = rng.uniform(0.0, std::f64::consts::TAU);
     let length = rng.uniform(80.0, 140.0);

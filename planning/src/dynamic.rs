@@ -151,6 +151,12 @@ pub struct DynamicModel {
     pub normalization: Normalization,
     /// Prediction mode.
     pub prediction: Prediction,
+    /// Whether a constant-velocity prediction keeps the speed stretch of eq. (19). Off by default:
+    /// the moving centre already carries the target's motion, and the symmetric stretch then counts
+    /// it twice and reaches astern of the target, which pushes plans ahead of it (on the random
+    /// suite it lengthened the median path by a tenth and doubled the median separation; see
+    /// `examples/calibrate_sigma.rs`). The frozen field always has it (the paper).
+    pub stretch_with_prediction: bool,
 }
 
 impl Default for DynamicModel {
@@ -162,6 +168,7 @@ impl Default for DynamicModel {
             b: 0.15,
             normalization: Normalization::UnitPeak,
             prediction: Prediction::ConstantVelocity { growth_mps: 0.0 },
+            stretch_with_prediction: false,
         }
     }
 }
@@ -191,6 +198,9 @@ impl DynamicModel {
         let centre = match self.prediction {
             Prediction::Frozen => target.position,
             Prediction::ConstantVelocity { growth_mps } => {
+                if !self.stretch_with_prediction {
+                    var_along = r * r;
+                }
                 let g = growth_mps * t.max(0.0);
                 var_across += g * g;
                 var_along += g * g;

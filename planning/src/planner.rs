@@ -56,7 +56,7 @@ impl Default for PlannerSettings {
             obstacle_sigma: 0.05,
             safety_distance_m: 20.0,
             dense_points_per_interval: 20,
-            dynamic_sigma: 0.05,
+            dynamic_sigma: 0.5,
             dynamic: DynamicModel::default(),
             lm: LevenbergMarquardtParams {
                 lambda_initial: 100.0,
@@ -184,6 +184,9 @@ pub struct TargetReport {
     pub time_of_min_s: f64,
     /// The target's safe radius `R`, metres.
     pub safe_radius_m: f64,
+    /// Whether the target's reported position is on land (a bad AIS fix or a vessel in a dock the
+    /// map shows as land): planned against as given, and reported.
+    pub on_land: bool,
 }
 
 /// The time-aligned closest approach of a dense trajectory to a constant-velocity target.
@@ -317,8 +320,8 @@ impl Planner {
     ///
     /// A Gaussian risk has zero gradient at its centre, so a straight line that meets a target at
     /// the same time (a head-on or an exactly timed crossing) is a stationary point the optimiser
-    /// cannot leave. When the straight line's time-aligned separation from a (constant-velocity)
-    /// target is below twice its safe radius, the interior states are displaced to starboard of the
+    /// cannot leave. When the straight line's time-aligned separation from a target (where the
+    /// prediction mode puts it: moving, or frozen at its position) is below twice its safe radius, the interior states are displaced to starboard of the
     /// start–goal line by `2R · sin(π t / T)` (and the velocities by its derivative), the side
     /// COLREG rules 14 and 15 prefer; the optimiser then settles the actual passing distance.
     pub fn initial_guess(&self, problem: &Problem) -> Vec<Vector4<f64>> {
@@ -332,7 +335,12 @@ impl Planner {
             .iter()
             .filter_map(|t| {
                 let r = self.settings.dynamic.safe_radius(t);
-                (closest_approach(&samples, t).0 < 2.0 * r).then_some(2.0 * r)
+                // Where the planner will see the target: a frozen field stays where it is.
+                let seen = match self.settings.dynamic.prediction {
+                    crate::dynamic::Prediction::Frozen => Target { speed_mps: 0.0, ..*t },
+                    crate::dynamic::Prediction::ConstantVelocity { .. } => *t,
+                };
+                (closest_approach(&samples, &seen).0 < 2.0 * r).then_some(2.0 * r)
             })
             .fold(0.0, f64::max);
         let d = position(&problem.goal) - position(&problem.start);
@@ -390,7 +398,12 @@ impl Planner {
             .iter()
             .map(|t| {
                 let (min_separation_m, time_of_min_s) = closest_approach(&dense, t);
-                TargetReport { min_separation_m, time_of_min_s, safe_radius_m: self.settings.dynamic.safe_radius(t) }
+                TargetReport {
+                    min_separation_m,
+                    time_of_min_s,
+                    safe_radius_m: self.settings.dynamic.safe_radius(t),
+                    on_land: problem.sdf.value(&t.position) < 0.0,
+                }
             })
             .collect();
         let r = solution.report;

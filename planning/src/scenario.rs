@@ -79,6 +79,7 @@ struct DynamicSpec {
     normalization: Option<String>,
     prediction: Option<String>,
     growth_mps: Option<f64>,
+    stretch_with_prediction: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -302,6 +303,7 @@ impl Scenario {
         d.eta = dm.eta.unwrap_or(d.eta);
         d.a = dm.a.unwrap_or(d.a);
         d.b = dm.b.unwrap_or(d.b);
+        d.stretch_with_prediction = dm.stretch_with_prediction.unwrap_or(d.stretch_with_prediction);
         d.normalization = match dm.normalization.as_deref() {
             None | Some("unit_peak") => Normalization::UnitPeak,
             Some("density") => Normalization::Density,

@@ -195,6 +195,7 @@ fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>, plot: Option<&Pat
                 "min_separation_m": r.min_separation_m,
                 "time_of_min_s": r.time_of_min_s,
                 "safe_radius_m": r.safe_radius_m,
+                "on_land": r.on_land,
             })).collect::<Vec<_>>(),
             "timings_ms": {
                 "sdf": t.sdf_ms,
@@ -220,6 +221,9 @@ fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>, plot: Option<&Pat
                 "target {k}: closest {:.2} m at t = {:.1} s (time-aligned; safe radius {:.1} m)",
                 r.min_separation_m, r.time_of_min_s, r.safe_radius_m
             );
+            if r.on_land {
+                println!("target {k}: warning: its position is on land in this map");
+            }
         }
         println!(
             "LM: {} iterations, final error {:.4}, converged: {}",

@@ -140,9 +140,43 @@ fn bad_targets_are_named() {
     };
     let e = Planner::new(PlannerSettings::default()).unwrap().plan(&problem, None).unwrap_err().to_string();
     assert!(e.contains("targets[0].speed_mps"), "{e}");
-    problem.targets[0] = target(50.0, f64::NAN, 1.0, 0.0, 6.0, 3.0);
-    let e = Planner::new(PlannerSettings::default()).unwrap().plan(&problem, None).unwrap_err().to_string();
-    assert!(e.contains("targets[0].y_m"), "{e}");
+    let cases = [
+        (target(50.0, f64::NAN, 1.0, 0.0, 6.0, 3.0), "targets[0].y_m"),
+        (target(f64::INFINITY, 20.0, 1.0, 0.0, 6.0, 3.0), "targets[0].x_m"),
+        (target(50.0, 20.0, f64::INFINITY, 0.0, 6.0, 3.0), "targets[0].speed_mps"),
+        (target(50.0, 20.0, 1.0, f64::NAN, 6.0, 3.0), "targets[0].course_deg"),
+        (target(50.0, 20.0, 1.0, 0.0, 0.0, 0.0), "targets[0].size"),
+        (target(50.0, 20.0, 1.0, 0.0, -6.0, 3.0), "targets[0].size"),
+        (target(50.0, 20.0, 1.0, 0.0, f64::NAN, 3.0), "targets[0].size"),
+    ];
+    for (t, field) in cases {
+        problem.targets = vec![t];
+        let e = Planner::new(PlannerSettings::default()).unwrap().plan(&problem, None).unwrap_err().to_string();
+        assert!(e.contains(field), "{t:?}: {e}");
+    }
+    // a course outside [0, 360) is the same direction
+    problem.targets = vec![target(50.0, 20.0, 3.0, 360.0 + 45.0, 6.0, 3.0)];
+    let wrapped = Planner::new(PlannerSettings::default()).unwrap().plan(&problem, None).unwrap();
+    problem.targets = vec![target(50.0, 20.0, 3.0, 45.0, 6.0, 3.0)];
+    let plain = Planner::new(PlannerSettings::default()).unwrap().plan(&problem, None).unwrap();
+    assert_relative_eq!(wrapped.targets[0].min_separation_m, plain.targets[0].min_separation_m, epsilon = 1e-9);
+}
+
+#[test]
+fn a_target_on_land_is_planned_against_and_reported() {
+    let island = planning::map::Shape::Circle { centre: Vector2::new(50.0, 80.0), radius: 8.0 };
+    let grid = OccupancyGrid::from_shapes(Vector2::zeros(), 1.0, 100, 100, &[island]).unwrap();
+    let problem = Problem {
+        sdf: Arc::new(SignedDistanceField::from_grid(&grid)),
+        body: Default::default(),
+        start: Vector4::new(20.0, 50.0, 0.0, 0.0),
+        goal: Vector4::new(80.0, 50.0, 0.0, 0.0),
+        targets: vec![target(50.0, 80.0, 0.0, 0.0, 6.0, 3.0), target(50.0, 20.0, 0.0, 0.0, 6.0, 3.0)],
+    };
+    let settings =
+        PlannerSettings { total_time_s: 30.0, safety_distance_m: 1.0, obstacle_sigma: 0.1, ..Default::default() };
+    let plan = Planner::new(settings).unwrap().plan(&problem, None).unwrap();
+    assert!(plan.targets[0].on_land && !plan.targets[1].on_land);
 }
 
 proptest! {

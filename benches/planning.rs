@@ -12,14 +12,33 @@ use planning::planner::Planner;
 use planning::scenario::Scenario;
 use planning::sdf::SignedDistanceField;
 
+/// The paper's Table 9 (lake with a target, ms): static likelihood (SDF), dynamic model, factor
+/// graph, MAP estimation; and its DWA comparison's D-GPMP2 time (§6.8).
+const PAPER_T9: [f64; 4] = [3.9, 9.7, 13.9, 11.8];
+const PAPER_DWA_CASE_MS: f64 = 28.9;
+
 /// gpmp2's medians, ms: SDF (exact EDT in C++), P1 build + LM, P2 build + LM.
 const ANCHOR_SDF_MS: f64 = 7.4;
 const ANCHOR_P1_MS: f64 = 0.77 + 3.75;
 const ANCHOR_P2_MS: f64 = 19.0 + 7.27;
 
 fn load(name: &str) -> Scenario {
-    Scenario::load(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/anchors").join(name))
-        .expect("anchor scenario")
+    Scenario::load(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(name)).expect("scenario")
+}
+
+/// The risk fields of every target at every support and interpolated time (the dynamic model).
+fn dynamic_model(s: &Scenario) -> Vec<planning::dynamic::RiskField> {
+    let st = &s.settings;
+    let steps = st.intervals * (st.interpolation_points + 1);
+    let dt = st.total_time_s / steps as f64;
+    (0..=steps).flat_map(|j| s.problem.targets.iter().map(move |t| st.dynamic.field(t, j as f64 * dt))).collect()
+}
+
+/// SDF, dynamic model and plan of a scenario from its occupancy grid (what the paper's Table 9 sums).
+fn end_to_end(s: &Scenario) -> planning::planner::Plan {
+    let sdf = std::sync::Arc::new(SignedDistanceField::from_grid(&s.grid));
+    let problem = planning::planner::Problem { sdf, ..s.problem.clone() };
+    Planner::new(s.settings.clone()).expect("settings").plan(&problem, None).expect("plan")
 }
 
 fn median_ms(mut f: impl FnMut(), runs: usize) -> f64 {
@@ -35,8 +54,10 @@ fn median_ms(mut f: impl FnMut(), runs: usize) -> f64 {
 }
 
 fn bench(c: &mut Criterion) {
-    let p1 = load("p1.toml");
-    let p2 = load("p2.toml");
+    let p1 = load("anchors/p1.toml");
+    let p2 = load("anchors/p2.toml");
+    let t8 = load("paper/table8_lake.toml");
+    let t4 = load("paper/table4_speed_5.toml");
     let mut group = c.benchmark_group("planning");
     group.measurement_time(Duration::from_secs(4));
     group.bench_function("sdf_500x500", |b| b.iter(|| SignedDistanceField::from_grid(&p2.grid)));
@@ -51,6 +72,12 @@ fn bench(c: &mut Criterion) {
     group.bench_function("p2_replan_warm_start", |b| {
         b.iter(|| replanner.plan(&p2.problem, Some(&first.support)).expect("plan"))
     });
+    group.bench_function("table8_dynamic_model", |b| b.iter(|| dynamic_model(&t8)));
+    group.bench_function("table8_end_to_end", |b| b.iter(|| end_to_end(&t8)));
+    group.bench_function("table4_5mps_plan", |b| {
+        b.iter(|| Planner::new(t4.settings.clone()).expect("settings").plan(&t4.problem, None).expect("plan"))
+    });
+    group.bench_function("table4_5mps_end_to_end", |b| b.iter(|| end_to_end(&t4)));
     group.finish();
 
     let sdf = median_ms(|| drop(SignedDistanceField::from_grid(&p2.grid)), 51);
@@ -83,6 +110,24 @@ fn bench(c: &mut Criterion) {
         ANCHOR_P2_MS / p2_ms
     );
     println!("{:<34} {:>9.3} {:>9} {:>12}", "P2 re-plan, warm start", replan, "-", "-");
+    let t8_sdf = median_ms(|| drop(SignedDistanceField::from_grid(&t8.grid)), 51);
+    let t8_dyn = median_ms(|| drop(dynamic_model(&t8)), 51);
+    let t8_e2e = median_ms(|| drop(end_to_end(&t8)), 51);
+    let t4_plan = median_ms(|| drop(Planner::new(t4.settings.clone()).expect("settings").plan(&t4.problem, None)), 51);
+    let t4_e2e = median_ms(|| drop(end_to_end(&t4)), 51);
+    let paper_total: f64 = PAPER_T9.iter().sum();
+    println!("\nD-GPMP2 against the paper (median of 51, ms):");
+    println!("{:<34} {:>9} {:>9} {:>12}", "", "ours", "paper", "paper/ours");
+    for (name, ours, paper) in [
+        ("Table 8: SDF 500 x 500", t8_sdf, PAPER_T9[0]),
+        ("Table 8: dynamic model", t8_dyn, PAPER_T9[1]),
+        ("Table 8: end to end", t8_e2e, paper_total),
+        ("Table 4 (5 m/s): plan", t4_plan, PAPER_DWA_CASE_MS),
+        ("Table 4 (5 m/s): end to end", t4_e2e, PAPER_DWA_CASE_MS),
+    ] {
+        println!("{name:<34} {ours:>9.3} {paper:>9.1} {:>12.1}", paper / ours);
+    }
+    println!("(the paper's 100 x 100 figure is its DWA comparison's 28.9 ms, the same map and target speed)");
     println!(
         "P1: {} iterations, error {:.7} (gpmp2 6, 21.6000009); P2: {} iterations, error {:.5}, path {:.1} m, clearance {:.3} m (gpmp2 8, 4.52412, 195.6 m, 19.955 m)",
         p1_plan.iterations,

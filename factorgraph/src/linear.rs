@@ -295,7 +295,6 @@ impl HessianPattern {
             return;
         }
         let col = |c: usize| &jac[c * m..(c + 1) * m];
-        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         for (c, &p) in cols.iter().enumerate() {
             g[p] += dot(col(c), e);
         }
@@ -327,6 +326,20 @@ impl HessianPattern {
         }
         Ok((perm, inv))
     }
+}
+
+/// `aᵀ b` with four independent partial sums: a single running sum is a chain of dependent additions
+/// (latency-bound), and the normal equations are mostly these short dot products.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut s = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            s[k] += x[k] * y[k];
+        }
+    }
+    (s[0] + s[1]) + (s[2] + s[3]) + tail
 }
 
 /// A sparse Cholesky `LLᵀ` of a matrix with a fixed [`HessianPattern`]: symbolic analysis once, then

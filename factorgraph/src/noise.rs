@@ -195,22 +195,39 @@ impl NoiseModel {
 
     /// `v ← R v` (the robust kernel, if any, is not applied here).
     pub fn whiten(&self, v: &mut [f64]) {
+        self.whiten_columns(v, v.len());
+    }
+
+    /// Whitens every column of a column-major matrix with `m` rows (one dispatch for all of them:
+    /// the normal equations whiten every factor's Jacobian).
+    fn whiten_columns(&self, data: &mut [f64], m: usize) {
+        if m == 0 {
+            return;
+        }
         match self {
             NoiseModel::Unit { .. } => {}
-            NoiseModel::Isotropic { inv_sigma, .. } => v.iter_mut().for_each(|x| *x *= inv_sigma),
-            NoiseModel::Diagonal { inv_sigmas } => v.iter_mut().zip(inv_sigmas.iter()).for_each(|(x, s)| *x *= s),
-            NoiseModel::Gaussian { sqrt_info } => {
-                // R is upper triangular: row i uses v[i..], so ascending rows can overwrite in place.
-                let n = v.len();
-                for i in 0..n {
-                    let mut acc = 0.0;
-                    for j in i..n {
-                        acc += sqrt_info[(i, j)] * v[j];
-                    }
-                    v[i] = acc;
+            NoiseModel::Isotropic { inv_sigma, .. } => data.iter_mut().for_each(|x| *x *= inv_sigma),
+            NoiseModel::Diagonal { inv_sigmas } => {
+                let w = inv_sigmas.as_slice();
+                for col in data.chunks_exact_mut(m) {
+                    col.iter_mut().zip(w).for_each(|(x, s)| *x *= s);
                 }
             }
-            NoiseModel::Robust { base, .. } => base.whiten(v),
+            NoiseModel::Gaussian { sqrt_info } => {
+                // R is upper triangular: row i uses v[i..], so ascending rows can overwrite in place.
+                // Column-major storage: R[i, j] = r[i + j m].
+                let r = sqrt_info.as_slice();
+                for v in data.chunks_exact_mut(m) {
+                    for i in 0..m {
+                        let mut acc = 0.0;
+                        for (j, x) in v.iter().enumerate().skip(i) {
+                            acc += r[i + j * m] * x;
+                        }
+                        v[i] = acc;
+                    }
+                }
+            }
+            NoiseModel::Robust { base, .. } => base.whiten_columns(data, m),
         }
     }
 
@@ -227,12 +244,7 @@ impl NoiseModel {
     /// robust reweighting `√w(‖R e‖)` to both. Returns the factor's loss (before reweighting).
     pub fn whiten_system(&self, error: &mut [f64], jacobian: &mut [f64]) -> f64 {
         self.whiten(error);
-        let m = error.len();
-        if m > 0 {
-            for col in jacobian.chunks_exact_mut(m) {
-                self.whiten(col);
-            }
-        }
+        self.whiten_columns(jacobian, error.len());
         let loss = self.loss(error);
         if let NoiseModel::Robust { kernel, .. } = self {
             let r = error.iter().map(|x| x * x).sum::<f64>().sqrt();

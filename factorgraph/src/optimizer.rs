@@ -98,6 +98,7 @@ type Callback = Box<dyn FnMut(&IterationInfo) + Send>;
 pub struct Workspace {
     signature: Vec<(Key, usize)>,
     factor_rows: Vec<usize>,
+    factor_cols: Vec<usize>,
     ordering: Ordering,
     pattern: HessianPattern,
     cholesky: SparseCholesky,
@@ -134,6 +135,7 @@ impl Workspace {
         Ok(Workspace {
             signature: signature(graph, values)?,
             factor_rows: graph.factors().iter().map(|f| f.residual_dim()).collect(),
+            factor_cols: graph.factors().iter().map(|f| jac_cols(f.as_ref(), &ordering)).collect(),
             h: vec![0.0; pattern.nnz()],
             damped: vec![0.0; pattern.nnz()],
             g: vec![0.0; dim],
@@ -177,7 +179,7 @@ impl Workspace {
         let mut total = 0.0;
         for (i, f) in graph.factors().iter().enumerate() {
             let m = self.factor_rows[i];
-            let n = jac_cols(f.as_ref(), &self.ordering);
+            let n = self.factor_cols[i];
             let (e, jac) = (&mut self.e[..m], &mut self.jac[..m * n]);
             jac.fill(0.0);
             f.evaluate(values, e, Some(jac))?;

@@ -1,8 +1,9 @@
 //! # planning
 //!
 //! Maps ([`map`]), signed distance fields ([`sdf`]), the hull and the static-obstacle factor
-//! ([`obstacle`]), the GPMP2 planner ([`planner`]) and scenario files ([`scenario`]) for surface
-//! vessels. Frame: x east, y north, metres, seconds; states `[x, y, vx, vy]`.
+//! ([`obstacle`]), the paper's dynamic-obstacle model and factor ([`dynamic`]), both stacked per GP
+//! interval ([`interval`]), the D-GPMP2 planner ([`planner`]), scenario files ([`scenario`]),
+//! benchmark suites ([`suite`]) and plots ([`plot`]) for surface vessels. Frame: x east, y north, metres, seconds; states `[x, y, vx, vy]`.
 //!
 //! ```no_run
 //! let scenario = planning::scenario::Scenario::load("scenarios/lake.toml")?;
@@ -13,6 +14,7 @@
 //! ```
 
 pub mod dynamic;
+pub mod interval;
 pub mod map;
 pub mod obstacle;
 pub mod planner;

@@ -6,15 +6,15 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use factorgraph::{
-    Factor1, Factor2, FactorGraph, Key, LevenbergMarquardt, LevenbergMarquardtParams, NoiseModel, PriorFactor, Values,
-    X,
+    Factor, FactorGraph, Key, LevenbergMarquardt, LevenbergMarquardtParams, NoiseModel, PriorFactor, Values, X,
 };
-use gp::{Cv2, Interpolated};
+use gp::Cv2;
 use nalgebra::{Vector2, Vector4};
 
 use crate::Error;
-use crate::dynamic::{DynamicModel, DynamicObstacle, Target};
-use crate::obstacle::{ShipBody, StaticObstacle};
+use crate::dynamic::{DynamicModel, Target};
+use crate::interval::{IntervalObstacles, IntervalPoint};
+use crate::obstacle::ShipBody;
 use crate::sdf::SignedDistanceField;
 
 /// Planner settings. The defaults are gpmp2's batch planner with its LM setting (`λ₀ = 100`, relative
@@ -257,8 +257,6 @@ impl Planner {
         let boundary = NoiseModel::isotropic(4, s.boundary_sigma)?;
         g.add(PriorFactor::new(state_key(0), problem.start, boundary.clone())?)?;
         g.add(PriorFactor::new(state_key(n), problem.goal, boundary)?)?;
-        let obstacle = NoiseModel::isotropic(1, s.obstacle_sigma)?;
-        let dynamic = NoiseModel::isotropic(1, s.dynamic_sigma)?;
         let taus: Vec<f64> =
             (1..=s.interpolation_points).map(|j| j as f64 * dt / (s.interpolation_points + 1) as f64).collect();
         let interps = taus.iter().map(|&tau| self.prior.interpolator(dt, tau)).collect::<Result<Vec<_>, _>>()?;
@@ -266,38 +264,38 @@ impl Planner {
             t.validate(&format!("targets[{k}]"))?;
         }
         let mut dynamic_ms = 0.0;
+        let mut fields_at = |t: f64| {
+            let td = Instant::now();
+            let f: Vec<_> = problem.targets.iter().map(|tg| s.dynamic.field(tg, t)).collect();
+            dynamic_ms += td.elapsed().as_secs_f64() * 1e3;
+            f
+        };
         for i in 0..=n {
             let ti = i as f64 * dt;
-            for c in &problem.body.circles {
-                let f = StaticObstacle::new(problem.sdf.clone(), *c, s.safety_distance_m);
-                g.add(Factor1::new([state_key(i)], obstacle.clone(), f)?)?;
-            }
-            let td = Instant::now();
-            let fields: Vec<_> = problem.targets.iter().map(|t| s.dynamic.field(t, ti)).collect();
-            dynamic_ms += td.elapsed().as_secs_f64() * 1e3;
-            for field in &fields {
-                for c in &problem.body.circles {
-                    g.add(Factor1::new([state_key(i)], dynamic.clone(), DynamicObstacle::new(*field, *c))?)?;
+            // the support state, then (except after the last) the interpolated states up to x_{i+1}
+            let mut points = vec![IntervalPoint { interpolator: None, fields: fields_at(ti) }];
+            let keys = if i < n {
+                for (it, tau) in interps.iter().zip(&taus) {
+                    points.push(IntervalPoint { interpolator: Some(*it), fields: fields_at(ti + tau) });
                 }
+                vec![state_key(i), state_key(i + 1)]
+            } else {
+                vec![state_key(i)]
+            };
+            let f = IntervalObstacles::new(
+                keys,
+                &points,
+                problem.sdf.clone(),
+                &problem.body,
+                s.safety_distance_m,
+                s.obstacle_sigma,
+                s.dynamic_sigma,
+            )?;
+            if f.residual_dim() > 0 {
+                g.add(f)?;
             }
-            if i == n {
-                break;
-            }
-            g.add(gp::prior_factor(state_key(i), state_key(i + 1), &self.prior, dt)?)?;
-            for (it, tau) in interps.iter().zip(&taus) {
-                for c in &problem.body.circles {
-                    let f = Interpolated::new(StaticObstacle::new(problem.sdf.clone(), *c, s.safety_distance_m), *it);
-                    g.add(Factor2::new([state_key(i), state_key(i + 1)], obstacle.clone(), f)?)?;
-                }
-                for t in &problem.targets {
-                    let td = Instant::now();
-                    let field = s.dynamic.field(t, ti + tau);
-                    dynamic_ms += td.elapsed().as_secs_f64() * 1e3;
-                    for c in &problem.body.circles {
-                        let f = Interpolated::new(DynamicObstacle::new(field, *c), *it);
-                        g.add(Factor2::new([state_key(i), state_key(i + 1)], dynamic.clone(), f)?)?;
-                    }
-                }
+            if i < n {
+                g.add(gp::prior_factor(state_key(i), state_key(i + 1), &self.prior, dt)?)?;
             }
         }
         Ok((g, dynamic_ms))
@@ -326,6 +324,7 @@ impl Planner {
     /// COLREG rules 14 and 15 prefer; the optimiser then settles the actual passing distance.
     pub fn initial_guess(&self, problem: &Problem) -> Vec<Vector4<f64>> {
         let mut init = self.straight_line(problem);
+
         let n = self.settings.intervals;
         let total = self.settings.total_time_s;
         let dt = total / n as f64;

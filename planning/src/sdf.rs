@@ -20,6 +20,9 @@ use crate::map::OccupancyGrid;
 /// Distance used for `D` when a map has no land at all (gpmp2's examples use the same 1000 m).
 pub const NO_LAND_DISTANCE_M: f64 = 1000.0;
 
+/// Grids of at least this many cells compute their two transforms on two threads.
+const PARALLEL_CELLS: usize = 200 * 200;
+
 /// A signed distance field on a grid: positive over water, negative over land, in metres.
 ///
 /// ```
@@ -44,48 +47,58 @@ pub struct SignedDistanceField {
 }
 
 /// One-dimensional squared distance transform of `f` into `d` (Felzenszwalb & Huttenlocher 2012):
-/// `d[q] = min_p (q − p)² + f[p]` over the finite `f[p]`, as the lower envelope of parabolas; `v`
-/// holds the envelope's parabola positions and `z` its boundaries (length `n + 1`).
-fn edt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64], half_inv: &[f64]) {
-    let mut k: Option<usize> = None;
+/// `d[q] = min_p (q − p)² + f[p]` over the finite `f[p]`, as the lower envelope of parabolas. The
+/// scratch holds, per envelope parabola, its position `v`, its `f[p] + p²` in `h`, and where it starts
+/// to be lowest in `z` (`n + 1` entries); `half_inv[k] = 1/(2k)` replaces the division.
+fn edt_1d(f: &[f64], d: &mut [f64], scratch: &mut Envelope, half_inv: &[f64]) {
+    let Envelope { v, h, z } = scratch;
+    let mut k: usize = 0; // parabolas in the envelope
     for (q, &fq) in f.iter().enumerate() {
-        if !fq.is_finite() {
+        if fq == f64::INFINITY {
             continue;
         }
-        loop {
-            let Some(kk) = k else {
-                k = Some(0);
-                v[0] = q;
-                z[0] = f64::NEG_INFINITY;
-                z[1] = f64::INFINITY;
+        let hq = fq + (q * q) as f64;
+        // the intersection with the last parabola; drop parabolas the new one hides
+        let mut s = f64::NEG_INFINITY;
+        while k > 0 {
+            s = (hq - h[k - 1]) * half_inv[q - v[k - 1]];
+            if s > z[k - 1] {
                 break;
-            };
-            let p = v[kk];
-            // intersection of the parabolas from p and q; half_inv[k] = 1/(2k) avoids a division
-            let s = ((fq + (q * q) as f64) - (f[p] + (p * p) as f64)) * half_inv[q - p];
-            if s <= z[kk] {
-                // the new parabola hides the last one: drop it (z[0] = −∞, so k never underflows)
-                k = kk.checked_sub(1);
-                continue;
             }
-            v[kk + 1] = q;
-            z[kk + 1] = s;
-            z[kk + 2] = f64::INFINITY;
-            k = Some(kk + 1);
-            break;
+            k -= 1;
+            s = f64::NEG_INFINITY;
         }
+        v[k] = q;
+        h[k] = hq;
+        z[k] = s;
+        k += 1;
     }
-    if k.is_none() {
+    if k == 0 {
         d.fill(f64::INFINITY);
         return;
     }
+    z[k] = f64::INFINITY;
     let mut j = 0;
     for (q, dq) in d.iter_mut().enumerate() {
-        while z[j + 1] < q as f64 {
+        let qf = q as f64;
+        while z[j + 1] <= qf {
             j += 1;
         }
-        let p = v[j];
-        *dq = (q as f64 - p as f64).powi(2) + f[p];
+        let dp = qf - v[j] as f64;
+        *dq = dp * dp + (h[j] - (v[j] * v[j]) as f64);
+    }
+}
+
+/// Scratch for [`edt_1d`] on lines of up to `n` cells.
+struct Envelope {
+    v: Vec<usize>,
+    h: Vec<f64>,
+    z: Vec<f64>,
+}
+
+impl Envelope {
+    fn new(n: usize) -> Envelope {
+        Envelope { v: vec![0; n], h: vec![0.0; n], z: vec![0.0; n + 1] }
     }
 }
 
@@ -111,10 +124,10 @@ fn squared_edt(rows: usize, cols: usize, site: impl Fn(usize) -> bool) -> Vec<f6
             g[c * rows + r] = v * v;
         }
     }
-    let (mut d, mut v, mut z) = (vec![0.0; rows], vec![0usize; rows], vec![0.0; rows + 2]);
+    let (mut d, mut env) = (vec![0.0; rows], Envelope::new(rows));
     let half_inv: Vec<f64> = (0..rows).map(|k| if k == 0 { 0.0 } else { 0.5 / k as f64 }).collect();
     for col in g.chunks_exact_mut(rows) {
-        edt_1d(col, &mut d, &mut v, &mut z, &half_inv);
+        edt_1d(col, &mut d, &mut env, &half_inv);
         col.copy_from_slice(&d);
     }
     g
@@ -125,13 +138,18 @@ impl SignedDistanceField {
     pub fn from_grid(grid: &OccupancyGrid) -> SignedDistanceField {
         let (rows, cols, cell) = (grid.rows(), grid.cols(), grid.cell());
         let occ = grid.cells();
-        // the two transforms are independent: one on each of two threads
-        let (to_land, to_water) = std::thread::scope(|scope| {
-            let water = scope.spawn(|| squared_edt(rows, cols, |i| !occ[i]));
-            let land = squared_edt(rows, cols, |i| occ[i]);
-            // the transform cannot panic on a well-formed grid (indices are in range by construction)
-            (land, water.join().expect("distance transform thread")) // ok: re-raises a panic only
-        });
+        // the two transforms are independent: one on each of two threads, unless the grid is so
+        // small that starting a thread costs more than the transform (about 0.1 ms here)
+        let (to_land, to_water) = if rows * cols < PARALLEL_CELLS {
+            (squared_edt(rows, cols, |i| occ[i]), squared_edt(rows, cols, |i| !occ[i]))
+        } else {
+            std::thread::scope(|scope| {
+                let water = scope.spawn(|| squared_edt(rows, cols, |i| !occ[i]));
+                let land = squared_edt(rows, cols, |i| occ[i]);
+                // the transform cannot panic on a well-formed grid (indices are in range by construction)
+                (land, water.join().expect("distance transform thread")) // ok: re-raises a panic only
+            })
+        };
         // both transforms are column-major: combine tile by tile into the row-major field
         let mut data = vec![0.0; rows * cols];
         const TILE: usize = 64;
@@ -222,8 +240,10 @@ impl SignedDistanceField {
     fn bilinear(&self, p: &Vector2<f64>) -> (f64, Vector2<f64>) {
         let fx = (p.x - self.origin.x) / self.cell;
         let fy = (p.y - self.origin.y) / self.cell;
-        let c0 = (fx.floor().max(0.0) as usize).min(self.cols - 2);
-        let r0 = (fy.floor().max(0.0) as usize).min(self.rows - 2);
+        // p is clamped into the map, so fx, fy ≥ 0 and truncation is floor (and inlines, unlike
+        // `floor` on baseline x86-64); the cast saturates at 0 for a rounding-negative value
+        let c0 = (fx as usize).min(self.cols - 2);
+        let r0 = (fy as usize).min(self.rows - 2);
         let (tx, ty) = (fx - c0 as f64, fy - r0 as f64);
         let v00 = self.at(r0, c0);
         let v01 = self.at(r0, c0 + 1);

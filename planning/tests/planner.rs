@@ -176,3 +176,67 @@ proptest! {
         assert_jacobians(&fi, &v)?;
     }
 }
+
+/// The error of one factor alone.
+fn loss(values: &Values, f: impl factorgraph::Factor + 'static) -> f64 {
+    let mut g = factorgraph::FactorGraph::new();
+    g.add(f).unwrap();
+    g.error(values).unwrap()
+}
+
+proptest! {
+    /// The stacked interval factor: Jacobians by finite differences, and its cost equal to the
+    /// separate static and dynamic factors it replaces.
+    #[test]
+    fn interval_factor_jacobians_and_cost(x in 10.0f64..90.0, y in 10.0f64..90.0, vx in -3.0f64..3.0, vy in -3.0f64..3.0,
+                                           frac in 0.05f64..0.95, tx in 20.0f64..80.0, ty in 20.0f64..80.0, course in 0.0f64..360.0) {
+        prop_assume!(vx.hypot(vy) > 0.1);
+        use factorgraph::Factor;
+        use planning::dynamic::{DynamicModel, DynamicObstacle, Target, TargetSize};
+        use planning::interval::{IntervalObstacles, IntervalPoint};
+        use planning::obstacle::ShipBody;
+        let island = Shape::Circle { centre: Vector2::new(50.0, 50.0), radius: 15.0 };
+        let p = problem(&[island], (1.0, 1.0), (2.0, 2.0));
+        let body = ShipBody { circles: vec![
+            BodyCircle { forward_m: 2.0, left_m: 0.0, radius_m: 1.0 },
+            BodyCircle { forward_m: -2.0, left_m: 0.5, radius_m: 1.0 },
+        ] };
+        let target = Target { position: Vector2::new(tx, ty), speed_mps: 3.0, course_deg: course,
+                              size: TargetSize::LengthWidth { length: 6.0, width: 3.0 } };
+        let model = DynamicModel::default();
+        let interp = gp::Cv2::isotropic(1.0).unwrap().interpolator(1.0, frac).unwrap();
+        let (a, b) = (Vector4::new(x, y, vx, vy), Vector4::new(x + vx, y + vy, vx, vy));
+        let eps = 30.0;
+        for state in [a, interp.interpolate(&a, &b)] {
+            for c in &body.circles {
+                let (centre, _) = c.centre(&state);
+                prop_assume!((centre.x - centre.x.round()).abs() > 0.01 && (centre.y - centre.y.round()).abs() > 0.01);
+                prop_assume!((p.sdf.value(&centre) - eps - c.radius_m).abs() > 0.05);
+            }
+        }
+        let points = [
+            IntervalPoint { interpolator: None, fields: vec![model.field(&target, 0.0)] },
+            IntervalPoint { interpolator: Some(interp), fields: vec![model.field(&target, frac)] },
+        ];
+        let f = IntervalObstacles::new(vec![X(0), X(1)], &points, p.sdf.clone(), &body, eps, 0.1, 0.5).unwrap();
+        prop_assert_eq!(f.residual_dim(), 8);
+        let mut v = Values::new();
+        v.insert(X(0), a).unwrap();
+        v.insert(X(1), b).unwrap();
+        assert_jacobians(&f, &v)?;
+        // the same cost as one factor per circle, target and point
+        let (so, dy) = (NoiseModel::isotropic(1, 0.1).unwrap(), NoiseModel::isotropic(1, 0.5).unwrap());
+        let mut separate = 0.0;
+        for c in &body.circles {
+            let st = StaticObstacle::new(p.sdf.clone(), *c, eps);
+            separate += loss(&v, Factor1::new([X(0)], so.clone(), st.clone()).unwrap());
+            separate += loss(&v, Factor2::new([X(0), X(1)], so.clone(), gp::Interpolated::new(st, interp)).unwrap());
+            let d0 = DynamicObstacle::new(points[0].fields[0], *c);
+            let d1 = DynamicObstacle::new(points[1].fields[0], *c);
+            separate += loss(&v, Factor1::new([X(0)], dy.clone(), d0).unwrap());
+            separate += loss(&v, Factor2::new([X(0), X(1)], dy.clone(), gp::Interpolated::new(d1, interp)).unwrap());
+        }
+        let fused = loss(&v, f);
+        prop_assert!((fused - separate).abs() <= 1e-9 * (1.0 + separate), "{} vs {}", fused, separate);
+    }
+}

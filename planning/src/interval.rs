@@ -1,0 +1,155 @@
+//! Every obstacle cost of one GP interval as one factor: the static (eq. 9) and dynamic (eq. 21)
+//! residuals of every hull circle at the interval's first support state and at its interpolated
+//! states (paper Fig. 12), stacked.
+//!
+//! The cost is the same sum of squares as one [`StaticObstacle`] / [`DynamicObstacle`] factor per
+//! circle, target and time (each row keeps its own sigma); stacking them turns some 250 one-row
+//! factors of a 20-interval plan into 21 factors, so the optimiser looks up two states instead of
+//! two per row and scatters one dense 8 × 8 block per interval. An interpolated row's Jacobian is
+//! the chain rule through the GP interpolation `x(τ) = Λ xᵢ + Ψ xᵢ₊₁`: `[J Λ, J Ψ]`.
+
+use factorgraph::{Error as GraphError, Factor, Key, NoiseModel, Residual1, Values};
+use gp::Interpolator;
+use nalgebra::{SMatrix, Vector4};
+
+use crate::dynamic::{DynamicObstacle, RiskField};
+use crate::obstacle::{ShipBody, StaticObstacle};
+
+/// One evaluation time of an interval: the support state itself or a GP-interpolated state, with
+/// the risk fields of every target at that time.
+#[derive(Debug, Clone)]
+pub struct IntervalPoint {
+    /// `None` at the support state `xᵢ`, else the interpolation to `τ`.
+    pub interpolator: Option<Interpolator<4>>,
+    /// One field per target at this point's time.
+    pub fields: Vec<RiskField>,
+}
+
+enum Row {
+    Static(StaticObstacle),
+    Dynamic(DynamicObstacle),
+}
+
+/// The stacked obstacle factor of one interval (or of the last support state alone).
+///
+/// ```
+/// use std::sync::Arc;
+/// use factorgraph::{Factor, Values, X};
+/// use nalgebra::{Vector2, Vector4};
+/// use planning::interval::{IntervalObstacles, IntervalPoint};
+/// use planning::map::{OccupancyGrid, Shape};
+/// use planning::sdf::SignedDistanceField;
+/// let island = Shape::Circle { centre: Vector2::new(10.0, 10.0), radius: 3.0 };
+/// let sdf = Arc::new(SignedDistanceField::from_grid(&OccupancyGrid::from_shapes(Vector2::zeros(), 1.0, 20, 20, &[island])?));
+/// let point = IntervalPoint { interpolator: None, fields: vec![] };
+/// let f = IntervalObstacles::new(vec![X(0)], &[point], sdf, &Default::default(), 2.0, 0.1, 0.5)?;
+/// let mut values = Values::new();
+/// values.insert(X(0), Vector4::new(10.0, 14.0, 1.0, 0.0))?;
+/// let mut e = [0.0];
+/// f.evaluate(&values, &mut e, None)?;
+/// assert!(e[0] > 0.0); // 1 m from the shore, inside the 2 m safety distance
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct IntervalObstacles {
+    keys: Vec<Key>,
+    noise: NoiseModel,
+    /// Per point: its interpolator and the end of its rows in `rows`.
+    points: Vec<(Option<Interpolator<4>>, usize)>,
+    rows: Vec<Row>,
+}
+
+impl IntervalObstacles {
+    /// The factor on `keys` (`[xᵢ]` when every point is the support state, else `[xᵢ, xᵢ₊₁]`):
+    /// at each point one static row per hull circle (safety distance `epsilon`, sigma
+    /// `obstacle_sigma`), then one dynamic row per field and circle (sigma `dynamic_sigma`).
+    pub fn new(
+        keys: Vec<Key>,
+        points: &[IntervalPoint],
+        sdf: std::sync::Arc<crate::sdf::SignedDistanceField>,
+        body: &ShipBody,
+        epsilon: f64,
+        obstacle_sigma: f64,
+        dynamic_sigma: f64,
+    ) -> Result<IntervalObstacles, GraphError> {
+        let needs = if points.iter().any(|p| p.interpolator.is_some()) { 2 } else { 1 };
+        if keys.len() != needs {
+            return Err(GraphError::DimensionMismatch {
+                what: "keys of an interval's obstacle factor".into(),
+                expected: needs,
+                found: keys.len(),
+            });
+        }
+        let (mut rows, mut sigmas, mut ends) = (Vec::new(), Vec::new(), Vec::new());
+        for p in points {
+            for c in &body.circles {
+                rows.push(Row::Static(StaticObstacle::new(sdf.clone(), *c, epsilon)));
+                sigmas.push(obstacle_sigma);
+            }
+            for field in &p.fields {
+                for c in &body.circles {
+                    rows.push(Row::Dynamic(DynamicObstacle::new(*field, *c)));
+                    sigmas.push(dynamic_sigma);
+                }
+            }
+            ends.push((p.interpolator, rows.len()));
+        }
+        Ok(IntervalObstacles { keys, noise: NoiseModel::diagonal(&sigmas)?, points: ends, rows })
+    }
+}
+
+impl Factor for IntervalObstacles {
+    fn keys(&self) -> &[Key] {
+        &self.keys
+    }
+
+    fn residual_dim(&self) -> usize {
+        self.rows.len()
+    }
+
+    fn noise_model(&self) -> &NoiseModel {
+        &self.noise
+    }
+
+    fn evaluate(&self, values: &Values, error: &mut [f64], mut jacobian: Option<&mut [f64]>) -> Result<(), GraphError> {
+        let a = *values.get::<Vector4<f64>>(self.keys[0])?;
+        let b = match self.keys.get(1) {
+            Some(k) => *values.get::<Vector4<f64>>(*k)?,
+            None => a,
+        };
+        let m = self.rows.len();
+        let cols = 4 * self.keys.len();
+        let mut start = 0;
+        for (interp, end) in &self.points {
+            let x = interp.as_ref().map_or(a, |it| it.interpolate(&a, &b));
+            for r in start..*end {
+                let mut j = SMatrix::<f64, 1, 4>::zeros();
+                let want = jacobian.is_some().then_some(&mut j);
+                error[r] = match &self.rows[r] {
+                    Row::Static(f) => f.residual(&x, want)[0],
+                    Row::Dynamic(f) => f.residual(&x, want)[0],
+                };
+                if let Some(jac) = jacobian.as_deref_mut() {
+                    // row r of the column-major m × cols Jacobian: [J Λ, J Ψ] or [J, 0]
+                    let (ja, jb) = match interp {
+                        Some(it) => (j * it.lambda, j * it.psi),
+                        None => (j, SMatrix::zeros()),
+                    };
+                    for c in 0..4 {
+                        jac[c * m + r] = ja[c];
+                    }
+                    if cols == 8 {
+                        for c in 0..4 {
+                            jac[(4 + c) * m + r] = jb[c];
+                        }
+                    }
+                }
+            }
+            start = *end;
+        }
+        Ok(())
+    }
+
+    fn name(&self) -> &'static str {
+        "IntervalObstacles"
+    }
+}

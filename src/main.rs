@@ -16,8 +16,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run every scenario of a folder (or a seeded random suite) in both prediction modes and
-    /// tabulate what was measured from the trajectories.
+    /// Run every scenario of a folder (or a seeded random suite) with D-GPMP2 in both prediction
+    /// modes and with D-GPMP2-COLREGs, and tabulate what was measured from the trajectories.
     Bench {
         /// Folder of scenario files (*.toml); not with --random.
         suite: Option<PathBuf>,
@@ -44,6 +44,16 @@ enum Command {
         /// Draw the map, its signed distance field and the trajectory (.png or .svg).
         #[arg(long)]
         plot: Option<PathBuf>,
+        /// Plan with D-GPMP2-COLREGs (encounter classification, feasible-region initialisation from
+        /// several seeds, COLREG factors) instead of D-GPMP2.
+        #[arg(long)]
+        colregs: bool,
+        /// D-GPMP2-COLREGs: seeds planned in parallel.
+        #[arg(long, default_value_t = 4)]
+        seeds: usize,
+        /// D-GPMP2-COLREGs: the first seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
     },
     /// Optimise a 2-D pose graph (g2o VERTEX_SE2 / EDGE_SE2) from its initial guess.
     G2o {
@@ -157,10 +167,37 @@ fn run_g2o(a: G2oArgs<'_>) -> Result<(), String> {
     Ok(())
 }
 
-fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>, plot: Option<&PathBuf>) -> Result<(), String> {
+struct PlanArgs<'a> {
+    path: &'a PathBuf,
+    json: bool,
+    csv: Option<&'a PathBuf>,
+    plot: Option<&'a PathBuf>,
+    colregs: Option<colregs::planner::ColregSettings>,
+}
+
+fn run_plan(a: PlanArgs<'_>) -> Result<(), String> {
+    let PlanArgs { path, json, csv, plot, colregs } = a;
     let scenario = planning::scenario::Scenario::load(path).map_err(|e| e.to_string())?;
-    let mut planner = planning::planner::Planner::new(scenario.settings.clone()).map_err(|e| e.to_string())?;
-    let mut plan = planner.plan(&scenario.problem, None).map_err(|e| e.to_string())?;
+    let checker = colregs.as_ref().map(|c| c.checker).unwrap_or_default();
+    let (mut plan, report, chosen) = match &colregs {
+        None => {
+            let mut planner = planning::planner::Planner::new(scenario.settings.clone()).map_err(|e| e.to_string())?;
+            let plan = planner.plan(&scenario.problem, None).map_err(|e| e.to_string())?;
+            let report =
+                colregs::checker::check(&plan.dense, &scenario.problem.targets, &scenario.settings.dynamic, &checker);
+            (plan, report, None)
+        }
+        Some(c) => {
+            let planner = colregs::planner::ColregPlanner::new(scenario.settings.clone(), c.clone())
+                .map_err(|e| e.to_string())?;
+            let t = std::time::Instant::now();
+            let out = planner.plan(&scenario.problem).map_err(|e| e.to_string())?;
+            let mut plan = out.plan;
+            plan.timings.total_ms = t.elapsed().as_secs_f64() * 1e3;
+            (plan, out.report, Some((out.candidates[out.chosen].clone(), out.candidates.len())))
+        }
+    };
+    let planner_name = if colregs.is_some() { "D-GPMP2-COLREGs" } else { "D-GPMP2" };
     plan.timings.sdf_ms = scenario.sdf_ms;
     if let Some(csv) = csv {
         let mut text = String::from("t,x,y,vx,vy\n");
@@ -171,7 +208,7 @@ fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>, plot: Option<&Pat
     }
     if let Some(file) = plot {
         let input = planning::plot::PlotInput {
-            title: format!("{}: D-GPMP2 plan", scenario.name),
+            title: format!("{}: {planner_name} plan", scenario.name),
             sdf: &scenario.problem.sdf,
             plan: &plan,
             safety_distance_m: scenario.settings.safety_distance_m,
@@ -191,11 +228,26 @@ fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>, plot: Option<&Pat
             "final_error": plan.final_error,
             "converged": plan.converged,
             "support_states": plan.support.len(),
-            "targets": plan.targets.iter().map(|r| serde_json::json!({
+            "planner": planner_name,
+            "colregs_compliant": report.compliant,
+            "colregs_score": report.score,
+            "seed": chosen.as_ref().map(|c| c.0.seed),
+            "seeds": chosen.as_ref().map(|c| c.1),
+            "psi_deg": chosen.as_ref().map(|c| c.0.psi_deg),
+            "targets": plan.targets.iter().zip(&report.verdicts).map(|(r, v)| serde_json::json!({
                 "min_separation_m": r.min_separation_m,
                 "time_of_min_s": r.time_of_min_s,
                 "safe_radius_m": r.safe_radius_m,
                 "on_land": r.on_land,
+                "encounter": v.encounter.name(),
+                "pass_side": v.pass_side.name(),
+                "crossed_ahead": v.crossed_ahead,
+                "cpa_m": v.cpa_m,
+                "tcpa_s": v.tcpa_s,
+                "course_change_deg": v.course_change_deg,
+                "compliant": v.compliant,
+                "score": v.score,
+                "failures": v.failures,
             })).collect::<Vec<_>>(),
             "timings_ms": {
                 "sdf": t.sdf_ms,
@@ -224,6 +276,20 @@ fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>, plot: Option<&Pat
             if r.on_land {
                 println!("target {k}: warning: its position is on land in this map");
             }
+            if let Some(v) = report.verdicts.get(k) {
+                let verdict = if v.compliant { "compliant".to_string() } else { v.failures.join("; ") };
+                println!(
+                    "target {k}: {}, passes on our {} side, CPA {:.1} m at {:.1} s, course change {:.0}°: {verdict}",
+                    v.encounter.name(),
+                    v.pass_side.name(),
+                    v.cpa_m,
+                    v.tcpa_s,
+                    v.course_change_deg
+                );
+            }
+        }
+        if let Some((c, k)) = &chosen {
+            println!("{planner_name}: seed {} of {k} (waypoint angle {:.1}°)", c.seed, c.psi_deg);
         }
         println!(
             "LM: {} iterations, final error {:.4}, converged: {}",
@@ -235,10 +301,12 @@ fn run_plan(path: &PathBuf, json: bool, csv: Option<&PathBuf>, plot: Option<&Pat
 }
 
 fn run_bench(suite: Option<&PathBuf>, random: Option<usize>, seed: u64, json: bool) -> Result<(), String> {
-    use planning::suite::{CaseResult, modes, random_encounter, run_case, run_scenario};
+    use colregs::suite::{Row, run_all};
+    use planning::suite::random_encounter;
     use std::io::IsTerminal;
     let progress = std::io::stderr().is_terminal();
-    let mut rows: Vec<CaseResult> = Vec::new();
+    let col = colregs::planner::ColregSettings::default();
+    let mut rows: Vec<Row> = Vec::new();
     match (suite, random) {
         (Some(_), Some(_)) | (None, None) => return Err("give a scenario folder or --random N, not both".into()),
         (Some(dir), None) => {
@@ -251,7 +319,8 @@ fn run_bench(suite: Option<&PathBuf>, random: Option<usize>, seed: u64, json: bo
                     eprint!("\r[{}/{}] {}          ", k + 1, files.len(), f.display());
                 }
                 let s = planning::scenario::Scenario::load(f).map_err(|e| e.to_string())?;
-                rows.extend(run_scenario(&s).map_err(|e| format!("{}: {e}", f.display()))?);
+                let r = run_all(&s.name, &s.problem, &s.settings, s.grid.cell(), &col);
+                rows.extend(r.map_err(|e| format!("{}: {e}", f.display()))?);
             }
         }
         (None, Some(n)) => {
@@ -262,9 +331,7 @@ fn run_bench(suite: Option<&PathBuf>, random: Option<usize>, seed: u64, json: bo
                 }
                 let (name, problem, settings) =
                     random_encounter(seed.wrapping_mul(1_000_003).wrapping_add(k as u64), &base);
-                for m in modes() {
-                    rows.push(run_case(&name, &problem, &settings, 1.0, m).map_err(|e| format!("{name}: {e}"))?);
-                }
+                rows.extend(run_all(&name, &problem, &settings, 1.0, &col).map_err(|e| format!("{name}: {e}"))?);
             }
         }
     }
@@ -274,11 +341,17 @@ fn run_bench(suite: Option<&PathBuf>, random: Option<usize>, seed: u64, json: bo
     if json {
         let v: Vec<_> = rows
             .iter()
-            .map(|r| {
+            .map(|row| {
+                let r = &row.case;
                 serde_json::json!({
                     "scenario": r.scenario, "mode": r.mode, "success": r.success,
                     "path_length_m": r.path_length_m, "min_clearance_m": r.min_clearance_m,
                     "min_separation_over_r": r.min_separation_over_r, "plan_ms": r.plan_ms,
+                    "compliant": row.report.compliant, "colregs_score": row.report.score,
+                    "encounters": row.report.verdicts.iter().map(|v| v.encounter.name()).collect::<Vec<_>>(),
+                    "pass_sides": row.report.verdicts.iter().map(|v| v.pass_side.name()).collect::<Vec<_>>(),
+                    "crossed_ahead": row.report.verdicts.iter().map(|v| v.crossed_ahead).collect::<Vec<_>>(),
+                    "min_cpa_over_r": row.min_cpa_over_r(),
                 })
             })
             .collect();
@@ -286,36 +359,44 @@ fn run_bench(suite: Option<&PathBuf>, random: Option<usize>, seed: u64, json: bo
         return Ok(());
     }
     println!(
-        "{:<28} {:<18} {:>9} {:>10} {:>8} {:>8} {:>9}",
-        "scenario", "mode", "path m", "clear m", "sep/R", "success", "plan ms"
+        "{:<28} {:<18} {:>9} {:>10} {:>8} {:>8} {:>10} {:>6} {:>9}",
+        "scenario", "mode", "path m", "clear m", "sep/R", "success", "compliant", "score", "plan ms"
     );
-    for r in &rows {
+    for row in &rows {
+        let r = &row.case;
         let sep = r.min_separation_over_r.map_or("-".to_string(), |v| format!("{v:.2}"));
         println!(
-            "{:<28} {:<18} {:>9.1} {:>10.1} {:>8} {:>8} {:>9.2}",
-            r.scenario, r.mode, r.path_length_m, r.min_clearance_m, sep, r.success, r.plan_ms
+            "{:<28} {:<18} {:>9.1} {:>10.1} {:>8} {:>8} {:>10} {:>6.2} {:>9.2}",
+            r.scenario,
+            r.mode,
+            r.path_length_m,
+            r.min_clearance_m,
+            sep,
+            r.success,
+            row.report.compliant,
+            row.report.score,
+            r.plan_ms
         );
     }
-    let median = |mut v: Vec<f64>| {
+    let quantile = |mut v: Vec<f64>, q: f64| {
         v.sort_by(f64::total_cmp);
-        if v.is_empty() { f64::NAN } else { v[v.len() / 2] }
-    };
-    let p99 = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        if v.is_empty() { f64::NAN } else { v[((v.len() as f64 * 0.99).ceil() as usize).clamp(1, v.len()) - 1] }
+        if v.is_empty() { f64::NAN } else { v[((v.len() as f64 * q).ceil() as usize).clamp(1, v.len()) - 1] }
     };
     println!();
-    for (mode, _) in modes() {
-        let m: Vec<&CaseResult> = rows.iter().filter(|r| r.mode == mode).collect();
-        let ok = m.iter().filter(|r| r.success).count();
+    for mode in ["frozen", "constant_velocity", "colregs"] {
+        let m: Vec<&Row> = rows.iter().filter(|r| r.case.mode == mode).collect();
+        let ok = m.iter().filter(|r| r.case.success).count();
+        let comp = m.iter().filter(|r| r.report.compliant).count();
+        let pct = |k: usize| 100.0 * k as f64 / m.len().max(1) as f64;
         println!(
-            "{mode:<18} success {ok}/{} ({:.0} %), median sep/R {:.2}, median path {:.1} m, plan median {:.2} ms, p99 {:.2} ms",
+            "{mode:<18} success {ok}/{} ({:.0} %), compliant {comp} ({:.0} %), median sep/R {:.2}, median path {:.1} m, plan p50 {:.2} ms, p99 {:.2} ms",
             m.len(),
-            100.0 * ok as f64 / m.len().max(1) as f64,
-            median(m.iter().filter_map(|r| r.min_separation_over_r).collect()),
-            median(m.iter().map(|r| r.path_length_m).collect()),
-            median(m.iter().map(|r| r.plan_ms).collect()),
-            p99(m.iter().map(|r| r.plan_ms).collect()),
+            pct(ok),
+            pct(comp),
+            quantile(m.iter().filter_map(|r| r.case.min_separation_over_r).collect(), 0.5),
+            quantile(m.iter().map(|r| r.case.path_length_m).collect(), 0.5),
+            quantile(m.iter().map(|r| r.case.plan_ms).collect(), 0.5),
+            quantile(m.iter().map(|r| r.case.plan_ms).collect(), 0.99),
         );
     }
     Ok(())
@@ -325,7 +406,17 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let res = match &cli.command {
         Command::Bench { suite, random, seed, json } => run_bench(suite.as_ref(), *random, *seed, *json),
-        Command::Plan { scenario, json, csv, plot } => run_plan(scenario, *json, csv.as_ref(), plot.as_ref()),
+        Command::Plan { scenario, json, csv, plot, colregs, seeds, seed } => run_plan(PlanArgs {
+            path: scenario,
+            json: *json,
+            csv: csv.as_ref(),
+            plot: plot.as_ref(),
+            colregs: colregs.then(|| colregs::planner::ColregSettings {
+                seeds: *seeds,
+                seed: *seed,
+                ..Default::default()
+            }),
+        }),
         Command::G2o { file, optimizer, out, json, anchor_sigma, init } => run_g2o(G2oArgs {
             file,
             optimizer: *optimizer,

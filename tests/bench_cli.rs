@@ -14,20 +14,31 @@ fn json(args: &[&str]) -> Vec<serde_json::Value> {
 }
 
 #[test]
-fn the_paper_suite_in_both_modes() {
+fn the_paper_suite_with_three_planners() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper");
     let rows = json(&["bench", dir.to_str().unwrap(), "--json"]);
-    assert!(rows.len() >= 4 && rows.len().is_multiple_of(2));
+    assert!(rows.len() >= 6 && rows.len().is_multiple_of(3));
     for r in &rows {
-        for f in ["scenario", "mode", "success", "path_length_m", "min_clearance_m", "min_separation_over_r", "plan_ms"]
-        {
+        for f in [
+            "scenario",
+            "mode",
+            "success",
+            "path_length_m",
+            "min_clearance_m",
+            "min_separation_over_r",
+            "plan_ms",
+            "compliant",
+            "colregs_score",
+            "encounters",
+            "min_cpa_over_r",
+        ] {
             assert!(!r[f].is_null(), "{f} missing in {r}");
         }
         // success is what was measured: separation at least R
         assert_eq!(r["success"].as_bool().unwrap(), r["min_separation_over_r"].as_f64().unwrap() >= 1.0, "{r}");
     }
     let modes: Vec<&str> = rows.iter().map(|r| r["mode"].as_str().unwrap()).collect();
-    assert!(modes.contains(&"frozen") && modes.contains(&"constant_velocity"));
+    assert!(modes.contains(&"frozen") && modes.contains(&"constant_velocity") && modes.contains(&"colregs"));
 }
 
 #[test]
@@ -40,7 +51,7 @@ fn a_seeded_random_suite_is_reproducible() {
     let a = strip(json(&["bench", "--random", "3", "--seed", "11", "--json"]));
     let b = strip(json(&["bench", "--random", "3", "--seed", "11", "--json"]));
     let c = strip(json(&["bench", "--random", "3", "--seed", "12", "--json"]));
-    assert_eq!(a.len(), 6);
+    assert_eq!(a.len(), 9);
     assert_eq!(a, b);
     assert_ne!(a, c);
 }

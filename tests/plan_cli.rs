@@ -78,3 +78,33 @@ fn bad_scenarios_and_plot_names_are_clear_errors() {
     assert!(String::from_utf8_lossy(&out.stderr).contains(".png or .svg"));
     std::fs::remove_file(bad).ok();
 }
+
+#[test]
+fn plan_colregs_json_judges_both_planners() {
+    let scenario = root().join("scenarios/colregs/head_on.toml");
+    let parse = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["plan", scenario.to_str().unwrap(), "--json"];
+        args.extend_from_slice(extra);
+        let out = run(&args);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    for (extra, planner) in [(&[][..], "D-GPMP2"), (&["--colregs", "--seeds", "2"][..], "D-GPMP2-COLREGs")] {
+        let v = parse(extra);
+        assert_eq!(v["planner"], planner);
+        let t = &v["targets"][0];
+        for f in ["encounter", "pass_side", "crossed_ahead", "cpa_m", "tcpa_s", "compliant", "min_separation_m"] {
+            assert!(!t[f].is_null(), "{planner}: {f} missing in {t}");
+        }
+        assert_eq!(t["encounter"], "head_on");
+        // the checker's CPA is the plan's time-aligned separation
+        assert!((t["cpa_m"].as_f64().unwrap() - t["min_separation_m"].as_f64().unwrap()).abs() < 1e-9);
+    }
+    let c = parse(&["--colregs"]);
+    assert_eq!(c["targets"][0]["pass_side"], "port");
+    assert_eq!(c["targets"][0]["compliant"], true);
+    assert_eq!(c["seeds"], 4);
+    let bad = run(&["plan", scenario.to_str().unwrap(), "--colregs", "--seeds", "0"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("colregs.seeds"));
+}

@@ -29,7 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         let mut s = s.clone();
                         s.dynamic_sigma = sigma;
                         s.dynamic.stretch_with_prediction = stretch;
-                        let r = run_case(name, p, &s, cell, mode).expect("plan");
+                        let r = run_case(name, p, &s, cell, mode).expect("plan").0;
                         total += 1;
                         ok += r.success as usize;
                         sep.extend(r.min_separation_over_r);

@@ -1,4 +1,4 @@
-//! Every obstacle cost of one GP interval as one factor: the static (eq. 9) and dynamic (eq. 21)
+//! Every obstacle cost of one GP interval as one factor ([`IntervalFactor::obstacles`]): the static (eq. 9) and dynamic (eq. 21)
 //! residuals of every hull circle at the interval's first support state and at its interpolated
 //! states (paper Fig. 12), stacked.
 //!
@@ -25,24 +25,27 @@ pub struct IntervalPoint {
     pub fields: Vec<RiskField>,
 }
 
-enum Row {
-    Static(StaticObstacle),
-    Dynamic(DynamicObstacle),
-}
+/// A one-row residual of one state `[x, y, vx, vy]`, as stacked by [`IntervalFactor`].
+pub type PointResidual = Box<dyn Residual1<1, 4, V1 = Vector4<f64>>>;
 
-/// The stacked obstacle factor of one interval (or of the last support state alone).
+/// The rows of one point of an interval: `None` for the support state `xᵢ` or its interpolator, and
+/// each residual with its sigma.
+pub type PointRows = (Option<Interpolator<4>>, Vec<(PointResidual, f64)>);
+
+/// Stacked one-row residuals at the support state and the interpolated states of one interval,
+/// each row with its own sigma.
 ///
 /// ```
 /// use std::sync::Arc;
 /// use factorgraph::{Factor, Values, X};
 /// use nalgebra::{Vector2, Vector4};
-/// use planning::interval::{IntervalObstacles, IntervalPoint};
+/// use planning::interval::{IntervalFactor, IntervalPoint};
 /// use planning::map::{OccupancyGrid, Shape};
 /// use planning::sdf::SignedDistanceField;
 /// let island = Shape::Circle { centre: Vector2::new(10.0, 10.0), radius: 3.0 };
 /// let sdf = Arc::new(SignedDistanceField::from_grid(&OccupancyGrid::from_shapes(Vector2::zeros(), 1.0, 20, 20, &[island])?));
 /// let point = IntervalPoint { interpolator: None, fields: vec![] };
-/// let f = IntervalObstacles::new(vec![X(0)], &[point], sdf, &Default::default(), 2.0, 0.1, 0.5)?;
+/// let f = IntervalFactor::obstacles(vec![X(0)], &[point], sdf, &Default::default(), 2.0, 0.1, 0.5)?;
 /// let mut values = Values::new();
 /// values.insert(X(0), Vector4::new(10.0, 14.0, 1.0, 0.0))?;
 /// let mut e = [0.0];
@@ -50,19 +53,41 @@ enum Row {
 /// assert!(e[0] > 0.0); // 1 m from the shore, inside the 2 m safety distance
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub struct IntervalObstacles {
+pub struct IntervalFactor {
     keys: Vec<Key>,
     noise: NoiseModel,
     /// Per point: its interpolator and the end of its rows in `rows`.
     points: Vec<(Option<Interpolator<4>>, usize)>,
-    rows: Vec<Row>,
+    rows: Vec<PointResidual>,
 }
 
-impl IntervalObstacles {
-    /// The factor on `keys` (`[xᵢ]` when every point is the support state, else `[xᵢ, xᵢ₊₁]`):
-    /// at each point one static row per hull circle (safety distance `epsilon`, sigma
-    /// `obstacle_sigma`), then one dynamic row per field and circle (sigma `dynamic_sigma`).
-    pub fn new(
+impl IntervalFactor {
+    /// The factor on `keys` (`[xᵢ]` when every point is the support state, else `[xᵢ, xᵢ₊₁]`) of
+    /// the given rows at each point: `(interpolator or None for xᵢ, [(residual, sigma)])`.
+    pub fn new(keys: Vec<Key>, points: Vec<PointRows>) -> Result<IntervalFactor, GraphError> {
+        let needs = if points.iter().any(|p| p.0.is_some()) { 2 } else { 1 };
+        if keys.len() != needs {
+            return Err(GraphError::DimensionMismatch {
+                what: "keys of an interval factor".into(),
+                expected: needs,
+                found: keys.len(),
+            });
+        }
+        let (mut rows, mut sigmas, mut ends) = (Vec::new(), Vec::new(), Vec::new());
+        for (interp, point_rows) in points {
+            for (r, sigma) in point_rows {
+                rows.push(r);
+                sigmas.push(sigma);
+            }
+            ends.push((interp, rows.len()));
+        }
+        Ok(IntervalFactor { keys, noise: NoiseModel::diagonal(&sigmas)?, points: ends, rows })
+    }
+
+    /// The planner's obstacle rows: at each point one static row per hull circle (safety distance
+    /// `epsilon`, sigma `obstacle_sigma`), then one dynamic row per field and circle (sigma
+    /// `dynamic_sigma`).
+    pub fn obstacles(
         keys: Vec<Key>,
         points: &[IntervalPoint],
         sdf: std::sync::Arc<crate::sdf::SignedDistanceField>,
@@ -70,34 +95,27 @@ impl IntervalObstacles {
         epsilon: f64,
         obstacle_sigma: f64,
         dynamic_sigma: f64,
-    ) -> Result<IntervalObstacles, GraphError> {
-        let needs = if points.iter().any(|p| p.interpolator.is_some()) { 2 } else { 1 };
-        if keys.len() != needs {
-            return Err(GraphError::DimensionMismatch {
-                what: "keys of an interval's obstacle factor".into(),
-                expected: needs,
-                found: keys.len(),
-            });
-        }
-        let (mut rows, mut sigmas, mut ends) = (Vec::new(), Vec::new(), Vec::new());
-        for p in points {
-            for c in &body.circles {
-                rows.push(Row::Static(StaticObstacle::new(sdf.clone(), *c, epsilon)));
-                sigmas.push(obstacle_sigma);
-            }
-            for field in &p.fields {
+    ) -> Result<IntervalFactor, GraphError> {
+        let rows = points
+            .iter()
+            .map(|p| {
+                let mut r: Vec<(PointResidual, f64)> = Vec::new();
                 for c in &body.circles {
-                    rows.push(Row::Dynamic(DynamicObstacle::new(*field, *c)));
-                    sigmas.push(dynamic_sigma);
+                    r.push((Box::new(StaticObstacle::new(sdf.clone(), *c, epsilon)), obstacle_sigma));
                 }
-            }
-            ends.push((p.interpolator, rows.len()));
-        }
-        Ok(IntervalObstacles { keys, noise: NoiseModel::diagonal(&sigmas)?, points: ends, rows })
+                for field in &p.fields {
+                    for c in &body.circles {
+                        r.push((Box::new(DynamicObstacle::new(*field, *c)), dynamic_sigma));
+                    }
+                }
+                (p.interpolator, r)
+            })
+            .collect();
+        IntervalFactor::new(keys, rows)
     }
 }
 
-impl Factor for IntervalObstacles {
+impl Factor for IntervalFactor {
     fn keys(&self) -> &[Key] {
         &self.keys
     }
@@ -117,17 +135,13 @@ impl Factor for IntervalObstacles {
             None => a,
         };
         let m = self.rows.len();
-        let cols = 4 * self.keys.len();
+        let two = self.keys.len() == 2;
         let mut start = 0;
         for (interp, end) in &self.points {
             let x = interp.as_ref().map_or(a, |it| it.interpolate(&a, &b));
             for r in start..*end {
                 let mut j = SMatrix::<f64, 1, 4>::zeros();
-                let want = jacobian.is_some().then_some(&mut j);
-                error[r] = match &self.rows[r] {
-                    Row::Static(f) => f.residual(&x, want)[0],
-                    Row::Dynamic(f) => f.residual(&x, want)[0],
-                };
+                error[r] = self.rows[r].residual(&x, jacobian.is_some().then_some(&mut j))[0];
                 if let Some(jac) = jacobian.as_deref_mut() {
                     // row r of the column-major m × cols Jacobian: [J Λ, J Ψ] or [J, 0]
                     let (ja, jb) = match interp {
@@ -136,9 +150,7 @@ impl Factor for IntervalObstacles {
                     };
                     for c in 0..4 {
                         jac[c * m + r] = ja[c];
-                    }
-                    if cols == 8 {
-                        for c in 0..4 {
+                        if two {
                             jac[(4 + c) * m + r] = jb[c];
                         }
                     }
@@ -150,6 +162,6 @@ impl Factor for IntervalObstacles {
     }
 
     fn name(&self) -> &'static str {
-        "IntervalObstacles"
+        "IntervalFactor"
     }
 }

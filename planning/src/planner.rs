@@ -13,7 +13,7 @@ use nalgebra::{Vector2, Vector4};
 
 use crate::Error;
 use crate::dynamic::{DynamicModel, Target};
-use crate::interval::{IntervalObstacles, IntervalPoint};
+use crate::interval::{IntervalFactor, IntervalPoint};
 use crate::obstacle::ShipBody;
 use crate::sdf::SignedDistanceField;
 
@@ -225,7 +225,9 @@ pub struct Planner {
     lm: LevenbergMarquardt,
 }
 
-fn state_key(i: usize) -> Key {
+/// The key of support state `i` in the planner's graph (`X(i)`), for factors added to a plan with
+/// [`Planner::plan_with_factors`].
+pub fn state_key(i: usize) -> Key {
     X(i as u64)
 }
 
@@ -282,7 +284,7 @@ impl Planner {
             } else {
                 vec![state_key(i)]
             };
-            let f = IntervalObstacles::new(
+            let f = IntervalFactor::obstacles(
                 keys,
                 &points,
                 problem.sdf.clone(),
@@ -359,6 +361,30 @@ impl Planner {
     /// Plans from `problem.start` to `problem.goal`, from [`initial_guess`](Planner::initial_guess) or from `warm_start`
     /// (support states of an earlier plan with the same number of intervals).
     pub fn plan(&mut self, problem: &Problem, warm_start: Option<&[Vector4<f64>]>) -> Result<Plan, Error> {
+        self.plan_with_factors(problem, warm_start, Vec::new())
+    }
+
+    /// The times of the support states, seconds from the start.
+    pub fn support_times(&self) -> Vec<f64> {
+        let dt = self.settings.total_time_s / self.settings.intervals as f64;
+        (0..=self.settings.intervals).map(|i| i as f64 * dt).collect()
+    }
+
+    /// The GP interpolation between support states `Δt` apart to `τ` seconds after the first, for
+    /// factors between support states.
+    pub fn interpolator(&self, tau: f64) -> Result<gp::Interpolator<4>, Error> {
+        let dt = self.settings.total_time_s / self.settings.intervals as f64;
+        Ok(self.prior.interpolator(dt, tau)?)
+    }
+
+    /// [`plan`](Planner::plan) with `extra` factors on the support states ([`state_key`]) added to the
+    /// graph: how other crates add their own costs (the COLREG factor).
+    pub fn plan_with_factors(
+        &mut self,
+        problem: &Problem,
+        warm_start: Option<&[Vector4<f64>]>,
+        extra: Vec<Box<dyn Factor>>,
+    ) -> Result<Plan, Error> {
         for (field, v) in [("start", &problem.start), ("goal", &problem.goal)] {
             if !v.iter().all(|x| x.is_finite()) {
                 return Err(Error::invalid(field, "every coordinate must be finite"));
@@ -366,7 +392,10 @@ impl Planner {
         }
         let t0 = Instant::now();
         let n = self.settings.intervals;
-        let (graph, dynamic_model_ms) = self.build_graph_timed(problem)?;
+        let (mut graph, dynamic_model_ms) = self.build_graph_timed(problem)?;
+        for f in extra {
+            graph.add_boxed(f)?;
+        }
         let init = match warm_start {
             Some(w) if w.len() == n + 1 => w.to_vec(),
             Some(w) => {

@@ -13,7 +13,7 @@ use nalgebra::{Vector2, Vector4};
 use crate::Error;
 use crate::dynamic::{Prediction, Target, TargetSize};
 use crate::map::OccupancyGrid;
-use crate::planner::{Planner, PlannerSettings, Problem, closest_approach};
+use crate::planner::{Plan, Planner, PlannerSettings, Problem, closest_approach};
 use crate::scenario::Scenario;
 use crate::sdf::SignedDistanceField;
 
@@ -41,40 +41,53 @@ pub fn modes() -> [(&'static str, Prediction); 2] {
     [("frozen", Prediction::Frozen), ("constant_velocity", Prediction::ConstantVelocity { growth_mps: 0.0 })]
 }
 
-/// Plans `problem` with `settings` in `mode` and measures the result.
+/// Plans `problem` with `settings` in `mode` and measures the result; the plan too.
 pub fn run_case(
     name: &str,
     problem: &Problem,
     settings: &PlannerSettings,
     cell_m: f64,
     mode: (&'static str, Prediction),
-) -> Result<CaseResult, Error> {
+) -> Result<(CaseResult, Plan), Error> {
     let mut s = settings.clone();
     s.dynamic.prediction = mode.1;
     let mut planner = Planner::new(s.clone())?;
     let t = Instant::now();
     let plan = planner.plan(problem, None)?;
     let plan_ms = t.elapsed().as_secs_f64() * 1e3;
+    Ok((measure(name, mode.0, problem, &s, cell_m, &plan, plan_ms), plan))
+}
+
+/// What a plan achieved, measured from its dense trajectory (module docs), labelled `mode`.
+pub fn measure(
+    name: &str,
+    mode: &'static str,
+    problem: &Problem,
+    settings: &PlannerSettings,
+    cell_m: f64,
+    plan: &Plan,
+    plan_ms: f64,
+) -> CaseResult {
     let ratio = problem
         .targets
         .iter()
-        .map(|tg| closest_approach(&plan.dense, tg).0 / s.dynamic.safe_radius(tg))
+        .map(|tg| closest_approach(&plan.dense, tg).0 / settings.dynamic.safe_radius(tg))
         .fold(None, |a: Option<f64>, r| Some(a.map_or(r, |a| a.min(r))));
-    let clear = plan.min_clearance_m >= s.safety_distance_m - 0.5 * cell_m;
-    Ok(CaseResult {
+    let clear = plan.min_clearance_m >= settings.safety_distance_m - 0.5 * cell_m;
+    CaseResult {
         scenario: name.to_string(),
-        mode: mode.0,
+        mode,
         success: clear && ratio.is_none_or(|r| r >= 1.0),
         path_length_m: plan.path_length_m,
         min_clearance_m: plan.min_clearance_m,
         min_separation_over_r: ratio,
         plan_ms,
-    })
+    }
 }
 
 /// Runs a loaded scenario in both prediction modes.
 pub fn run_scenario(s: &Scenario) -> Result<Vec<CaseResult>, Error> {
-    modes().into_iter().map(|m| run_case(&s.name, &s.problem, &s.settings, s.grid.cell(), m)).collect()
+    modes().into_iter().map(|m| Ok(run_case(&s.name, &s.problem, &s.settings, s.grid.cell(), m)?.0)).collect()
 }
 
 /// SplitMix64: a small, well-mixed, seedable generator (the suites need reproducibility, not

@@ -193,7 +193,7 @@ proptest! {
         prop_assume!(vx.hypot(vy) > 0.1);
         use factorgraph::Factor;
         use planning::dynamic::{DynamicModel, DynamicObstacle, Target, TargetSize};
-        use planning::interval::{IntervalObstacles, IntervalPoint};
+        use planning::interval::{IntervalFactor, IntervalPoint};
         use planning::obstacle::ShipBody;
         let island = Shape::Circle { centre: Vector2::new(50.0, 50.0), radius: 15.0 };
         let p = problem(&[island], (1.0, 1.0), (2.0, 2.0));
@@ -218,7 +218,7 @@ proptest! {
             IntervalPoint { interpolator: None, fields: vec![model.field(&target, 0.0)] },
             IntervalPoint { interpolator: Some(interp), fields: vec![model.field(&target, frac)] },
         ];
-        let f = IntervalObstacles::new(vec![X(0), X(1)], &points, p.sdf.clone(), &body, eps, 0.1, 0.5).unwrap();
+        let f = IntervalFactor::obstacles(vec![X(0), X(1)], &points, p.sdf.clone(), &body, eps, 0.1, 0.5).unwrap();
         prop_assert_eq!(f.residual_dim(), 8);
         let mut v = Values::new();
         v.insert(X(0), a).unwrap();

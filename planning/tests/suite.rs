@@ -14,7 +14,7 @@ fn run(n: u64, mode: (&'static str, Prediction), sigma: f64) -> (usize, f64) {
     let (mut ok, mut ratio) = (0, vec![]);
     for k in 0..n {
         let (name, p, s) = random_encounter(k, &PlannerSettings { dynamic_sigma: sigma, ..Default::default() });
-        let r = run_case(&name, &p, &s, 1.0, mode).unwrap();
+        let r = run_case(&name, &p, &s, 1.0, mode).unwrap().0;
         ok += r.success as usize;
         ratio.push(r.path_length_m / (p.goal - p.start).fixed_rows::<2>(0).norm());
     }

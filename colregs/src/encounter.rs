@@ -1,0 +1,278 @@
+//! Encounter classification of a target against the own ship (COLREG rules 7, 13, 14, 15, 17).
+//!
+//! Angles are degrees clockwise from north, as everywhere in this workspace; a *relative bearing* is
+//! the bearing of one vessel from the other measured from the other's course, in `[0, 360)`
+//! (0 dead ahead, 90 abeam to starboard). The thresholds, each a field of [`ClassifierParams`]:
+//!
+//! - **Risk of collision (rule 7)**: only a target whose closest point of approach (constant
+//!   velocities) is nearer than `risk_dcpa_factor · R` and ahead in time by less than `risk_tcpa_s`
+//!   is an encounter; otherwise [`Encounter::NoRisk`]. Default `2 R` and 300 s. The rules give no
+//!   numbers; the literature's "close quarters" distances are multiples of the ship domain, and our
+//!   `R` is already ζ = 2 times the half size (paper eq. 12). 300 s covers USV encounters of a few
+//!   hundred metres at 2–10 m/s.
+//! - **Overtaking (rule 13)**: "coming up with another vessel from a direction more than 22.5 degrees
+//!   abaft her beam", i.e. our bearing from the target, relative to its course, is in
+//!   `[112.5, 247.5]` (`overtaking_sector_deg = 112.5`, the rule's own number; the stern light's arc).
+//! - **Head-on (rule 14)**: the target is "ahead or nearly ahead" and we are ahead or nearly ahead of
+//!   it: both relative bearings within `head_on_deg = 6` of dead ahead. Six degrees is the common
+//!   choice in the COLREG-compliance literature (e.g. Tam and Bucknall 2010, J. Navigation 63(2)):
+//!   twice the 3° sidelight cut-off of Annex I §9 that makes "both sidelights visible".
+//! - **Crossing (rules 15, 17)**: any other risk. A target on our starboard side (relative bearing in
+//!   `(0, 180)`) makes us give way (rule 15), one on our port side makes us stand on (rule 17).
+//!
+//! Order and ties: overtaking is tested first (rule 13(a): it applies "notwithstanding" the rest),
+//! then being overtaken, then head-on, then crossing. A geometry exactly on a boundary takes the
+//! class the rules prescribe in doubt: overtaking (13(c)), head-on (14(c)), and giving way for a
+//! target dead ahead or dead astern of the beam line. [`EncounterTracker`] adds hysteresis for a
+//! picture that is re-classified at every replan.
+
+use nalgebra::Vector2;
+use planning::dynamic::{Target, course_to_unit, velocity_to_course};
+
+/// The COLREG situation of the own ship with one target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Encounter {
+    /// Reciprocal courses, ahead of each other (rule 14): both alter to starboard.
+    HeadOn,
+    /// We come up from more than 22.5° abaft the target's beam (rule 13): we keep out of the way.
+    Overtaking,
+    /// The target overtakes us (rule 13): we stand on (rule 17).
+    BeingOvertaken,
+    /// Crossing with the target on our starboard side (rule 15): we give way, not ahead of it.
+    CrossingGiveWay,
+    /// Crossing with the target on our port side (rule 17): we stand on.
+    CrossingStandOn,
+    /// No risk of collision (rule 7) by CPA and TCPA.
+    NoRisk,
+}
+
+impl Encounter {
+    /// The name used in reports (`head_on`, `overtaking`, `being_overtaken`, `crossing_give_way`,
+    /// `crossing_stand_on`, `no_risk`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Encounter::HeadOn => "head_on",
+            Encounter::Overtaking => "overtaking",
+            Encounter::BeingOvertaken => "being_overtaken",
+            Encounter::CrossingGiveWay => "crossing_give_way",
+            Encounter::CrossingStandOn => "crossing_stand_on",
+            Encounter::NoRisk => "no_risk",
+        }
+    }
+
+    /// Whether the rules make us the vessel that keeps out of the way (rules 13, 14, 15, 16).
+    pub fn gives_way(&self) -> bool {
+        matches!(self, Encounter::HeadOn | Encounter::Overtaking | Encounter::CrossingGiveWay)
+    }
+}
+
+/// The thresholds of the classification (defaults and their sources in the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClassifierParams {
+    /// Risk when the CPA is nearer than this many safe radii of the target.
+    pub risk_dcpa_factor: f64,
+    /// Risk only when the CPA is at most this many seconds ahead.
+    pub risk_tcpa_s: f64,
+    /// Half-width of "ahead or nearly ahead" for head-on, degrees.
+    pub head_on_deg: f64,
+    /// Relative bearing from which a vessel is abaft the other's beam by more than 22.5°, degrees.
+    pub overtaking_sector_deg: f64,
+    /// How far a boundary moves in favour of the previous class ([`EncounterTracker`]), degrees.
+    pub hysteresis_deg: f64,
+}
+
+impl Default for ClassifierParams {
+    fn default() -> Self {
+        ClassifierParams {
+            risk_dcpa_factor: 2.0,
+            risk_tcpa_s: 300.0,
+            head_on_deg: 6.0,
+            overtaking_sector_deg: 112.5,
+            hysteresis_deg: 2.0,
+        }
+    }
+}
+
+/// The own ship's position and velocity, east/north (m, m/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OwnShip {
+    /// Position, metres.
+    pub position: Vector2<f64>,
+    /// Velocity, m/s.
+    pub velocity: Vector2<f64>,
+}
+
+impl OwnShip {
+    /// Course over ground, degrees clockwise from north.
+    pub fn course_deg(&self) -> f64 {
+        velocity_to_course(self.velocity.x, self.velocity.y)
+    }
+}
+
+/// Bearing of `to` from `from`, degrees clockwise from north in `[0, 360)`.
+pub fn bearing_deg(from: Vector2<f64>, to: Vector2<f64>) -> f64 {
+    let d = to - from;
+    velocity_to_course(d.x, d.y)
+}
+
+/// `a − b` folded into `[0, 360)`.
+pub fn relative_deg(a: f64, b: f64) -> f64 {
+    (a - b).rem_euclid(360.0)
+}
+
+/// The signed angle `a − b` folded into `(−180, 180]`.
+pub fn signed_deg(a: f64, b: f64) -> f64 {
+    let d = relative_deg(a, b);
+    if d > 180.0 { d - 360.0 } else { d }
+}
+
+/// Distance and time of the closest point of approach of two constant-velocity vessels, from now:
+/// `(dcpa, tcpa)`; `tcpa` is negative when they are opening (the CPA is past) and zero with no
+/// relative motion.
+///
+/// ```
+/// use nalgebra::Vector2;
+/// // head-on at 10 m/s closing from 100 m, 5 m apart sideways
+/// let (d, t) = colregs::encounter::cpa(Vector2::new(0.0, 0.0), Vector2::new(0.0, 5.0),
+///                                      Vector2::new(5.0, 100.0), Vector2::new(0.0, -5.0));
+/// assert!((d - 5.0).abs() < 1e-12 && (t - 10.0).abs() < 1e-12);
+/// ```
+pub fn cpa(p_own: Vector2<f64>, v_own: Vector2<f64>, p_target: Vector2<f64>, v_target: Vector2<f64>) -> (f64, f64) {
+    let (dp, dv) = (p_target - p_own, v_target - v_own);
+    let vv = dv.norm_squared();
+    let t = if vv > 0.0 { -dp.dot(&dv) / vv } else { 0.0 };
+    ((dp + dv * t.max(0.0)).norm(), t)
+}
+
+/// The geometry a classification rests on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Geometry {
+    /// The target's bearing from us relative to our course, `[0, 360)`.
+    pub target_relative_bearing_deg: f64,
+    /// Our bearing from the target relative to its course, `[0, 360)`.
+    pub own_relative_bearing_deg: f64,
+    /// Closest point of approach at constant velocities, metres.
+    pub dcpa_m: f64,
+    /// Its time, seconds from now (negative: opening).
+    pub tcpa_s: f64,
+}
+
+impl Geometry {
+    /// The geometry of `target` seen from `own`. A vessel without speed is given the course of
+    /// the other's line of sight to it, so a stationary target reads as dead ahead of itself.
+    pub fn new(own: &OwnShip, target: &Target) -> Geometry {
+        let b_target = bearing_deg(own.position, target.position);
+        let b_own = bearing_deg(target.position, own.position);
+        let own_course = if own.velocity.norm() > 0.0 { own.course_deg() } else { b_target };
+        let target_course = if target.speed_mps > 0.0 { target.course_deg } else { b_own };
+        let (dcpa_m, tcpa_s) = cpa(own.position, own.velocity, target.position, target.velocity());
+        Geometry {
+            target_relative_bearing_deg: relative_deg(b_target, own_course),
+            own_relative_bearing_deg: relative_deg(b_own, target_course),
+            dcpa_m,
+            tcpa_s,
+        }
+    }
+}
+
+/// Whether a relative bearing is in the stern sector `[sector, 360 − sector]`, the sector widened
+/// by `widen` degrees.
+fn astern(rel: f64, sector: f64, widen: f64) -> bool {
+    rel >= sector - widen && rel <= 360.0 - sector + widen
+}
+
+/// Whether a relative bearing is within `half` degrees of dead ahead.
+fn ahead(rel: f64, half: f64) -> bool {
+    rel <= half || rel >= 360.0 - half
+}
+
+/// Classifies `target` against `own` (module docs for the rules and the tie rule).
+///
+/// ```
+/// use colregs::encounter::{classify, ClassifierParams, Encounter, OwnShip};
+/// use planning::dynamic::{Target, TargetSize};
+/// use nalgebra::Vector2;
+/// let own = OwnShip { position: Vector2::new(0.0, 0.0), velocity: Vector2::new(0.0, 3.0) };
+/// let size = TargetSize::LengthWidth { length: 6.0, width: 3.0 };
+/// let r = 9.0;
+/// let meet = Target { position: Vector2::new(0.0, 300.0), speed_mps: 3.0, course_deg: 180.0, size };
+/// assert_eq!(classify(&own, &meet, r, &ClassifierParams::default()), Encounter::HeadOn);
+/// let from_starboard = Target { position: Vector2::new(150.0, 150.0), speed_mps: 3.0, course_deg: 270.0, size };
+/// assert_eq!(classify(&own, &from_starboard, r, &ClassifierParams::default()), Encounter::CrossingGiveWay);
+/// ```
+pub fn classify(own: &OwnShip, target: &Target, safe_radius_m: f64, params: &ClassifierParams) -> Encounter {
+    classify_biased(&Geometry::new(own, target), safe_radius_m, params, None)
+}
+
+/// [`classify`] from a [`Geometry`], with every boundary moved `hysteresis_deg` in favour of
+/// `previous` when given.
+pub fn classify_biased(
+    g: &Geometry,
+    safe_radius_m: f64,
+    params: &ClassifierParams,
+    previous: Option<Encounter>,
+) -> Encounter {
+    let widen = |e: Encounter| if previous == Some(e) { params.hysteresis_deg } else { 0.0 };
+    let narrow = |e: Encounter| if previous.is_some_and(|p| p != e) { params.hysteresis_deg } else { 0.0 };
+    if !(g.dcpa_m < params.risk_dcpa_factor * safe_radius_m && g.tcpa_s > 0.0 && g.tcpa_s <= params.risk_tcpa_s) {
+        return Encounter::NoRisk;
+    }
+    let sector = params.overtaking_sector_deg;
+    if astern(g.own_relative_bearing_deg, sector + narrow(Encounter::Overtaking), widen(Encounter::Overtaking)) {
+        return Encounter::Overtaking;
+    }
+    if astern(
+        g.target_relative_bearing_deg,
+        sector + narrow(Encounter::BeingOvertaken),
+        widen(Encounter::BeingOvertaken),
+    ) {
+        return Encounter::BeingOvertaken;
+    }
+    let h = params.head_on_deg + widen(Encounter::HeadOn) - narrow(Encounter::HeadOn);
+    if ahead(g.target_relative_bearing_deg, h) && ahead(g.own_relative_bearing_deg, h) {
+        return Encounter::HeadOn;
+    }
+    // starboard side (0, 180) gives way; dead ahead and dead astern are giving way too (in doubt)
+    let rel = g.target_relative_bearing_deg;
+    let stand_on_from = 180.0 + widen(Encounter::CrossingGiveWay) - widen(Encounter::CrossingStandOn);
+    let stand_on_to = 360.0 - widen(Encounter::CrossingGiveWay) + widen(Encounter::CrossingStandOn);
+    if rel > stand_on_from && rel < stand_on_to { Encounter::CrossingStandOn } else { Encounter::CrossingGiveWay }
+}
+
+/// Classifications that persist across replans: each target (by an id such as its MMSI) keeps its
+/// class until the geometry is past a boundary by `hysteresis_deg`.
+#[derive(Debug, Clone, Default)]
+pub struct EncounterTracker {
+    previous: std::collections::HashMap<u64, Encounter>,
+}
+
+impl EncounterTracker {
+    /// An empty tracker.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Classifies target `id` and remembers the result.
+    pub fn classify(
+        &mut self,
+        id: u64,
+        own: &OwnShip,
+        target: &Target,
+        safe_radius_m: f64,
+        params: &ClassifierParams,
+    ) -> Encounter {
+        let e = classify_biased(&Geometry::new(own, target), safe_radius_m, params, self.previous.get(&id).copied());
+        self.previous.insert(id, e);
+        e
+    }
+
+    /// Forgets targets not in `ids` (dropped from the picture).
+    pub fn retain(&mut self, ids: &[u64]) {
+        self.previous.retain(|k, _| ids.contains(k));
+    }
+}
+
+/// The unit vector of a course, east/north (re-exported for the checker and the factor).
+pub(crate) fn unit(course_deg: f64) -> Vector2<f64> {
+    course_to_unit(course_deg)
+}

@@ -1,0 +1,465 @@
+//! D-GPMP2-COLREGs (paper §4, Algorithm 2): classify each target, draw an intermediate waypoint at a
+//! random angle `ψ` inside the feasible region of the encounter (paper Fig. 11), plan from the
+//! trajectory through it, and keep the best of several seeds; beyond the paper, COLREG factors
+//! ([`crate::factor`]) hold the plan on the permitted side.
+//!
+//! Feasible regions, as angles from the route (start to goal), positive to starboard:
+//! - head-on: starboard, `ψ ∈ [ψ_min, ψ_max]` (default 30° to 50°: rule 8 wants an apparent alteration, the
+//!   checker 30°); the target to be passed on its
+//!   port side;
+//! - crossing, giving way: starboard, and the waypoint moved astern of the target if it falls ahead;
+//! - overtaking: either side (the side drawn with the angle); rule 13 names no side, so no side
+//!   factor: the dynamic-obstacle factor keeps us clear;
+//! - standing on (crossing from port, being overtaken): the target is on a collision course (that is
+//!   what makes it an encounter) and at constant velocity it never gives way, so we act as rule 17(b)
+//!   requires, to starboard (17(c): never to port for a target on the port side), with no side factor;
+//! - no risk: no waypoint.
+//!
+//! The waypoint is the straight line's point at the encounter time (the TCPA of the most urgent
+//! target we give way to, kept within 20–80 % of the plan), displaced sideways by `offset_factor · R`
+//! (default 4 R; for crossing, moved astern of the target if it falls ahead). The initial trajectory
+//! follows the route, turns off it at angle `ψ` so as to reach the waypoint (from the start if the
+//! leg is longer than the way to it; no later than when the straight line comes within the checker's
+//! early range plus R of the target), and runs on to the goal, at constant speed. The angle is the
+//! alteration the navigator sees (rule 8: apparent, so 30° to 50° by default); the turning point
+//! makes it early enough for the leg, not from the start of a long approach. `k` seeds are planned
+//! in parallel (rayon); the plan kept is the compliant one (judged by [`crate::checker`]) of least
+//! final error, or if none complies, the one with the fewest targets passed inside R, then of least
+//! final error.
+
+use factorgraph::Factor;
+use nalgebra::{Vector2, Vector4};
+use planning::dynamic::Target;
+use planning::interval::{IntervalFactor, PointResidual};
+use planning::planner::{Plan, Planner, PlannerSettings, Problem, position, state_key};
+use planning::suite::SplitMix64;
+use rayon::prelude::*;
+
+use crate::Error;
+use crate::checker::{CheckerParams, Report, check};
+use crate::encounter::{Encounter, Geometry, OwnShip, classify_biased};
+use crate::factor::{AlterationResidual, ColregResidual, Rule};
+
+/// Settings of D-GPMP2-COLREGs on top of the planner's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColregSettings {
+    /// Classification and compliance thresholds.
+    pub checker: CheckerParams,
+    /// Seeds planned (`k`), at least 1.
+    pub seeds: usize,
+    /// The first seed; seeds `seed .. seed + k` are used.
+    pub seed: u64,
+    /// Smallest and largest waypoint angle from the route for a give-way encounter, degrees.
+    pub psi_range_deg: (f64, f64),
+    /// Whether to add the COLREG factors (off: the paper's initialisation-only variant).
+    pub use_factor: bool,
+    /// Sigma of the COLREG factor's residual (metres of violation).
+    pub factor_sigma_m: f64,
+    /// The factor's margin, in safe radii of the target.
+    pub margin_factor: f64,
+    /// The factor's window length, in safe radii of the target.
+    pub window_factor: f64,
+    /// The waypoint's sideways offset from the route, in safe radii of the target.
+    pub offset_factor: f64,
+    /// Sigma of the apparent-alteration residual along the avoidance leg, m/s.
+    pub alteration_sigma_mps: f64,
+}
+
+impl Default for ColregSettings {
+    fn default() -> Self {
+        ColregSettings {
+            checker: CheckerParams::default(),
+            seeds: 4,
+            seed: 0,
+            psi_range_deg: (30.0, 50.0),
+            use_factor: true,
+            factor_sigma_m: 1.0,
+            margin_factor: 1.0,
+            window_factor: 3.0,
+            offset_factor: 4.0,
+            alteration_sigma_mps: 0.05,
+        }
+    }
+}
+
+impl ColregSettings {
+    /// Checks the numbers; the error names the setting.
+    pub fn validate(&self) -> Result<(), Error> {
+        if self.seeds == 0 {
+            return Err(Error::invalid("colregs.seeds", "needs at least one seed"));
+        }
+        let (lo, hi) = self.psi_range_deg;
+        if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo <= hi && hi < 90.0) {
+            return Err(Error::invalid(
+                "colregs.psi_range_deg",
+                format!("needs 0 <= min <= max < 90, got ({lo}, {hi})"),
+            ));
+        }
+        for (field, v) in [
+            ("colregs.factor_sigma_m", self.factor_sigma_m),
+            ("colregs.margin_factor", self.margin_factor),
+            ("colregs.window_factor", self.window_factor),
+            ("colregs.offset_factor", self.offset_factor),
+            ("colregs.alteration_sigma_mps", self.alteration_sigma_mps),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::invalid(field, format!("must be positive and finite, got {v}")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One seed's attempt.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Candidate {
+    /// Its seed.
+    pub seed: u64,
+    /// The waypoint angle drawn, degrees from the route (positive to starboard; 0 without waypoint).
+    pub psi_deg: f64,
+    /// The checker's verdict.
+    pub compliant: bool,
+    /// The checker's score.
+    pub score: f64,
+    /// LM's final error.
+    pub final_error: f64,
+}
+
+/// The plan kept, its verdict, and every candidate.
+#[derive(Debug, Clone)]
+pub struct ColregPlan {
+    /// The plan kept.
+    pub plan: Plan,
+    /// The checker's report on it.
+    pub report: Report,
+    /// The encounter of each target at the start.
+    pub encounters: Vec<Encounter>,
+    /// Every seed's attempt, in seed order; `chosen` indexes it.
+    pub candidates: Vec<Candidate>,
+    /// The kept candidate.
+    pub chosen: usize,
+    /// The initial trajectory of the kept candidate (support states).
+    pub initial: Vec<Vector4<f64>>,
+}
+
+/// The D-GPMP2-COLREGs planner.
+///
+/// ```
+/// use std::sync::Arc;
+/// use colregs::planner::{ColregPlanner, ColregSettings};
+/// use nalgebra::{Vector2, Vector4};
+/// use planning::dynamic::{Target, TargetSize};
+/// use planning::map::OccupancyGrid;
+/// use planning::planner::{PlannerSettings, Problem};
+/// use planning::sdf::SignedDistanceField;
+/// let grid = OccupancyGrid::from_shapes(Vector2::zeros(), 1.0, 100, 100, &[])?;
+/// let problem = Problem {
+///     sdf: Arc::new(SignedDistanceField::from_grid(&grid)),
+///     body: Default::default(),
+///     start: Vector4::new(50.0, 20.0, 0.0, 0.0),
+///     goal: Vector4::new(50.0, 90.0, 0.0, 0.0),
+///     targets: vec![Target { position: Vector2::new(50.0, 70.0), speed_mps: 3.0, course_deg: 180.0,
+///                            size: TargetSize::LengthWidth { length: 6.0, width: 3.0 } }],
+/// };
+/// let settings = PlannerSettings { total_time_s: 35.0, safety_distance_m: 1.0, obstacle_sigma: 0.1, ..Default::default() };
+/// let out = ColregPlanner::new(settings, ColregSettings::default())?.plan(&problem)?;
+/// assert_eq!(out.encounters[0].name(), "head_on");
+/// assert!(out.report.compliant, "{:?}", out.report);
+/// # Ok::<(), colregs::Error>(())
+/// ```
+pub struct ColregPlanner {
+    settings: PlannerSettings,
+    colregs: ColregSettings,
+}
+
+/// One seed's candidate, its plan, the checker's report and the initial trajectory.
+type Attempt = (Candidate, Plan, Report, Vec<Vector4<f64>>);
+
+/// What the waypoint and the factors must do about one target.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Duty {
+    None,
+    Starboard(Rule),
+    EitherSide,
+    StandOn,
+}
+
+impl ColregPlanner {
+    /// A planner with validated settings.
+    pub fn new(settings: PlannerSettings, colregs: ColregSettings) -> Result<ColregPlanner, Error> {
+        settings.validate()?;
+        colregs.validate()?;
+        Ok(ColregPlanner { settings, colregs })
+    }
+
+    /// The own ship at the start: its velocity, or for a start from rest, the route at the plan's
+    /// mean speed.
+    fn own_at_start(&self, problem: &Problem) -> OwnShip {
+        let v = Vector2::new(problem.start[2], problem.start[3]);
+        let route = position(&problem.goal) - position(&problem.start);
+        let velocity = if v.norm() > 0.1 { v } else { route / self.settings.total_time_s };
+        OwnShip { position: position(&problem.start), velocity }
+    }
+
+    /// The encounter of each target at the start.
+    pub fn classify(&self, problem: &Problem) -> Vec<Encounter> {
+        let own = self.own_at_start(problem);
+        problem
+            .targets
+            .iter()
+            .map(|t| {
+                let r = self.settings.dynamic.safe_radius(t);
+                classify_biased(&Geometry::new(&own, t), r, &self.colregs.checker.classifier, None)
+            })
+            .collect()
+    }
+
+    /// Plans `k` seeds and keeps the best (module docs).
+    pub fn plan(&self, problem: &Problem) -> Result<ColregPlan, Error> {
+        let encounters = self.classify(problem);
+        let own = self.own_at_start(problem);
+        let duties: Vec<Duty> = encounters
+            .iter()
+            .map(|e| match e {
+                Encounter::HeadOn => Duty::Starboard(Rule::PassOnSide { side: 1.0 }),
+                Encounter::CrossingGiveWay => Duty::Starboard(Rule::PassAstern),
+                Encounter::Overtaking => Duty::EitherSide,
+                Encounter::CrossingStandOn | Encounter::BeingOvertaken => Duty::StandOn,
+                Encounter::NoRisk => Duty::None,
+            })
+            .collect();
+        // the most urgent target sets the waypoint (a target that should give way never does at
+        // constant velocity, so a stand-on vessel acts too: rule 17(b), to starboard: 17(c))
+        let gives_way = |d: Duty| matches!(d, Duty::Starboard(_) | Duty::EitherSide | Duty::StandOn);
+        let urgent = (0..problem.targets.len()).filter(|&k| gives_way(duties[k])).min_by(|&a, &b| {
+            let t = |k: usize| Geometry::new(&own, &problem.targets[k]).tcpa_s;
+            t(a).total_cmp(&t(b))
+        });
+        let seeds: Vec<u64> = match urgent {
+            Some(_) => (0..self.colregs.seeds as u64).map(|j| self.colregs.seed.wrapping_add(j)).collect(),
+            None => vec![self.colregs.seed],
+        };
+        let attempts: Vec<Result<Attempt, Error>> =
+            seeds.par_iter().map(|&seed| self.attempt(problem, &own, &duties, urgent, seed)).collect();
+        let attempts: Vec<_> = attempts.into_iter().collect::<Result<_, _>>()?;
+        // compliant first, then the fewest targets passed inside R, then the least cost
+        let unsafe_count = |r: &Report| r.verdicts.iter().filter(|v| v.cpa_m < v.safe_radius_m).count();
+        let chosen = (0..attempts.len())
+            .min_by(|&a, &b| {
+                let (ca, cb) = (&attempts[a], &attempts[b]);
+                cb.0.compliant
+                    .cmp(&ca.0.compliant)
+                    .then(unsafe_count(&ca.2).cmp(&unsafe_count(&cb.2)))
+                    .then(ca.0.final_error.total_cmp(&cb.0.final_error))
+            })
+            .unwrap_or(0);
+        let candidates = attempts.iter().map(|a| a.0.clone()).collect();
+        let (_, plan, report, initial) =
+            attempts.into_iter().nth(chosen).ok_or_else(|| Error::invalid("seeds", "none"))?;
+        Ok(ColregPlan { plan, report, encounters, candidates, chosen, initial })
+    }
+
+    fn attempt(
+        &self,
+        problem: &Problem,
+        own: &OwnShip,
+        duties: &[Duty],
+        urgent: Option<usize>,
+        seed: u64,
+    ) -> Result<Attempt, Error> {
+        let mut planner = Planner::new(self.settings.clone())?;
+        let mut rng = SplitMix64::new(seed);
+        let (lo, hi) = self.colregs.psi_range_deg;
+        let (init, psi_deg, leg) = match urgent {
+            None => (planner.initial_guess(problem), 0.0, None),
+            Some(k) => {
+                let psi = match duties[k] {
+                    Duty::EitherSide => {
+                        let side = if rng.next_u64() & 1 == 0 { 1.0 } else { -1.0 };
+                        side * rng.uniform(lo, hi)
+                    }
+                    _ => rng.uniform(lo, hi),
+                };
+                let target = &problem.targets[k];
+                let t_meet = Geometry::new(own, target)
+                    .tcpa_s
+                    .clamp(0.2 * self.settings.total_time_s, 0.8 * self.settings.total_time_s);
+                let r = self.settings.dynamic.safe_radius(target);
+                let astern = matches!(duties[k], Duty::Starboard(Rule::PassAstern));
+                let offset = self.colregs.offset_factor * r;
+                // turn no later than when the straight line comes within the early range (plus R)
+                let total = self.settings.total_time_s;
+                let (a, route) = (position(&problem.start), position(&problem.goal) - position(&problem.start));
+                let early = (self.colregs.checker.early_range_factor + 1.0) * r;
+                let latest = (0..=200)
+                    .map(|j| t_meet * j as f64 / 200.0)
+                    .take_while(|&t| (a + route * (t / total) - target.position_at(t)).norm() >= early)
+                    .last()
+                    .unwrap_or(0.0);
+                let via = legs(problem, total, t_meet, latest, psi, offset, astern.then_some((target, 2.0 * r)));
+                let (init, reach) = through(problem, &planner, &via);
+                (init, psi, Some((reach[0], reach[1], psi)))
+            }
+        };
+        let extra = if self.colregs.use_factor { self.factors(problem, &planner, duties, leg)? } else { vec![] };
+        let plan = planner.plan_with_factors(problem, Some(&init), extra)?;
+        let report = check(&plan.dense, &problem.targets, &self.settings.dynamic, &self.colregs.checker);
+        let candidate = Candidate {
+            seed,
+            psi_deg,
+            compliant: report.compliant,
+            score: report.score,
+            final_error: plan.final_error,
+        };
+        Ok((candidate, plan, report, init))
+    }
+
+    /// One stacked factor per interval with a COLREG row per constrained target (head-on: pass on its
+    /// port side; crossing, giving way: pass astern) at every support and interpolated time.
+    fn factors(
+        &self,
+        problem: &Problem,
+        planner: &Planner,
+        duties: &[Duty],
+        leg: Option<(f64, f64, f64)>,
+    ) -> Result<Vec<Box<dyn Factor>>, Error> {
+        let rules: Vec<(usize, Rule)> = duties
+            .iter()
+            .enumerate()
+            .filter_map(|(k, d)| match d {
+                Duty::Starboard(rule) => Some((k, *rule)),
+                _ => None,
+            })
+            .collect();
+        if rules.is_empty() && leg.is_none() {
+            return Ok(vec![]);
+        }
+        let route = position(&problem.goal) - position(&problem.start);
+        let s = &self.settings;
+        let times = planner.support_times();
+        let dt = times.get(1).copied().unwrap_or(s.total_time_s);
+        let taus: Vec<f64> =
+            (1..=s.interpolation_points).map(|j| j as f64 * dt / (s.interpolation_points + 1) as f64).collect();
+        let interps = taus.iter().map(|&tau| planner.interpolator(tau)).collect::<Result<Vec<_>, _>>()?;
+        let c = &self.colregs;
+        let rows_at = |t: f64| -> Vec<(PointResidual, f64)> {
+            let mut rows: Vec<(PointResidual, f64)> = rules
+                .iter()
+                .map(|&(k, rule)| {
+                    let target = &problem.targets[k];
+                    let r = s.dynamic.safe_radius(target);
+                    let res = ColregResidual::new(target, t, rule, c.margin_factor * r, c.window_factor * r);
+                    (Box::new(res) as PointResidual, c.factor_sigma_m)
+                })
+                .collect();
+            // the apparent alteration along the avoidance leg
+            if let Some((from, to, psi)) = leg
+                && t >= from
+                && t <= to
+            {
+                // aim 5° beyond the apparent minimum: the soft cost settles a little short of its aim
+                let alter = AlterationResidual::new(route, psi.signum(), c.psi_range_deg.0 + 5.0);
+                rows.push((Box::new(alter), c.alteration_sigma_mps));
+            }
+            rows
+        };
+        let n = s.intervals;
+        let mut out: Vec<Box<dyn Factor>> = Vec::with_capacity(n + 1);
+        for (i, &ti) in times.iter().enumerate() {
+            let mut points = vec![(None, rows_at(ti))];
+            let keys = if i < n {
+                points.extend(interps.iter().zip(&taus).map(|(it, tau)| (Some(*it), rows_at(ti + tau))));
+                vec![state_key(i), state_key(i + 1)]
+            } else {
+                vec![state_key(i)]
+            };
+            let f = IntervalFactor::new(keys, points)?;
+            if f.residual_dim() > 0 {
+                out.push(Box::new(f));
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// The avoidance legs of the initial trajectory: the straight line's point at `t_meet` displaced
+/// `offset` metres sideways (to the side of `psi_deg`'s sign, positive to starboard) is the waypoint,
+/// reached on a leg at angle `psi_deg` from the route that leaves the route at the turning point (the
+/// start, if the leg would begin before it; never later than the route's point at `latest_turn`
+/// seconds, holding the offset from where it is reached up to the waypoint). With
+/// `astern = Some((target, gap))` the waypoint is moved along the target's track until it is at
+/// least `gap` astern of the target at `t_meet`. Returns `[turning point, offset reached, waypoint]`.
+fn legs(
+    problem: &Problem,
+    total: f64,
+    t_meet: f64,
+    latest_turn: f64,
+    psi_deg: f64,
+    offset: f64,
+    astern: Option<(&Target, f64)>,
+) -> Vec<Vector2<f64>> {
+    let (a, b) = (position(&problem.start), position(&problem.goal));
+    let route = b - a;
+    let dir = if route.norm() > 0.0 { route / route.norm() } else { Vector2::new(0.0, 1.0) };
+    let starboard = Vector2::new(dir.y, -dir.x);
+    let tan = psi_deg.abs().max(1.0).to_radians().tan();
+    let meet_along = route.norm() * t_meet / total;
+    // turn `offset / tan ψ` before the meeting point, but not later than `latest_turn`; if that
+    // leaves too little way for the offset at angle ψ, take the offset the angle gives (the paper's
+    // angle from the start)
+    let turn = (meet_along - offset / tan).clamp(0.0, route.norm() * latest_turn / total);
+    let lateral = offset.min((meet_along - turn) * tan);
+    let mut wp = a + dir * meet_along + starboard * (psi_deg.signum() * lateral);
+    if let Some((target, gap)) = astern
+        && target.speed_mps > 0.0
+    {
+        let u = crate::encounter::unit(target.course_deg);
+        let s = (wp - target.position_at(t_meet)).dot(&u);
+        if s > -gap {
+            wp += u * (-gap - s);
+        }
+    }
+    // the leg at angle ψ reaches the waypoint's offset, which is then held up to the waypoint
+    let lateral = (wp - a).dot(&starboard);
+    let wp_along = (wp - a).dot(&dir);
+    let reached = a + dir * (turn + lateral.abs() / tan).min(wp_along) + starboard * lateral;
+    vec![a + dir * turn.min(wp_along), reached, wp]
+}
+
+/// Support states at constant speed along the polyline start → `via` → goal, and the times at which
+/// it reaches each point of `via`.
+fn through(problem: &Problem, planner: &Planner, via: &[Vector2<f64>]) -> (Vec<Vector4<f64>>, Vec<f64>) {
+    let mut pts = vec![position(&problem.start)];
+    pts.extend_from_slice(via);
+    pts.push(position(&problem.goal));
+    let lens: Vec<f64> = pts.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
+    let total_len: f64 = lens.iter().sum();
+    let times = planner.support_times();
+    let total_t = times.last().copied().unwrap_or(1.0).max(f64::MIN_POSITIVE);
+    let speed = total_len / total_t;
+    let reach: Vec<f64> = lens
+        .iter()
+        .scan(0.0, |acc, l| {
+            *acc += l;
+            Some(*acc / speed.max(f64::MIN_POSITIVE))
+        })
+        .take(via.len())
+        .collect();
+    let states = times
+        .iter()
+        .map(|&t| {
+            let mut s = speed * t;
+            for (k, &len) in lens.iter().enumerate() {
+                if (s <= len || k + 1 == lens.len()) && len > 0.0 {
+                    let d = (pts[k + 1] - pts[k]) / len;
+                    let p = pts[k] + d * s.min(len);
+                    return Vector4::new(p.x, p.y, d.x * speed, d.y * speed);
+                }
+                s -= len;
+            }
+            let g = position(&problem.goal);
+            Vector4::new(g.x, g.y, 0.0, 0.0)
+        })
+        .collect();
+    (states, reach)
+}

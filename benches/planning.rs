@@ -2,7 +2,8 @@
 //! kind of machine): SDF construction on the 500 × 500 P2 map, graph build + optimisation of P1 and
 //! P2 (a fresh planner each time, as gpmp2's batch planner), and a warm-started re-plan of P2 that
 //! reuses the graph structure and symbolic factorisation (the receding-horizon case). Prints the
-//! medians and the ratios against the anchor's numbers.
+//! medians and the ratios against the anchor's numbers; then the paper's Table 8 / 100 × 100 timings
+//! and D-GPMP2-COLREGs.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -78,6 +79,16 @@ fn bench(c: &mut Criterion) {
         b.iter(|| Planner::new(t4.settings.clone()).expect("settings").plan(&t4.problem, None).expect("plan"))
     });
     group.bench_function("table4_5mps_end_to_end", |b| b.iter(|| end_to_end(&t4)));
+    let head_on = load("colregs/head_on.toml");
+    let imazu13 = load("encounters/imazu_13.toml");
+    let colregs = |s: &Scenario| {
+        colregs::planner::ColregPlanner::new(s.settings.clone(), Default::default())
+            .expect("settings")
+            .plan(&s.problem)
+            .expect("plan")
+    };
+    group.bench_function("colregs_head_on_4_seeds", |b| b.iter(|| colregs(&head_on)));
+    group.bench_function("colregs_imazu13_4_seeds", |b| b.iter(|| colregs(&imazu13)));
     group.finish();
 
     let sdf = median_ms(|| drop(SignedDistanceField::from_grid(&p2.grid)), 51);
@@ -128,6 +139,14 @@ fn bench(c: &mut Criterion) {
         println!("{name:<34} {ours:>9.3} {paper:>9.1} {:>12.1}", paper / ours);
     }
     println!("(the paper's 100 x 100 figure is its DWA comparison's 28.9 ms, the same map and target speed)");
+    let ho = median_ms(|| drop(colregs(&head_on)), 21);
+    let im = median_ms(|| drop(colregs(&imazu13)), 21);
+    let ho_plain =
+        median_ms(|| drop(Planner::new(head_on.settings.clone()).expect("settings").plan(&head_on.problem, None)), 21);
+    println!(
+        "\nD-GPMP2-COLREGs, 4 seeds on 2 threads (median of 21, ms): head-on {ho:.3} (D-GPMP2 {ho_plain:.3}, ratio {:.1}), Imazu 13 (three ships) {im:.3}",
+        ho / ho_plain
+    );
     println!(
         "P1: {} iterations, error {:.7} (gpmp2 6, 21.6000009); P2: {} iterations, error {:.5}, path {:.1} m, clearance {:.3} m (gpmp2 8, 4.52412, 195.6 m, 19.955 m)",
         p1_plan.iterations,

@@ -1,1 +1,6 @@
-//! `sim`: not built yet; see the README for the plan.
+//! # sim
+//!
+//! Closed-loop missions for D-GPMP2 without ROS: AIS ingestion ([`ais`]), own-ship models, target
+//! motion, receding-horizon replanning and baselines.
+
+pub mod ais;

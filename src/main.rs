@@ -55,6 +55,44 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
+    /// Run a closed-loop mission on a scenario: the own ship follows replanned trajectories with a
+    /// vessel model while the targets move; report what was measured.
+    Sim {
+        /// The scenario file (map, start, goal, planner settings, targets at constant velocity).
+        scenario: PathBuf,
+        /// The own ship's model.
+        #[arg(long, value_enum, default_value_t = ModelKind::Perfect)]
+        model: ModelKind,
+        /// Replan with D-GPMP2-COLREGs instead of D-GPMP2.
+        #[arg(long)]
+        colregs: bool,
+        /// Replay a recorded AIS stream (NMEA 0183) instead of the scenario's targets: each line's
+        /// time from its tag block `c:` (UNIX seconds; the mission starts at the first), lines without
+        /// one a second after the previous. Needs --datum.
+        #[arg(long)]
+        ais: Option<PathBuf>,
+        /// The local frame's datum for --ais, "LAT,LON" in degrees.
+        #[arg(long)]
+        datum: Option<String>,
+        /// Feed the scenario's targets through simulated AIS broadcasts every this many seconds.
+        #[arg(long)]
+        ais_interval: Option<f64>,
+        /// Replans per second.
+        #[arg(long, default_value_t = 10.0)]
+        replan_hz: f64,
+        /// Give up after this many seconds.
+        #[arg(long, default_value_t = 300.0)]
+        max_time: f64,
+        /// Draw a storyboard of both vessels every 2 s (.png or .svg).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Write the log as CSV (t, own x, y, heading, speed, then each target's x, y).
+        #[arg(long)]
+        log: Option<PathBuf>,
+        /// Print one JSON object instead of a summary.
+        #[arg(long)]
+        json: bool,
+    },
     /// Optimise a 2-D pose graph (g2o VERTEX_SE2 / EDGE_SE2) from its initial guess.
     G2o {
         /// The g2o file.
@@ -75,6 +113,15 @@ enum Command {
         #[arg(long, value_enum, default_value_t = InitKind::File)]
         init: InitKind,
     },
+}
+
+#[derive(Copy, Clone, ValueEnum)]
+enum ModelKind {
+    /// Follows the plan exactly (the paper's "perfect autopilot").
+    Perfect,
+    /// The 3-DOF WAM-V model with line-of-sight guidance.
+    #[value(name = "3dof")]
+    ThreeDof,
 }
 
 #[derive(Copy, Clone, ValueEnum)]
@@ -402,6 +449,162 @@ fn run_bench(suite: Option<&PathBuf>, random: Option<usize>, seed: u64, json: bo
     Ok(())
 }
 
+struct SimArgs<'a> {
+    scenario: &'a PathBuf,
+    model: ModelKind,
+    colregs: bool,
+    ais: Option<&'a PathBuf>,
+    datum: Option<&'a str>,
+    ais_interval: Option<f64>,
+    replan_hz: f64,
+    max_time: f64,
+    plot: Option<&'a PathBuf>,
+    log: Option<&'a PathBuf>,
+    json: bool,
+}
+
+/// `(mission time, line)` of a recorded NMEA stream (see `dgpmp2 sim --help`).
+fn read_ais(path: &PathBuf) -> Result<Vec<(f64, String)>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let (mut out, mut first, mut last) = (Vec::new(), None::<f64>, -1.0f64);
+    for line in text.lines().filter(|l| !l.trim().is_empty()) {
+        let stamp = line
+            .strip_prefix('\\')
+            .and_then(|rest| rest.split_once('\\'))
+            .and_then(|(tag, _)| tag.split(['*', ',']).find_map(|f| f.strip_prefix("c:")))
+            .and_then(|c| c.parse::<f64>().ok());
+        let t = match stamp {
+            Some(c) => c - *first.get_or_insert(c),
+            None => last + 1.0,
+        };
+        last = t.max(last);
+        out.push((t, line.to_string()));
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(out)
+}
+
+fn run_sim(a: SimArgs<'_>) -> Result<(), String> {
+    use sim::mission::{MissionSettings, OwnModel, PlannerKind, run};
+    let scenario = planning::scenario::Scenario::load(a.scenario).map_err(|e| e.to_string())?;
+    let p = &scenario.problem;
+    let route = (p.goal - p.start).fixed_rows::<2>(0).norm();
+    let replay = match (a.ais, a.datum) {
+        (Some(file), Some(datum)) => {
+            let (lat, lon) = datum
+                .split_once(',')
+                .and_then(|(x, y)| Some((x.trim().parse::<f64>().ok()?, y.trim().parse::<f64>().ok()?)))
+                .filter(|(x, y)| x.is_finite() && y.is_finite() && x.abs() <= 90.0 && y.abs() <= 180.0)
+                .ok_or_else(|| format!("--datum: '{datum}' is not LAT,LON in degrees"))?;
+            Some((read_ais(file)?, sim::ais::LocalFrame::new(lat, lon)))
+        }
+        (Some(_), None) => return Err("--ais needs --datum LAT,LON".into()),
+        _ => None,
+    };
+    let settings = MissionSettings {
+        replan_hz: a.replan_hz,
+        max_time_s: a.max_time,
+        cruise_mps: (route / scenario.settings.total_time_s).max(0.1),
+        model: match a.model {
+            ModelKind::Perfect => OwnModel::Perfect,
+            ModelKind::ThreeDof => OwnModel::ThreeDof(Default::default(), Default::default()),
+        },
+        planner: if a.colregs { PlannerKind::Colregs(Default::default()) } else { PlannerKind::Dgpmp2 },
+        ais_interval_s: a.ais_interval,
+        ais_replay: replay,
+        ..Default::default()
+    };
+    let mut targets: Vec<Box<dyn sim::target::TargetModel>> = if settings.ais_replay.is_some() {
+        vec![]
+    } else {
+        p.targets
+            .iter()
+            .map(|t| Box::new(sim::target::Scripted::new(*t, vec![])) as Box<dyn sim::target::TargetModel>)
+            .collect()
+    };
+    let r = run(p, &scenario.settings, &mut targets, &settings).map_err(|e| e.to_string())?;
+    let (p50, p99, max) = r.latency_summary();
+    if let Some(file) = a.log {
+        let n = r.log.iter().map(|l| l.targets.len()).max().unwrap_or(0);
+        let mut text = String::from("t,x,y,heading_deg,speed_mps");
+        for k in 0..n {
+            text.push_str(&format!(",target{k}_x,target{k}_y"));
+        }
+        text.push('\n');
+        for l in &r.log {
+            text.push_str(&format!("{},{},{},{},{}", l.t, l.own.x, l.own.y, l.heading_deg, l.speed_mps));
+            for k in 0..n {
+                match l.targets.get(k) {
+                    Some(q) => text.push_str(&format!(",{},{}", q.x, q.y)),
+                    None => text.push_str(",,"),
+                }
+            }
+            text.push('\n');
+        }
+        std::fs::write(file, text).map_err(|e| format!("{}: {e}", file.display()))?;
+    }
+    if let Some(file) = a.plot {
+        let own: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
+        let n = p.targets.len().min(r.log.first().map_or(0, |l| l.targets.len()));
+        let tracks: Vec<Vec<_>> =
+            (0..n).map(|k| r.log.iter().map(|l| l.targets.get(k).copied().unwrap_or_default()).collect()).collect();
+        let radii: Vec<f64> = p.targets.iter().take(n).map(|t| scenario.settings.dynamic.safe_radius(t)).collect();
+        let model = match a.model {
+            ModelKind::Perfect => "perfect tracker",
+            ModelKind::ThreeDof => "3-DOF WAM-V",
+        };
+        let input = planning::plot::Storyboard {
+            title: format!("{}: closed loop, {model}, every 2 s", scenario.name),
+            sdf: &p.sdf,
+            own: &own,
+            targets: &tracks,
+            safe_radii: &radii,
+            every_s: 2.0,
+            goal: nalgebra::Vector2::new(p.goal[0], p.goal[1]),
+        };
+        planning::plot::plot_storyboard(file, &input).map_err(|e| e.to_string())?;
+    }
+    if a.json {
+        let v = serde_json::json!({
+            "scenario": scenario.name,
+            "model": match a.model { ModelKind::Perfect => "perfect", ModelKind::ThreeDof => "3dof" },
+            "planner": if a.colregs { "D-GPMP2-COLREGs" } else { "D-GPMP2" },
+            "reached_goal": r.reached_goal,
+            "collided": r.collided,
+            "min_separation_m": r.min_separation_m,
+            "min_separation_over_r": r.min_separation_over_r,
+            "path_length_m": r.path_length_m,
+            "mission_time_s": r.mission_time_s,
+            "min_clearance_m": r.min_clearance_m,
+            "replans": r.replan_latency_ms.len(),
+            "failed_replans": r.failed_replans,
+            "replan_latency_ms": { "p50": p50, "p99": p99, "max": max },
+            "ais": r.ais.map(|s| serde_json::json!({
+                "lines": s.lines, "decoded": s.decoded, "malformed": s.malformed,
+                "bad_checksum": s.bad_checksum, "unknown_type": s.unknown_type,
+            })),
+        });
+        println!("{v}");
+    } else {
+        println!(
+            "{}: goal {} in {:.1} s, path {:.1} m, min separation {:.1} m ({:.2} R){}",
+            scenario.name,
+            if r.reached_goal { "reached" } else { "NOT reached" },
+            r.mission_time_s,
+            r.path_length_m,
+            r.min_separation_m,
+            r.min_separation_over_r,
+            if r.collided { ", COLLIDED" } else { "" }
+        );
+        println!(
+            "{} replans ({} failed), latency p50 {p50:.2} ms, p99 {p99:.2} ms, max {max:.2} ms",
+            r.replan_latency_ms.len(),
+            r.failed_replans
+        );
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let res = match &cli.command {
@@ -417,6 +620,21 @@ fn main() -> ExitCode {
                 ..Default::default()
             }),
         }),
+        Command::Sim { scenario, model, colregs, ais, datum, ais_interval, replan_hz, max_time, plot, log, json } => {
+            run_sim(SimArgs {
+                scenario,
+                model: *model,
+                colregs: *colregs,
+                ais: ais.as_ref(),
+                datum: datum.as_deref(),
+                ais_interval: *ais_interval,
+                replan_hz: *replan_hz,
+                max_time: *max_time,
+                plot: plot.as_ref(),
+                log: log.as_ref(),
+                json: *json,
+            })
+        }
         Command::G2o { file, optimizer, out, json, anchor_sigma, init } => run_g2o(G2oArgs {
             file,
             optimizer: *optimizer,

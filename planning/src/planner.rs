@@ -245,6 +245,15 @@ impl Planner {
         &self.settings
     }
 
+    /// Changes the duration of the next plans (a receding horizon shrinks as the goal nears); the
+    /// graph keeps its shape, so the optimiser's symbolic factorisation is still reused.
+    pub fn set_total_time_s(&mut self, total_time_s: f64) -> Result<(), Error> {
+        let settings = PlannerSettings { total_time_s, ..self.settings.clone() };
+        settings.validate()?;
+        self.settings = settings;
+        Ok(())
+    }
+
     /// The factor graph of `problem`: priors on start and goal, GP priors, obstacle factors, and
     /// dynamic-obstacle factors for every target at every support and interpolated state.
     pub fn build_graph(&self, problem: &Problem) -> Result<FactorGraph, Error> {

@@ -126,49 +126,7 @@ fn draw<DB: DrawingBackend>(
     blocks: usize,
 ) -> Result<(), Error> {
     let e = err(path);
-    let sdf = input.sdf;
-    let (lo, hi) = (sdf.origin(), sdf.extent());
-    let half = sdf.cell() / 2.0;
-    let (x0, x1, y0, y1) = (lo.x - half, hi.x + half, lo.y - half, hi.y + half);
-    root.fill(&WHITE).map_err(&e)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(&input.title, ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(55)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(&e)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc("x east (m)")
-        .y_desc("y north (m)")
-        .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(&e)?;
-    // the field, in blocks × blocks rectangles
-    let (bw, bh) = ((x1 - x0) / blocks as f64, (y1 - y0) / blocks as f64);
-    let mut rects = Vec::with_capacity(blocks * blocks);
-    let mut margin = Vec::new();
-    for r in 0..blocks {
-        for c in 0..blocks {
-            let (bx, by) = (x0 + c as f64 * bw, y0 + r as f64 * bh);
-            let d = sdf.value(&nalgebra::Vector2::new(bx + bw / 2.0, by + bh / 2.0));
-            rects.push(Rectangle::new([(bx, by), (bx + bw, by + bh)], colour(d).filled()));
-            if input.safety_distance_m > 0.0
-                && (d - input.safety_distance_m).abs() < 0.5 * bw.max(bh)
-                && (r + c) % 3 == 0
-            {
-                margin.push((bx + bw / 2.0, by + bh / 2.0));
-            }
-        }
-    }
-    chart.draw_series(rects).map_err(&e)?;
-    chart
-        .draw_series(margin.into_iter().map(|p| Circle::new(p, 1, RGBColor(255, 255, 255).filled())))
-        .map_err(&e)?
-        .label(format!("safety distance {:.0} m", input.safety_distance_m))
-        .legend(|(x, y)| Circle::new((x + 10, y), 2, RGBColor(255, 255, 255).filled()));
+    let mut chart = map_chart(&root, &input.title, input.sdf, input.safety_distance_m, blocks, path)?;
     let plan = input.plan;
     let total = plan.support_times.last().copied().unwrap_or(0.0);
     let magenta = RGBColor(200, 0, 160);
@@ -263,6 +221,161 @@ fn draw<DB: DrawingBackend>(
             .label("goal")
             .legend(|(x, y)| Circle::new((x + 10, y), 6, RED.filled()));
     }
+    finish(&mut chart, &root, path)
+}
+
+type Chart<'a, DB> =
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
+
+/// A chart over the map with its signed distance drawn as the colour field (`blocks` × `blocks`
+/// rectangles) and, if positive, the safety-distance contour.
+fn map_chart<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    sdf: &SignedDistanceField,
+    safety_distance_m: f64,
+    blocks: usize,
+    path: &Path,
+) -> Result<Chart<'a, DB>, Error> {
+    let e = err(path);
+    let (lo, hi) = (sdf.origin(), sdf.extent());
+    let half = sdf.cell() / 2.0;
+    let (x0, x1, y0, y1) = (lo.x - half, hi.x + half, lo.y - half, hi.y + half);
+    root.fill(&WHITE).map_err(&e)?;
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(55)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x east (m)")
+        .y_desc("y north (m)")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(&e)?;
+    let (bw, bh) = ((x1 - x0) / blocks as f64, (y1 - y0) / blocks as f64);
+    let mut rects = Vec::with_capacity(blocks * blocks);
+    let mut margin = Vec::new();
+    for r in 0..blocks {
+        for c in 0..blocks {
+            let (bx, by) = (x0 + c as f64 * bw, y0 + r as f64 * bh);
+            let d = sdf.value(&nalgebra::Vector2::new(bx + bw / 2.0, by + bh / 2.0));
+            rects.push(Rectangle::new([(bx, by), (bx + bw, by + bh)], colour(d).filled()));
+            if safety_distance_m > 0.0 && (d - safety_distance_m).abs() < 0.5 * bw.max(bh) && (r + c) % 3 == 0 {
+                margin.push((bx + bw / 2.0, by + bh / 2.0));
+            }
+        }
+    }
+    chart.draw_series(rects).map_err(&e)?;
+    if safety_distance_m > 0.0 {
+        chart
+            .draw_series(margin.into_iter().map(|p| Circle::new(p, 1, RGBColor(255, 255, 255).filled())))
+            .map_err(&e)?
+            .label(format!("safety distance {safety_distance_m:.0} m"))
+            .legend(|(x, y)| Circle::new((x + 10, y), 2, RGBColor(255, 255, 255).filled()));
+    }
+    Ok(chart)
+}
+
+/// A closed-loop run to draw as a storyboard: the own ship and the targets, sampled in time.
+#[derive(Debug, Clone)]
+pub struct Storyboard<'a> {
+    /// Title line.
+    pub title: String,
+    /// The map's field.
+    pub sdf: &'a SignedDistanceField,
+    /// The own ship's track, `(t, position)`.
+    pub own: &'a [(f64, nalgebra::Vector2<f64>)],
+    /// Each target's track, at the same times as `own`.
+    pub targets: &'a [Vec<nalgebra::Vector2<f64>>],
+    /// Each target's safe radius, metres (drawn around it at each mark).
+    pub safe_radii: &'a [f64],
+    /// Mark both vessels every this many seconds (the paper's Fig. 21: 2 s).
+    pub every_s: f64,
+    /// The goal.
+    pub goal: nalgebra::Vector2<f64>,
+}
+
+/// Draws a storyboard to `path` (`.png` or `.svg`): tracks, and both vessels every `every_s` with
+/// the time, the line between them and the target's safe radius.
+pub fn plot_storyboard(path: &Path, input: &Storyboard<'_>) -> Result<(), Error> {
+    register_font();
+    match format_of(path)? {
+        Format::Png => draw_storyboard(BitMapBackend::new(path, (900, 900)).into_drawing_area(), input, path, 250),
+        Format::Svg => draw_storyboard(SVGBackend::new(path, (900, 900)).into_drawing_area(), input, path, 100),
+    }
+}
+
+fn draw_storyboard<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    input: &Storyboard<'_>,
+    path: &Path,
+    blocks: usize,
+) -> Result<(), Error> {
+    let e = err(path);
+    let mut chart = map_chart(&root, &input.title, input.sdf, 0.0, blocks, path)?;
+    let (orange, magenta) = (RGBColor(255, 120, 0), RGBColor(200, 0, 160));
+    for (k, track) in input.targets.iter().enumerate() {
+        let s = chart
+            .draw_series(std::iter::once(PathElement::new(
+                track.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>(),
+                magenta.stroke_width(2),
+            )))
+            .map_err(&e)?;
+        if k == 0 {
+            s.label("targets (safe radius at each mark)")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], magenta.stroke_width(2)));
+        }
+    }
+    chart
+        .draw_series(LineSeries::new(input.own.iter().map(|(_, p)| (p.x, p.y)), orange.stroke_width(3)))
+        .map_err(&e)?
+        .label("own ship")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], orange.stroke_width(3)));
+    let mut next = 0.0;
+    for (i, (t, p)) in input.own.iter().enumerate() {
+        if *t + 1e-9 < next {
+            continue;
+        }
+        next += input.every_s;
+        for (k, track) in input.targets.iter().enumerate() {
+            let Some(q) = track.get(i) else { continue };
+            chart
+                .draw_series(std::iter::once(PathElement::new(vec![(p.x, p.y), (q.x, q.y)], BLACK.mix(0.35))))
+                .map_err(&e)?;
+            let r = input.safe_radii.get(k).copied().unwrap_or(0.0);
+            let circle: Vec<(f64, f64)> = (0..=48)
+                .map(|j| {
+                    let a = f64::from(j) * std::f64::consts::TAU / 48.0;
+                    (q.x + r * a.cos(), q.y + r * a.sin())
+                })
+                .collect();
+            chart.draw_series(std::iter::once(PathElement::new(circle, magenta.mix(0.4)))).map_err(&e)?;
+            chart.draw_series(std::iter::once(Cross::new((q.x, q.y), 4, magenta.stroke_width(2)))).map_err(&e)?;
+        }
+        chart
+            .draw_series(std::iter::once(TriangleMarker::new((p.x, p.y), 6, RGBColor(0, 90, 0).filled())))
+            .map_err(&e)?;
+        chart
+            .draw_series(std::iter::once(Text::new(format!("  {t:.0} s"), (p.x, p.y), ("sans-serif", 12).into_font())))
+            .map_err(&e)?;
+    }
+    if let Some((_, s)) = input.own.first() {
+        chart
+            .draw_series(std::iter::once(Circle::new((s.x, s.y), 8, GREEN.filled())))
+            .map_err(&e)?
+            .label("start")
+            .legend(|(x, y)| Circle::new((x + 10, y), 6, GREEN.filled()));
+    }
+    chart
+        .draw_series(std::iter::once(Circle::new((input.goal.x, input.goal.y), 8, RED.filled())))
+        .map_err(&e)?
+        .label("goal")
+        .legend(|(x, y)| Circle::new((x + 10, y), 6, RED.filled()));
     finish(&mut chart, &root, path)
 }
 

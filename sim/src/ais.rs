@@ -544,3 +544,112 @@ impl TargetTable {
         out
     }
 }
+
+/// Writes AIS bit fields most significant bit first.
+#[derive(Default)]
+struct BitWriter(Vec<bool>);
+
+impl BitWriter {
+    fn put(&mut self, value: i64, len: usize) {
+        for k in (0..len).rev() {
+            self.0.push(value >> k & 1 == 1);
+        }
+    }
+    fn text(&mut self, s: &str, chars: usize) {
+        let mut it = s.chars();
+        for _ in 0..chars {
+            let c = it.next().map_or('@', |c| c.to_ascii_uppercase());
+            let v = match c as u32 {
+                64..=95 => c as u32 - 64,
+                32..=63 => c as u32,
+                _ => 0,
+            };
+            self.put(v as i64, 6);
+        }
+    }
+    /// The armoured payload and its fill bits.
+    fn armour(mut self) -> (String, u8) {
+        let fill = (6 - self.0.len() % 6) % 6;
+        self.0.extend(std::iter::repeat_n(false, fill));
+        let s = self
+            .0
+            .chunks(6)
+            .map(|c| {
+                let v = c.iter().fold(0u8, |a, &b| a << 1 | b as u8);
+                (if v < 40 { v + 48 } else { v + 56 }) as char
+            })
+            .collect();
+        (s, fill as u8)
+    }
+}
+
+/// A vessel as an AIS transponder would report it in one class B extended position report
+/// (type 19: position, speed, course, heading, name and dimensions in one sentence).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Broadcast {
+    /// The vessel.
+    pub mmsi: u32,
+    /// Latitude and longitude, degrees.
+    pub lat_deg: f64,
+    /// Longitude, degrees.
+    pub lon_deg: f64,
+    /// Speed over ground, knots (0.1 kn resolution).
+    pub sog_knots: f64,
+    /// Course over ground, degrees (0.1° resolution).
+    pub cog_deg: f64,
+    /// UTC second.
+    pub second: u8,
+    /// Name (up to 20 characters).
+    pub name: String,
+    /// AIS dimensions A, B, C, D, metres.
+    pub dimensions: [u16; 4],
+}
+
+impl Broadcast {
+    /// The `!AIVDM` sentence on channel A.
+    ///
+    /// ```
+    /// use sim::ais::{AisDecoder, AisMessage, Broadcast};
+    /// let b = Broadcast { mmsi: 123456789, lat_deg: 50.1, lon_deg: -4.2, sog_knots: 5.3, cog_deg: 271.4,
+    ///                     second: 12, name: "TARGET ONE".into(), dimensions: [4, 2, 1, 2] };
+    /// let out = AisDecoder::new().push_line(&b.sentence());
+    /// let AisMessage::Position(p) = &out[0] else { panic!() };
+    /// assert_eq!((p.mmsi, p.sog_knots, p.cog_deg), (123456789, Some(5.3), Some(271.4)));
+    /// ```
+    pub fn sentence(&self) -> String {
+        let mut w = BitWriter::default();
+        w.put(19, 6);
+        w.put(0, 2);
+        w.put(self.mmsi as i64, 30);
+        w.put(0, 8);
+        w.put(((self.sog_knots * 10.0).round() as i64).clamp(0, 1022), 10);
+        w.put(1, 1);
+        w.put((self.lon_deg * 600_000.0).round() as i64, 28);
+        w.put((self.lat_deg * 600_000.0).round() as i64, 27);
+        w.put(((self.cog_deg * 10.0).round() as i64).rem_euclid(3600), 12);
+        w.put((self.cog_deg.round() as i64).rem_euclid(360), 9);
+        w.put(self.second as i64 % 60, 6);
+        w.put(0, 4);
+        w.text(&self.name, 20);
+        w.put(0, 8);
+        let [a, b, c, d] = self.dimensions;
+        w.put(a.min(511) as i64, 9);
+        w.put(b.min(511) as i64, 9);
+        w.put(c.min(63) as i64, 6);
+        w.put(d.min(63) as i64, 6);
+        w.put(1, 4);
+        w.put(0, 4);
+        w.put(0, 4);
+        let (payload, fill) = w.armour();
+        let data = format!("AIVDM,1,1,,A,{payload},{fill}");
+        let cs = data.bytes().fold(0u8, |a, b| a ^ b);
+        format!("!{data}*{cs:02X}")
+    }
+}
+
+impl LocalFrame {
+    /// Latitude and longitude in degrees of east/north metres (the inverse of [`LocalFrame::to_local`]).
+    pub fn to_geodetic(&self, p: Vector2<f64>) -> (f64, f64) {
+        (self.lat0_deg + p.y / self.north_m_per_deg, self.lon0_deg + p.x / self.east_m_per_deg)
+    }
+}

@@ -1,6 +1,30 @@
 //! # sim
 //!
-//! Closed-loop missions for D-GPMP2 without ROS: AIS ingestion ([`ais`]), own-ship models, target
-//! motion, receding-horizon replanning and baselines.
+//! Closed-loop missions for D-GPMP2 without ROS: AIS ingestion ([`ais`]), own-ship models
+//! ([`vessel`]: a perfect tracker and a 3-DOF WAM-V model with line-of-sight guidance), target
+//! motion ([`target`]) and receding-horizon replanning ([`mission`]).
 
 pub mod ais;
+pub mod mission;
+pub mod target;
+pub mod vessel;
+
+/// Errors of a simulation; each names what is wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A setting is not acceptable.
+    #[error("{field}: {message}")]
+    Invalid { field: String, message: String },
+    /// From the planner.
+    #[error(transparent)]
+    Planning(#[from] planning::Error),
+    /// From D-GPMP2-COLREGs.
+    #[error(transparent)]
+    Colregs(#[from] colregs::Error),
+}
+
+impl Error {
+    pub(crate) fn invalid(field: impl Into<String>, message: impl Into<String>) -> Error {
+        Error::Invalid { field: field.into(), message: message.into() }
+    }
+}

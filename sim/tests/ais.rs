@@ -223,3 +223,28 @@ proptest! {
         prop_assert_eq!(s.bad_checksum + s.malformed, 0);
     }
 }
+
+#[test]
+fn broadcasts_round_trip_through_the_decoder() {
+    use sim::ais::Broadcast;
+    let frame = LocalFrame::new(50.3, -4.1);
+    let (lat, lon) = frame.to_geodetic(nalgebra::Vector2::new(120.0, -340.0));
+    let b = Broadcast {
+        mmsi: 235_000_001,
+        lat_deg: lat,
+        lon_deg: lon,
+        sog_knots: 7.4,
+        cog_deg: 359.96,
+        second: 59,
+        name: "WAM-V 2".into(),
+        dimensions: [3, 2, 1, 1],
+    };
+    let out = AisDecoder::new().push_line(&b.sentence());
+    assert_eq!(out.len(), 2);
+    let (AisMessage::Position(p), AisMessage::Static(s)) = (&out[0], &out[1]) else { panic!("{out:?}") };
+    assert_eq!((p.msg_type, p.mmsi, p.sog_knots, p.second), (19, 235_000_001, Some(7.4), 59));
+    assert_eq!(p.cog_deg, Some(0.0)); // 359.96 rounds to 360.0 = 0.0
+    let back = frame.to_local(p.lat_deg.unwrap(), p.lon_deg.unwrap());
+    assert!((back - nalgebra::Vector2::new(120.0, -340.0)).norm() < 0.2, "{back}"); // 1/10000' is 0.19 m
+    assert_eq!((s.name.as_deref(), s.dimensions), (Some("WAM-V 2"), Some([3, 2, 1, 1])));
+}

@@ -1,0 +1,435 @@
+//! A closed-loop mission (the paper's §7 ROS mission, without ROS): the own ship follows the latest
+//! plan with a vessel model, the targets move, and the planner replans at a fixed rate from the
+//! current own state and the latest target picture, warm-started from its previous plan.
+//!
+//! The target picture is either perfect (the targets' true states) or AIS: every target
+//! broadcasts a type 19 report every `ais_interval_s` once its `appears_s` has passed (a target
+//! can first appear mid-mission), the sentences go through [`crate::ais::AisDecoder`] and a
+//! [`crate::ais::TargetTable`] (dead-reckoned to now), exactly the path a live feed takes.
+//!
+//! Every replan's wall-clock latency is recorded. "Collided" is measured from the log: the own
+//! ship's reference point came within `own_half_length_m` plus the target's half length of the
+//! target's (true) position at the same time.
+
+use std::time::Instant;
+
+use nalgebra::{Vector2, Vector4};
+use planning::dynamic::Target;
+use planning::planner::{Plan, Planner, PlannerSettings, Problem};
+
+use crate::ais::{AisDecoder, Broadcast, LocalFrame, TargetTable};
+use crate::target::TargetModel;
+use crate::vessel::{Autopilot, ShipState, ThreeDof, ThreeDofParams};
+
+/// How the own ship moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum OwnModel {
+    /// Exactly along the latest plan (the paper's "perfect autopilot").
+    Perfect,
+    /// The 3-DOF model with its autopilot.
+    ThreeDof(ThreeDofParams, Autopilot),
+}
+
+/// Which planner replans.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlannerKind {
+    /// D-GPMP2.
+    Dgpmp2,
+    /// D-GPMP2-COLREGs.
+    Colregs(colregs::planner::ColregSettings),
+}
+
+/// Mission settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MissionSettings {
+    /// Replans per second (default 10).
+    pub replan_hz: f64,
+    /// Simulation step, seconds (default 0.05).
+    pub dt_s: f64,
+    /// Give up after this long, seconds.
+    pub max_time_s: f64,
+    /// The goal is reached within this distance, metres.
+    pub goal_tolerance_m: f64,
+    /// Cruise speed the horizon is planned at (remaining distance over it), m/s.
+    pub cruise_mps: f64,
+    /// Shortest planning horizon, seconds.
+    pub min_horizon_s: f64,
+    /// Half the own ship's length, for the collision test, metres (WAM-V 16: 2.5).
+    pub own_half_length_m: f64,
+    /// Replan from the previous plan's state for now while the ship is within this distance of
+    /// it, metres (else from the ship's measured state).
+    pub replan_from_plan_m: f64,
+    /// The own ship's model.
+    pub model: OwnModel,
+    /// The planner.
+    pub planner: PlannerKind,
+    /// `Some`: the picture comes from AIS broadcasts every this many seconds; `None`: perfect.
+    pub ais_interval_s: Option<f64>,
+    /// When each target starts broadcasting (AIS picture only), seconds; missing: from the start.
+    pub appears_s: Vec<f64>,
+    /// Log every this many steps.
+    pub log_every: usize,
+    /// A recorded AIS stream to replay instead of simulated targets: `(mission time s, line)` and
+    /// the datum of the local frame. The picture and the separations are then the stream's tracks.
+    pub ais_replay: Option<(Vec<(f64, String)>, LocalFrame)>,
+}
+
+impl Default for MissionSettings {
+    fn default() -> Self {
+        MissionSettings {
+            replan_hz: 10.0,
+            dt_s: 0.05,
+            max_time_s: 300.0,
+            goal_tolerance_m: 3.0,
+            cruise_mps: 2.0,
+            min_horizon_s: 5.0,
+            own_half_length_m: 2.5,
+            replan_from_plan_m: 3.0,
+            model: OwnModel::Perfect,
+            planner: PlannerKind::Dgpmp2,
+            ais_interval_s: None,
+            appears_s: vec![],
+            log_every: 2,
+            ais_replay: None,
+        }
+    }
+}
+
+/// One logged instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogRow {
+    /// Mission time, seconds.
+    pub t: f64,
+    /// Own position, metres.
+    pub own: Vector2<f64>,
+    /// Own heading, degrees clockwise from north.
+    pub heading_deg: f64,
+    /// Own speed over ground, m/s.
+    pub speed_mps: f64,
+    /// Each target's true position.
+    pub targets: Vec<Vector2<f64>>,
+    /// Targets in the picture the planner had.
+    pub seen: usize,
+}
+
+/// What a mission did, measured from its log.
+#[derive(Debug, Clone)]
+pub struct MissionResult {
+    /// Within the goal tolerance before the time limit.
+    pub reached_goal: bool,
+    /// A target came within the two vessels' half lengths (module docs).
+    pub collided: bool,
+    /// Smallest distance to any target, time-aligned, metres.
+    pub min_separation_m: f64,
+    /// Smallest separation over that target's safe radius.
+    pub min_separation_over_r: f64,
+    /// Distance sailed, metres.
+    pub path_length_m: f64,
+    /// Time to the goal (or to the limit), seconds.
+    pub mission_time_s: f64,
+    /// Wall-clock latency of every replan, milliseconds.
+    pub replan_latency_ms: Vec<f64>,
+    /// Replans that failed (the ship kept the previous plan).
+    pub failed_replans: usize,
+    /// When each target first entered the picture, seconds (`None`: never).
+    pub first_seen_s: Vec<Option<f64>>,
+    /// The first replan at or after each target entered the picture, seconds.
+    pub first_replan_after_seen_s: Vec<Option<f64>>,
+    /// Smallest clearance to land, metres.
+    pub min_clearance_m: f64,
+    /// The log.
+    pub log: Vec<LogRow>,
+    /// AIS decoder counts (AIS picture only).
+    pub ais: Option<crate::ais::AisStats>,
+}
+
+impl MissionResult {
+    /// `(p50, p99, max)` of the replan latency, milliseconds.
+    pub fn latency_summary(&self) -> (f64, f64, f64) {
+        let mut v = self.replan_latency_ms.clone();
+        v.sort_by(f64::total_cmp);
+        if v.is_empty() {
+            return (0.0, 0.0, 0.0);
+        }
+        let q = |p: f64| v[((v.len() as f64 * p).ceil() as usize).clamp(1, v.len()) - 1];
+        (q(0.5), q(0.99), v[v.len() - 1])
+    }
+}
+
+/// The plan being followed, with absolute times.
+struct Followed {
+    t0: f64,
+    plan: Plan,
+}
+
+impl Followed {
+    /// The plan's state at absolute time `t` (linear between dense samples; held at the end).
+    fn at(&self, t: f64) -> Vector4<f64> {
+        let d = &self.plan.dense;
+        let s = t - self.t0;
+        let k = d.partition_point(|q| q.0 <= s);
+        match (k.checked_sub(1).and_then(|i| d.get(i)), d.get(k)) {
+            (Some(a), Some(b)) if b.0 > a.0 => a.1 + (b.1 - a.1) * ((s - a.0) / (b.0 - a.0)),
+            (Some(a), _) => {
+                let mut x = a.1;
+                if k == d.len() {
+                    x[2] = 0.0;
+                    x[3] = 0.0;
+                }
+                x
+            }
+            (None, Some(b)) => b.1,
+            (None, None) => Vector4::zeros(),
+        }
+    }
+
+    /// `(t, position, velocity)` samples in absolute time, for the autopilot.
+    fn path(&self) -> Vec<(f64, Vector2<f64>, Vector2<f64>)> {
+        self.plan.dense.iter().map(|(t, x)| (self.t0 + t, Vector2::new(x[0], x[1]), Vector2::new(x[2], x[3]))).collect()
+    }
+}
+
+/// Runs a mission: the own ship from `problem.start` to `problem.goal` among `targets` (their
+/// states at time 0 are theirs; `problem.targets` is ignored), planning with `planner_settings`.
+pub fn run(
+    problem: &Problem,
+    planner_settings: &PlannerSettings,
+    targets: &mut [Box<dyn TargetModel>],
+    settings: &MissionSettings,
+) -> Result<MissionResult, crate::Error> {
+    let s = settings;
+    if !(s.replan_hz.is_finite() && s.replan_hz > 0.0 && s.dt_s.is_finite() && s.dt_s > 0.0) {
+        return Err(crate::Error::invalid("mission.replan_hz / dt_s", "must be positive and finite"));
+    }
+    if !(s.cruise_mps.is_finite() && s.cruise_mps > 0.0) {
+        return Err(crate::Error::invalid("mission.cruise_mps", "must be positive and finite"));
+    }
+    let goal = Vector2::new(problem.goal[0], problem.goal[1]);
+    let start_v = Vector2::new(problem.start[2], problem.start[3]);
+    let mut own = ShipState::new(Vector2::new(problem.start[0], problem.start[1]), start_v);
+    let mut vessel = match s.model {
+        OwnModel::Perfect => None,
+        OwnModel::ThreeDof(p, ap) => Some((ThreeDof::new(p, own), ap)),
+    };
+    let frame = s.ais_replay.as_ref().map_or(LocalFrame::new(50.0, -4.0), |r| r.1); // simulated: any datum
+    let mut ais = (s.ais_interval_s.is_some() || s.ais_replay.is_some())
+        .then(|| (AisDecoder::new(), TargetTable::new(frame, 60.0)));
+    let mut replayed = 0usize;
+    let mut replay_ids: Vec<u32> = vec![];
+    let mut next_broadcast = vec![0.0; targets.len()];
+    let model = planner_settings.dynamic;
+    let mut planner = Planner::new(planner_settings.clone())?;
+    let n = planner_settings.intervals;
+    let mut followed: Option<Followed> = None;
+    let mut last_known: Vec<usize> = vec![];
+    let (mut latency, mut failed) = (vec![], 0);
+    let mut first_seen: Vec<Option<f64>> = vec![None; targets.len()];
+    let mut replan_after: Vec<Option<f64>> = vec![None; targets.len()];
+    let mut log = vec![];
+    let (mut min_sep, mut min_ratio, mut collided, mut path_len) = (f64::INFINITY, f64::INFINITY, false, 0.0);
+    let mut min_clear = f64::INFINITY;
+    let replan_every = (1.0 / (s.replan_hz * s.dt_s)).round().max(1.0) as usize;
+    let mut t = 0.0;
+    let mut step = 0usize;
+    let mut reached = false;
+    loop {
+        // the picture
+        let mut truth: Vec<Target> = targets.iter().map(|m| m.now()).collect();
+        let picture: Vec<(usize, Target)> = match (&mut ais, s.ais_interval_s) {
+            (Some((decoder, table)), _) if s.ais_replay.is_some() => {
+                let lines = &s.ais_replay.as_ref().map_or(&[][..], |r| &r.0[..]);
+                while let Some((at, line)) = lines.get(replayed).filter(|l| l.0 <= t + 1e-9) {
+                    for m in decoder.push_line(line) {
+                        table.update(&m, *at);
+                    }
+                    replayed += 1;
+                }
+                table.drop_stale(t);
+                let seen = table.targets(t);
+                for (mmsi, _) in &seen {
+                    if !replay_ids.contains(mmsi) {
+                        replay_ids.push(*mmsi);
+                    }
+                }
+                truth = seen.iter().map(|x| x.1).collect();
+                seen.into_iter()
+                    .map(|(mmsi, tg)| (replay_ids.iter().position(|m| *m == mmsi).unwrap_or(0), tg))
+                    .collect()
+            }
+            (Some((decoder, table)), Some(every)) => {
+                for (k, tg) in truth.iter().enumerate() {
+                    let appears = s.appears_s.get(k).copied().unwrap_or(0.0);
+                    if t + 1e-9 >= appears && t + 1e-9 >= next_broadcast[k] {
+                        next_broadcast[k] = t + every;
+                        let (lat, lon) = frame.to_geodetic(tg.position);
+                        let dims = match tg.size {
+                            planning::dynamic::TargetSize::Ais { a, b, c, d } => [a, b, c, d].map(|v| v.round() as u16),
+                            planning::dynamic::TargetSize::LengthWidth { length, width } => {
+                                let (l, w) = ((length / 2.0).round() as u16, (width / 2.0).round() as u16);
+                                [l, l, w, w]
+                            }
+                        };
+                        let b = Broadcast {
+                            mmsi: 200_000_000 + k as u32,
+                            lat_deg: lat,
+                            lon_deg: lon,
+                            sog_knots: tg.speed_mps * 3600.0 / 1852.0,
+                            cog_deg: tg.course_deg,
+                            second: (t as u64 % 60) as u8,
+                            name: format!("TARGET {k}"),
+                            dimensions: dims,
+                        };
+                        for m in decoder.push_line(&b.sentence()) {
+                            table.update(&m, t);
+                        }
+                    }
+                }
+                table.drop_stale(t);
+                table.targets(t).into_iter().map(|(mmsi, tg)| ((mmsi - 200_000_000) as usize, tg)).collect()
+            }
+            _ => truth.iter().copied().enumerate().collect(),
+        };
+        for (k, _) in &picture {
+            if *k >= first_seen.len() {
+                first_seen.resize(*k + 1, None);
+                replan_after.resize(*k + 1, None);
+            }
+            if first_seen[*k].is_none() {
+                first_seen[*k] = Some(t);
+            }
+        }
+        // replan
+        let dist = (goal - own.position).norm();
+        if step.is_multiple_of(replan_every) && dist > s.goal_tolerance_m {
+            let horizon = (dist / s.cruise_mps).max(s.min_horizon_s);
+            let v = own.velocity();
+            let mut p = problem.clone();
+            // plan on from where the plan has the ship now while it tracks it (the tracking error
+            // is the autopilot's to remove, not the planner's), else from where the ship is
+            p.start = match &followed {
+                Some(f) if (Vector2::new(f.at(t)[0], f.at(t)[1]) - own.position).norm() <= s.replan_from_plan_m => {
+                    f.at(t)
+                }
+                _ => Vector4::new(own.position.x, own.position.y, v.x, v.y),
+            };
+            p.targets = picture.iter().map(|x| x.1).collect();
+            let mut ps = planner_settings.clone();
+            ps.total_time_s = horizon;
+            // a target new to the picture: plan afresh (the old plan may run straight at it, a
+            // stationary point of the risk the optimiser cannot leave); else warm-start
+            let known: Vec<usize> = picture.iter().map(|x| x.0).collect();
+            let fresh = known != last_known;
+            last_known = known;
+            let warm: Option<Vec<Vector4<f64>>> = followed.as_ref().filter(|_| !fresh).map(|f| {
+                (0..=n)
+                    .map(|i| {
+                        let ti = t + horizon * i as f64 / n as f64;
+                        let mut x = f.at(ti);
+                        if i == n {
+                            x = p.goal;
+                        }
+                        x
+                    })
+                    .collect()
+            });
+            let clock = Instant::now();
+            let result = match &s.planner {
+                PlannerKind::Dgpmp2 => {
+                    planner.set_total_time_s(horizon)?;
+                    planner.plan(&p, warm.as_deref()).map_err(crate::Error::from)
+                }
+                PlannerKind::Colregs(c) => colregs::planner::ColregPlanner::new(ps.clone(), c.clone())
+                    .and_then(|c| c.plan(&p))
+                    .map(|out| out.plan)
+                    .map_err(crate::Error::from),
+            };
+            latency.push(clock.elapsed().as_secs_f64() * 1e3);
+            match result {
+                Ok(plan) => {
+                    followed = Some(Followed { t0: t, plan });
+                    for (k, _) in &picture {
+                        if replan_after[*k].is_none() {
+                            replan_after[*k] = Some(t);
+                        }
+                    }
+                }
+                Err(_) => failed += 1,
+            }
+        }
+        // measure now
+        for tg in &truth {
+            let d = (tg.position - own.position).norm();
+            let r = model.safe_radius(tg);
+            min_sep = min_sep.min(d);
+            min_ratio = min_ratio.min(d / r);
+            let half = match tg.size {
+                planning::dynamic::TargetSize::Ais { a, b, .. } => (a + b) / 2.0,
+                planning::dynamic::TargetSize::LengthWidth { length, .. } => length / 2.0,
+            };
+            if d < s.own_half_length_m + half {
+                collided = true;
+            }
+        }
+        min_clear = min_clear.min(problem.sdf.value(&own.position));
+        if step.is_multiple_of(s.log_every.max(1)) {
+            let v = own.velocity();
+            log.push(LogRow {
+                t,
+                own: own.position,
+                heading_deg: own.heading.to_degrees().rem_euclid(360.0),
+                speed_mps: v.norm(),
+                targets: truth.iter().map(|x| x.position).collect(),
+                seen: picture.len(),
+            });
+        }
+        if (goal - own.position).norm() <= s.goal_tolerance_m {
+            reached = true;
+            break;
+        }
+        if t >= s.max_time_s {
+            break;
+        }
+        // move
+        let before = own.position;
+        match (&mut vessel, &followed) {
+            (None, Some(f)) => {
+                let x = f.at(t + s.dt_s);
+                own = ShipState::new(Vector2::new(x[0], x[1]), Vector2::new(x[2], x[3]));
+                if Vector2::new(x[2], x[3]).norm() == 0.0 {
+                    own.heading = (x[0] - before.x).atan2(x[1] - before.y);
+                }
+            }
+            (Some((m, ap)), Some(f)) => {
+                let cmd = ap.command(m, &f.path(), t);
+                m.step(cmd, s.dt_s);
+                own = m.state;
+            }
+            (Some((m, _)), None) => {
+                m.step((0.0, 0.0), s.dt_s);
+                own = m.state;
+            }
+            (None, None) => {}
+        }
+        path_len += (own.position - before).norm();
+        for m in targets.iter_mut() {
+            m.step(t, s.dt_s, &own);
+        }
+        t += s.dt_s;
+        step += 1;
+    }
+    Ok(MissionResult {
+        reached_goal: reached,
+        collided,
+        min_separation_m: min_sep,
+        min_separation_over_r: min_ratio,
+        path_length_m: path_len,
+        mission_time_s: t,
+        replan_latency_ms: latency,
+        failed_replans: failed,
+        first_seen_s: first_seen,
+        first_replan_after_seen_s: replan_after,
+        min_clearance_m: min_clear,
+        log,
+        ais: ais.map(|a| a.0.stats()),
+    })
+}

@@ -1,0 +1,266 @@
+//! Own-ship models: a perfect tracker (the paper's "perfect autopilot") and a 3-DOF manoeuvring model
+//! of a WAM-V-class catamaran with line-of-sight guidance and speed/heading control.
+//!
+//! Frames: world x east, y north (metres); heading `ψ` clockwise from north (radians inside this
+//! module, degrees at its edges as elsewhere); body `u` forward, `v` to starboard, yaw rate `r`
+//! positive turning to starboard. Kinematics: `ẋ = u sin ψ + v cos ψ`, `ẏ = u cos ψ − v sin ψ`,
+//! `ψ̇ = r` (Fossen's NED equations with north and east swapped into our x, y).
+//!
+//! Dynamics (Fossen 2011, *Handbook of Marine Craft Hydrodynamics and Motion Control*, eq. 6.2 in
+//! 3 DOF with a diagonal inertia): `M ν̇ + C(ν) ν + D(ν) ν = τ` with `M = diag(m − X_u̇, m − Y_v̇,
+//! I_z − N_ṙ)`, `C(ν)ν = (−m₂₂ v r, m₁₁ u r, (m₂₂ − m₁₁) u v)` and linear plus quadratic damping
+//! `D(ν)ν = (X_u u + X_uu |u| u, Y_v v + Y_vv |v| v, N_r r + N_rr |r| r)`. Two fixed thrusters
+//! `±l` to port and starboard give `τ = (T_p + T_s, 0, l (T_p − T_s))` (the port thruster pushing
+//! harder turns the bow to starboard), each limited in force and in rate of change.
+
+use nalgebra::{Vector2, Vector3};
+
+/// The own ship's state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShipState {
+    /// Position east/north, metres.
+    pub position: Vector2<f64>,
+    /// Heading, radians clockwise from north.
+    pub heading: f64,
+    /// Body velocities `(u, v, r)`: surge m/s, sway m/s (to starboard), yaw rate rad/s.
+    pub nu: Vector3<f64>,
+}
+
+impl ShipState {
+    /// At rest or moving along `velocity` (east/north, m/s), heading along it (north if at rest).
+    pub fn new(position: Vector2<f64>, velocity: Vector2<f64>) -> ShipState {
+        let heading = if velocity.norm() > 0.0 { velocity.x.atan2(velocity.y) } else { 0.0 };
+        ShipState { position, heading, nu: Vector3::new(velocity.norm(), 0.0, 0.0) }
+    }
+
+    /// Velocity over ground, east/north.
+    pub fn velocity(&self) -> Vector2<f64> {
+        let (s, c) = self.heading.sin_cos();
+        let (u, v) = (self.nu.x, self.nu.y);
+        Vector2::new(u * s + v * c, u * c - v * s)
+    }
+}
+
+/// The 3-DOF model's parameters. The defaults are the WAM-V 16 of the Virtual RobotX simulator
+/// (VRX, `wamv_gazebo` dynamics and thruster plugins; Bingham et al. 2019, "Toward maritime robotic
+/// simulation in Gazebo", OCEANS), the platform the paper's Gazebo mission used.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThreeDofParams {
+    /// Mass, kg (VRX: 180).
+    pub mass_kg: f64,
+    /// Yaw moment of inertia, kg m² (VRX: 446).
+    pub inertia_z: f64,
+    /// Added masses `−X_u̇`, `−Y_v̇` (kg) and `−N_ṙ` (kg m²) (VRX: 0; kept as parameters).
+    pub added: [f64; 3],
+    /// Linear damping `X_u`, `Y_v` (N s/m), `N_r` (N m s) (VRX: 51.3, 40, 400).
+    pub linear: [f64; 3],
+    /// Quadratic damping `X_uu`, `Y_vv` (N s²/m²), `N_rr` (N m s²) (VRX: 72.4, 0, 0).
+    pub quadratic: [f64; 3],
+    /// Thrusters' lateral offset from the centre line, metres (VRX: 1.03).
+    pub thruster_offset_m: f64,
+    /// Largest forward and reverse thrust per thruster, N (VRX: 250 and 100).
+    pub max_thrust_n: (f64, f64),
+    /// Largest change of thrust per second, N/s (an engine and propeller's spin-up; ours: full
+    /// forward thrust in one second).
+    pub thrust_rate_n_per_s: f64,
+}
+
+impl Default for ThreeDofParams {
+    fn default() -> Self {
+        ThreeDofParams {
+            mass_kg: 180.0,
+            inertia_z: 446.0,
+            added: [0.0; 3],
+            linear: [51.3, 40.0, 400.0],
+            quadratic: [72.4, 0.0, 0.0],
+            thruster_offset_m: 1.03,
+            max_thrust_n: (250.0, 100.0),
+            thrust_rate_n_per_s: 250.0,
+        }
+    }
+}
+
+impl ThreeDofParams {
+    /// The steady surge speed at a total forward thrust `t_n` (N): `X_u u + X_uu u² = T`.
+    ///
+    /// ```
+    /// let p = sim::vessel::ThreeDofParams::default();
+    /// let u = p.steady_speed(500.0);
+    /// assert!((p.linear[0] * u + p.quadratic[0] * u * u - 500.0).abs() < 1e-9);
+    /// ```
+    pub fn steady_speed(&self, t_n: f64) -> f64 {
+        let (a, b) = (self.quadratic[0], self.linear[0]);
+        if a > 0.0 { (-b + (b * b + 4.0 * a * t_n).sqrt()) / (2.0 * a) } else { t_n / b }
+    }
+
+    /// The top speed at full forward thrust on both thrusters.
+    pub fn top_speed(&self) -> f64 {
+        self.steady_speed(2.0 * self.max_thrust_n.0)
+    }
+}
+
+/// The 3-DOF model with its thrusters' current forces `(port, starboard)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ThreeDof {
+    /// Parameters.
+    pub params: ThreeDofParams,
+    /// State.
+    pub state: ShipState,
+    /// Current thrust, port and starboard, N.
+    pub thrust: (f64, f64),
+}
+
+impl ThreeDof {
+    /// The model at `state` with thrust balancing its current surge speed.
+    pub fn new(params: ThreeDofParams, state: ShipState) -> ThreeDof {
+        let u = state.nu.x;
+        let half = 0.5 * (params.linear[0] * u + params.quadratic[0] * u.abs() * u);
+        ThreeDof { params, state, thrust: (half, half) }
+    }
+
+    /// `ν̇` at body velocities `nu` under thrust `(port, starboard)`.
+    fn accel(&self, nu: &Vector3<f64>, thrust: (f64, f64)) -> Vector3<f64> {
+        let p = &self.params;
+        let m = [p.mass_kg + p.added[0], p.mass_kg + p.added[1], p.inertia_z + p.added[2]];
+        let (u, v, r) = (nu.x, nu.y, nu.z);
+        let tau = Vector3::new(thrust.0 + thrust.1, 0.0, p.thruster_offset_m * (thrust.0 - thrust.1));
+        let coriolis = Vector3::new(-m[1] * v * r, m[0] * u * r, (m[1] - m[0]) * u * v);
+        let damping = Vector3::new(
+            p.linear[0] * u + p.quadratic[0] * u.abs() * u,
+            p.linear[1] * v + p.quadratic[1] * v.abs() * v,
+            p.linear[2] * r + p.quadratic[2] * r.abs() * r,
+        );
+        let f = tau - coriolis - damping;
+        Vector3::new(f.x / m[0], f.y / m[1], f.z / m[2])
+    }
+
+    /// Advances `dt` seconds with commanded thrusts `(port, starboard)` (N), limited in force and
+    /// rate; fourth-order Runge-Kutta on the body velocities, the heading and the position by the
+    /// trapezoidal rule.
+    pub fn step(&mut self, command: (f64, f64), dt: f64) {
+        let p = &self.params;
+        let limit = |now: f64, want: f64| {
+            let want = want.clamp(-p.max_thrust_n.1, p.max_thrust_n.0);
+            let max_change = p.thrust_rate_n_per_s * dt;
+            now + (want - now).clamp(-max_change, max_change)
+        };
+        self.thrust = (limit(self.thrust.0, command.0), limit(self.thrust.1, command.1));
+        let th = self.thrust;
+        let nu0 = self.state.nu;
+        let k1 = self.accel(&nu0, th);
+        let k2 = self.accel(&(nu0 + k1 * (0.5 * dt)), th);
+        let k3 = self.accel(&(nu0 + k2 * (0.5 * dt)), th);
+        let k4 = self.accel(&(nu0 + k3 * dt), th);
+        let nu1 = nu0 + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+        let v0 = self.state.velocity();
+        self.state.heading = wrap_pi(self.state.heading + 0.5 * dt * (nu0.z + nu1.z));
+        self.state.nu = nu1;
+        // trapezoidal position update with the world velocities at both ends
+        self.state.position += (v0 + self.state.velocity()) * (0.5 * dt);
+    }
+}
+
+/// An angle folded into `(−π, π]`.
+pub fn wrap_pi(a: f64) -> f64 {
+    let t = (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+    if t == -std::f64::consts::PI { std::f64::consts::PI } else { t }
+}
+
+/// Line-of-sight guidance and the speed and heading controllers of the 3-DOF model.
+///
+/// Guidance (Fossen 2011, §10.3.2, lookahead-based LOS): the path is the planned trajectory's
+/// dense polyline; the desired heading points at the aim point `Δ` metres along the path from the
+/// point of it closest to the ship (no sideslip compensation: with the WAM-V's light sway damping,
+/// feeding the sideslip back made the loop oscillate). The desired speed is the plan's speed
+/// `lead_s` ahead of now (a plan made from the ship's own state starts at its own speed) plus
+/// `k_along` times how far the ship lags the plan's position for now (it keeps the schedule the
+/// separations were planned for).
+///
+/// Control: surge force = feed-forward of the damping at the desired speed plus `kp_u (u_d − u)`;
+/// yaw moment = `kp_psi (ψ_d − ψ) − kd_psi r`; the thrusters get the difference the moment needs
+/// first and the common thrust the surge needs from what is left (at full speed a turn slows it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Autopilot {
+    /// Lookahead distance, metres.
+    pub lookahead_m: f64,
+    /// Gain on the along-track lag, 1/s.
+    pub k_along: f64,
+    /// How far ahead in the plan the desired speed is read, seconds.
+    pub lead_s: f64,
+    /// Surge speed gain, N per m/s.
+    pub kp_u: f64,
+    /// Heading gain, N m per rad.
+    pub kp_psi: f64,
+    /// Yaw-rate damping gain, N m per rad/s.
+    pub kd_psi: f64,
+}
+
+impl Default for Autopilot {
+    fn default() -> Self {
+        Autopilot { lookahead_m: 6.0, k_along: 0.3, lead_s: 2.0, kp_u: 300.0, kp_psi: 600.0, kd_psi: 700.0 }
+    }
+}
+
+impl Autopilot {
+    /// Thrust commands `(port, starboard)` to follow `path` (`(t, position, velocity)` samples of the
+    /// plan, increasing `t`) at time `t` from `model`'s state.
+    pub fn command(&self, model: &ThreeDof, path: &[(f64, Vector2<f64>, Vector2<f64>)], t: f64) -> (f64, f64) {
+        let s = &model.state;
+        let p = &model.params;
+        if path.len() < 2 {
+            return (0.0, 0.0);
+        }
+        // the closest segment to the ship, and the cross-track error on it
+        let (mut best, mut k_best, mut f_best) = (f64::INFINITY, 0, 0.0);
+        for k in 0..path.len() - 1 {
+            let (a, b) = (path[k].1, path[k + 1].1);
+            let ab = b - a;
+            let f = if ab.norm_squared() > 0.0 {
+                ((s.position - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let d = (a + ab * f - s.position).norm();
+            if d < best {
+                (best, k_best, f_best) = (d, k, f);
+            }
+        }
+        // the aim point: `lookahead` metres along the path from the closest point
+        let mut aim = path[k_best].1 + (path[k_best + 1].1 - path[k_best].1) * f_best;
+        let mut left = self.lookahead_m;
+        for q in &path[k_best + 1..] {
+            let d = (q.1 - aim).norm();
+            if d >= left {
+                aim += (q.1 - aim) * (left / d);
+                break;
+            }
+            left -= d;
+            aim = q.1;
+        }
+        let to_aim = aim - s.position;
+        let psi_d = if to_aim.norm() > 1e-6 { to_aim.x.atan2(to_aim.y) } else { s.heading };
+        // schedule: the plan's speed a little ahead (a plan made from our own state starts at our
+        // own speed: following its first instant would never accelerate)
+        let speed_at = |t: f64| {
+            let k = path.partition_point(|q| q.0 <= t).clamp(1, path.len() - 1);
+            let (q0, q1) = (&path[k - 1], &path[k]);
+            let w = if q1.0 > q0.0 { ((t - q0.0) / (q1.0 - q0.0)).clamp(0.0, 1.0) } else { 1.0 };
+            (q0.1 + (q1.1 - q0.1) * w, (q0.2 + (q1.2 - q0.2) * w).norm())
+        };
+        let (p_ref, _) = speed_at(t);
+        let (_, v_lead) = speed_at(t + self.lead_s);
+        let tangent =
+            if to_aim.norm() > 1e-6 { to_aim.normalize() } else { Vector2::new(s.heading.sin(), s.heading.cos()) };
+        let lag = (p_ref - s.position).dot(&tangent);
+        let u_d = (v_lead + self.k_along * lag).clamp(0.0, p.top_speed());
+        let u = s.nu.x;
+        let surge = p.linear[0] * u_d + p.quadratic[0] * u_d.abs() * u_d + self.kp_u * (u_d - u);
+        let yaw = self.kp_psi * wrap_pi(psi_d - s.heading) - self.kd_psi * s.nu.z;
+        // allocation with the turn first: the thrust difference the yaw moment needs, then as much
+        // common thrust for the surge as both thrusters still have
+        let (fwd, rev) = p.max_thrust_n;
+        let diff = (yaw / (2.0 * p.thruster_offset_m)).clamp(-(fwd + rev) / 2.0, (fwd + rev) / 2.0);
+        let common = (0.5 * surge).clamp(-rev + diff.abs(), fwd - diff.abs());
+        (common + diff, common - diff)
+    }
+}

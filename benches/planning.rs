@@ -139,6 +139,33 @@ fn bench(c: &mut Criterion) {
         println!("{name:<34} {ours:>9.3} {paper:>9.1} {:>12.1}", paper / ours);
     }
     println!("(the paper's 100 x 100 figure is its DWA comparison's 28.9 ms, the same map and target speed)");
+    let dwa_case = load("paper/dwa_comparison.toml");
+    let (a, b) = (dwa_case.problem.start, dwa_case.problem.goal);
+    let dwa = || {
+        sim::dwa::run(
+            nalgebra::Vector2::new(a[0], a[1]),
+            nalgebra::Vector2::new(b[0], b[1]),
+            &dwa_case.problem.targets,
+            &Default::default(),
+        )
+    };
+    let dwa_run = dwa();
+    let dwa_ms = median_ms(|| drop(dwa()), 21);
+    let gp_plan =
+        Planner::new(dwa_case.settings.clone()).expect("settings").plan(&dwa_case.problem, None).expect("plan");
+    let gp_ms = median_ms(
+        || drop(Planner::new(dwa_case.settings.clone()).expect("settings").plan(&dwa_case.problem, None)),
+        51,
+    );
+    println!("\nthe paper's DWA comparison (median, ms; DWA's time is its whole run of {} windows):", dwa_run.cycles);
+    println!("{:<12} {:>9} {:>10} {:>12} {:>12}", "", "path m", "time ms", "paper path", "paper ms");
+    println!("{:<12} {:>9.1} {:>10.3} {:>12} {:>12}", "D-GPMP2", gp_plan.path_length_m, gp_ms, 64.4, 28.9);
+    println!("{:<12} {:>9.1} {:>10.3} {:>12} {:>12}", "DWA", dwa_run.path_length_m, dwa_ms, 67.8, 68.2);
+    println!(
+        "DWA / D-GPMP2: path {:.2}, time {:.1} (paper: 1.05, 2.4)",
+        dwa_run.path_length_m / gp_plan.path_length_m,
+        dwa_ms / gp_ms
+    );
     let ho = median_ms(|| drop(colregs(&head_on)), 21);
     let im = median_ms(|| drop(colregs(&imazu13)), 21);
     let ho_plain =

@@ -30,6 +30,16 @@ enum Command {
         /// Print a JSON array, one object per scenario and mode.
         #[arg(long)]
         json: bool,
+        /// Fly every scenario of the folder in closed loop (replanning while the ships move) with
+        /// D-GPMP2 (frozen and predicted), D-GPMP2-COLREGs and DWA instead.
+        #[arg(long)]
+        closed_loop: bool,
+        /// Closed loop: the own ship's model.
+        #[arg(long, value_enum, default_value_t = ModelKind::Perfect)]
+        model: ModelKind,
+        /// Closed loop: replans per second.
+        #[arg(long, default_value_t = 2.0)]
+        replan_hz: f64,
     },
     /// Plan a trajectory for a scenario file (TOML) and report it.
     Plan {
@@ -449,6 +459,89 @@ fn run_bench(suite: Option<&PathBuf>, random: Option<usize>, seed: u64, json: bo
     Ok(())
 }
 
+fn run_closed_loop_bench(suite: Option<&PathBuf>, model: ModelKind, replan_hz: f64, json: bool) -> Result<(), String> {
+    use std::io::IsTerminal;
+    let dir = suite.ok_or("--closed-loop needs a scenario folder")?;
+    let files = planning::scenario::scenario_files(dir).map_err(|e| e.to_string())?;
+    if files.is_empty() {
+        return Err(format!("{}: no scenario files (*.toml)", dir.display()));
+    }
+    let own = match model {
+        ModelKind::Perfect => sim::mission::OwnModel::Perfect,
+        ModelKind::ThreeDof => sim::mission::OwnModel::ThreeDof(Default::default(), Default::default()),
+    };
+    let progress = std::io::stderr().is_terminal();
+    let mut rows = Vec::new();
+    for (k, f) in files.iter().enumerate() {
+        if progress {
+            eprint!("\r[{}/{}] {}          ", k + 1, files.len(), f.display());
+        }
+        let s = planning::scenario::Scenario::load(f).map_err(|e| e.to_string())?;
+        rows.extend(
+            sim::bench::closed_loop(&s.name, &s.problem, &s.settings, own, replan_hz)
+                .map_err(|e| format!("{}: {e}", f.display()))?,
+        );
+    }
+    if progress {
+        eprintln!();
+    }
+    if json {
+        let v: Vec<_> = rows
+            .iter()
+            .map(|r| {
+                serde_json::json!({
+                    "scenario": r.scenario, "planner": r.planner, "reached_goal": r.reached_goal,
+                    "collided": r.collided, "min_separation_over_r": r.min_separation_over_r,
+                    "path_length_m": r.path_length_m, "mission_time_s": r.mission_time_s,
+                    "latency_ms": { "p50": r.latency_ms.0, "p99": r.latency_ms.1 }, "compliant": r.compliant,
+                })
+            })
+            .collect();
+        println!("{}", serde_json::Value::Array(v));
+        return Ok(());
+    }
+    println!(
+        "{:<26} {:<15} {:>6} {:>9} {:>7} {:>8} {:>8} {:>10} {:>9} {:>9}",
+        "scenario", "planner", "goal", "collided", "sep/R", "path m", "time s", "compliant", "p50 ms", "p99 ms"
+    );
+    for r in &rows {
+        let sep = r.min_separation_over_r.map_or("-".to_string(), |v| format!("{v:.2}"));
+        println!(
+            "{:<26} {:<15} {:>6} {:>9} {:>7} {:>8.1} {:>8.1} {:>10} {:>9.2} {:>9.2}",
+            r.scenario,
+            r.planner,
+            r.reached_goal,
+            r.collided,
+            sep,
+            r.path_length_m,
+            r.mission_time_s,
+            r.compliant,
+            r.latency_ms.0,
+            r.latency_ms.1
+        );
+    }
+    println!();
+    for planner in ["dgpmp2_frozen", "dgpmp2", "dgpmp2_colregs", "dwa"] {
+        let m: Vec<_> = rows.iter().filter(|r| r.planner == planner).collect();
+        let count = |f: &dyn Fn(&&sim::bench::ClosedLoopRow) -> bool| m.iter().filter(|r| f(r)).count();
+        let mut paths: Vec<f64> = m.iter().map(|r| r.path_length_m).collect();
+        paths.sort_by(f64::total_cmp);
+        let mut p99: Vec<f64> = m.iter().map(|r| r.latency_ms.1).collect();
+        p99.sort_by(f64::total_cmp);
+        println!(
+            "{planner:<15} goal {}/{}, no collision {}, separation >= R {}, compliant {}, median path {:.1} m, worst p99 {:.2} ms",
+            count(&|r| r.reached_goal),
+            m.len(),
+            count(&|r| !r.collided),
+            count(&|r| r.min_separation_over_r.is_none_or(|v| v >= 1.0)),
+            count(&|r| r.compliant),
+            paths.get(paths.len() / 2).copied().unwrap_or(f64::NAN),
+            p99.last().copied().unwrap_or(f64::NAN),
+        );
+    }
+    Ok(())
+}
+
 struct SimArgs<'a> {
     scenario: &'a PathBuf,
     model: ModelKind,
@@ -608,7 +701,13 @@ fn run_sim(a: SimArgs<'_>) -> Result<(), String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let res = match &cli.command {
-        Command::Bench { suite, random, seed, json } => run_bench(suite.as_ref(), *random, *seed, *json),
+        Command::Bench { suite, random, seed, json, closed_loop, model, replan_hz } => {
+            if *closed_loop {
+                run_closed_loop_bench(suite.as_ref(), *model, *replan_hz, *json)
+            } else {
+                run_bench(suite.as_ref(), *random, *seed, *json)
+            }
+        }
         Command::Plan { scenario, json, csv, plot, colregs, seeds, seed } => run_plan(PlanArgs {
             path: scenario,
             json: *json,

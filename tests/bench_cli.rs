@@ -62,3 +62,24 @@ fn bench_needs_a_folder_or_random() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--random"));
 }
+
+#[test]
+fn the_closed_loop_bench_flies_four_planners() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/colregs");
+    let rows = json(&["bench", dir.to_str().unwrap(), "--closed-loop", "--json"]);
+    assert_eq!(rows.len(), 4 * 4);
+    let planners: Vec<&str> = rows.iter().map(|r| r["planner"].as_str().unwrap()).collect();
+    for p in ["dgpmp2_frozen", "dgpmp2", "dgpmp2_colregs", "dwa"] {
+        assert_eq!(planners.iter().filter(|x| **x == p).count(), 4, "{p}");
+    }
+    for r in &rows {
+        for f in ["reached_goal", "collided", "min_separation_over_r", "path_length_m", "mission_time_s", "compliant"] {
+            assert!(!r[f].is_null(), "{f} missing in {r}");
+        }
+        assert!(r["latency_ms"]["p99"].as_f64().unwrap() >= r["latency_ms"]["p50"].as_f64().unwrap());
+    }
+    // the COLREG planner in closed loop keeps every target beyond R on the paper's scenarios
+    for r in rows.iter().filter(|r| r["planner"] == "dgpmp2_colregs") {
+        assert!(r["min_separation_over_r"].as_f64().unwrap() >= 1.0 && r["reached_goal"] == true, "{r}");
+    }
+}

@@ -5,6 +5,7 @@
 //! motion ([`target`]) and receding-horizon replanning ([`mission`]).
 
 pub mod ais;
+pub mod bench;
 pub mod dwa;
 pub mod mission;
 pub mod target;

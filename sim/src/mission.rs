@@ -82,7 +82,7 @@ impl Default for MissionSettings {
             max_time_s: 300.0,
             goal_tolerance_m: 3.0,
             cruise_mps: 2.0,
-            min_horizon_s: 5.0,
+            min_horizon_s: 1.0,
             own_half_length_m: 2.5,
             replan_from_plan_m: 3.0,
             model: OwnModel::Perfect,
@@ -301,7 +301,12 @@ pub fn run(
         // replan
         let dist = (goal - own.position).norm();
         if step.is_multiple_of(replan_every) && dist > s.goal_tolerance_m {
-            let horizon = (dist / s.cruise_mps).max(s.min_horizon_s);
+            // the remaining distance at the cruise speed, or at the mean of the present and goal
+            // speeds when that is faster (a horizon too long for the way left makes the plan slow
+            // down first, and a plan followed only for its first instants then never arrives)
+            let v_goal = Vector2::new(problem.goal[2], problem.goal[3]).norm();
+            let pace = s.cruise_mps.max(0.5 * (own.velocity().norm() + v_goal));
+            let horizon = (dist / pace).max(s.min_horizon_s);
             let v = own.velocity();
             let mut p = problem.clone();
             // plan on from where the plan has the ship now while it tracks it (the tracking error

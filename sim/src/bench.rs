@@ -1,0 +1,135 @@
+//! Closed-loop benchmark rows: one scenario flown by D-GPMP2 (frozen and predicted fields),
+//! D-GPMP2-COLREGs and DWA, each measured from the track it sailed and judged by the same COLREG
+//! checker.
+
+use nalgebra::{Vector2, Vector4};
+use planning::dynamic::Prediction;
+use planning::planner::{PlannerSettings, Problem};
+
+use crate::Error;
+use crate::mission::{MissionSettings, OwnModel, PlannerKind, run};
+use crate::target::{Scripted, TargetModel};
+
+/// One planner's closed-loop run on one scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosedLoopRow {
+    /// Scenario name.
+    pub scenario: String,
+    /// `dgpmp2_frozen`, `dgpmp2`, `dgpmp2_colregs` or `dwa`.
+    pub planner: &'static str,
+    /// Reached the goal within the time limit.
+    pub reached_goal: bool,
+    /// Came within the vessels' half lengths of a target.
+    pub collided: bool,
+    /// Smallest time-aligned separation over the target's safe radius (`None` without targets).
+    pub min_separation_over_r: Option<f64>,
+    /// Distance sailed, metres.
+    pub path_length_m: f64,
+    /// Mission time, seconds.
+    pub mission_time_s: f64,
+    /// Median and 99th-percentile time per replan (DWA: per window), milliseconds.
+    pub latency_ms: (f64, f64),
+    /// The COLREG checker's verdict on the sailed track.
+    pub compliant: bool,
+}
+
+/// The sailed track as a dense trajectory `(t, [x, y, vx, vy])` for the checker.
+fn dense(track: &[(f64, Vector2<f64>)]) -> Vec<(f64, Vector4<f64>)> {
+    (0..track.len())
+        .map(|k| {
+            let (a, b) = (track[k.saturating_sub(1)], track[(k + 1).min(track.len() - 1)]);
+            let v = if b.0 > a.0 { (b.1 - a.1) / (b.0 - a.0) } else { Vector2::zeros() };
+            (track[k].0, Vector4::new(track[k].1.x, track[k].1.y, v.x, v.y))
+        })
+        .collect()
+}
+
+/// The four planners on `problem` (its targets at constant velocity), the own ship as `model`,
+/// replanning at `replan_hz`.
+///
+/// ```no_run
+/// let s = planning::scenario::Scenario::load("scenarios/missions/ros_mission.toml")?;
+/// let rows = sim::bench::closed_loop(&s.name, &s.problem, &s.settings, sim::mission::OwnModel::Perfect, 10.0)?;
+/// assert_eq!(rows.len(), 4);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn closed_loop(
+    name: &str,
+    problem: &Problem,
+    settings: &PlannerSettings,
+    model: OwnModel,
+    replan_hz: f64,
+) -> Result<Vec<ClosedLoopRow>, Error> {
+    let route = (problem.goal - problem.start).fixed_rows::<2>(0).norm();
+    let cruise = (route / settings.total_time_s).max(0.1);
+    let max_time = 3.0 * settings.total_time_s + 30.0;
+    let checker = colregs::checker::CheckerParams::default();
+    let mut rows = Vec::with_capacity(4);
+    let variants: [(&'static str, Prediction, PlannerKind); 3] = [
+        ("dgpmp2_frozen", Prediction::Frozen, PlannerKind::Dgpmp2),
+        ("dgpmp2", Prediction::ConstantVelocity { growth_mps: 0.0 }, PlannerKind::Dgpmp2),
+        ("dgpmp2_colregs", Prediction::ConstantVelocity { growth_mps: 0.0 }, PlannerKind::Colregs(Default::default())),
+    ];
+    for (label, prediction, planner) in variants {
+        let mut s = settings.clone();
+        s.dynamic.prediction = prediction;
+        let mut targets: Vec<Box<dyn TargetModel>> =
+            problem.targets.iter().map(|t| Box::new(Scripted::new(*t, vec![])) as Box<dyn TargetModel>).collect();
+        let m = MissionSettings {
+            replan_hz,
+            cruise_mps: cruise,
+            max_time_s: max_time,
+            model,
+            planner,
+            ..Default::default()
+        };
+        let r = run(problem, &s, &mut targets, &m)?;
+        let track: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
+        let report = colregs::checker::check(&dense(&track), &problem.targets, &settings.dynamic, &checker);
+        let (p50, p99, _) = r.latency_summary();
+        rows.push(ClosedLoopRow {
+            scenario: name.to_string(),
+            planner: label,
+            reached_goal: r.reached_goal,
+            collided: r.collided,
+            min_separation_over_r: (!problem.targets.is_empty()).then_some(r.min_separation_over_r),
+            path_length_m: r.path_length_m,
+            mission_time_s: r.mission_time_s,
+            latency_ms: (p50, p99),
+            compliant: report.compliant,
+        });
+    }
+    let params = crate::dwa::DwaParams { v_max: cruise.max(0.5), max_time_s: max_time, ..Default::default() };
+    let (a, b) = (Vector2::new(problem.start[0], problem.start[1]), Vector2::new(problem.goal[0], problem.goal[1]));
+    let d = crate::dwa::run(a, b, &problem.targets, &params);
+    let report = colregs::checker::check(&dense(&d.track), &problem.targets, &settings.dynamic, &checker);
+    let sep = problem
+        .targets
+        .iter()
+        .map(|t| {
+            let r = settings.dynamic.safe_radius(t);
+            d.track.iter().map(|(ti, p)| (t.position_at(*ti) - p).norm() / r).fold(f64::INFINITY, f64::min)
+        })
+        .reduce(f64::min);
+    let per_window = d.compute_ms / d.cycles.max(1) as f64;
+    rows.push(ClosedLoopRow {
+        scenario: name.to_string(),
+        planner: "dwa",
+        reached_goal: d.reached_goal,
+        collided: problem.targets.iter().any(|t| {
+            let half = match t.size {
+                planning::dynamic::TargetSize::Ais { a, b, .. } => (a + b) / 2.0,
+                planning::dynamic::TargetSize::LengthWidth { length, .. } => length / 2.0,
+            };
+            d.track
+                .iter()
+                .any(|(ti, p)| (t.position_at(*ti) - p).norm() < MissionSettings::default().own_half_length_m + half)
+        }),
+        min_separation_over_r: sep,
+        path_length_m: d.path_length_m,
+        mission_time_s: d.track.last().map_or(0.0, |x| x.0),
+        latency_ms: (per_window, per_window),
+        compliant: report.compliant,
+    });
+    Ok(rows)
+}

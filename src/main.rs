@@ -494,6 +494,7 @@ fn run_closed_loop_bench(suite: Option<&PathBuf>, model: ModelKind, replan_hz: f
                     "collided": r.collided, "min_separation_over_r": r.min_separation_over_r,
                     "path_length_m": r.path_length_m, "mission_time_s": r.mission_time_s,
                     "latency_ms": { "p50": r.latency_ms.0, "p99": r.latency_ms.1 }, "compliant": r.compliant,
+                    "failures": r.failures,
                 })
             })
             .collect();

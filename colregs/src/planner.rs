@@ -216,7 +216,20 @@ impl ColregPlanner {
 
     /// Plans `k` seeds and keeps the best (module docs).
     pub fn plan(&self, problem: &Problem) -> Result<ColregPlan, Error> {
-        let encounters = self.classify(problem);
+        self.plan_with(problem, self.classify(problem))
+    }
+
+    /// [`plan`](ColregPlanner::plan) with the encounters given (one per target) instead of
+    /// classified from the start: a receding-horizon caller keeps an encounter until it is over,
+    /// where a fresh classification after our own alteration would call it no risk and give the
+    /// alteration up halfway.
+    pub fn plan_with(&self, problem: &Problem, encounters: Vec<Encounter>) -> Result<ColregPlan, Error> {
+        if encounters.len() != problem.targets.len() {
+            return Err(Error::invalid(
+                "encounters",
+                format!("{} encounters for {} targets", encounters.len(), problem.targets.len()),
+            ));
+        }
         let own = self.own_at_start(problem);
         let duties: Vec<Duty> = encounters
             .iter()

@@ -31,6 +31,8 @@ pub struct ClosedLoopRow {
     pub latency_ms: (f64, f64),
     /// The COLREG checker's verdict on the sailed track.
     pub compliant: bool,
+    /// The checks that failed, per target.
+    pub failures: Vec<String>,
 }
 
 /// The sailed track as a dense trajectory `(t, [x, y, vx, vy])` for the checker.
@@ -97,6 +99,7 @@ pub fn closed_loop(
             mission_time_s: r.mission_time_s,
             latency_ms: (p50, p99),
             compliant: report.compliant,
+            failures: report.verdicts.iter().flat_map(|v| v.failures.clone()).collect(),
         });
     }
     let params = crate::dwa::DwaParams { v_max: cruise.max(0.5), max_time_s: max_time, ..Default::default() };
@@ -130,6 +133,7 @@ pub fn closed_loop(
         mission_time_s: d.track.last().map_or(0.0, |x| x.0),
         latency_ms: (per_window, per_window),
         compliant: report.compliant,
+        failures: report.verdicts.iter().flat_map(|v| v.failures.clone()).collect(),
     });
     Ok(rows)
 }

@@ -222,6 +222,8 @@ pub fn run(
     let n = planner_settings.intervals;
     let mut followed: Option<Followed> = None;
     let mut last_known: Vec<usize> = vec![];
+    let mut colreg_seed: Option<u64> = None;
+    let mut latched: std::collections::HashMap<usize, Option<colregs::encounter::Encounter>> = Default::default();
     let (mut latency, mut failed) = (vec![], 0);
     let mut first_seen: Vec<Option<f64>> = vec![None; targets.len()];
     let mut replan_after: Vec<Option<f64>> = vec![None; targets.len()];
@@ -325,7 +327,7 @@ pub fn run(
             let known: Vec<usize> = picture.iter().map(|x| x.0).collect();
             let fresh = known != last_known;
             last_known = known;
-            let warm: Option<Vec<Vector4<f64>>> = followed.as_ref().filter(|_| !fresh).map(|f| {
+            let mut warm: Option<Vec<Vector4<f64>>> = followed.as_ref().filter(|_| !fresh).map(|f| {
                 (0..=n)
                     .map(|i| {
                         let ti = t + horizon * i as f64 / n as f64;
@@ -337,16 +339,62 @@ pub fn run(
                     })
                     .collect()
             });
+            // a warm start that runs within R of a target would hold the optimiser at the risk's
+            // stationary point: start afresh from the planner's own guess (bent to starboard)
+            if let Some(w) = &warm {
+                let samples: Vec<(f64, Vector4<f64>)> =
+                    w.iter().enumerate().map(|(i, x)| (horizon * i as f64 / n as f64, *x)).collect();
+                if p.targets
+                    .iter()
+                    .any(|tg| planning::planner::closest_approach(&samples, tg).0 < model.safe_radius(tg))
+                {
+                    warm = None;
+                }
+            }
             let clock = Instant::now();
             let result = match &s.planner {
                 PlannerKind::Dgpmp2 => {
                     planner.set_total_time_s(horizon)?;
                     planner.plan(&p, warm.as_deref()).map_err(crate::Error::from)
                 }
-                PlannerKind::Colregs(c) => colregs::planner::ColregPlanner::new(ps.clone(), c.clone())
-                    .and_then(|c| c.plan(&p))
-                    .map(|out| out.plan)
-                    .map_err(crate::Error::from),
+                PlannerKind::Colregs(c) => {
+                    // keep the seed (so the side and the angle) chosen at the first plan: a new
+                    // draw at every replan could change sides halfway through an encounter
+                    let c = match colreg_seed {
+                        Some(seed) => colregs::planner::ColregSettings { seeds: 1, seed, ..c.clone() },
+                        None => c.clone(),
+                    };
+                    colregs::planner::ColregPlanner::new(ps.clone(), c)
+                        .and_then(|c| {
+                            // an encounter holds until its CPA is past, whatever a fresh look says
+                            let fresh = c.classify(&p);
+                            let own_now = colregs::encounter::OwnShip {
+                                position: Vector2::new(p.start[0], p.start[1]),
+                                velocity: Vector2::new(p.start[2], p.start[3]),
+                            };
+                            let encounters = picture
+                                .iter()
+                                .zip(fresh)
+                                .map(|((k, tg), now)| {
+                                    let ongoing = colregs::encounter::Geometry::new(&own_now, tg).tcpa_s > 0.0;
+                                    let held = latched.get(k).copied().flatten().filter(|_| ongoing);
+                                    let e = held.unwrap_or(now);
+                                    if e != colregs::encounter::Encounter::NoRisk {
+                                        latched.insert(*k, Some(e));
+                                    } else {
+                                        latched.remove(k);
+                                    }
+                                    e
+                                })
+                                .collect();
+                            c.plan_with(&p, encounters)
+                        })
+                        .map(|out| {
+                            colreg_seed = Some(out.candidates[out.chosen].seed);
+                            out.plan
+                        })
+                        .map_err(crate::Error::from)
+                }
             };
             latency.push(clock.elapsed().as_secs_f64() * 1e3);
             match result {

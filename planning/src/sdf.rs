@@ -53,8 +53,12 @@ pub struct SignedDistanceField {
 fn edt_1d(f: &[f64], d: &mut [f64], scratch: &mut Envelope, half_inv: &[f64]) {
     let Envelope { v, h, z } = scratch;
     let mut k: usize = 0; // parabolas in the envelope
+    let n = f.len();
     for (q, &fq) in f.iter().enumerate() {
-        if fq == f64::INFINITY {
+        // a site inside a run of sites (f = 0 on both sides) is nearer than the run's ends only
+        // to itself: leave it out of the envelope and give it 0 below (on a binary map most cells
+        // are such: water in the distance-to-water transform, inland cells in the other)
+        if fq == f64::INFINITY || (fq == 0.0 && q > 0 && q + 1 < n && f[q - 1] == 0.0 && f[q + 1] == 0.0) {
             continue;
         }
         let hq = fq + (q * q) as f64;
@@ -85,7 +89,7 @@ fn edt_1d(f: &[f64], d: &mut [f64], scratch: &mut Envelope, half_inv: &[f64]) {
             j += 1;
         }
         let dp = qf - v[j] as f64;
-        *dq = dp * dp + (h[j] - (v[j] * v[j]) as f64);
+        *dq = if f[q] == 0.0 { 0.0 } else { dp * dp + (h[j] - (v[j] * v[j]) as f64) };
     }
 }
 

@@ -681,13 +681,14 @@ fn run_sim(a: SimArgs<'_>) -> Result<(), String> {
         println!("{v}");
     } else {
         println!(
-            "{}: goal {} in {:.1} s, path {:.1} m, min separation {:.1} m ({:.2} R){}",
+            "{}: goal {} in {:.1} s, path {:.1} m, min separation {:.1} m ({:.2} R), clearance to land {:.1} m{}",
             scenario.name,
             if r.reached_goal { "reached" } else { "NOT reached" },
             r.mission_time_s,
             r.path_length_m,
             r.min_separation_m,
             r.min_separation_over_r,
+            r.min_clearance_m,
             if r.collided { ", COLLIDED" } else { "" }
         );
         println!(

@@ -126,6 +126,9 @@ fn bench(c: &mut Criterion) {
     let t8_e2e = median_ms(|| drop(end_to_end(&t8)), 51);
     let t4_plan = median_ms(|| drop(Planner::new(t4.settings.clone()).expect("settings").plan(&t4.problem, None)), 51);
     let t4_e2e = median_ms(|| drop(end_to_end(&t4)), 51);
+    let mut t4_replanner = Planner::new(t4.settings.clone()).expect("settings");
+    let t4_first = t4_replanner.plan(&t4.problem, None).expect("plan");
+    let t4_warm = median_ms(|| drop(t4_replanner.plan(&t4.problem, Some(&t4_first.support))), 51);
     let paper_total: f64 = PAPER_T9.iter().sum();
     println!("\nD-GPMP2 against the paper (median of 51, ms):");
     println!("{:<34} {:>9} {:>9} {:>12}", "", "ours", "paper", "paper/ours");
@@ -135,6 +138,7 @@ fn bench(c: &mut Criterion) {
         ("Table 8: end to end", t8_e2e, paper_total),
         ("Table 4 (5 m/s): plan", t4_plan, PAPER_DWA_CASE_MS),
         ("Table 4 (5 m/s): end to end", t4_e2e, PAPER_DWA_CASE_MS),
+        ("Table 4 (5 m/s): warm re-plan", t4_warm, PAPER_DWA_CASE_MS),
     ] {
         println!("{name:<34} {ours:>9.3} {paper:>9.1} {:>12.1}", paper / ours);
     }

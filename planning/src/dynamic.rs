@@ -57,6 +57,19 @@ pub enum TargetSize {
 }
 
 impl TargetSize {
+    /// Length over all, `A + B` (metres).
+    ///
+    /// ```
+    /// use planning::dynamic::TargetSize;
+    /// assert_eq!(TargetSize::Ais { a: 4.0, b: 2.0, c: 1.0, d: 2.0 }.length(), 6.0);
+    /// ```
+    pub fn length(&self) -> f64 {
+        match *self {
+            TargetSize::Ais { a, b, .. } => a + b,
+            TargetSize::LengthWidth { length, .. } => length,
+        }
+    }
+
     /// `A + B + C + D` (length plus width).
     pub fn length_plus_width(&self) -> f64 {
         match *self {

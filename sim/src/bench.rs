@@ -120,10 +120,7 @@ pub fn closed_loop(
         planner: "dwa",
         reached_goal: d.reached_goal,
         collided: problem.targets.iter().any(|t| {
-            let half = match t.size {
-                planning::dynamic::TargetSize::Ais { a, b, .. } => (a + b) / 2.0,
-                planning::dynamic::TargetSize::LengthWidth { length, .. } => length / 2.0,
-            };
+            let half = t.size.length() / 2.0;
             d.track
                 .iter()
                 .any(|(ti, p)| (t.position_at(*ti) - p).norm() < MissionSettings::default().own_half_length_m + half)

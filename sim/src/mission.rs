@@ -415,10 +415,7 @@ pub fn run(
             let r = model.safe_radius(tg);
             min_sep = min_sep.min(d);
             min_ratio = min_ratio.min(d / r);
-            let half = match tg.size {
-                planning::dynamic::TargetSize::Ais { a, b, .. } => (a + b) / 2.0,
-                planning::dynamic::TargetSize::LengthWidth { length, .. } => length / 2.0,
-            };
+            let half = tg.size.length() / 2.0;
             if d < s.own_half_length_m + half {
                 collided = true;
             }

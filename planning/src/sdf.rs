@@ -2,6 +2,11 @@
 //! linear time) of the land and of the water, `d = D − D̄` in metres (paper eq. 11), with bilinear
 //! value and gradient.
 //!
+//! Both transforms come from one pass down and up the columns (each cell's distance along its
+//! column to the nearest cell of the other kind) and one pass along each row (the lower envelope of
+//! parabolas, run by run of one kind: every cell needs only its distance to the other kind, so the
+//! two transforms together cost about one). 500 × 500 cells take about 2 ms on two cores.
+//!
 //! `D` is the distance from a cell centre to the nearest land cell centre (zero on land), `D̄` the
 //! distance to the nearest water cell centre (zero on water), as gpmp2's `signedDistanceField2D`
 //! computes them: water next to land is one cell from it, land next to water minus one cell.
@@ -12,6 +17,8 @@
 //! beyond is subtracted, `d(p) = d(clamp(p)) − ‖p − clamp(p)‖`, so leaving the map costs like
 //! approaching land and the planner is pushed back; the field stays continuous and finite.
 
+use std::sync::{Barrier, OnceLock};
+
 use nalgebra::Vector2;
 
 use crate::Error;
@@ -20,8 +27,28 @@ use crate::map::OccupancyGrid;
 /// Distance used for `D` when a map has no land at all (gpmp2's examples use the same 1000 m).
 pub const NO_LAND_DISTANCE_M: f64 = 1000.0;
 
-/// Grids of at least this many cells compute their two transforms on two threads.
+/// Grids of at least this many cells split their passes over threads (starting one costs about
+/// 0.05 ms here).
 const PARALLEL_CELLS: usize = 200 * 200;
+
+/// The threads this machine runs at once (asked once: the answer reads system files).
+fn threads() -> usize {
+    static THREADS: OnceLock<usize> = OnceLock::new();
+    *THREADS.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// `work` on every item, the first on this thread and each other on a thread of its own (a short
+/// job needs all threads at once: a pool's sleeping workers can wake after it is done).
+fn in_parallel<I: Send, T: Send>(items: Vec<I>, work: impl Fn(I) -> T + Sync) -> Vec<T> {
+    let mut items = items.into_iter();
+    let Some(first) = items.next() else { return Vec::new() };
+    std::thread::scope(|scope| {
+        let others: Vec<_> = items.map(|item| scope.spawn(|| work(item))).collect();
+        let mut out = vec![work(first)];
+        out.extend(others.into_iter().map(|h| h.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))));
+        out
+    })
+}
 
 /// A signed distance field on a grid: positive over water, negative over land, in metres.
 ///
@@ -46,130 +73,195 @@ pub struct SignedDistanceField {
     data: Vec<f64>,
 }
 
-/// One-dimensional squared distance transform of `f` into `d` (Felzenszwalb & Huttenlocher 2012):
-/// `d[q] = min_p (q − p)² + f[p]` over the finite `f[p]`, as the lower envelope of parabolas. The
-/// scratch holds, per envelope parabola, its position `v`, its `f[p] + p²` in `h`, and where it starts
-/// to be lowest in `z` (`n + 1` entries); `half_inv[k] = 1/(2k)` replaces the division.
-fn edt_1d(f: &[f64], d: &mut [f64], scratch: &mut Envelope, half_inv: &[f64]) {
-    let Envelope { v, h, z } = scratch;
-    let mut k: usize = 0; // parabolas in the envelope
-    let n = f.len();
-    for (q, &fq) in f.iter().enumerate() {
-        // a site inside a run of sites (f = 0 on both sides) is nearer than the run's ends only
-        // to itself: leave it out of the envelope and give it 0 below (on a binary map most cells
-        // are such: water in the distance-to-water transform, inland cells in the other)
-        if fq == f64::INFINITY || (fq == 0.0 && q > 0 && q + 1 < n && f[q - 1] == 0.0 && f[q + 1] == 0.0) {
-            continue;
-        }
-        let hq = fq + (q * q) as f64;
-        // the intersection with the last parabola; drop parabolas the new one hides
-        let mut s = f64::NEG_INFINITY;
-        while k > 0 {
-            s = (hq - h[k - 1]) * half_inv[q - v[k - 1]];
-            if s > z[k - 1] {
-                break;
-            }
-            k -= 1;
-            s = f64::NEG_INFINITY;
-        }
-        v[k] = q;
-        h[k] = hq;
-        z[k] = s;
-        k += 1;
+/// Marks a land cell in the first pass's output; the low bits hold the distance along the column
+/// to the nearest cell of the other kind, [`FAR`] or more if the column has none.
+const LAND: u32 = 1 << 31;
+const FAR: u32 = 1 << 30;
+
+/// The first pass over the columns `cols` of a row-major grid of `width` columns: per cell, its kind
+/// and the distance (in cells) along its column to the nearest cell of the other kind. The distance
+/// back to the other kind is 1 past a change of kind and one more than the cell before otherwise,
+/// so a sweep down and one up, row by row, keep every access contiguous (and vectorise).
+fn column_distances(occ: &[bool], width: usize, cols: std::ops::Range<usize>) -> Vec<u32> {
+    let (n, rows) = (cols.len(), occ.len() / width);
+    let row = |r: usize| &occ[r * width + cols.start..r * width + cols.end];
+    let mut out = vec![FAR; rows * n];
+    for r in 1..rows {
+        let (above, here) = out.split_at_mut(r * n);
+        step(&mut here[..n], &above[(r - 1) * n..], row(r), row(r - 1));
     }
-    if k == 0 {
-        d.fill(f64::INFINITY);
-        return;
+    // up, the same from below, keeping the nearer and marking land
+    let mut below = vec![FAR; n];
+    for r in (0..rows).rev() {
+        // the last row compares with itself: its distance below grows from FAR, that is none
+        let next = row((r + 1).min(rows - 1));
+        step_in_place(&mut below, row(r), next);
+        nearer_and_kind(&mut out[r * n..(r + 1) * n], &below, row(r));
     }
-    z[k] = f64::INFINITY;
-    let mut j = 0;
-    for (q, dq) in d.iter_mut().enumerate() {
-        let qf = q as f64;
-        while z[j + 1] <= qf {
-            j += 1;
-        }
-        let dp = qf - v[j] as f64;
-        *dq = if f[q] == 0.0 { 0.0 } else { dp * dp + (h[j] - (v[j] * v[j]) as f64) };
+    out
+}
+
+/// `here = 1` where the kind changes from `was` to `kind`, `before + 1` where it does not (without
+/// branches, so that it vectorises).
+#[inline(never)]
+fn step(here: &mut [u32], before: &[u32], kind: &[bool], was: &[bool]) {
+    for (((h, &b), &k), &w) in here.iter_mut().zip(before).zip(kind).zip(was) {
+        *h = (b & 0u32.wrapping_sub(u32::from(k == w))) + 1;
     }
 }
 
-/// Scratch for [`edt_1d`] on lines of up to `n` cells.
+/// [`step`] with `before` updated in place.
+#[inline(never)]
+fn step_in_place(before: &mut [u32], kind: &[bool], was: &[bool]) {
+    for ((b, &k), &w) in before.iter_mut().zip(kind).zip(was) {
+        *b = (*b & 0u32.wrapping_sub(u32::from(k == w))) + 1;
+    }
+}
+
+/// `here = min(here, other)` with the land bit set on land (distances stay below 2^31: FAR plus at
+/// most the number of rows; the minimum is signed, which SSE2 has).
+#[inline(never)]
+fn nearer_and_kind(here: &mut [u32], other: &[u32], land: &[bool]) {
+    for ((h, &o), &l) in here.iter_mut().zip(other).zip(land) {
+        *h = ((*h as i32).min(o as i32) as u32) | u32::from(l) << 31;
+    }
+}
+
+/// The second pass along one row: per cell the squared distance to the nearest cell of the other
+/// kind, as the lower envelope of parabolas `(x − p)² + f[p]` (Felzenszwalb & Huttenlocher 2012),
+/// run by run. For the cells of a run of one kind, bounded by cells of the other kind at its ends,
+/// the parabolas are the run's own cells with `f` their squared column distance to the other kind,
+/// and the two bounding cells with `f = 0`: a parabola from beyond a bounding cell is above that
+/// cell's own at every cell of the run (it is farther along the row and no nearer across it).
+fn envelope_pass(line: &[u32], out: &mut [f64], env: &mut Envelope, half_inv: &[f64]) {
+    let mut start = 0; // of the current run
+    let mut kind = line[0] & LAND;
+    env.stack.clear();
+    let mut x = 0.0; // q as f64, counted (an unsigned conversion is several instructions)
+    for (q, &e) in line.iter().enumerate() {
+        if e & LAND != kind {
+            // q ends the run start..q, and q − 1 bounds the run it begins
+            env.push(q as u32, x * x, half_inv);
+            env.fill(start, &mut out[start..q]);
+            env.stack.clear();
+            env.push(q as u32 - 1, (x - 1.0) * (x - 1.0), half_inv);
+            (start, kind) = (q, e & LAND);
+        }
+        let g = e & !LAND;
+        if g < FAR {
+            env.push(q as u32, f64::from(g) * f64::from(g) + x * x, half_inv);
+        }
+        x += 1.0;
+    }
+    // the caller handles a map without land or without water, so every run sees a parabola
+    env.fill(start, &mut out[start..]);
+}
+
+/// The lower envelope of [`envelope_pass`]: per parabola its position `v`, its `h = f[v] + v²` and
+/// where it starts to be lowest, `z`, as a stack.
 struct Envelope {
-    v: Vec<usize>,
-    h: Vec<f64>,
-    z: Vec<f64>,
+    stack: Vec<Parabola>,
+}
+
+#[derive(Clone, Copy)]
+struct Parabola {
+    v: u32,
+    h: f64,
+    z: f64,
 }
 
 impl Envelope {
     fn new(n: usize) -> Envelope {
-        Envelope { v: vec![0; n], h: vec![0.0; n], z: vec![0.0; n + 1] }
+        Envelope { stack: Vec::with_capacity(n + 1) }
     }
-}
 
-/// Squared Euclidean distance (in cells) from every cell to the nearest cell where `site` is true,
-/// returned column-major (`[c * rows + r]`). First pass: the exact 1-D distance along each row by a
-/// forward and a backward sweep (a binary image needs no parabolas there); second pass: the lower
-/// envelope of parabolas along each column, on contiguous column copies.
-fn squared_edt(rows: usize, cols: usize, site: impl Fn(usize) -> bool) -> Vec<f64> {
-    const INF: f64 = f64::INFINITY;
-    // row pass, written transposed (column-major) so the column pass reads contiguous memory
-    let mut g = vec![INF; rows * cols];
-    let mut line = vec![INF; cols];
-    for r in 0..rows {
-        let mut d = INF;
-        for (c, l) in line.iter_mut().enumerate() {
-            d = if site(r * cols + c) { 0.0 } else { d + 1.0 };
-            *l = d;
+    /// Adds the parabola at `q` with `h = f + q²`, dropping those it hides; `half_inv[d] = 1/(2d)`
+    /// replaces the division.
+    #[inline(always)]
+    fn push(&mut self, q: u32, h: f64, half_inv: &[f64]) {
+        // where it meets the last parabola p: (h_q − h_p) / 2(q − p)
+        let mut z = f64::NEG_INFINITY;
+        while let Some(last) = self.stack.last() {
+            z = (h - last.h) * half_inv[(q - last.v) as usize];
+            if z > last.z {
+                break;
+            }
+            self.stack.pop();
+            z = f64::NEG_INFINITY;
         }
-        let mut d = INF;
-        for c in (0..cols).rev() {
-            d = if line[c] == 0.0 { 0.0 } else { d + 1.0 };
-            let v = line[c].min(d);
-            g[c * rows + r] = v * v;
+        self.stack.push(Parabola { v: q, h, z });
+    }
+
+    /// Writes the envelope at the cells `offset..` of `out`, parabola by parabola over the cells
+    /// where each is lowest (no data-dependent branch per cell).
+    fn fill(&self, offset: usize, out: &mut [f64]) {
+        let n = out.len() as i64;
+        // the first cell of `out` at or after z (z may be infinite: the casts saturate)
+        let first = |z: f64| {
+            let t = z as i64;
+            (t + i64::from((t as f64) < z) - offset as i64).clamp(0, n) as usize
+        };
+        let mut start = 0;
+        for (i, p) in self.stack.iter().enumerate() {
+            let end = self.stack.get(i + 1).map_or(out.len(), |next| first(next.z).max(start));
+            let v = f64::from(p.v);
+            let f = p.h - v * v;
+            let mut x = (offset + start) as f64;
+            for o in &mut out[start..end] {
+                let dp = x - v;
+                *o = dp * dp + f;
+                x += 1.0;
+            }
+            start = end;
         }
     }
-    let (mut d, mut env) = (vec![0.0; rows], Envelope::new(rows));
-    let half_inv: Vec<f64> = (0..rows).map(|k| if k == 0 { 0.0 } else { 0.5 / k as f64 }).collect();
-    for col in g.chunks_exact_mut(rows) {
-        edt_1d(col, &mut d, &mut env, &half_inv);
-        col.copy_from_slice(&d);
-    }
-    g
 }
 
 impl SignedDistanceField {
-    /// The field of an occupancy grid, in linear time.
+    /// The field of an occupancy grid, in linear time: a first pass gives every cell the distance
+    /// along its column to the nearest cell of the other kind, then per row two lower envelopes
+    /// (to land for the water cells, to water for the land cells). Large grids split both passes
+    /// over the thread pool (blocks of columns, then of rows).
     pub fn from_grid(grid: &OccupancyGrid) -> SignedDistanceField {
         let (rows, cols, cell) = (grid.rows(), grid.cols(), grid.cell());
         let occ = grid.cells();
-        // the two transforms are independent: one on each of two threads, unless the grid is so
-        // small that starting a thread costs more than the transform (about 0.1 ms here)
-        let (to_land, to_water) = if rows * cols < PARALLEL_CELLS {
-            (squared_edt(rows, cols, |i| occ[i]), squared_edt(rows, cols, |i| !occ[i]))
-        } else {
-            std::thread::scope(|scope| {
-                let water = scope.spawn(|| squared_edt(rows, cols, |i| !occ[i]));
-                let land = squared_edt(rows, cols, |i| occ[i]);
-                // the transform cannot panic on a well-formed grid (indices are in range by construction)
-                (land, water.join().expect("distance transform thread")) // ok: re-raises a panic only
-            })
-        };
-        // both transforms are column-major: combine tile by tile into the row-major field
+        let origin = grid.origin();
+        if !occ.contains(&true) {
+            return SignedDistanceField { origin, cell, rows, cols, data: vec![NO_LAND_DISTANCE_M; rows * cols] };
+        }
+        if !occ.contains(&false) {
+            // D = 0 everywhere and D̄ has no water to measure to: gpmp2 leaves it 0
+            return SignedDistanceField { origin, cell, rows, cols, data: vec![0.0; rows * cols] };
+        }
+        let threads = if rows * cols < PARALLEL_CELLS { 1 } else { threads().min(cols).min(rows) };
+        let rows_per_part = rows.div_ceil(threads);
+        let parts = rows.div_ceil(rows_per_part); // as many as row blocks (at most `threads`)
+        let col_blocks: Vec<_> = (0..parts).map(|i| cols * i / parts..cols * (i + 1) / parts).collect();
         let mut data = vec![0.0; rows * cols];
-        const TILE: usize = 64;
-        for r0 in (0..rows).step_by(TILE) {
-            for c0 in (0..cols).step_by(TILE) {
-                for c in c0..(c0 + TILE).min(cols) {
-                    for r in r0..(r0 + TILE).min(rows) {
-                        let (dl, dw) = (to_land[c * rows + r], to_water[c * rows + r]);
-                        let d = if dl.is_finite() { dl.sqrt() * cell } else { NO_LAND_DISTANCE_M };
-                        let dbar = if dw.is_finite() { dw.sqrt() * cell } else { 0.0 };
-                        data[r * cols + c] = d - dbar;
-                    }
+        // part t computes the column distances of column block t, waits for the others, then the
+        // field on row block t
+        let columns: Vec<OnceLock<Vec<u32>>> = (0..parts).map(|_| OnceLock::new()).collect();
+        let barrier = Barrier::new(parts);
+        in_parallel(data.chunks_mut(rows_per_part * cols).enumerate().collect(), |(part, chunk)| {
+            let _ = columns[part].set(column_distances(occ, cols, col_blocks[part].clone()));
+            barrier.wait();
+            let blocks: Vec<&[u32]> = columns.iter().map(|c| c.get().map_or(&[][..], Vec::as_slice)).collect();
+            let (mut line, mut env) = (vec![0u32; cols], Envelope::new(cols));
+            let half_inv: Vec<f64> = (0..cols).map(|k| if k == 0 { 0.0 } else { 0.5 / k as f64 }).collect();
+            for (i, out) in chunk.chunks_exact_mut(cols).enumerate() {
+                let r = part * rows_per_part + i;
+                for (block, range) in blocks.iter().zip(&col_blocks) {
+                    line[range.clone()].copy_from_slice(&block[r * range.len()..(r + 1) * range.len()]);
+                }
+                // squared D at the water cells and squared D̄ at the land cells, then signed metres
+                envelope_pass(&line, out, &mut env, &half_inv);
+                for (o, &e) in out.iter_mut().zip(&line) {
+                    // minus on land: the cell size with the land bit as its sign bit
+                    *o = o.sqrt() * f64::from_bits(cell.to_bits() | u64::from(e & LAND) << 32);
                 }
             }
-        }
-        SignedDistanceField { origin: grid.origin(), cell, rows, cols, data }
+        });
+        SignedDistanceField { origin, cell, rows, cols, data }
     }
 
     /// A field from raw values (metres), row-major with `rows` rows along y.

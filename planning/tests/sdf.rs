@@ -130,3 +130,36 @@ proptest! {
         prop_assert!((g.x - nx).abs() < 1e-6 && (g.y - ny).abs() < 1e-6, "{g:?} vs ({nx}, {ny})");
     }
 }
+
+/// Grids large enough to be split over threads (200 × 200 cells or more), in shapes that leave
+/// uneven blocks, against brute force at sampled cells.
+#[test]
+fn large_grids_split_over_threads_equal_brute_force() {
+    use planning::map::Shape;
+    for (rows, cols) in [(203, 211), (401, 107), (7, 6001), (6001, 7)] {
+        let (w, h) = (cols as f64, rows as f64);
+        let shapes = [
+            Shape::Circle { centre: Vector2::new(0.3 * w, 0.4 * h), radius: 0.15 * w.min(h) + 1.0 },
+            Shape::Rectangle { min: Vector2::new(0.6 * w, 0.1 * h), max: Vector2::new(0.8 * w, 0.9 * h) },
+            Shape::Circle { centre: Vector2::new(0.9 * w, 0.95 * h), radius: 2.5 },
+        ];
+        let grid = OccupancyGrid::from_shapes(Vector2::zeros(), 0.5, cols, rows, &shapes).unwrap();
+        let sdf = SignedDistanceField::from_grid(&grid);
+        // a fixed scatter of cells, the corners and both sides of the shores included
+        let mut seed = 12345u64;
+        let mut next = |n: usize| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 33) as usize % n
+        };
+        let mut cells = vec![(0, 0), (rows - 1, cols - 1), (0, cols - 1), (rows - 1, 0)];
+        cells.extend((0..150).map(|_| (next(rows), next(cols))));
+        for (r, c) in cells {
+            let expected = brute_force(grid.cells(), rows, cols, r, c, 0.5);
+            assert!(
+                (sdf.at(r, c) - expected).abs() < 1e-9,
+                "{rows} × {cols}, cell ({r}, {c}): {} vs {expected}",
+                sdf.at(r, c)
+            );
+        }
+    }
+}

@@ -331,6 +331,7 @@ impl HessianPattern {
 /// `aᵀ b` with four independent partial sums: a single running sum is a chain of dependent additions
 /// (latency-bound), and the normal equations are mostly these short dot products.
 fn dot(a: &[f64], b: &[f64]) -> f64 {
+    debug_assert_eq!(a.len(), b.len(), "dot of unequal lengths");
     let mut s = [0.0; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
     let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();

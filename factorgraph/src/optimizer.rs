@@ -108,6 +108,7 @@ pub struct Workspace {
     delta: Vec<f64>,
     e: Vec<f64>,
     jac: Vec<f64>,
+    active_rows: Vec<usize>,
 }
 
 fn signature(graph: &FactorGraph, values: &Values) -> Result<Vec<(Key, usize)>, Error> {
@@ -142,6 +143,7 @@ impl Workspace {
             delta: vec![0.0; dim],
             e: vec![0.0; m],
             jac: vec![0.0; m * n],
+            active_rows: Vec::with_capacity(m),
             ordering,
             pattern,
             cholesky,
@@ -185,7 +187,10 @@ impl Workspace {
             f.evaluate(values, e, Some(jac))?;
             check_finite(i, f.as_ref(), e, jac)?;
             total += f.noise_model().whiten_system(e, jac);
-            self.pattern.scatter(i, m, e, jac, &mut self.h, &mut self.g);
+            let m = drop_zero_rows(m, n, e, jac, &mut self.active_rows);
+            if m > 0 {
+                self.pattern.scatter(i, m, &e[..m], &jac[..m * n], &mut self.h, &mut self.g);
+            }
         }
         Ok(total)
     }
@@ -221,6 +226,29 @@ impl Workspace {
         }
         Ok(())
     }
+}
+
+/// Moves the rows of the column-major `m × n` Jacobian that are not all zero (and their errors) to
+/// the top, keeping their order, and returns how many there are: a zero row adds nothing to `JᵀJ`
+/// or `Jᵀe`, and a hinge (obstacle) factor's rows are zero wherever it is inactive, which on a
+/// plan is most of them. `rows` is scratch.
+fn drop_zero_rows(m: usize, n: usize, e: &mut [f64], jac: &mut [f64], rows: &mut Vec<usize>) -> usize {
+    rows.clear();
+    rows.extend((0..m).filter(|&r| (0..n).any(|c| jac[c * m + r] != 0.0)));
+    let active = rows.len();
+    if active == m || active == 0 {
+        return active;
+    }
+    for (k, &r) in rows.iter().enumerate() {
+        e[k] = e[r];
+    }
+    // each column to stride `active`, in order: a write never passes a read still to come
+    for c in 0..n {
+        for (k, &r) in rows.iter().enumerate() {
+            jac[c * active + k] = jac[c * m + r];
+        }
+    }
+    active
 }
 
 fn jac_cols(f: &dyn Factor, ordering: &Ordering) -> usize {
@@ -670,5 +698,38 @@ impl Marginals {
         self.ws.cholesky.solve_in_place(&mut rhs, cols.len())?;
         let k = cols.len();
         Ok(nalgebra::DMatrix::from_fn(k, k, |r, c| rhs[c * n + cols[r]]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::drop_zero_rows;
+    use nalgebra::DMatrix;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Dropping the zero rows keeps `JᵀJ` and `Jᵀe` (and compacts the rest in order).
+        #[test]
+        fn dropping_zero_rows_keeps_the_normal_equations(
+            (m, n, values, zero) in (1usize..9, 1usize..9).prop_flat_map(|(m, n)| {
+                (Just(m), Just(n), proptest::collection::vec(-3.0f64..3.0, m * n + m), proptest::collection::vec(proptest::bool::ANY, m))
+            })
+        ) {
+            let mut jac = values[..m * n].to_vec();
+            let mut e = values[m * n..].to_vec();
+            for (r, &z) in zero.iter().enumerate() {
+                if z {
+                    (0..n).for_each(|c| jac[c * m + r] = 0.0);
+                }
+            }
+            let full = DMatrix::from_column_slice(m, n, &jac);
+            let (h, g) = (full.transpose() * &full, full.transpose() * DMatrix::from_column_slice(m, 1, &e));
+            let mut rows = Vec::new();
+            let k = drop_zero_rows(m, n, &mut e, &mut jac, &mut rows);
+            prop_assert_eq!(k, zero.iter().filter(|&&z| !z).count());
+            let kept = DMatrix::from_column_slice(k, n, &jac[..k * n]);
+            let (h2, g2) = (kept.transpose() * &kept, kept.transpose() * DMatrix::from_column_slice(k, 1, &e[..k]));
+            prop_assert!((h - h2).abs().max() < 1e-12 && (g - g2).abs().max() < 1e-12);
+        }
     }
 }

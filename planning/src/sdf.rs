@@ -71,6 +71,10 @@ pub struct SignedDistanceField {
     rows: usize,
     cols: usize,
     data: Vec<f64>,
+    // for queries (a plan makes thousands): 1 / cell, the far corner, the last cell's corner index
+    inv_cell: f64,
+    hi: Vector2<f64>,
+    last: (i64, i64),
 }
 
 /// Marks a land cell in the first pass's output; the low bits hold the distance along the column
@@ -218,6 +222,12 @@ impl Envelope {
 }
 
 impl SignedDistanceField {
+    fn new(origin: Vector2<f64>, cell: f64, rows: usize, cols: usize, data: Vec<f64>) -> SignedDistanceField {
+        let hi = origin + Vector2::new((cols - 1) as f64, (rows - 1) as f64) * cell;
+        let last = (cols as i64 - 2, rows as i64 - 2);
+        SignedDistanceField { origin, cell, rows, cols, data, inv_cell: 1.0 / cell, hi, last }
+    }
+
     /// The field of an occupancy grid, in linear time: a first pass gives every cell the distance
     /// along its column to the nearest cell of the other kind, then per row two lower envelopes
     /// (to land for the water cells, to water for the land cells). Large grids split both passes
@@ -227,11 +237,11 @@ impl SignedDistanceField {
         let occ = grid.cells();
         let origin = grid.origin();
         if !occ.contains(&true) {
-            return SignedDistanceField { origin, cell, rows, cols, data: vec![NO_LAND_DISTANCE_M; rows * cols] };
+            return SignedDistanceField::new(origin, cell, rows, cols, vec![NO_LAND_DISTANCE_M; rows * cols]);
         }
         if !occ.contains(&false) {
             // D = 0 everywhere and D̄ has no water to measure to: gpmp2 leaves it 0
-            return SignedDistanceField { origin, cell, rows, cols, data: vec![0.0; rows * cols] };
+            return SignedDistanceField::new(origin, cell, rows, cols, vec![0.0; rows * cols]);
         }
         let threads = if rows * cols < PARALLEL_CELLS { 1 } else { threads().min(cols).min(rows) };
         let rows_per_part = rows.div_ceil(threads);
@@ -261,7 +271,7 @@ impl SignedDistanceField {
                 }
             }
         });
-        SignedDistanceField { origin, cell, rows, cols, data }
+        SignedDistanceField::new(origin, cell, rows, cols, data)
     }
 
     /// A field from raw values (metres), row-major with `rows` rows along y.
@@ -278,7 +288,7 @@ impl SignedDistanceField {
         if !data.iter().chain(origin.iter()).all(|v| v.is_finite()) {
             return Err(Error::invalid("data", "every value and the origin must be finite"));
         }
-        Ok(SignedDistanceField { origin, cell, rows, cols, data })
+        Ok(SignedDistanceField::new(origin, cell, rows, cols, data))
     }
 
     /// Rows (along y).
@@ -303,7 +313,7 @@ impl SignedDistanceField {
     }
     /// The far corner of the grid (centre of the last cell).
     pub fn extent(&self) -> Vector2<f64> {
-        self.origin + Vector2::new((self.cols - 1) as f64, (self.rows - 1) as f64) * self.cell
+        self.hi
     }
 
     /// The signed distance at `p`.
@@ -313,7 +323,7 @@ impl SignedDistanceField {
 
     /// The signed distance at `p` and its gradient `(∂d/∂x, ∂d/∂y)`.
     pub fn value_and_gradient(&self, p: &Vector2<f64>) -> (f64, Vector2<f64>) {
-        let hi = self.extent();
+        let hi = self.hi;
         let q = Vector2::new(p.x.clamp(self.origin.x, hi.x), p.y.clamp(self.origin.y, hi.y));
         let (d, g) = self.bilinear(&q);
         let out = p - q;
@@ -334,20 +344,19 @@ impl SignedDistanceField {
     }
 
     fn bilinear(&self, p: &Vector2<f64>) -> (f64, Vector2<f64>) {
-        let fx = (p.x - self.origin.x) / self.cell;
-        let fy = (p.y - self.origin.y) / self.cell;
+        let fx = (p.x - self.origin.x) * self.inv_cell;
+        let fy = (p.y - self.origin.y) * self.inv_cell;
         // p is clamped into the map, so fx, fy ≥ 0 and truncation is floor (and inlines, unlike
-        // `floor` on baseline x86-64); the cast saturates at 0 for a rounding-negative value
-        let c0 = (fx as usize).min(self.cols - 2);
-        let r0 = (fy as usize).min(self.rows - 2);
+        // `floor` on baseline x86-64); signed conversions are one instruction, unsigned ones several
+        let c0 = (fx as i64).min(self.last.0);
+        let r0 = (fy as i64).min(self.last.1);
         let (tx, ty) = (fx - c0 as f64, fy - r0 as f64);
-        let v00 = self.at(r0, c0);
-        let v01 = self.at(r0, c0 + 1);
-        let v10 = self.at(r0 + 1, c0);
-        let v11 = self.at(r0 + 1, c0 + 1);
+        let i = r0 as usize * self.cols + c0 as usize;
+        let (v00, v01) = (self.data[i], self.data[i + 1]);
+        let (v10, v11) = (self.data[i + self.cols], self.data[i + self.cols + 1]);
         let value = (1.0 - ty) * ((1.0 - tx) * v00 + tx * v01) + ty * ((1.0 - tx) * v10 + tx * v11);
-        let gx = ((1.0 - ty) * (v01 - v00) + ty * (v11 - v10)) / self.cell;
-        let gy = ((1.0 - tx) * (v10 - v00) + tx * (v11 - v01)) / self.cell;
+        let gx = ((1.0 - ty) * (v01 - v00) + ty * (v11 - v10)) * self.inv_cell;
+        let gy = ((1.0 - tx) * (v10 - v00) + tx * (v11 - v01)) * self.inv_cell;
         (value, Vector2::new(gx, gy))
     }
 }

@@ -42,6 +42,21 @@ fn end_to_end(s: &Scenario) -> planning::planner::Plan {
     Planner::new(s.settings.clone()).expect("settings").plan(&problem, None).expect("plan")
 }
 
+/// A fixed scalar workload (a dependent chain of integer and floating-point steps, about 1.1 ms on
+/// this VM) to tell how fast the machine runs during this benchmark: the VM has slow spells of up to
+/// 1.6× from one minute to the next, and every other number here moves with them, so runs are
+/// compared by their ratio to this one.
+fn reference_workload() {
+    let (mut x, mut acc) = (0x9e37_79b9_7f4a_7c15u64, 0.0f64);
+    for _ in 0..400_000 {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        acc = acc * 0.999_999 + (x >> 11) as f64 * 1e-16;
+    }
+    std::hint::black_box(acc);
+}
+
 fn median_ms(mut f: impl FnMut(), runs: usize) -> f64 {
     let mut t: Vec<f64> = (0..runs)
         .map(|_| {
@@ -143,6 +158,21 @@ fn bench(c: &mut Criterion) {
         println!("{name:<34} {ours:>9.3} {paper:>9.1} {:>12.1}", paper / ours);
     }
     println!("(the paper's 100 x 100 figure is its DWA comparison's 28.9 ms, the same map and target speed)");
+    println!(
+        "\nthe speed goals of the planner issues (same medians; the reference workload took {:.3} ms in this run):",
+        median_ms(reference_workload, 51)
+    );
+    println!("{:<34} {:>9} {:>9}", "", "ours", "goal");
+    for (name, ours, goal) in [
+        ("SDF 500 x 500", sdf, 2.0),
+        ("P1 build + optimise", p1_ms, 0.3),
+        ("P2 build + optimise", p2_ms, 2.6),
+        ("Table 8: dynamic model", t8_dyn, 0.05),
+        ("Table 8: end to end", t8_e2e, 5.0),
+        ("Table 4 (5 m/s): end to end", t4_e2e, 0.5),
+    ] {
+        println!("{name:<34} {ours:>9.3} {goal:>9.2} {}", if ours <= goal { "met" } else { "not met" });
+    }
     let dwa_case = load("paper/dwa_comparison.toml");
     let (a, b) = (dwa_case.problem.start, dwa_case.problem.goal);
     let dwa = || {

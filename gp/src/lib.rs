@@ -197,6 +197,28 @@ pub fn prior_factor<const D: usize, const S: usize>(
     Ok(Factor2::new([a, b], noise, GpPrior { phi: prior.phi(dt) })?)
 }
 
+/// The GP prior factors along a chain of support states `keys[0], keys[1], …` spaced `dt` apart,
+/// with `Φ(dt)` and the noise `Q(dt)` computed once for all of them (a planner's intervals are
+/// equal).
+///
+/// ```
+/// use factorgraph::X;
+/// let fs = gp::chain_prior_factors(&[X(0), X(1), X(2)], &gp::Cv2::isotropic(0.1)?, 1.0)?;
+/// assert_eq!(fs.len(), 2);
+/// # Ok::<(), gp::Error>(())
+/// ```
+pub fn chain_prior_factors<const D: usize, const S: usize>(
+    keys: &[Key],
+    prior: &ConstantVelocity<D, S>,
+    dt: f64,
+) -> Result<Vec<GpPriorFactor<S>>, Error> {
+    let dt = positive_time("the GP prior's time step", dt)?;
+    let info = prior.q_inv(dt);
+    let noise = NoiseModel::from_information(DMatrix::from_column_slice(S, S, info.as_slice()))?;
+    let phi = prior.phi(dt);
+    keys.windows(2).map(|w| Ok(Factor2::new([w[0], w[1]], noise.clone(), GpPrior { phi })?)).collect()
+}
+
 /// Any residual on one state, evaluated at the GP-interpolated state between two support states:
 /// `e(Λ θi + Ψ θi+1)`, Jacobians `J Λ` and `J Ψ` (the chain rule).
 ///

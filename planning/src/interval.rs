@@ -73,7 +73,9 @@ impl IntervalFactor {
                 found: keys.len(),
             });
         }
-        let (mut rows, mut sigmas, mut ends) = (Vec::new(), Vec::new(), Vec::new());
+        let total: usize = points.iter().map(|p| p.1.len()).sum();
+        let (mut rows, mut sigmas, mut ends) =
+            (Vec::with_capacity(total), Vec::with_capacity(total), Vec::with_capacity(points.len()));
         for (interp, point_rows) in points {
             for (r, sigma) in point_rows {
                 rows.push(r);
@@ -99,7 +101,7 @@ impl IntervalFactor {
         let rows = points
             .iter()
             .map(|p| {
-                let mut r: Vec<(PointResidual, f64)> = Vec::new();
+                let mut r: Vec<(PointResidual, f64)> = Vec::with_capacity(body.circles.len() * (1 + p.fields.len()));
                 for c in &body.circles {
                     r.push((Box::new(StaticObstacle::new(sdf.clone(), *c, epsilon)), obstacle_sigma));
                 }

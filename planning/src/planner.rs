@@ -281,6 +281,8 @@ impl Planner {
             dynamic_ms += td.elapsed().as_secs_f64() * 1e3;
             f
         };
+        let keys: Vec<Key> = (0..=n).map(state_key).collect();
+        let mut gp_priors = gp::chain_prior_factors(&keys, &self.prior, dt)?.into_iter();
         for i in 0..=n {
             let ti = i as f64 * dt;
             // the support state, then (except after the last) the interpolated states up to x_{i+1}
@@ -305,8 +307,8 @@ impl Planner {
             if f.residual_dim() > 0 {
                 g.add(f)?;
             }
-            if i < n {
-                g.add(gp::prior_factor(state_key(i), state_key(i + 1), &self.prior, dt)?)?;
+            if let Some(prior) = gp_priors.next() {
+                g.add(prior)?;
             }
         }
         Ok((g, dynamic_ms))

@@ -27,6 +27,12 @@ pub trait Factor: Send + Sync {
     fn name(&self) -> &'static str {
         std::any::type_name::<Self>()
     }
+    /// Whether the Jacobian is the same at every point: an affine error of vector-space variables
+    /// (GTSAM's linear factors; false by default). The optimisers then whiten it and add its `JᵀJ`
+    /// once per optimisation (unless a robust kernel reweighs it) and evaluate only the error after.
+    fn constant_jacobian(&self) -> bool {
+        false
+    }
 }
 
 /// The view of block `k` (columns `col .. col + dim`) of a column-major Jacobian with `rows` rows.
@@ -75,6 +81,10 @@ macro_rules! typed_factor {
             )+
             /// The error `e` (unwhitened) and, when asked, its Jacobian with respect to each variable.
             fn residual(&self, $($x: &Self::$V, $j: Option<&mut SMatrix<f64, M, $D>>),+) -> SVector<f64, M>;
+            /// Whether the Jacobian is the same at every point ([`Factor::constant_jacobian`]).
+            fn constant_jacobian(&self) -> bool {
+                false
+            }
         }
 
         #[doc = concat!("A [`Factor`] made from a [`", stringify!($trait), "`], its keys and a noise model.")]
@@ -110,6 +120,9 @@ macro_rules! typed_factor {
             }
             fn name(&self) -> &'static str {
                 std::any::type_name::<R>()
+            }
+            fn constant_jacobian(&self) -> bool {
+                self.residual.constant_jacobian()
             }
             fn evaluate(&self, values: &Values, error: &mut [f64], jacobian: Option<&mut [f64]>) -> Result<(), Error> {
                 $(

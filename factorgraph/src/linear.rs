@@ -282,22 +282,35 @@ impl HessianPattern {
     /// Adds one factor's whitened `Jᵀ J` and `Jᵀ e` into `h` (lower values) and `g`.
     /// `jac` is column-major with `m` rows, blocks in the factor's key order.
     pub(crate) fn scatter(&self, f: usize, m: usize, e: &[f64], jac: &[f64], h: &mut [f64], g: &mut [f64]) {
+        self.scatter_gradient(f, m, e, jac, g);
+        self.scatter_hessian(f, m, jac, h);
+    }
+
+    /// Adds one factor's whitened `Jᵀ e` into `g` (see [`scatter`](HessianPattern::scatter)).
+    pub(crate) fn scatter_gradient(&self, f: usize, m: usize, e: &[f64], jac: &[f64], g: &mut [f64]) {
         let cols = &self.gpos[self.factor_col_start[f]..self.factor_col_start[f + 1]];
-        let entries = &self.entries[self.entry_start[f]..self.entry_start[f + 1]];
         if m == 1 {
-            // one error row (obstacle factors): H += jᵀj, g += jᵀe as plain products
+            // one error row (obstacle factors): a plain product
             for (c, &p) in cols.iter().enumerate() {
                 g[p] += jac[c] * e[0];
             }
+            return;
+        }
+        for (c, &p) in cols.iter().enumerate() {
+            g[p] += dot(&jac[c * m..(c + 1) * m], e);
+        }
+    }
+
+    /// Adds one factor's whitened `Jᵀ J` into `h` (see [`scatter`](HessianPattern::scatter)).
+    pub(crate) fn scatter_hessian(&self, f: usize, m: usize, jac: &[f64], h: &mut [f64]) {
+        let entries = &self.entries[self.entry_start[f]..self.entry_start[f + 1]];
+        if m == 1 {
             for &(a, b, p) in entries {
                 h[p] += jac[a as usize] * jac[b as usize];
             }
             return;
         }
         let col = |c: usize| &jac[c * m..(c + 1) * m];
-        for (c, &p) in cols.iter().enumerate() {
-            g[p] += dot(col(c), e);
-        }
         for &(a, b, p) in entries {
             h[p] += dot(col(a as usize), col(b as usize));
         }

@@ -231,6 +231,11 @@ impl NoiseModel {
         }
     }
 
+    /// Whether a robust kernel reweighs the error (so a whitened Jacobian depends on the error).
+    pub fn is_robust(&self) -> bool {
+        matches!(self, NoiseModel::Robust { .. })
+    }
+
     /// `½‖w‖²`, or `ρ(‖w‖)` for a robust model, of an already whitened error `w`.
     pub fn loss(&self, whitened: &[f64]) -> f64 {
         let sq: f64 = whitened.iter().map(|x| x * x).sum();

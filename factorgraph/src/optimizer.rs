@@ -109,6 +109,13 @@ pub struct Workspace {
     e: Vec<f64>,
     jac: Vec<f64>,
     active_rows: Vec<usize>,
+    /// Per factor, where its whitened Jacobian is kept in `constant_jac` if it is constant
+    /// ([`Factor::constant_jacobian`] without a robust kernel), and the `JᵀJ` of all of them.
+    constant_at: Vec<Option<usize>>,
+    constant_jac: Vec<f64>,
+    constant_h: Vec<f64>,
+    /// Whether `constant_jac` and `constant_h` hold this optimisation's values.
+    constants_cached: bool,
 }
 
 fn signature(graph: &FactorGraph, values: &Values) -> Result<Vec<(Key, usize)>, Error> {
@@ -133,10 +140,20 @@ impl Workspace {
         let cholesky = SparseCholesky::analyze(&pattern, &ordering)?;
         let (m, n) = pattern.max_factor_shape();
         let dim = pattern.dim();
+        let factor_cols: Vec<usize> = graph.factors().iter().map(|f| jac_cols(f.as_ref(), &ordering)).collect();
+        let mut constant_at = Vec::with_capacity(graph.len());
+        let mut constant_len = 0;
+        for (f, &cols) in graph.factors().iter().zip(&factor_cols) {
+            let constant = f.constant_jacobian() && !f.noise_model().is_robust();
+            constant_at.push(constant.then_some(constant_len));
+            if constant {
+                constant_len += f.residual_dim() * cols;
+            }
+        }
         Ok(Workspace {
             signature: signature(graph, values)?,
             factor_rows: graph.factors().iter().map(|f| f.residual_dim()).collect(),
-            factor_cols: graph.factors().iter().map(|f| jac_cols(f.as_ref(), &ordering)).collect(),
+            factor_cols,
             h: vec![0.0; pattern.nnz()],
             damped: vec![0.0; pattern.nnz()],
             g: vec![0.0; dim],
@@ -144,6 +161,10 @@ impl Workspace {
             e: vec![0.0; m],
             jac: vec![0.0; m * n],
             active_rows: Vec::with_capacity(m),
+            constant_at,
+            constant_jac: vec![0.0; constant_len],
+            constant_h: vec![0.0; pattern.nnz()],
+            constants_cached: false,
             ordering,
             pattern,
             cholesky,
@@ -176,21 +197,50 @@ impl Workspace {
 
     /// Assembles `H = AᵀA` and `g = Aᵀb` at `values`; returns the error there.
     pub fn linearize(&mut self, graph: &FactorGraph, values: &Values) -> Result<f64, Error> {
-        self.h.fill(0.0);
+        self.constants_cached = false;
+        self.relinearize(graph, values)
+    }
+
+    /// [`linearize`](Workspace::linearize) within one optimisation of one graph: factors with a
+    /// constant Jacobian added their `JᵀJ` at the first call (kept in `constant_h`) and now add only
+    /// `Jᵀe`.
+    fn relinearize(&mut self, graph: &FactorGraph, values: &Values) -> Result<f64, Error> {
+        let cached = self.constants_cached;
+        if cached {
+            self.h.copy_from_slice(&self.constant_h);
+        } else {
+            self.h.fill(0.0);
+            self.constant_h.fill(0.0);
+        }
         self.g.fill(0.0);
         let mut total = 0.0;
         for (i, f) in graph.factors().iter().enumerate() {
             let m = self.factor_rows[i];
             let n = self.factor_cols[i];
-            let (e, jac) = (&mut self.e[..m], &mut self.jac[..m * n]);
+            let e = &mut self.e[..m];
+            if let (Some(at), true) = (self.constant_at[i], cached) {
+                total += factor_loss(i, f.as_ref(), values, e)?;
+                self.pattern.scatter_gradient(i, m, e, &self.constant_jac[at..at + m * n], &mut self.g);
+                continue;
+            }
+            let jac = &mut self.jac[..m * n];
             jac.fill(0.0);
             f.evaluate(values, e, Some(jac))?;
             check_finite(i, f.as_ref(), e, jac)?;
             total += f.noise_model().whiten_system(e, jac);
+            if let Some(at) = self.constant_at[i] {
+                self.constant_jac[at..at + m * n].copy_from_slice(jac);
+                self.pattern.scatter(i, m, e, jac, &mut self.constant_h, &mut self.g);
+                continue;
+            }
             let m = drop_zero_rows(m, n, e, jac, &mut self.active_rows);
             if m > 0 {
                 self.pattern.scatter(i, m, &e[..m], &jac[..m * n], &mut self.h, &mut self.g);
             }
+        }
+        if !cached {
+            self.h.iter_mut().zip(&self.constant_h).for_each(|(h, c)| *h += c);
+            self.constants_cached = true;
         }
         Ok(total)
     }
@@ -285,6 +335,8 @@ fn prepare<'a>(
     }
     let elapsed = t.elapsed();
     let ws = slot.as_mut().ok_or_else(|| Error::InvalidProblem("internal: no workspace".into()))?;
+    // the graph may hold other factors of the same shape (a new time step): linearise them afresh
+    ws.constants_cached = false;
     Ok((ws, elapsed, reused))
 }
 
@@ -379,7 +431,7 @@ impl GaussNewton {
                 ws.check_all_jacobians(graph, &values, check)?;
             }
             let t = Instant::now();
-            ws.linearize(graph, &values)?;
+            ws.relinearize(graph, &values)?;
             times.linearize += t.elapsed();
             let t = Instant::now();
             ws.solve_damped(0.0, None).map_err(|key| Error::IndefiniteSystem { key })?;
@@ -542,7 +594,7 @@ impl LevenbergMarquardt {
                 ws.check_all_jacobians(graph, &values, check)?;
             }
             let t = Instant::now();
-            ws.linearize(graph, &values)?;
+            ws.relinearize(graph, &values)?;
             times.linearize += t.elapsed();
             let mut gave_up = false;
             let previous = error;

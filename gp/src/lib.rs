@@ -159,6 +159,10 @@ pub struct GpPrior<const S: usize> {
 impl<const S: usize> Residual2<S, S, S> for GpPrior<S> {
     type V1 = SVector<f64, S>;
     type V2 = SVector<f64, S>;
+    /// `Φ a − b`: linear, on vector states.
+    fn constant_jacobian(&self) -> bool {
+        true
+    }
     fn residual(
         &self,
         a: &SVector<f64, S>,

@@ -161,3 +161,22 @@ proptest! {
         let _ = Vector1::new(0.0);
     }
 }
+
+proptest! {
+    /// The GP prior claims a constant Jacobian (the optimisers add its JᵀJ once): it is the same at
+    /// any two points.
+    #[test]
+    fn gp_prior_jacobian_is_constant(a in any_vector::<4>(), b in any_vector::<4>(), c in any_vector::<4>(), d in any_vector::<4>(), dt in 0.05f64..3.0) {
+        let f = gp::prior_factor(X(0), X(1), &Cv2::isotropic(0.7).unwrap(), dt).unwrap();
+        prop_assert!(f.constant_jacobian());
+        let jacobian = |x: Vector4<f64>, y: Vector4<f64>| {
+            let mut v = Values::new();
+            v.insert(X(0), x).unwrap();
+            v.insert(X(1), y).unwrap();
+            let (mut e, mut j) = ([0.0; 4], [0.0; 32]);
+            f.evaluate(&v, &mut e, Some(&mut j)).unwrap();
+            j
+        };
+        prop_assert_eq!(jacobian(a, b), jacobian(c, d));
+    }
+}

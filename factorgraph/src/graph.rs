@@ -159,7 +159,10 @@ pub(crate) fn factor_loss(index: usize, f: &dyn Factor, values: &Values, e: &mut
 
 /// An error naming the factor if its error or Jacobian holds NaN or infinity.
 pub(crate) fn check_finite(index: usize, f: &dyn Factor, e: &[f64], j: &[f64]) -> Result<(), Error> {
-    if e.iter().chain(j).all(|v| v.is_finite()) {
+    // x · 0 is 0 for every finite x and NaN for ±∞ and NaN: one sum without an early exit (which
+    // vectorises) tells whether all are finite
+    let zeros = |v: &[f64]| v.iter().fold(0.0, |acc, x| acc + x * 0.0);
+    if zeros(e) + zeros(j) == 0.0 {
         return Ok(());
     }
     let keys: Vec<String> = f.keys().iter().map(|k| k.to_string()).collect();

@@ -5,7 +5,9 @@
 //! `g = Aᵀb`, whose sparsity pattern ([`HessianPattern`]) depends only on the graph's structure.
 //! The pattern, the fill-reducing ordering (AMD on the variable graph, expanded to scalars) and
 //! faer's symbolic Cholesky are computed once per structure and reused for every iteration; each
-//! numeric factorisation and solve then works in preallocated buffers.
+//! numeric factorisation and solve then works in preallocated buffers. A system whose rows all stay
+//! near the diagonal in the variables' own order (a trajectory's chain of states) is factorised in
+//! that envelope instead ([`SparseCholesky`]).
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
@@ -358,16 +360,171 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// A sparse Cholesky `LLᵀ` of a matrix with a fixed [`HessianPattern`]: symbolic analysis once, then
 /// numeric factorisations and solves without allocation.
+///
+/// When the variables' own order already keeps every row's entries within [`ENVELOPE_MAX_WIDTH`]
+/// columns of the diagonal (the chains of trajectory optimisation: each state meets only its
+/// neighbours), the factor is computed in place in that envelope ("skyline" Cholesky, fill stays
+/// inside it): no reordering and no symbolic work per factorisation, which on such small banded
+/// systems is most of a general sparse factorisation's time. Otherwise faer's sparse Cholesky
+/// under a block AMD ordering.
 pub struct SparseCholesky {
+    method: Method,
+}
+
+/// Widest row (distance from the first entry to the diagonal, in scalar columns) that the
+/// envelope factorisation takes: its cost grows with the square of the width.
+pub const ENVELOPE_MAX_WIDTH: usize = 24;
+
+enum Method {
+    Envelope(Envelope),
+    Faer(Box<FaerCholesky>),
+}
+
+impl SparseCholesky {
+    /// Symbolic analysis of `pattern`: the envelope in the given order if it is narrow, else a
+    /// block AMD ordering and faer's symbolic Cholesky.
+    pub fn analyze(pattern: &HessianPattern, ordering: &Ordering) -> Result<SparseCholesky, Error> {
+        let method = match Envelope::analyze(pattern) {
+            Some(e) => Method::Envelope(e),
+            None => Method::Faer(Box::new(FaerCholesky::analyze(pattern, ordering)?)),
+        };
+        Ok(SparseCholesky { method })
+    }
+
+    /// Whether the envelope (skyline) factorisation was chosen.
+    pub fn is_envelope(&self) -> bool {
+        matches!(self.method, Method::Envelope(_))
+    }
+
+    /// Number of stored entries of `L` (a measure of fill-in).
+    pub fn factor_nnz(&self) -> usize {
+        match &self.method {
+            Method::Envelope(e) => e.l.len(),
+            Method::Faer(f) => f.l_values.len(),
+        }
+    }
+
+    /// Numeric factorisation of the matrix with `pattern` and lower values `values`. On a
+    /// non-positive pivot, returns the scalar column (in the original ordering) where it failed.
+    pub fn factorize(&mut self, pattern: &HessianPattern, values: &[f64]) -> Result<(), usize> {
+        match &mut self.method {
+            Method::Envelope(e) => e.factorize(values),
+            Method::Faer(f) => f.factorize(pattern, values),
+        }
+    }
+
+    /// Solves `L Lᵀ x = rhs` in place for `cols` right-hand sides (column-major, `n` rows each).
+    pub fn solve_in_place(&mut self, rhs: &mut [f64], cols: usize) -> Result<(), Error> {
+        match &mut self.method {
+            Method::Envelope(e) => {
+                e.solve_in_place(rhs, cols);
+                Ok(())
+            }
+            Method::Faer(f) => f.solve_in_place(rhs, cols),
+        }
+    }
+}
+
+/// The envelope ("skyline") Cholesky: row `i` of `L` is stored densely from its first column
+/// `first[i]` to the diagonal, at `l[start[i]..start[i + 1]]`.
+struct Envelope {
+    first: Vec<usize>,
+    start: Vec<usize>,
+    /// Where each stored entry of the pattern (lower CSC) goes in `l`.
+    map: Vec<usize>,
+    l: Vec<f64>,
+}
+
+impl Envelope {
+    fn analyze(pattern: &HessianPattern) -> Option<Envelope> {
+        let n = pattern.dim();
+        let mut first: Vec<usize> = (0..n).collect();
+        for c in 0..n {
+            for &r in &pattern.row_idx[pattern.col_ptr[c]..pattern.col_ptr[c + 1]] {
+                first[r] = first[r].min(c);
+            }
+        }
+        if (0..n).any(|i| i - first[i] > ENVELOPE_MAX_WIDTH) {
+            return None;
+        }
+        let mut start = Vec::with_capacity(n + 1);
+        start.push(0);
+        for i in 0..n {
+            start.push(start[i] + i - first[i] + 1);
+        }
+        let mut map = Vec::with_capacity(pattern.row_idx.len());
+        for c in 0..n {
+            for &r in &pattern.row_idx[pattern.col_ptr[c]..pattern.col_ptr[c + 1]] {
+                map.push(start[r] + c - first[r]);
+            }
+        }
+        Some(Envelope { l: vec![0.0; start[n]], first, start, map })
+    }
+
+    /// Row `i` of `L` over columns `from..to` (within its envelope).
+    fn row(&self, i: usize, from: usize, to: usize) -> &[f64] {
+        let base = self.start[i] - self.first[i];
+        &self.l[base + from..base + to]
+    }
+
+    fn factorize(&mut self, values: &[f64]) -> Result<(), usize> {
+        self.l.fill(0.0);
+        for (&at, &v) in self.map.iter().zip(values) {
+            self.l[at] = v;
+        }
+        let n = self.first.len();
+        for i in 0..n {
+            let fi = self.first[i];
+            for j in fi..i {
+                // L_ij = (A_ij − Σ_k L_ik L_jk) / L_jj over the columns both rows hold
+                let k0 = fi.max(self.first[j]);
+                let s = dot(self.row(i, k0, j), self.row(j, k0, j));
+                let ljj = self.row(j, j, j + 1)[0];
+                let at = self.start[i] - fi + j;
+                self.l[at] = (self.l[at] - s) / ljj;
+            }
+            let row = self.row(i, fi, i);
+            let d = self.row(i, i, i + 1)[0] - dot(row, row);
+            if !(d > 0.0 && d.is_finite()) {
+                return Err(i);
+            }
+            let at = self.start[i + 1] - 1;
+            self.l[at] = d.sqrt();
+        }
+        Ok(())
+    }
+
+    fn solve_in_place(&self, rhs: &mut [f64], cols: usize) {
+        let n = self.first.len();
+        for x in rhs.chunks_exact_mut(n).take(cols) {
+            // L y = b by rows, then Lᵀ x = y by columns (row i of L is column i of Lᵀ)
+            for i in 0..n {
+                let fi = self.first[i];
+                let s = dot(self.row(i, fi, i), &x[fi..i]);
+                x[i] = (x[i] - s) / self.l[self.start[i + 1] - 1];
+            }
+            for i in (0..n).rev() {
+                let fi = self.first[i];
+                x[i] /= self.l[self.start[i + 1] - 1];
+                let xi = x[i];
+                for (xk, &lik) in x[fi..i].iter_mut().zip(self.row(i, fi, i)) {
+                    *xk -= lik * xi;
+                }
+            }
+        }
+    }
+}
+
+/// faer's sparse Cholesky under a block AMD ordering.
+struct FaerCholesky {
     symbolic: SymbolicCholesky<usize>,
     l_values: Vec<f64>,
     mem: MemBuffer,
     solve_cols: usize,
 }
 
-impl SparseCholesky {
-    /// Symbolic analysis of `pattern` under a block AMD ordering.
-    pub fn analyze(pattern: &HessianPattern, ordering: &Ordering) -> Result<SparseCholesky, Error> {
+impl FaerCholesky {
+    fn analyze(pattern: &HessianPattern, ordering: &Ordering) -> Result<FaerCholesky, Error> {
         let n = pattern.dim();
         let (perm, inv) = pattern.block_amd(ordering)?;
         let sym = SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
@@ -381,7 +538,7 @@ impl SparseCholesky {
         )
         .map_err(|e| Error::InvalidProblem(format!("symbolic Cholesky failed: {e:?}")))?;
         let l_values = vec![0.0; symbolic.len_val()];
-        let mut s = SparseCholesky { symbolic, l_values, mem: MemBuffer::new(StackReq::empty()), solve_cols: 0 };
+        let mut s = FaerCholesky { symbolic, l_values, mem: MemBuffer::new(StackReq::empty()), solve_cols: 0 };
         s.reserve(1)?;
         Ok(s)
     }
@@ -400,14 +557,7 @@ impl SparseCholesky {
         Ok(())
     }
 
-    /// Number of stored entries of `L` (a measure of fill-in).
-    pub fn factor_nnz(&self) -> usize {
-        self.l_values.len()
-    }
-
-    /// Numeric factorisation of the matrix with `pattern` and lower values `values`. On a
-    /// non-positive pivot, returns the scalar column (in the original ordering) where it failed.
-    pub fn factorize(&mut self, pattern: &HessianPattern, values: &[f64]) -> Result<(), usize> {
+    fn factorize(&mut self, pattern: &HessianPattern, values: &[f64]) -> Result<(), usize> {
         let n = pattern.dim();
         let sym = SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
         let a = SparseColMatRef::new(sym, values);
@@ -429,13 +579,115 @@ impl SparseCholesky {
         }
     }
 
-    /// Solves `L Lᵀ x = rhs` in place for `cols` right-hand sides (column-major, `n` rows each).
-    pub fn solve_in_place(&mut self, rhs: &mut [f64], cols: usize) -> Result<(), Error> {
+    fn solve_in_place(&mut self, rhs: &mut [f64], cols: usize) -> Result<(), Error> {
         let n = self.symbolic.nrows();
         self.reserve(cols)?;
         let llt = faer::sparse::linalg::cholesky::LltRef::new(&self.symbolic, &self.l_values);
         let mat = MatMut::from_column_major_slice_mut(rhs, n, cols);
         llt.solve_in_place_with_conj(Conj::No, mat, Par::Seq, MemStack::new(&mut self.mem));
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{BetweenFactor, NoiseModel, Pose2, PriorFactor, X};
+    use nalgebra::DMatrix;
+    use proptest::prelude::*;
+
+    /// The pattern of a chain of `n` poses with extra edges `(a, b)`, and its ordering.
+    fn chain(n: u64, extra: &[(u64, u64)]) -> (HessianPattern, Ordering) {
+        let noise = || NoiseModel::isotropic(3, 1.0).unwrap();
+        let mut factors: Vec<Box<dyn Factor>> =
+            vec![Box::new(PriorFactor::new(X(0), Pose2::identity(), noise()).unwrap())];
+        let edges = (0..n - 1).map(|i| (i, i + 1)).chain(extra.iter().copied());
+        for (a, b) in edges {
+            factors.push(Box::new(BetweenFactor::new(X(a), X(b), Pose2::identity(), noise()).unwrap()));
+        }
+        let mut v = Values::new();
+        for i in 0..n {
+            v.insert(X(i), Pose2::identity()).unwrap();
+        }
+        let keys: Vec<Key> = (0..n).map(X).collect();
+        let ordering = Ordering::from_keys(&keys, &v).unwrap();
+        (HessianPattern::new(&factors, &ordering).unwrap(), ordering)
+    }
+
+    /// Values on the pattern of a diagonally dominant (so positive definite) matrix, and it dense.
+    fn spd_values(p: &HessianPattern, seed: &[f64]) -> (Vec<f64>, DMatrix<f64>) {
+        let n = p.dim();
+        let mut vals = vec![0.0; p.nnz()];
+        let mut dense = DMatrix::zeros(n, n);
+        for c in 0..n {
+            for k in p.col_ptr[c]..p.col_ptr[c + 1] {
+                let r = p.row_idx[k];
+                if r != c {
+                    vals[k] = seed[k % seed.len()];
+                    dense[(r, c)] = vals[k];
+                    dense[(c, r)] = vals[k];
+                }
+            }
+        }
+        for c in 0..n {
+            let d = dense.column(c).abs().sum() + 1.0;
+            dense[(c, c)] = d;
+            vals[p.col_ptr[c]] = d; // the diagonal is each column's first lower entry
+        }
+        (vals, dense)
+    }
+
+    #[test]
+    fn a_chain_takes_the_envelope_and_a_loop_closure_faer() {
+        let (p, o) = chain(30, &[]);
+        assert!(SparseCholesky::analyze(&p, &o).unwrap().is_envelope());
+        let (p, o) = chain(30, &[(0, 29)]);
+        assert!(!SparseCholesky::analyze(&p, &o).unwrap().is_envelope());
+    }
+
+    proptest! {
+        /// The envelope factorisation and faer's solve the same systems as a dense solve.
+        #[test]
+        fn envelope_and_faer_solve_like_dense(
+            n in 2u64..25,
+            near in proptest::collection::vec((0u64..25, 1u64..4), 0..6),
+            seed in proptest::collection::vec(-1.0f64..1.0, 1..40),
+            rhs in proptest::collection::vec(-5.0f64..5.0, 75 * 2),
+        ) {
+            // extra edges a few poses apart keep the envelope narrow
+            let extra: Vec<(u64, u64)> = near.iter().filter(|(a, d)| a + d < n).map(|&(a, d)| (a, a + d)).collect();
+            let (p, o) = chain(n, &extra);
+            let (vals, dense) = spd_values(&p, &seed);
+            let dim = p.dim();
+            let b = DMatrix::from_column_slice(dim, 2, &rhs[..2 * dim]);
+            let expected = dense.clone().cholesky().unwrap().solve(&b);
+            let envelope = Envelope::analyze(&p).unwrap();
+            let faer = FaerCholesky::analyze(&p, &o).unwrap();
+            for mut method in [Method::Envelope(envelope), Method::Faer(Box::new(faer))] {
+                let mut x = rhs[..2 * dim].to_vec();
+                match &mut method {
+                    Method::Envelope(e) => {
+                        e.factorize(&vals).unwrap();
+                        e.solve_in_place(&mut x, 2);
+                    }
+                    Method::Faer(f) => {
+                        f.factorize(&p, &vals).unwrap();
+                        f.solve_in_place(&mut x, 2).unwrap();
+                    }
+                }
+                let x = DMatrix::from_column_slice(dim, 2, &x);
+                prop_assert!((&x - &expected).abs().max() < 1e-9, "{}", (&x - &expected).abs().max());
+            }
+        }
+    }
+
+    #[test]
+    fn an_indefinite_matrix_is_reported_at_its_column() {
+        let (p, _) = chain(4, &[]);
+        let (mut vals, _) = spd_values(&p, &[0.3, -0.2]);
+        let c = 7;
+        vals[p.col_ptr[c]] = -1.0;
+        let mut e = Envelope::analyze(&p).unwrap();
+        assert_eq!(e.factorize(&vals), Err(c));
     }
 }

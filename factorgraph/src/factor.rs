@@ -30,6 +30,27 @@ pub trait Factor: Send + Sync {
     /// Whether the Jacobian is the same at every point: an affine error of vector-space variables
     /// (GTSAM's linear factors; false by default). The optimisers then whiten it and add its `JᵀJ`
     /// once per optimisation (unless a robust kernel reweighs it) and evaluate only the error after.
+    ///
+    /// ```
+    /// use factorgraph::{Factor, Factor1, NoiseModel, Residual1, X};
+    /// use nalgebra::{SMatrix, Vector2};
+    /// struct Offset(Vector2<f64>); // e = x − o: affine, its Jacobian is the identity everywhere
+    /// impl Residual1<2, 2> for Offset {
+    ///     type V1 = Vector2<f64>;
+    ///     fn residual(&self, x: &Vector2<f64>, j: Option<&mut SMatrix<f64, 2, 2>>) -> Vector2<f64> {
+    ///         if let Some(j) = j {
+    ///             *j = SMatrix::identity();
+    ///         }
+    ///         x - self.0
+    ///     }
+    ///     fn constant_jacobian(&self) -> bool {
+    ///         true
+    ///     }
+    /// }
+    /// let f = Factor1::new([X(0)], NoiseModel::isotropic(2, 0.1)?, Offset(Vector2::new(1.0, 2.0)))?;
+    /// assert!(f.constant_jacobian());
+    /// # Ok::<(), factorgraph::Error>(())
+    /// ```
     fn constant_jacobian(&self) -> bool {
         false
     }

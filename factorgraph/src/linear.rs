@@ -367,6 +367,23 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// inside it): no reordering and no symbolic work per factorisation, which on such small banded
 /// systems is most of a general sparse factorisation's time. Otherwise faer's sparse Cholesky
 /// under a block AMD ordering.
+///
+/// ```
+/// use factorgraph::linear::{HessianPattern, Ordering, SparseCholesky};
+/// use factorgraph::{BetweenFactor, Factor, NoiseModel, Pose2, PriorFactor, Values, X};
+/// let noise = NoiseModel::isotropic(3, 0.1)?;
+/// let mut factors: Vec<Box<dyn Factor>> = vec![Box::new(PriorFactor::new(X(0), Pose2::identity(), noise.clone())?)];
+/// let mut values = Values::new();
+/// values.insert(X(0), Pose2::identity())?;
+/// for i in 1..10 {
+///     factors.push(Box::new(BetweenFactor::new(X(i - 1), X(i), Pose2::identity(), noise.clone())?));
+///     values.insert(X(i), Pose2::identity())?;
+/// }
+/// let ordering = Ordering::from_keys(&(0..10).map(X).collect::<Vec<_>>(), &values)?;
+/// let pattern = HessianPattern::new(&factors, &ordering)?;
+/// assert!(SparseCholesky::analyze(&pattern, &ordering)?.is_envelope()); // a chain is banded
+/// # Ok::<(), factorgraph::Error>(())
+/// ```
 pub struct SparseCholesky {
     method: Method,
 }

@@ -232,6 +232,14 @@ impl NoiseModel {
     }
 
     /// Whether a robust kernel reweighs the error (so a whitened Jacobian depends on the error).
+    ///
+    /// ```
+    /// use factorgraph::{NoiseModel, RobustKernel};
+    /// let base = NoiseModel::isotropic(2, 0.5)?;
+    /// assert!(!base.is_robust());
+    /// assert!(NoiseModel::robust(RobustKernel::Huber(1.0), base)?.is_robust());
+    /// # Ok::<(), factorgraph::Error>(())
+    /// ```
     pub fn is_robust(&self) -> bool {
         matches!(self, NoiseModel::Robust { .. })
     }

@@ -195,10 +195,19 @@ pub fn prior_factor<const D: usize, const S: usize>(
     prior: &ConstantVelocity<D, S>,
     dt: f64,
 ) -> Result<GpPriorFactor<S>, Error> {
+    let (noise, phi) = prior_noise_and_transition(prior, dt)?;
+    Ok(Factor2::new([a, b], noise, GpPrior { phi })?)
+}
+
+/// The GP prior's noise `Q(dt)` (from its closed-form inverse) and transition `Φ(dt)`.
+fn prior_noise_and_transition<const D: usize, const S: usize>(
+    prior: &ConstantVelocity<D, S>,
+    dt: f64,
+) -> Result<(NoiseModel, SMatrix<f64, S, S>), Error> {
     let dt = positive_time("the GP prior's time step", dt)?;
     let info = prior.q_inv(dt);
     let noise = NoiseModel::from_information(DMatrix::from_column_slice(S, S, info.as_slice()))?;
-    Ok(Factor2::new([a, b], noise, GpPrior { phi: prior.phi(dt) })?)
+    Ok((noise, prior.phi(dt)))
 }
 
 /// The GP prior factors along a chain of support states `keys[0], keys[1], …` spaced `dt` apart,
@@ -216,10 +225,7 @@ pub fn chain_prior_factors<const D: usize, const S: usize>(
     prior: &ConstantVelocity<D, S>,
     dt: f64,
 ) -> Result<Vec<GpPriorFactor<S>>, Error> {
-    let dt = positive_time("the GP prior's time step", dt)?;
-    let info = prior.q_inv(dt);
-    let noise = NoiseModel::from_information(DMatrix::from_column_slice(S, S, info.as_slice()))?;
-    let phi = prior.phi(dt);
+    let (noise, phi) = prior_noise_and_transition(prior, dt)?;
     keys.windows(2).map(|w| Ok(Factor2::new([w[0], w[1]], noise.clone(), GpPrior { phi })?)).collect()
 }
 

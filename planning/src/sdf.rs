@@ -5,7 +5,7 @@
 //! Both transforms come from one pass down and up the columns (each cell's distance along its
 //! column to the nearest cell of the other kind) and one pass along each row (the lower envelope of
 //! parabolas, run by run of one kind: every cell needs only its distance to the other kind, so the
-//! two transforms together cost about one). 500 × 500 cells take about 2 ms on two cores.
+//! two transforms together cost about one). 500 × 500 cells take about 1.8 ms on two cores here.
 //!
 //! `D` is the distance from a cell centre to the nearest land cell centre (zero on land), `D̄` the
 //! distance to the nearest water cell centre (zero on water), as gpmp2's `signedDistanceField2D`
@@ -137,87 +137,125 @@ fn nearer_and_kind(here: &mut [u32], other: &[u32], land: &[bool]) {
 /// the parabolas are the run's own cells with `f` their squared column distance to the other kind,
 /// and the two bounding cells with `f = 0`: a parabola from beyond a bounding cell is above that
 /// cell's own at every cell of the run (it is farther along the row and no nearer across it).
-fn envelope_pass(line: &[u32], out: &mut [f64], env: &mut Envelope, half_inv: &[f64]) {
-    let mut start = 0; // of the current run
-    let mut kind = line[0] & LAND;
-    env.stack.clear();
-    let mut x = 0.0; // q as f64, counted (an unsigned conversion is several instructions)
-    for (q, &e) in line.iter().enumerate() {
-        if e & LAND != kind {
-            // q ends the run start..q, and q − 1 bounds the run it begins
-            env.push(q as u32, x * x, half_inv);
-            env.fill(start, &mut out[start..q]);
-            env.stack.clear();
-            env.push(q as u32 - 1, (x - 1.0) * (x - 1.0), half_inv);
-            (start, kind) = (q, e & LAND);
+fn envelope_pass(line: &[u32], out: &mut [f64], env: &mut Envelope) {
+    let n = line.len();
+    let mut start = 0;
+    while start < n {
+        let kind = line[start] & LAND;
+        let end = run_end(line, start, kind);
+        env.clear();
+        if start > 0 {
+            let b = (start - 1) as f64;
+            env.push(b, b * b);
         }
-        let g = e & !LAND;
-        if g < FAR {
-            env.push(q as u32, f64::from(g) * f64::from(g) + x * x, half_inv);
+        let mut x = start as f64; // counted: an unsigned conversion is several instructions
+        for &e in &line[start..end] {
+            let g = e & !LAND;
+            if g < FAR {
+                let g = f64::from(g);
+                env.push(x, g * g + x * x);
+            }
+            x += 1.0;
         }
-        x += 1.0;
+        if end < n {
+            let b = end as f64;
+            env.push(b, b * b);
+        }
+        // the caller handles a map without land or without water, so every run has a parabola
+        env.fill(start, &mut out[start..end]);
+        start = end;
     }
-    // the caller handles a map without land or without water, so every run sees a parabola
-    env.fill(start, &mut out[start..]);
 }
 
-/// The lower envelope of [`envelope_pass`]: per parabola its position `v`, its `h = f[v] + v²` and
-/// where it starts to be lowest, `z`, as a stack.
+/// The end of the run of cells of `kind` that starts at `start` (eight cells at a time).
+fn run_end(line: &[u32], start: usize, kind: u32) -> usize {
+    let mut end = start;
+    for block in line[start..].chunks_exact(8) {
+        if block.iter().fold(0, |acc, &e| acc | ((e & LAND) ^ kind)) != 0 {
+            break;
+        }
+        end += 8;
+    }
+    end + line[end..].iter().take_while(|&&e| e & LAND == kind).count()
+}
+
+/// The lower envelope of [`envelope_pass`] as a stack: per parabola its position `v`, its
+/// `h = f + v²` and where it starts to be lowest, `z`. Entry 0 is a sentinel that is never popped
+/// (its `z` is −∞ and every parabola meets it at −½, left of every cell), so the pop loop needs no
+/// emptiness test. The arrays' length is a power of two and indices are masked with it, which
+/// proves them in bounds without a check per access (the stack never holds more than a row + 3).
 struct Envelope {
-    stack: Vec<Parabola>,
-}
-
-#[derive(Clone, Copy)]
-struct Parabola {
-    v: u32,
-    h: f64,
-    z: f64,
+    v: Vec<f64>,
+    h: Vec<f64>,
+    z: Vec<f64>,
+    /// Per cell of a run, the last parabola whose region starts there (0: none), for [`Self::fill`].
+    starts: Vec<u32>,
+    top: usize,
+    mask: usize,
 }
 
 impl Envelope {
-    fn new(n: usize) -> Envelope {
-        Envelope { stack: Vec::with_capacity(n + 1) }
+    fn new(cols: usize) -> Envelope {
+        let len = (cols + 4).next_power_of_two();
+        let (mut v, mut h, mut z) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
+        // meets every parabola at (h − 1e300) / (x + 1e300) / 2 = −½
+        (v[0], h[0], z[0]) = (-1e300, 1e300, f64::NEG_INFINITY);
+        Envelope { v, h, z, starts: vec![0; len], top: 1, mask: len - 1 }
     }
 
-    /// Adds the parabola at `q` with `h = f + q²`, dropping those it hides; `half_inv[d] = 1/(2d)`
-    /// replaces the division.
+    fn clear(&mut self) {
+        self.top = 1;
+    }
+
+    /// Adds the parabola at `x` with `h = f + x²`, dropping those it hides (`x` beyond every
+    /// parabola on the stack).
     #[inline(always)]
-    fn push(&mut self, q: u32, h: f64, half_inv: &[f64]) {
-        // where it meets the last parabola p: (h_q − h_p) / 2(q − p)
-        let mut z = f64::NEG_INFINITY;
-        while let Some(last) = self.stack.last() {
-            z = (h - last.h) * half_inv[(q - last.v) as usize];
-            if z > last.z {
+    fn push(&mut self, x: f64, h: f64) {
+        let m = self.mask;
+        let (v, hs, zs) = (&mut self.v[..=m], &mut self.h[..=m], &mut self.z[..=m]);
+        let mut k = self.top;
+        // it meets the parabola j below it on the stack at z = (h − h_j) / 2(x − v_j), and hides it
+        // unless z > z_j: compared multiplied out (x > v_j), dividing once for the survivor
+        let (mut num, mut den);
+        loop {
+            let j = (k - 1) & m;
+            (num, den) = (h - hs[j], x - v[j]);
+            if num > 2.0 * den * zs[j] {
                 break;
             }
-            self.stack.pop();
-            z = f64::NEG_INFINITY;
+            k -= 1;
         }
-        self.stack.push(Parabola { v: q, h, z });
+        let k = k & m;
+        (v[k], hs[k], zs[k]) = (x, h, num / den * 0.5);
+        self.top = k + 1;
     }
 
-    /// Writes the envelope at the cells `offset..` of `out`, parabola by parabola over the cells
-    /// where each is lowest (no data-dependent branch per cell).
-    fn fill(&self, offset: usize, out: &mut [f64]) {
-        let n = out.len() as i64;
-        // the first cell of `out` at or after z (z may be infinite: the casts saturate)
-        let first = |z: f64| {
+    /// Writes the envelope at the cells `offset..` of `out`: marks where each parabola's region
+    /// starts, then per cell takes the latest parabola started (no data-dependent branch per cell).
+    fn fill(&mut self, offset: usize, out: &mut [f64]) {
+        let (n, m, top) = (out.len(), self.mask, self.top);
+        let starts = &mut self.starts[..=m];
+        let off = offset as f64;
+        for i in 2..top {
+            // the first cell at or after z (the casts saturate)
+            let z = self.z[i & m] - off;
             let t = z as i64;
-            (t + i64::from((t as f64) < z) - offset as i64).clamp(0, n) as usize
-        };
-        let mut start = 0;
-        for (i, p) in self.stack.iter().enumerate() {
-            let end = self.stack.get(i + 1).map_or(out.len(), |next| first(next.z).max(start));
-            let v = f64::from(p.v);
-            let f = p.h - v * v;
-            let mut x = (offset + start) as f64;
-            for o in &mut out[start..end] {
-                let dp = x - v;
-                *o = dp * dp + f;
-                x += 1.0;
-            }
-            start = end;
+            starts[((t + i64::from((t as f64) < z)).clamp(0, n as i64) as usize) & m] = i as u32;
         }
+        let (v, h) = (&self.v[..=m], &mut self.h[..=m]);
+        for i in 1..top {
+            h[i & m] -= v[i & m] * v[i & m]; // h − v² = f
+        }
+        let mut own = 1;
+        let mut x = off;
+        for (o, s) in out.iter_mut().zip(starts.iter_mut()) {
+            own = own.max(*s as usize);
+            *s = 0;
+            let dp = x - v[own & m];
+            *o = dp * dp + h[own & m];
+            x += 1.0;
+        }
+        starts[n & m] = 0; // a region starting past the run
     }
 }
 
@@ -257,14 +295,13 @@ impl SignedDistanceField {
             barrier.wait();
             let blocks: Vec<&[u32]> = columns.iter().map(|c| c.get().map_or(&[][..], Vec::as_slice)).collect();
             let (mut line, mut env) = (vec![0u32; cols], Envelope::new(cols));
-            let half_inv: Vec<f64> = (0..cols).map(|k| if k == 0 { 0.0 } else { 0.5 / k as f64 }).collect();
             for (i, out) in chunk.chunks_exact_mut(cols).enumerate() {
                 let r = part * rows_per_part + i;
                 for (block, range) in blocks.iter().zip(&col_blocks) {
                     line[range.clone()].copy_from_slice(&block[r * range.len()..(r + 1) * range.len()]);
                 }
                 // squared D at the water cells and squared D̄ at the land cells, then signed metres
-                envelope_pass(&line, out, &mut env, &half_inv);
+                envelope_pass(&line, out, &mut env);
                 for (o, &e) in out.iter_mut().zip(&line) {
                     // minus on land: the cell size with the land bit as its sign bit
                     *o = o.sqrt() * f64::from_bits(cell.to_bits() | u64::from(e & LAND) << 32);

@@ -245,12 +245,30 @@ pub struct RiskField {
     pub scale: f64,
 }
 
+/// Mahalanobis distance beyond which a risk field is exactly zero: there it is below
+/// `exp(−32) ≈ 1.3·10⁻¹⁴` of its peak, far below anything the optimiser can tell from zero, and
+/// its rows then drop out of the normal equations (the paper's image matrix `M` is likewise finite).
+pub const RISK_CUTOFF_SIGMAS: f64 = 8.0;
+
 impl RiskField {
-    /// The risk at `p` and its gradient.
+    /// The risk at `p` and its gradient (both zero beyond [`RISK_CUTOFF_SIGMAS`]).
+    ///
+    /// ```
+    /// use nalgebra::{Matrix2, Vector2};
+    /// use planning::dynamic::RiskField;
+    /// let f = RiskField { centre: Vector2::zeros(), cov: Matrix2::identity(), info: Matrix2::identity(), scale: 1.0 };
+    /// let (v, g) = f.value_and_gradient(&Vector2::new(1.0, 0.0));
+    /// assert!((v - (-0.5f64).exp()).abs() < 1e-15 && (g.x + v).abs() < 1e-15);
+    /// assert_eq!(f.value_and_gradient(&Vector2::new(8.5, 0.0)).0, 0.0); // beyond 8 σ
+    /// ```
     pub fn value_and_gradient(&self, p: &Vector2<f64>) -> (f64, Vector2<f64>) {
         let d = p - self.centre;
         let id = self.info * d;
-        let v = self.scale * (-0.5 * d.dot(&id)).exp();
+        let q = d.dot(&id);
+        if q > RISK_CUTOFF_SIGMAS * RISK_CUTOFF_SIGMAS {
+            return (0.0, Vector2::zeros());
+        }
+        let v = self.scale * (-0.5 * q).exp();
         (v, -id * v)
     }
 

@@ -145,9 +145,11 @@ impl Factor for IntervalFactor {
                 let mut j = SMatrix::<f64, 1, 4>::zeros();
                 error[r] = self.rows[r].residual(&x, jacobian.is_some().then_some(&mut j))[0];
                 if let Some(jac) = jacobian.as_deref_mut() {
-                    // row r of the column-major m × cols Jacobian: [J Λ, J Ψ] or [J, 0]
+                    // row r of the column-major m × cols Jacobian: [J Λ, J Ψ] or [J, 0] (an
+                    // inactive row, J = 0, skips the products)
                     let (ja, jb) = match interp {
-                        Some(it) => (j * it.lambda, j * it.psi),
+                        Some(it) if j.iter().any(|&v| v != 0.0) => (j * it.lambda, j * it.psi),
+                        Some(_) => (j, j),
                         None => (j, SMatrix::zeros()),
                     };
                     for c in 0..4 {

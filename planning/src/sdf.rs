@@ -75,6 +75,9 @@ pub struct SignedDistanceField {
     inv_cell: f64,
     hi: Vector2<f64>,
     last: (i64, i64),
+    /// The value of every cell when they are all equal (a map without land): queries skip the
+    /// interpolation.
+    uniform: Option<f64>,
 }
 
 /// Marks a land cell in the first pass's output; the low bits hold the distance along the column
@@ -263,7 +266,13 @@ impl SignedDistanceField {
     fn new(origin: Vector2<f64>, cell: f64, rows: usize, cols: usize, data: Vec<f64>) -> SignedDistanceField {
         let hi = origin + Vector2::new((cols - 1) as f64, (rows - 1) as f64) * cell;
         let last = (cols as i64 - 2, rows as i64 - 2);
-        SignedDistanceField { origin, cell, rows, cols, data, inv_cell: 1.0 / cell, hi, last }
+        let uniform = None;
+        SignedDistanceField { origin, cell, rows, cols, data, inv_cell: 1.0 / cell, hi, last, uniform }
+    }
+
+    fn uniform(origin: Vector2<f64>, cell: f64, rows: usize, cols: usize, value: f64) -> SignedDistanceField {
+        let uniform = Some(value);
+        SignedDistanceField { uniform, ..SignedDistanceField::new(origin, cell, rows, cols, vec![value; rows * cols]) }
     }
 
     /// The field of an occupancy grid, in linear time: a first pass gives every cell the distance
@@ -275,11 +284,11 @@ impl SignedDistanceField {
         let occ = grid.cells();
         let origin = grid.origin();
         if !occ.contains(&true) {
-            return SignedDistanceField::new(origin, cell, rows, cols, vec![NO_LAND_DISTANCE_M; rows * cols]);
+            return SignedDistanceField::uniform(origin, cell, rows, cols, NO_LAND_DISTANCE_M);
         }
         if !occ.contains(&false) {
             // D = 0 everywhere and D̄ has no water to measure to: gpmp2 leaves it 0
-            return SignedDistanceField::new(origin, cell, rows, cols, vec![0.0; rows * cols]);
+            return SignedDistanceField::uniform(origin, cell, rows, cols, 0.0);
         }
         let threads = if rows * cols < PARALLEL_CELLS { 1 } else { threads().min(cols).min(rows) };
         let rows_per_part = rows.div_ceil(threads);
@@ -325,6 +334,9 @@ impl SignedDistanceField {
         if !data.iter().chain(origin.iter()).all(|v| v.is_finite()) {
             return Err(Error::invalid("data", "every value and the origin must be finite"));
         }
+        if data.iter().all(|&v| v == data[0]) {
+            return Ok(SignedDistanceField::uniform(origin, cell, rows, cols, data[0]));
+        }
         Ok(SignedDistanceField::new(origin, cell, rows, cols, data))
     }
 
@@ -362,12 +374,15 @@ impl SignedDistanceField {
     pub fn value_and_gradient(&self, p: &Vector2<f64>) -> (f64, Vector2<f64>) {
         let hi = self.hi;
         let q = Vector2::new(p.x.clamp(self.origin.x, hi.x), p.y.clamp(self.origin.y, hi.y));
-        let (d, g) = self.bilinear(&q);
+        let (d, g) = match self.uniform {
+            Some(v) => (v, Vector2::zeros()),
+            None => self.bilinear(&q),
+        };
         let out = p - q;
-        let beyond = out.norm();
-        if beyond == 0.0 {
+        if out.x == 0.0 && out.y == 0.0 {
             return (d, g);
         }
+        let beyond = out.norm();
         // outside: subtract the distance beyond the border; the clamped directions take the
         // outward derivative −(p − q)/‖p − q‖, the others keep the field's own.
         let mut grad = -out / beyond;

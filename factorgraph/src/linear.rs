@@ -123,8 +123,11 @@ impl HessianPattern {
     pub fn new(factors: &[Box<dyn Factor>], ordering: &Ordering) -> Result<HessianPattern, Error> {
         let nv = ordering.len();
         let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); nv];
-        let mut factor_vars = Vec::new();
-        let mut factor_start = vec![0];
+        // capacities up front: the pattern is rebuilt for every new graph (a fresh plan)
+        let mut factor_vars = Vec::with_capacity(factors.iter().map(|f| f.keys().len()).sum());
+        let mut factor_start = Vec::with_capacity(factors.len() + 1);
+        factor_start.push(0);
+        let mut factor_cols = Vec::with_capacity(factors.len());
         let (mut max_rows, mut max_cols) = (0, 0);
         for f in factors {
             let mut cols = 0;
@@ -141,6 +144,7 @@ impl HessianPattern {
                 }
             }
             factor_start.push(factor_vars.len());
+            factor_cols.push(cols);
             max_rows = max_rows.max(f.residual_dim());
             max_cols = max_cols.max(cols);
         }
@@ -162,8 +166,10 @@ impl HessianPattern {
                     .collect()
             })
             .collect();
-        let mut pair_acc = Vec::new();
-        let mut pair_start = vec![0];
+        let pairs: usize = factor_start.windows(2).map(|w| (w[1] - w[0]) * (w[1] - w[0]).saturating_sub(1) / 2).sum();
+        let mut pair_acc = Vec::with_capacity(pairs);
+        let mut pair_start = Vec::with_capacity(factors.len() + 1);
+        pair_start.push(0);
         for f in 0..factors.len() {
             let vars = &factor_vars[factor_start[f]..factor_start[f + 1]];
             for (i, &a) in vars.iter().enumerate() {
@@ -178,7 +184,15 @@ impl HessianPattern {
         }
         let n = ordering.total_dim();
         let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
+        let lower: usize = neighbours
+            .iter()
+            .enumerate()
+            .map(|(j, nb)| {
+                let d = ordering.dim_at(j);
+                d * (d + 1) / 2 + d * nb.iter().map(|&r| ordering.dim_at(r as usize)).sum::<usize>()
+            })
+            .sum();
+        let mut row_idx = Vec::with_capacity(lower);
         col_ptr.push(0);
         for (j, nb) in neighbours.iter().enumerate() {
             let (oj, dj) = (ordering.offset_at(j), ordering.dim_at(j));
@@ -201,10 +215,12 @@ impl HessianPattern {
         // Where each factor's Jacobian products land: positions of lower-triangle entries of H.
         // Block (row var, col var) entry (r, c) is at col_ptr[o_col + c] + (d_col − c) + acc + r
         // (past the diagonal block's lower part); diagonal entries (r ≥ c) at col_ptr[o + c] + r − c.
-        let mut entries = Vec::new();
-        let mut entry_start = vec![0];
-        let mut gpos = Vec::new();
-        let mut factor_col_start = vec![0];
+        let mut entries = Vec::with_capacity(factor_cols.iter().map(|c| c * (c + 1) / 2).sum());
+        let mut entry_start = Vec::with_capacity(factors.len() + 1);
+        entry_start.push(0);
+        let mut gpos = Vec::with_capacity(factor_cols.iter().sum());
+        let mut factor_col_start = Vec::with_capacity(factors.len() + 1);
+        factor_col_start.push(0);
         for f in 0..factors.len() {
             let vars = &factor_vars[factor_start[f]..factor_start[f + 1]];
             let pairs = &pair_acc[pair_start[f]..pair_start[f + 1]];

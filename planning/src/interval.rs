@@ -65,14 +65,6 @@ impl IntervalFactor {
     /// The factor on `keys` (`[xᵢ]` when every point is the support state, else `[xᵢ, xᵢ₊₁]`) of
     /// the given rows at each point: `(interpolator or None for xᵢ, [(residual, sigma)])`.
     pub fn new(keys: Vec<Key>, points: Vec<PointRows>) -> Result<IntervalFactor, GraphError> {
-        let needs = if points.iter().any(|p| p.0.is_some()) { 2 } else { 1 };
-        if keys.len() != needs {
-            return Err(GraphError::DimensionMismatch {
-                what: "keys of an interval factor".into(),
-                expected: needs,
-                found: keys.len(),
-            });
-        }
         let total: usize = points.iter().map(|p| p.1.len()).sum();
         let (mut rows, mut sigmas, mut ends) =
             (Vec::with_capacity(total), Vec::with_capacity(total), Vec::with_capacity(points.len()));
@@ -83,7 +75,7 @@ impl IntervalFactor {
             }
             ends.push((interp, rows.len()));
         }
-        Ok(IntervalFactor { keys, noise: NoiseModel::diagonal(&sigmas)?, points: ends, rows })
+        IntervalFactor::from_flat(keys, ends, rows, &sigmas)
     }
 
     /// The planner's obstacle rows: at each point one static row per hull circle (safety distance
@@ -98,22 +90,42 @@ impl IntervalFactor {
         obstacle_sigma: f64,
         dynamic_sigma: f64,
     ) -> Result<IntervalFactor, GraphError> {
-        let rows = points
-            .iter()
-            .map(|p| {
-                let mut r: Vec<(PointResidual, f64)> = Vec::with_capacity(body.circles.len() * (1 + p.fields.len()));
+        // built flat (no vector of rows per point): a plan makes some 20 of these per solve
+        let per_point = |p: &IntervalPoint| body.circles.len() * (1 + p.fields.len());
+        let total: usize = points.iter().map(per_point).sum();
+        let (mut rows, mut sigmas, mut ends) =
+            (Vec::<PointResidual>::with_capacity(total), Vec::with_capacity(total), Vec::with_capacity(points.len()));
+        for p in points {
+            for c in &body.circles {
+                rows.push(Box::new(StaticObstacle::new(sdf.clone(), *c, epsilon)));
+                sigmas.push(obstacle_sigma);
+            }
+            for field in &p.fields {
                 for c in &body.circles {
-                    r.push((Box::new(StaticObstacle::new(sdf.clone(), *c, epsilon)), obstacle_sigma));
+                    rows.push(Box::new(DynamicObstacle::new(*field, *c)));
+                    sigmas.push(dynamic_sigma);
                 }
-                for field in &p.fields {
-                    for c in &body.circles {
-                        r.push((Box::new(DynamicObstacle::new(*field, *c)), dynamic_sigma));
-                    }
-                }
-                (p.interpolator, r)
-            })
-            .collect();
-        IntervalFactor::new(keys, rows)
+            }
+            ends.push((p.interpolator, rows.len()));
+        }
+        IntervalFactor::from_flat(keys, ends, rows, &sigmas)
+    }
+
+    fn from_flat(
+        keys: Vec<Key>,
+        points: Vec<(Option<Interpolator<4>>, usize)>,
+        rows: Vec<PointResidual>,
+        sigmas: &[f64],
+    ) -> Result<IntervalFactor, GraphError> {
+        let needs = if points.iter().any(|p| p.0.is_some()) { 2 } else { 1 };
+        if keys.len() != needs {
+            return Err(GraphError::DimensionMismatch {
+                what: "keys of an interval factor".into(),
+                expected: needs,
+                found: keys.len(),
+            });
+        }
+        Ok(IntervalFactor { keys, noise: NoiseModel::diagonal(sigmas)?, points, rows })
     }
 }
 

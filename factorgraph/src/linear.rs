@@ -280,6 +280,13 @@ impl HessianPattern {
     pub fn dim(&self) -> usize {
         self.col_ptr.len() - 1
     }
+    /// The largest distance of a stored entry below the diagonal (0 for a diagonal pattern).
+    pub fn bandwidth(&self) -> usize {
+        (0..self.dim())
+            .map(|c| self.row_idx[self.col_ptr[c]..self.col_ptr[c + 1]].iter().max().map_or(0, |&r| r - c))
+            .max()
+            .unwrap_or(0)
+    }
     /// Number of stored (lower-triangle) entries.
     pub fn nnz(&self) -> usize {
         self.row_idx.len()
@@ -379,10 +386,11 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 ///
 /// When the variables' own order already keeps every row's entries within [`ENVELOPE_MAX_WIDTH`]
 /// columns of the diagonal (the chains of trajectory optimisation: each state meets only its
-/// neighbours), the factor is computed in place in that envelope ("skyline" Cholesky, fill stays
-/// inside it): no reordering and no symbolic work per factorisation, which on such small banded
-/// systems is most of a general sparse factorisation's time. Otherwise faer's sparse Cholesky
-/// under a block AMD ordering.
+/// neighbours), the factor is computed in place in that envelope, fill staying inside it: no
+/// reordering and no symbolic work per factorisation, which on such small banded systems is most of
+/// a general sparse factorisation's time. Bands narrower than 8 or 16 (a planar GP chain is 7) take
+/// a band Cholesky with fixed-size, unrolled column updates, wider ones a row-by-row skyline
+/// Cholesky. Otherwise faer's sparse Cholesky under a block AMD ordering.
 ///
 /// ```
 /// use factorgraph::linear::{HessianPattern, Ordering, SparseCholesky};
@@ -409,29 +417,45 @@ pub struct SparseCholesky {
 pub const ENVELOPE_MAX_WIDTH: usize = 24;
 
 enum Method {
+    Band8(Band<8>),
+    Band16(Band<16>),
     Envelope(Envelope),
     Faer(Box<FaerCholesky>),
+}
+
+impl Method {
+    /// The band or envelope factorisation of `pattern` in its own order, if it is narrow enough.
+    fn banded(pattern: &HessianPattern) -> Option<Method> {
+        let b = pattern.bandwidth();
+        Some(match b {
+            0..8 => Method::Band8(Band::analyze(pattern)),
+            8..16 => Method::Band16(Band::analyze(pattern)),
+            _ => Method::Envelope(Envelope::analyze(pattern)?),
+        })
+    }
 }
 
 impl SparseCholesky {
     /// Symbolic analysis of `pattern`: the envelope in the given order if it is narrow, else a
     /// block AMD ordering and faer's symbolic Cholesky.
     pub fn analyze(pattern: &HessianPattern, ordering: &Ordering) -> Result<SparseCholesky, Error> {
-        let method = match Envelope::analyze(pattern) {
-            Some(e) => Method::Envelope(e),
+        let method = match Method::banded(pattern) {
+            Some(m) => m,
             None => Method::Faer(Box::new(FaerCholesky::analyze(pattern, ordering)?)),
         };
         Ok(SparseCholesky { method })
     }
 
-    /// Whether the envelope (skyline) factorisation was chosen.
+    /// Whether a band or envelope (skyline) factorisation was chosen.
     pub fn is_envelope(&self) -> bool {
-        matches!(self.method, Method::Envelope(_))
+        !matches!(self.method, Method::Faer(_))
     }
 
     /// Number of stored entries of `L` (a measure of fill-in).
     pub fn factor_nnz(&self) -> usize {
         match &self.method {
+            Method::Band8(b) => b.cols.len() * 8,
+            Method::Band16(b) => b.cols.len() * 16,
             Method::Envelope(e) => e.l.len(),
             Method::Faer(f) => f.l_values.len(),
         }
@@ -441,6 +465,8 @@ impl SparseCholesky {
     /// non-positive pivot, returns the scalar column (in the original ordering) where it failed.
     pub fn factorize(&mut self, pattern: &HessianPattern, values: &[f64]) -> Result<(), usize> {
         match &mut self.method {
+            Method::Band8(b) => b.factorize(values),
+            Method::Band16(b) => b.factorize(values),
             Method::Envelope(e) => e.factorize(values),
             Method::Faer(f) => f.factorize(pattern, values),
         }
@@ -449,11 +475,107 @@ impl SparseCholesky {
     /// Solves `L Lᵀ x = rhs` in place for `cols` right-hand sides (column-major, `n` rows each).
     pub fn solve_in_place(&mut self, rhs: &mut [f64], cols: usize) -> Result<(), Error> {
         match &mut self.method {
+            Method::Band8(b) => {
+                b.solve_in_place(rhs, cols);
+                Ok(())
+            }
+            Method::Band16(b) => {
+                b.solve_in_place(rhs, cols);
+                Ok(())
+            }
             Method::Envelope(e) => {
                 e.solve_in_place(rhs, cols);
                 Ok(())
             }
             Method::Faer(f) => f.solve_in_place(rhs, cols),
+        }
+    }
+}
+
+/// The band Cholesky (LAPACK's `pbtrf`, lower) for bands narrower than `W`: column `j` of `L` is
+/// the fixed-size array `cols[j]`, rows `j..j + W` (zero past the band; `W` padding columns past
+/// the last). Right-looking, column by column: the pivot, the column scaled by its inverse, then
+/// the rank-one update of the next `W − 1` columns, all of fixed length, so the compiler unrolls
+/// them and the updates are independent of each other (the row-by-row skyline factorisation is a
+/// chain of dependent short dot products). Fill stays inside the band.
+struct Band<const W: usize> {
+    n: usize,
+    /// Where each stored entry of the pattern (lower CSC) goes in `cols`, flattened.
+    map: Vec<usize>,
+    cols: Vec<[f64; W]>,
+    /// `1 / L_jj`, so that the factorisation and the solves multiply instead of dividing.
+    inv_diag: Vec<f64>,
+    /// A right-hand side with `W` zeros of padding.
+    x: Vec<f64>,
+}
+
+impl<const W: usize> Band<W> {
+    /// For a pattern whose entries all lie less than `W` rows below the diagonal.
+    fn analyze(pattern: &HessianPattern) -> Band<W> {
+        let n = pattern.dim();
+        let mut map = Vec::with_capacity(pattern.row_idx.len());
+        for c in 0..n {
+            for &r in &pattern.row_idx[pattern.col_ptr[c]..pattern.col_ptr[c + 1]] {
+                debug_assert!(r - c < W, "entry outside the band");
+                map.push(c * W + r - c);
+            }
+        }
+        Band { n, map, cols: vec![[0.0; W]; n + W], inv_diag: vec![0.0; n], x: vec![0.0; n + W] }
+    }
+
+    fn factorize(&mut self, values: &[f64]) -> Result<(), usize> {
+        self.cols.fill([0.0; W]);
+        let flat = self.cols.as_flattened_mut();
+        for (&at, &v) in self.map.iter().zip(values) {
+            flat[at] = v;
+        }
+        for j in 0..self.n {
+            let (head, tail) = self.cols.split_at_mut(j + 1);
+            let col = &mut head[j];
+            let d = col[0];
+            if !(d > 0.0 && d.is_finite()) {
+                return Err(j);
+            }
+            col[0] = d.sqrt();
+            let inv = 1.0 / col[0];
+            self.inv_diag[j] = inv;
+            for l in &mut col[1..] {
+                *l *= inv;
+            }
+            let col = *col;
+            // A(j + r, j + c) −= L(j + r, j) L(j + c, j) for 1 ≤ c ≤ r < W: column j + c holds
+            // row j + r at offset r − c (past the last column, padding takes the zero updates)
+            let tail = &mut tail[..W - 1];
+            for c in 1..W {
+                let (t, lc) = (&mut tail[c - 1], col[c]);
+                for r in c..W {
+                    t[r - c] -= col[r] * lc;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn solve_in_place(&mut self, rhs: &mut [f64], cols: usize) {
+        let n = self.n;
+        for b in rhs.chunks_exact_mut(n).take(cols) {
+            let x = &mut self.x;
+            x[..n].copy_from_slice(b);
+            // L y = b column by column, then Lᵀ x = y (column j of L is row j of Lᵀ)
+            for j in 0..n {
+                let xj = x[j] * self.inv_diag[j];
+                x[j] = xj;
+                let (col, next) = (&self.cols[j], &mut x[j + 1..j + W]);
+                for r in 1..W {
+                    next[r - 1] -= col[r] * xj;
+                }
+            }
+            for j in (0..n).rev() {
+                let (col, next) = (&self.cols[j], &x[j + 1..j + W]);
+                let s: f64 = (1..W).map(|r| col[r] * next[r - 1]).sum();
+                x[j] = (x[j] - s) * self.inv_diag[j];
+            }
+            b.copy_from_slice(&x[..n]);
         }
     }
 }
@@ -679,7 +801,7 @@ mod tests {
     }
 
     proptest! {
-        /// The envelope factorisation and faer's solve the same systems as a dense solve.
+        /// The band, envelope and faer factorisations solve the same systems as a dense solve.
         #[test]
         fn envelope_and_faer_solve_like_dense(
             n in 2u64..25,
@@ -694,11 +816,23 @@ mod tests {
             let dim = p.dim();
             let b = DMatrix::from_column_slice(dim, 2, &rhs[..2 * dim]);
             let expected = dense.clone().cholesky().unwrap().solve(&b);
-            let envelope = Envelope::analyze(&p).unwrap();
-            let faer = FaerCholesky::analyze(&p, &o).unwrap();
-            for mut method in [Method::Envelope(envelope), Method::Faer(Box::new(faer))] {
+            let b = p.bandwidth();
+            let mut methods = vec![Method::Envelope(Envelope::analyze(&p).unwrap()), Method::Band16(Band::analyze(&p))];
+            if b < 8 {
+                methods.push(Method::Band8(Band::analyze(&p)));
+            }
+            methods.push(Method::Faer(Box::new(FaerCholesky::analyze(&p, &o).unwrap())));
+            for mut method in methods {
                 let mut x = rhs[..2 * dim].to_vec();
                 match &mut method {
+                    Method::Band8(e) => {
+                        e.factorize(&vals).unwrap();
+                        e.solve_in_place(&mut x, 2);
+                    }
+                    Method::Band16(e) => {
+                        e.factorize(&vals).unwrap();
+                        e.solve_in_place(&mut x, 2);
+                    }
                     Method::Envelope(e) => {
                         e.factorize(&vals).unwrap();
                         e.solve_in_place(&mut x, 2);
@@ -722,5 +856,7 @@ mod tests {
         vals[p.col_ptr[c]] = -1.0;
         let mut e = Envelope::analyze(&p).unwrap();
         assert_eq!(e.factorize(&vals), Err(c));
+        let mut b = Band::<8>::analyze(&p);
+        assert_eq!(b.factorize(&vals), Err(c));
     }
 }

@@ -17,12 +17,12 @@ use crate::obstacle::{ShipBody, StaticObstacle};
 
 /// One evaluation time of an interval: the support state itself or a GP-interpolated state, with
 /// the risk fields of every target at that time.
-#[derive(Debug, Clone)]
-pub struct IntervalPoint {
+#[derive(Debug, Clone, Copy)]
+pub struct IntervalPoint<'a> {
     /// `None` at the support state `xᵢ`, else the interpolation to `τ`.
     pub interpolator: Option<Interpolator<4>>,
     /// One field per target at this point's time.
-    pub fields: Vec<RiskField>,
+    pub fields: &'a [RiskField],
 }
 
 /// A one-row residual of one state `[x, y, vx, vy]`, as stacked by [`IntervalFactor`].
@@ -44,7 +44,7 @@ pub type PointRows = (Option<Interpolator<4>>, Vec<(PointResidual, f64)>);
 /// use planning::sdf::SignedDistanceField;
 /// let island = Shape::Circle { centre: Vector2::new(10.0, 10.0), radius: 3.0 };
 /// let sdf = Arc::new(SignedDistanceField::from_grid(&OccupancyGrid::from_shapes(Vector2::zeros(), 1.0, 20, 20, &[island])?));
-/// let point = IntervalPoint { interpolator: None, fields: vec![] };
+/// let point = IntervalPoint { interpolator: None, fields: &[] };
 /// let f = IntervalFactor::obstacles(vec![X(0)], &[point], sdf, &Default::default(), 2.0, 0.1, 0.5)?;
 /// let mut values = Values::new();
 /// values.insert(X(0), Vector4::new(10.0, 14.0, 1.0, 0.0))?;
@@ -58,7 +58,26 @@ pub struct IntervalFactor {
     noise: NoiseModel,
     /// Per point: its interpolator and the end of its rows in `rows`.
     points: Vec<(Option<Interpolator<4>>, usize)>,
-    rows: Vec<PointResidual>,
+    rows: Vec<Row>,
+}
+
+/// One row: the planner's own residuals held unboxed (no allocation per row, no virtual call),
+/// any other residual boxed.
+enum Row {
+    Static(StaticObstacle),
+    Dynamic(DynamicObstacle),
+    Custom(PointResidual),
+}
+
+impl Row {
+    #[inline]
+    fn residual(&self, x: &Vector4<f64>, j: Option<&mut SMatrix<f64, 1, 4>>) -> f64 {
+        match self {
+            Row::Static(r) => r.residual(x, j)[0],
+            Row::Dynamic(r) => r.residual(x, j)[0],
+            Row::Custom(r) => r.residual(x, j)[0],
+        }
+    }
 }
 
 impl IntervalFactor {
@@ -70,7 +89,7 @@ impl IntervalFactor {
             (Vec::with_capacity(total), Vec::with_capacity(total), Vec::with_capacity(points.len()));
         for (interp, point_rows) in points {
             for (r, sigma) in point_rows {
-                rows.push(r);
+                rows.push(Row::Custom(r));
                 sigmas.push(sigma);
             }
             ends.push((interp, rows.len()));
@@ -94,15 +113,15 @@ impl IntervalFactor {
         let per_point = |p: &IntervalPoint| body.circles.len() * (1 + p.fields.len());
         let total: usize = points.iter().map(per_point).sum();
         let (mut rows, mut sigmas, mut ends) =
-            (Vec::<PointResidual>::with_capacity(total), Vec::with_capacity(total), Vec::with_capacity(points.len()));
+            (Vec::with_capacity(total), Vec::with_capacity(total), Vec::with_capacity(points.len()));
         for p in points {
             for c in &body.circles {
-                rows.push(Box::new(StaticObstacle::new(sdf.clone(), *c, epsilon)));
+                rows.push(Row::Static(StaticObstacle::new(sdf.clone(), *c, epsilon)));
                 sigmas.push(obstacle_sigma);
             }
-            for field in &p.fields {
+            for field in p.fields {
                 for c in &body.circles {
-                    rows.push(Box::new(DynamicObstacle::new(*field, *c)));
+                    rows.push(Row::Dynamic(DynamicObstacle::new(*field, *c)));
                     sigmas.push(dynamic_sigma);
                 }
             }
@@ -114,7 +133,7 @@ impl IntervalFactor {
     fn from_flat(
         keys: Vec<Key>,
         points: Vec<(Option<Interpolator<4>>, usize)>,
-        rows: Vec<PointResidual>,
+        rows: Vec<Row>,
         sigmas: &[f64],
     ) -> Result<IntervalFactor, GraphError> {
         let needs = if points.iter().any(|p| p.0.is_some()) { 2 } else { 1 };
@@ -155,7 +174,7 @@ impl Factor for IntervalFactor {
             let x = interp.as_ref().map_or(a, |it| it.interpolate(&a, &b));
             for r in start..*end {
                 let mut j = SMatrix::<f64, 1, 4>::zeros();
-                error[r] = self.rows[r].residual(&x, jacobian.is_some().then_some(&mut j))[0];
+                error[r] = self.rows[r].residual(&x, jacobian.is_some().then_some(&mut j));
                 if let Some(jac) = jacobian.as_deref_mut() {
                     // row r of the column-major m × cols Jacobian: [J Λ, J Ψ] or [J, 0] (an
                     // inactive row, J = 0, skips the products)

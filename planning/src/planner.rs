@@ -274,22 +274,28 @@ impl Planner {
         for (k, t) in problem.targets.iter().enumerate() {
             t.validate(&format!("targets[{k}]"))?;
         }
-        let mut dynamic_ms = 0.0;
-        let mut fields_at = |t: f64| {
-            let td = Instant::now();
-            let f: Vec<_> = problem.targets.iter().map(|tg| s.dynamic.field(tg, t)).collect();
-            dynamic_ms += td.elapsed().as_secs_f64() * 1e3;
-            f
-        };
+        // every target's field at every support and interpolated time, in time order (the dynamic
+        // model, timed as one phase)
+        let td = Instant::now();
+        let times = (0..=n).flat_map(|i| {
+            let ti = i as f64 * dt;
+            std::iter::once(ti).chain(taus.iter().map(move |tau| ti + tau).take(if i < n { taus.len() } else { 0 }))
+        });
+        let fields: Vec<_> = times.flat_map(|t| problem.targets.iter().map(move |tg| s.dynamic.field(tg, t))).collect();
+        let dynamic_ms = td.elapsed().as_secs_f64() * 1e3;
+        let nt = problem.targets.len();
+        let at = |step: usize| &fields[step * nt..(step + 1) * nt];
         let keys: Vec<Key> = (0..=n).map(state_key).collect();
         let mut gp_priors = gp::chain_prior_factors(&keys, &self.prior, dt)?.into_iter();
+        let mut points = Vec::with_capacity(taus.len() + 1);
         for i in 0..=n {
-            let ti = i as f64 * dt;
             // the support state, then (except after the last) the interpolated states up to x_{i+1}
-            let mut points = vec![IntervalPoint { interpolator: None, fields: fields_at(ti) }];
+            let step = i * (taus.len() + 1);
+            points.clear();
+            points.push(IntervalPoint { interpolator: None, fields: at(step) });
             let keys = if i < n {
-                for (it, tau) in interps.iter().zip(&taus) {
-                    points.push(IntervalPoint { interpolator: Some(*it), fields: fields_at(ti + tau) });
+                for (j, it) in interps.iter().enumerate() {
+                    points.push(IntervalPoint { interpolator: Some(*it), fields: at(step + 1 + j) });
                 }
                 vec![state_key(i), state_key(i + 1)]
             } else {

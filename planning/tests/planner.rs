@@ -215,8 +215,8 @@ proptest! {
             }
         }
         let points = [
-            IntervalPoint { interpolator: None, fields: vec![model.field(&target, 0.0)] },
-            IntervalPoint { interpolator: Some(interp), fields: vec![model.field(&target, frac)] },
+            IntervalPoint { interpolator: None, fields: &[model.field(&target, 0.0)] },
+            IntervalPoint { interpolator: Some(interp), fields: &[model.field(&target, frac)] },
         ];
         let f = IntervalFactor::obstacles(vec![X(0), X(1)], &points, p.sdf.clone(), &body, eps, 0.1, 0.5).unwrap();
         prop_assert_eq!(f.residual_dim(), 8);

@@ -32,6 +32,7 @@ impl BodyCircle {
 
     /// The circle's centre for state `[x, y, vx, vy]` (heading = course over ground) and
     /// `∂centre/∂state` (2 × 4).
+    #[inline]
     pub fn centre(&self, x: &Vector4<f64>) -> (Vector2<f64>, SMatrix<f64, 2, 4>) {
         let p = Vector2::new(x[0], x[1]);
         let mut j = SMatrix::<f64, 2, 4>::zeros();
@@ -114,6 +115,7 @@ impl StaticObstacle {
 
 impl Residual1<1, 4> for StaticObstacle {
     type V1 = Vector4<f64>;
+    #[inline]
     fn residual(&self, x: &Vector4<f64>, j: Option<&mut SMatrix<f64, 1, 4>>) -> Vector1<f64> {
         let (c, jc) = self.circle.centre(x);
         let (d, g) = self.sdf.value_and_gradient(&c);

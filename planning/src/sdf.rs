@@ -371,6 +371,7 @@ impl SignedDistanceField {
     }
 
     /// The signed distance at `p` and its gradient `(∂d/∂x, ∂d/∂y)`.
+    #[inline]
     pub fn value_and_gradient(&self, p: &Vector2<f64>) -> (f64, Vector2<f64>) {
         let hi = self.hi;
         let q = Vector2::new(p.x.clamp(self.origin.x, hi.x), p.y.clamp(self.origin.y, hi.y));
@@ -395,6 +396,7 @@ impl SignedDistanceField {
         (d - beyond, grad)
     }
 
+    #[inline]
     fn bilinear(&self, p: &Vector2<f64>) -> (f64, Vector2<f64>) {
         let fx = (p.x - self.origin.x) * self.inv_cell;
         let fy = (p.y - self.origin.y) * self.inv_cell;

@@ -141,31 +141,36 @@ fn nearer_and_kind(here: &mut [u32], other: &[u32], land: &[bool]) {
 /// and the two bounding cells with `f = 0`: a parabola from beyond a bounding cell is above that
 /// cell's own at every cell of the run (it is farther along the row and no nearer across it).
 fn envelope_pass(line: &[u32], out: &mut [f64], env: &mut Envelope) {
+    // the stack's arrays sliced once per row to their (power-of-two) length: masked indices then
+    // need no bounds check
+    let m = env.mask;
+    let mut st = Stack { v: &mut env.v[..=m], h: &mut env.h[..=m], z: &mut env.z[..=m], m, top: 1 };
+    let starts = &mut env.starts[..=m];
     let n = line.len();
     let mut start = 0;
     while start < n {
         let kind = line[start] & LAND;
         let end = run_end(line, start, kind);
-        env.clear();
+        st.top = 1;
         if start > 0 {
             let b = (start - 1) as f64;
-            env.push(b, b * b);
+            st.push(b, b * b);
         }
         let mut x = start as f64; // counted: an unsigned conversion is several instructions
         for &e in &line[start..end] {
             let g = e & !LAND;
             if g < FAR {
                 let g = f64::from(g);
-                env.push(x, g * g + x * x);
+                st.push(x, g * g + x * x);
             }
             x += 1.0;
         }
         if end < n {
             let b = end as f64;
-            env.push(b, b * b);
+            st.push(b, b * b);
         }
         // the caller handles a map without land or without water, so every run has a parabola
-        env.fill(start, &mut out[start..end]);
+        st.fill(starts, start, &mut out[start..end]);
         start = end;
     }
 }
@@ -182,18 +187,13 @@ fn run_end(line: &[u32], start: usize, kind: u32) -> usize {
     end + line[end..].iter().take_while(|&&e| e & LAND == kind).count()
 }
 
-/// The lower envelope of [`envelope_pass`] as a stack: per parabola its position `v`, its
-/// `h = f + v²` and where it starts to be lowest, `z`. Entry 0 is a sentinel that is never popped
-/// (its `z` is −∞ and every parabola meets it at −½, left of every cell), so the pop loop needs no
-/// emptiness test. The arrays' length is a power of two and indices are masked with it, which
-/// proves them in bounds without a check per access (the stack never holds more than a row + 3).
+/// The storage of [`envelope_pass`]'s stack of parabolas (see [`Stack`]) and of its fill.
 struct Envelope {
     v: Vec<f64>,
     h: Vec<f64>,
     z: Vec<f64>,
-    /// Per cell of a run, the last parabola whose region starts there (0: none), for [`Self::fill`].
+    /// Per cell of a run, the last parabola whose region starts there (0: none), for [`Stack::fill`].
     starts: Vec<u32>,
-    top: usize,
     mask: usize,
 }
 
@@ -203,41 +203,51 @@ impl Envelope {
         let (mut v, mut h, mut z) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
         // meets every parabola at (h − 1e300) / (x + 1e300) / 2 = −½
         (v[0], h[0], z[0]) = (-1e300, 1e300, f64::NEG_INFINITY);
-        Envelope { v, h, z, starts: vec![0; len], top: 1, mask: len - 1 }
+        Envelope { v, h, z, starts: vec![0; len], mask: len - 1 }
     }
+}
 
-    fn clear(&mut self) {
-        self.top = 1;
-    }
+/// The lower envelope as a stack: per parabola its position `v`, its `h = f + v²` and where it
+/// starts to be lowest, `z`, entries `1..top`. Entry 0 is a sentinel that is never popped (its `z`
+/// is −∞ and every parabola meets it at −½, left of every cell), so the pop loop needs no emptiness
+/// test. The arrays' length is a power of two, `m + 1`, and indices are masked with `m` (the stack
+/// never holds more than a row + 3).
+struct Stack<'a> {
+    v: &'a mut [f64],
+    h: &'a mut [f64],
+    z: &'a mut [f64],
+    m: usize,
+    top: usize,
+}
 
+impl Stack<'_> {
     /// Adds the parabola at `x` with `h = f + x²`, dropping those it hides (`x` beyond every
     /// parabola on the stack).
     #[inline(always)]
     fn push(&mut self, x: f64, h: f64) {
-        let m = self.mask;
-        let (v, hs, zs) = (&mut self.v[..=m], &mut self.h[..=m], &mut self.z[..=m]);
+        let m = self.m;
         let mut k = self.top;
         // it meets the parabola j below it on the stack at z = (h − h_j) / 2(x − v_j), and hides it
         // unless z > z_j: compared multiplied out (x > v_j), dividing once for the survivor
         let (mut num, mut den);
         loop {
             let j = (k - 1) & m;
-            (num, den) = (h - hs[j], x - v[j]);
-            if num > 2.0 * den * zs[j] {
+            (num, den) = (h - self.h[j], x - self.v[j]);
+            if num > 2.0 * den * self.z[j] {
                 break;
             }
             k -= 1;
         }
         let k = k & m;
-        (v[k], hs[k], zs[k]) = (x, h, num / den * 0.5);
+        (self.v[k], self.h[k], self.z[k]) = (x, h, num / den * 0.5);
         self.top = k + 1;
     }
 
-    /// Writes the envelope at the cells `offset..` of `out`: marks where each parabola's region
-    /// starts, then per cell takes the latest parabola started (no data-dependent branch per cell).
-    fn fill(&mut self, offset: usize, out: &mut [f64]) {
-        let (n, m, top) = (out.len(), self.mask, self.top);
-        let starts = &mut self.starts[..=m];
+    /// Writes the envelope at the cells `offset..` of `out`: marks in `starts` (zero, as it is
+    /// left) where each parabola's region starts, then per cell takes the latest parabola started
+    /// (no data-dependent branch per cell).
+    fn fill(&mut self, starts: &mut [u32], offset: usize, out: &mut [f64]) {
+        let (n, m, top) = (out.len(), self.m, self.top);
         let off = offset as f64;
         for i in 2..top {
             // the first cell at or after z (the casts saturate)
@@ -245,17 +255,16 @@ impl Envelope {
             let t = z as i64;
             starts[((t + i64::from((t as f64) < z)).clamp(0, n as i64) as usize) & m] = i as u32;
         }
-        let (v, h) = (&self.v[..=m], &mut self.h[..=m]);
         for i in 1..top {
-            h[i & m] -= v[i & m] * v[i & m]; // h − v² = f
+            self.h[i & m] -= self.v[i & m] * self.v[i & m]; // h − v² = f
         }
         let mut own = 1;
         let mut x = off;
         for (o, s) in out.iter_mut().zip(starts.iter_mut()) {
             own = own.max(*s as usize);
             *s = 0;
-            let dp = x - v[own & m];
-            *o = dp * dp + h[own & m];
+            let dp = x - self.v[own & m];
+            *o = dp * dp + self.h[own & m];
             x += 1.0;
         }
         starts[n & m] = 0; // a region starting past the run

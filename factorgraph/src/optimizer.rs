@@ -104,6 +104,9 @@ pub struct Workspace {
     cholesky: SparseCholesky,
     h: Vec<f64>,
     g: Vec<f64>,
+    /// A second `H`, `g` for LM's linearisation at a trial point, swapped in when it is accepted.
+    h_trial: Vec<f64>,
+    g_trial: Vec<f64>,
     damped: Vec<f64>,
     delta: Vec<f64>,
     e: Vec<f64>,
@@ -157,6 +160,8 @@ impl Workspace {
             h: vec![0.0; pattern.nnz()],
             damped: vec![0.0; pattern.nnz()],
             g: vec![0.0; dim],
+            h_trial: vec![0.0; pattern.nnz()],
+            g_trial: vec![0.0; dim],
             delta: vec![0.0; dim],
             e: vec![0.0; m],
             jac: vec![0.0; m * n],
@@ -243,6 +248,12 @@ impl Workspace {
             self.constants_cached = true;
         }
         Ok(total)
+    }
+
+    /// Exchanges the linearisation with the trial one (see [`LevenbergMarquardt::optimize`]).
+    fn swap_trial(&mut self) {
+        std::mem::swap(&mut self.h, &mut self.h_trial);
+        std::mem::swap(&mut self.g, &mut self.g_trial);
     }
 
     /// Factorises `H + λ D` (`D = I`, or `diag(H)` clamped to `[min_diag, max_diag]`) and solves for
@@ -413,9 +424,13 @@ impl GaussNewton {
         let offsets = initial.offsets(|k| ws.ordering.offset(k));
         let mut values = initial.clone();
         let mut candidate = initial.clone();
+        // Every step is taken, so each new point is linearised at once (its error comes with
+        // it) and the linearisation serves the next iteration: one evaluation of the graph per
+        // step, not two.
         let t = Instant::now();
-        let initial_error = ws.error(graph, &values)?;
-        times.error += t.elapsed();
+        let initial_error = ws.relinearize(graph, &values)?;
+        times.linearize += t.elapsed();
+        let mut linearized = true; // ws.h, ws.g hold the linearisation at `values`
         let mut error = initial_error;
         let mut iterations = 0;
         let stop_reason = loop {
@@ -430,16 +445,22 @@ impl GaussNewton {
             {
                 ws.check_all_jacobians(graph, &values, check)?;
             }
-            let t = Instant::now();
-            ws.relinearize(graph, &values)?;
-            times.linearize += t.elapsed();
+            if !linearized {
+                ws.relinearize(graph, &values)?;
+            }
             let t = Instant::now();
             ws.solve_damped(0.0, None).map_err(|key| Error::IndefiniteSystem { key })?;
             times.solve += t.elapsed();
             candidate.retract_from(&values, &ws.delta, &offsets);
             let t = Instant::now();
-            let new_error = ws.error(graph, &candidate)?;
-            times.error += t.elapsed();
+            // a Jacobian that is not finite where the error is still ends the run at the next
+            // step, not at this one (which may be the last)
+            let new_error;
+            (new_error, linearized) = match ws.relinearize(graph, &candidate) {
+                Err(Error::NonFinite(_)) => (ws.error(graph, &candidate)?, false),
+                other => (other?, true),
+            };
+            times.linearize += t.elapsed();
             std::mem::swap(&mut values, &mut candidate);
             iterations += 1;
             if let Some(cb) = self.callback.as_mut() {
@@ -507,6 +528,11 @@ pub struct LevenbergMarquardtParams {
     pub use_fixed_lambda_factor: bool,
     /// Check every factor's Jacobian numerically at the first linearisation.
     pub check_jacobians: Option<JacobianCheck>,
+    /// While every step has been accepted, linearise each trial point instead of only evaluating
+    /// its error: an accepted trial's linearisation serves the next iteration (one evaluation of
+    /// the graph per step instead of two); the first rejected step, whose Jacobians are wasted,
+    /// ends it for the rest of the optimisation. The iterates are the same either way.
+    pub linearize_trials: bool,
 }
 
 impl Default for LevenbergMarquardtParams {
@@ -526,6 +552,7 @@ impl Default for LevenbergMarquardtParams {
             max_diagonal: 1e32,
             use_fixed_lambda_factor: true,
             check_jacobians: None,
+            linearize_trials: true,
         }
     }
 }
@@ -573,9 +600,12 @@ impl LevenbergMarquardt {
         let offsets = initial.offsets(|k| ws.ordering.offset(k));
         let mut values = initial.clone();
         let mut candidate = initial.clone();
+        // see `linearize_trials`: while `speculate`, trial points are linearised
+        let mut speculate = p.linearize_trials;
         let t = Instant::now();
-        let initial_error = ws.error(graph, &values)?;
-        times.error += t.elapsed();
+        let initial_error = ws.relinearize(graph, &values)?;
+        let mut linearized = true; // ws.h, ws.g hold the linearisation at `values`
+        times.linearize += t.elapsed();
         let mut error = initial_error;
         let mut lambda = p.lambda_initial;
         let mut nielsen_factor = 2.0;
@@ -593,9 +623,12 @@ impl LevenbergMarquardt {
             {
                 ws.check_all_jacobians(graph, &values, check)?;
             }
-            let t = Instant::now();
-            ws.relinearize(graph, &values)?;
-            times.linearize += t.elapsed();
+            if !linearized {
+                let t = Instant::now();
+                ws.relinearize(graph, &values)?;
+                times.linearize += t.elapsed();
+            }
+            linearized = false;
             let mut gave_up = false;
             let previous = error;
             loop {
@@ -604,6 +637,7 @@ impl LevenbergMarquardt {
                 times.solve += t.elapsed();
                 solves += 1;
                 let (mut step_ok, mut stop_searching) = (false, false);
+                let mut tried = false; // whether the trial point was evaluated
                 let mut new_error = error;
                 if solved {
                     // Predicted decrease of the undamped model: −gᵀδ − ½δᵀHδ, and since
@@ -618,10 +652,19 @@ impl LevenbergMarquardt {
                         .sum();
                     let predicted = 0.5 * (-gd + lambda * dd);
                     if predicted >= 0.0 {
+                        tried = true;
                         candidate.retract_from(&values, &ws.delta, &offsets);
                         let t = Instant::now();
-                        let trial = ws.error(graph, &candidate);
-                        times.error += t.elapsed();
+                        let trial = if speculate {
+                            ws.swap_trial();
+                            let trial = ws.relinearize(graph, &candidate);
+                            times.linearize += t.elapsed();
+                            trial
+                        } else {
+                            let trial = ws.error(graph, &candidate);
+                            times.error += t.elapsed();
+                            trial
+                        };
                         match trial {
                             Ok(e) => {
                                 new_error = e;
@@ -648,7 +691,13 @@ impl LevenbergMarquardt {
                         }
                     }
                 }
+                if speculate && tried && !step_ok {
+                    // the trial linearisation is wasted: back to the one at `values`, and no more
+                    ws.swap_trial();
+                    speculate = false;
+                }
                 if step_ok {
+                    linearized = speculate;
                     std::mem::swap(&mut values, &mut candidate);
                     error = new_error;
                     if p.use_fixed_lambda_factor {

@@ -96,6 +96,37 @@ fn the_anchor_problems_reproduce_gpmp2() {
     assert!(plan.min_clearance_m >= 19.9, "{}", plan.min_clearance_m);
 }
 
+#[test]
+fn linearised_trials_leave_the_iterates_unchanged() {
+    // P2 and the lake reject steps (P2: 14 solves in 8 iterations), so both the speculative
+    // linearisations and the fallback after the first rejection are exercised
+    for name in ["anchors/p2.toml", "lake.toml", "paper/table4_speed_5.toml"] {
+        let s = Scenario::load(scenarios().join(name)).unwrap();
+        let planner = Planner::new(s.settings.clone()).unwrap();
+        let graph = planner.build_graph(&s.problem).unwrap();
+        let mut v = Values::new();
+        for (i, x) in planner.initial_guess(&s.problem).iter().enumerate() {
+            v.insert(planning::planner::state_key(i), *x).unwrap();
+        }
+        let run = |linearize_trials| {
+            let params = factorgraph::LevenbergMarquardtParams { linearize_trials, ..s.settings.lm };
+            factorgraph::LevenbergMarquardt::new(params).optimize(&graph, &v).unwrap()
+        };
+        let (fast, plain) = (run(true), run(false));
+        let (a, b) = (&fast.report, &plain.report);
+        assert_eq!((a.iterations, a.linear_solves), (b.iterations, b.linear_solves), "{name}");
+        assert!((a.final_error - b.final_error).abs() <= 1e-12 * b.final_error, "{name}: {a:?} vs {b:?}");
+        for i in 0..=s.settings.intervals {
+            let k = planning::planner::state_key(i);
+            let (x, y) = (fast.values.get::<Vector4<f64>>(k).unwrap(), plain.values.get::<Vector4<f64>>(k).unwrap());
+            assert!((x - y).norm() <= 1e-9, "{name}: state {i}: {x} vs {y}");
+        }
+        if name == "anchors/p2.toml" {
+            assert!(b.linear_solves > b.iterations, "P2 should reject steps: {b:?}");
+        }
+    }
+}
+
 fn scenario_error(text: &str) -> String {
     Scenario::from_toml(text, &scenarios(), "test").unwrap_err().to_string()
 }

@@ -207,8 +207,8 @@ impl Envelope {
     }
 }
 
-/// The lower envelope as a stack: per parabola its position `v`, its `h = f + v²` and where it
-/// starts to be lowest, `z`, entries `1..top`. Entry 0 is a sentinel that is never popped (its `z`
+/// The lower envelope as a stack: per parabola its position `v`, its `h = f + v²` and twice where
+/// it starts to be lowest, `z = 2 z_start`, entries `1..top`. Entry 0 is a sentinel that is never popped (its `z`
 /// is −∞ and every parabola meets it at −½, left of every cell), so the pop loop needs no emptiness
 /// test. The arrays' length is a power of two, `m + 1`, and indices are masked with `m` (the stack
 /// never holds more than a row + 3).
@@ -228,18 +228,19 @@ impl Stack<'_> {
         let m = self.m;
         let mut k = self.top;
         // it meets the parabola j below it on the stack at z = (h − h_j) / 2(x − v_j), and hides it
-        // unless z > z_j: compared multiplied out (x > v_j), dividing once for the survivor
+        // unless z > z_j: compared multiplied out (x > v_j, and the stack keeps 2z), dividing once
+        // for the survivor
         let (mut num, mut den);
         loop {
             let j = (k - 1) & m;
             (num, den) = (h - self.h[j], x - self.v[j]);
-            if num > 2.0 * den * self.z[j] {
+            if num > den * self.z[j] {
                 break;
             }
             k -= 1;
         }
         let k = k & m;
-        (self.v[k], self.h[k], self.z[k]) = (x, h, num / den * 0.5);
+        (self.v[k], self.h[k], self.z[k]) = (x, h, num / den);
         self.top = k + 1;
     }
 
@@ -249,14 +250,14 @@ impl Stack<'_> {
     fn fill(&mut self, starts: &mut [u32], offset: usize, out: &mut [f64]) {
         let (n, m, top) = (out.len(), self.m, self.top);
         let off = offset as f64;
+        self.h[1] -= self.v[1] * self.v[1]; // h − v² = f
         for i in 2..top {
+            let i = i & m;
             // the first cell at or after z (the casts saturate)
-            let z = self.z[i & m] - off;
+            let z = 0.5 * self.z[i] - off;
             let t = z as i64;
             starts[((t + i64::from((t as f64) < z)).clamp(0, n as i64) as usize) & m] = i as u32;
-        }
-        for i in 1..top {
-            self.h[i & m] -= self.v[i & m] * self.v[i & m]; // h − v² = f
+            self.h[i] -= self.v[i] * self.v[i];
         }
         let mut own = 1;
         let mut x = off;

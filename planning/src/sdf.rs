@@ -17,7 +17,8 @@
 //! beyond is subtracted, `d(p) = d(clamp(p)) − ‖p − clamp(p)‖`, so leaving the map costs like
 //! approaching land and the planner is pushed back; the field stays continuous and finite.
 
-use std::sync::{Barrier, OnceLock};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Barrier, Mutex, OnceLock};
 
 use nalgebra::Vector2;
 
@@ -301,29 +302,39 @@ impl SignedDistanceField {
             return SignedDistanceField::uniform(origin, cell, rows, cols, 0.0);
         }
         let threads = if rows * cols < PARALLEL_CELLS { 1 } else { threads().min(cols).min(rows) };
-        let rows_per_part = rows.div_ceil(threads);
-        let parts = rows.div_ceil(rows_per_part); // as many as row blocks (at most `threads`)
-        let col_blocks: Vec<_> = (0..parts).map(|i| cols * i / parts..cols * (i + 1) / parts).collect();
+        // Work is shared out in blocks that each thread takes as it gets free (this VM's vCPUs
+        // are sometimes held up for a while; a fixed split would wait for the slower one): blocks
+        // of columns for the column distances, then blocks of rows for the field.
+        let col_parts = if threads == 1 { 1 } else { (4 * threads).min(cols) };
+        let col_blocks: Vec<_> = (0..col_parts).map(|i| cols * i / col_parts..cols * (i + 1) / col_parts).collect();
+        let rows_per_block = if threads == 1 { rows } else { rows.div_ceil(8 * threads) };
         let mut data = vec![0.0; rows * cols];
-        // part t computes the column distances of column block t, waits for the others, then the
-        // field on row block t
-        let columns: Vec<OnceLock<Vec<u32>>> = (0..parts).map(|_| OnceLock::new()).collect();
-        let barrier = Barrier::new(parts);
-        in_parallel(data.chunks_mut(rows_per_part * cols).enumerate().collect(), |(part, chunk)| {
-            let _ = columns[part].set(column_distances(occ, cols, col_blocks[part].clone()));
+        let columns: Vec<OnceLock<Vec<u32>>> = (0..col_parts).map(|_| OnceLock::new()).collect();
+        let next_columns = AtomicUsize::new(0);
+        let row_blocks = Mutex::new(data.chunks_mut(rows_per_block * cols).enumerate());
+        let barrier = Barrier::new(threads);
+        in_parallel((0..threads).collect(), |_| {
+            loop {
+                let b = next_columns.fetch_add(1, Ordering::Relaxed);
+                let Some(range) = col_blocks.get(b) else { break };
+                let _ = columns[b].set(column_distances(occ, cols, range.clone()));
+            }
             barrier.wait();
             let blocks: Vec<&[u32]> = columns.iter().map(|c| c.get().map_or(&[][..], Vec::as_slice)).collect();
             let (mut line, mut env) = (vec![0u32; cols], Envelope::new(cols));
-            for (i, out) in chunk.chunks_exact_mut(cols).enumerate() {
-                let r = part * rows_per_part + i;
-                for (block, range) in blocks.iter().zip(&col_blocks) {
-                    line[range.clone()].copy_from_slice(&block[r * range.len()..(r + 1) * range.len()]);
-                }
-                // squared D at the water cells and squared D̄ at the land cells, then signed metres
-                envelope_pass(&line, out, &mut env);
-                for (o, &e) in out.iter_mut().zip(&line) {
-                    // minus on land: the cell size with the land bit as its sign bit
-                    *o = o.sqrt() * f64::from_bits(cell.to_bits() | u64::from(e & LAND) << 32);
+            // a poisoned lock means the other thread panicked, which `in_parallel` passes on
+            while let Some((block, chunk)) = row_blocks.lock().ok().and_then(|mut it| it.next()) {
+                for (i, out) in chunk.chunks_exact_mut(cols).enumerate() {
+                    let r = block * rows_per_block + i;
+                    for (cd, range) in blocks.iter().zip(&col_blocks) {
+                        line[range.clone()].copy_from_slice(&cd[r * range.len()..(r + 1) * range.len()]);
+                    }
+                    // squared D at the water cells and squared D̄ at the land cells, then signed metres
+                    envelope_pass(&line, out, &mut env);
+                    for (o, &e) in out.iter_mut().zip(&line) {
+                        // minus on land: the cell size with the land bit as its sign bit
+                        *o = o.sqrt() * f64::from_bits(cell.to_bits() | u64::from(e & LAND) << 32);
+                    }
                 }
             }
         });

@@ -5,7 +5,7 @@
 //! Both transforms come from one pass down and up the columns (each cell's distance along its
 //! column to the nearest cell of the other kind) and one pass along each row (the lower envelope of
 //! parabolas, run by run of one kind: every cell needs only its distance to the other kind, so the
-//! two transforms together cost about one). 500 × 500 cells take 1.6–2.7 ms on two vCPUs here,
+//! two transforms together cost about one). 500 × 500 cells take 1.4–3.2 ms on two vCPUs here,
 //! depending on how busy the VM's host is.
 //!
 //! `D` is the distance from a cell centre to the nearest land cell centre (zero on land), `D̄` the

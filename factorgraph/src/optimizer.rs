@@ -427,6 +427,9 @@ impl GaussNewton {
         // Every step is taken, so each new point is linearised at once (its error comes with
         // it) and the linearisation serves the next iteration: one evaluation of the graph per
         // step, not two.
+        if let Some(check) = p.check_jacobians {
+            ws.check_all_jacobians(graph, &values, check)?;
+        }
         let t = Instant::now();
         let initial_error = ws.relinearize(graph, &values)?;
         times.linearize += t.elapsed();
@@ -440,13 +443,10 @@ impl GaussNewton {
             if iterations >= p.max_iterations {
                 break StopReason::MaxIterations;
             }
-            if iterations == 0
-                && let Some(check) = p.check_jacobians
-            {
-                ws.check_all_jacobians(graph, &values, check)?;
-            }
             if !linearized {
+                let t = Instant::now();
                 ws.relinearize(graph, &values)?;
+                times.linearize += t.elapsed();
             }
             let t = Instant::now();
             ws.solve_damped(0.0, None).map_err(|key| Error::IndefiniteSystem { key })?;
@@ -602,6 +602,9 @@ impl LevenbergMarquardt {
         let mut candidate = initial.clone();
         // see `linearize_trials`: while `speculate`, trial points are linearised
         let mut speculate = p.linearize_trials;
+        if let Some(check) = p.check_jacobians {
+            ws.check_all_jacobians(graph, &values, check)?;
+        }
         let t = Instant::now();
         let initial_error = ws.relinearize(graph, &values)?;
         let mut linearized = true; // ws.h, ws.g hold the linearisation at `values`
@@ -617,11 +620,6 @@ impl LevenbergMarquardt {
             }
             if iterations >= p.max_iterations {
                 break StopReason::MaxIterations;
-            }
-            if iterations == 0
-                && let Some(check) = p.check_jacobians
-            {
-                ws.check_all_jacobians(graph, &values, check)?;
             }
             if !linearized {
                 let t = Instant::now();

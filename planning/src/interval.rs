@@ -130,6 +130,8 @@ impl IntervalFactor {
         IntervalFactor::from_flat(keys, ends, rows, &sigmas)
     }
 
+    /// The factor of `rows` (with their `sigmas`), each point given by its interpolator and the end
+    /// of its rows; checks that `keys` has the one or two states the points need.
     fn from_flat(
         keys: Vec<Key>,
         points: Vec<(Option<Interpolator<4>>, usize)>,

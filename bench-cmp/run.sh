@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Side by side in one run: factorgraph, factrs 0.3 and GTSAM 4.3 (C++ through its Python wheel) on
-# the standard pose graphs; prints a table with the ratios. Needs ../../shared/data/posegraph.
+# the standard pose graphs; prints a table with the ratios. Reads ../data/posegraph.
 set -euo pipefail
 cd "$(dirname "$0")"
-data="${1:-$(cd ../.. && pwd)/shared/data/posegraph}"
+data="${1:-$(cd .. && pwd)/data/posegraph}"
 runs="${2:-5}"
 if [ ! -x .venv/bin/python ]; then
   python3 -m venv .venv

@@ -1,4 +1,4 @@
-//! The planner against the C++ gpmp2 anchor (`../shared/data/anchors/README.md`, measured on this
+//! The planner against the C++ gpmp2 anchor (`data/anchors/README.md`, measured on this
 //! kind of machine): SDF construction on the 500 × 500 P2 map, graph build + optimisation of P1 and
 //! P2 (a fresh planner each time, as gpmp2's batch planner), and a warm-started re-plan of P2 that
 //! reuses the graph structure and symbolic factorisation (the receding-horizon case). Prints the

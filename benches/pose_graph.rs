@@ -1,7 +1,7 @@
 //! Levenberg-Marquardt on the standard pose graphs from the file's initial guess to convergence
 //! (a fresh optimiser per run, so ordering and symbolic analysis are included, as in the reference
 //! timings). Prints the medians against the reference times of GTSAM 4.3 and factrs 0.3 measured on
-//! this kind of machine (`../shared/data/posegraph/README.md`); `bench-cmp/run.sh` runs all three
+//! this kind of machine (`data/posegraph/README.md`); `bench-cmp/run.sh` runs all three
 //! side by side in one run.
 
 use std::path::PathBuf;
@@ -15,12 +15,7 @@ use factorgraph::g2o::PoseGraph2;
 const REFERENCE: [(&str, f64, f64); 2] = [("M3500", 0.174, 0.111), ("city10000", 0.808, 0.536)];
 
 fn path(name: &str) -> PathBuf {
-    let local = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/posegraph").join(format!("{name}.g2o"));
-    if local.exists() {
-        local
-    } else {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/posegraph").join(format!("{name}.g2o"))
-    }
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/posegraph").join(format!("{name}.g2o"))
 }
 
 fn bench(c: &mut Criterion) {

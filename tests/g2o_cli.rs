@@ -4,12 +4,12 @@ use std::path::PathBuf;
 use std::process::Command;
 
 fn data(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/posegraph").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/posegraph").join(name)
 }
 
 fn reference() -> serde_json::Value {
     let text = std::fs::read_to_string(data("reference.json"))
-        .expect("shared/data/posegraph/reference.json beside the checkout");
+        .expect("data/posegraph/reference.json ships with the project");
     serde_json::from_str(&text).expect("reference.json parses")
 }
 

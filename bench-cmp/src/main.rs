@@ -42,7 +42,7 @@ fn factrs_lm(path: &str, runs: usize) -> (f64, f64) {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let dir = args.get(1).map(String::as_str).unwrap_or("../../shared/data/posegraph");
+    let dir = args.get(1).map(String::as_str).unwrap_or("../data/posegraph");
     let runs: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5);
     for set in ["M3500", "manhattanOlson3500", "city10000"] {
         let path = format!("{dir}/{set}.g2o");

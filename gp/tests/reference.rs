@@ -1,5 +1,5 @@
 //! The constant-velocity prior and interpolation against gpmp2's reference numbers
-//! (`../shared/data/testvectors/gpmp2_reference.txt`), and Jacobians through factorgraph's checker.
+//! (`data/testvectors/gpmp2_reference.txt`), and Jacobians through factorgraph's checker.
 
 use approx::assert_relative_eq;
 use factorgraph::testing::{any_vector, assert_jacobians};

@@ -84,7 +84,7 @@ fn the_lake_scenario_is_clear_of_land() {
 
 #[test]
 fn the_anchor_problems_reproduce_gpmp2() {
-    // gpmp2 on GTSAM (../shared/data/anchors/README.md): P1 error 21.6000009 in 6 iterations;
+    // gpmp2 on GTSAM (data/anchors/README.md): P1 error 21.6000009 in 6 iterations;
     // P2 error 4.52412 in 8 iterations, path 195.6 m, clearance 19.955 m.
     let p1 = Scenario::load(scenarios().join("anchors/p1.toml")).unwrap();
     let plan = Planner::new(p1.settings.clone()).unwrap().plan(&p1.problem, None).unwrap();

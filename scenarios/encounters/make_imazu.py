@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes one scenario file per Imazu-style encounter case of ../../../shared/data/encounters/imazu.json.
+"""Writes one scenario file per Imazu-style encounter case of ../../data/encounters/imazu.json.
 
 Scaling (the data's README suggests it for a WAM-V-class USV): D = 300 m, U = 3 m/s, so the own ship
 runs from (0, -300) to (0, 300) in 200 s on course 000 and every target, 6 x 3 m (R = 9 m with
@@ -14,12 +14,12 @@ import sys
 
 D, U = 300.0, 3.0
 here = os.path.dirname(os.path.abspath(__file__))
-src = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "../../../shared/data/encounters/imazu.json")
+src = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "../../data/encounters/imazu.json")
 cases = json.load(open(src))["cases"]
 for case in cases:
     own = case["own"]
     lines = [
-        f"# Imazu-style encounter case {case['id']} (shared/data/encounters/imazu.json), scaled D = {D:.0f} m,",
+        f"# Imazu-style encounter case {case['id']} (data/encounters/imazu.json), scaled D = {D:.0f} m,",
         f"# U = {U:.0f} m/s: made by make_imazu.py, do not edit. Targets 6 x 3 m (R = 9 m).",
         f'name = "imazu-{case["id"]:02d}"',
         "",

@@ -1,11 +1,11 @@
-//! The AIS decoder against the real sentences and decoded values in `../shared/data/ais/`.
+//! The AIS decoder against the real sentences and decoded values in `data/ais/`.
 
 use proptest::prelude::*;
 use serde_json::Value;
 use sim::ais::{AisDecoder, AisMessage, LocalFrame, TargetTable};
 
 fn samples() -> Vec<Value> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/data/ais/samples.json");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/ais/samples.json");
     let v: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     v["samples"].as_array().unwrap().clone()
 }

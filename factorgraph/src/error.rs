@@ -20,9 +20,10 @@ pub enum Error {
     /// A number that must be finite is NaN or infinite.
     #[error("{0} is not finite")]
     NonFinite(String),
-    /// A noise model was given a sigma, a precision or a robust threshold that is not positive.
-    #[error("noise model: {what} must be positive and finite, got {value}")]
-    NonPositive { what: String, value: f64 },
+    /// A number (a sigma, a precision, a robust threshold, an optimiser parameter) is outside the
+    /// range where it is allowed; `allowed` states that range.
+    #[error("{what} = {value} is outside the allowed range {allowed}")]
+    OutOfRange { what: String, value: f64, allowed: String },
     /// A covariance or information matrix that should be symmetric positive definite is not.
     #[error("noise model: the {0} matrix is not symmetric positive definite")]
     NotPositiveDefinite(&'static str),
@@ -35,6 +36,9 @@ pub enum Error {
     /// The linear system is singular or indefinite (the pivot names the variable it failed at).
     #[error("the linear system is not positive definite at variable {key} (is it constrained?)")]
     IndefiniteSystem { key: Key },
+    /// The objective became NaN or infinite during an optimisation and no step could avoid it.
+    #[error("the optimisation diverged: {0}")]
+    Diverged(String),
     /// The optimiser was given an empty graph or a graph whose keys the ordering does not know.
     #[error("invalid problem: {0}")]
     InvalidProblem(String),

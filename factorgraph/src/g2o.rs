@@ -30,6 +30,9 @@ pub struct PoseGraph2 {
     pub vertices: Vec<(u64, Pose2)>,
     /// Every `EDGE_SE2`, in file order.
     pub edges: Vec<Edge2>,
+    /// What the reader noticed but could read anyway (a last line without a line end: the file
+    /// may have been cut short).
+    pub warnings: Vec<String>,
 }
 
 /// The key of g2o vertex `id`: `x{id}`.
@@ -46,9 +49,20 @@ fn parse_f(tok: Option<&str>, line: usize, what: &str) -> Result<f64, Error> {
     Ok(v)
 }
 
+/// The largest vertex id: keys hold an index of 56 bits beside their symbol (see [`Key`]), so a
+/// larger id would alias a smaller one.
+pub const MAX_VERTEX_ID: u64 = (1 << 56) - 1;
+
 fn parse_id(tok: Option<&str>, line: usize, what: &str) -> Result<u64, Error> {
     let t = tok.ok_or_else(|| Error::G2o { line, message: format!("missing {what}") })?;
-    t.parse().map_err(|_| Error::G2o { line, message: format!("{what} '{t}' is not a vertex id") })
+    let id: u64 = t.parse().map_err(|_| Error::G2o { line, message: format!("{what} '{t}' is not a vertex id") })?;
+    if id > MAX_VERTEX_ID {
+        return Err(Error::G2o {
+            line,
+            message: format!("{what} {id} is too large: vertex ids are 0 to {MAX_VERTEX_ID} (2^56 - 1)"),
+        });
+    }
+    Ok(id)
 }
 
 impl PoseGraph2 {
@@ -111,6 +125,10 @@ impl PoseGraph2 {
             if let Some(extra) = t.next() {
                 return Err(Error::G2o { line, message: format!("unexpected extra field '{extra}'") });
             }
+        }
+        if !text.is_empty() && !text.ends_with('\n') {
+            let last = text.lines().count();
+            g.warnings.push(format!("line {last} has no line end: the file may have been cut short"));
         }
         for (i, e) in g.edges.iter().enumerate() {
             for id in [e.from, e.to] {

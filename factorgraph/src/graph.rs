@@ -110,7 +110,7 @@ impl FactorGraph {
         for (i, f) in self.factors.iter().enumerate() {
             total += factor_loss(i, f.as_ref(), values, &mut e[..f.residual_dim()])?;
         }
-        Ok(total)
+        finite_total(total)
     }
 
     /// The whitened sparse linearisation at `values`, variables in ascending key order.
@@ -154,7 +154,26 @@ pub(crate) fn factor_loss(index: usize, f: &dyn Factor, values: &Values, e: &mut
     f.evaluate(values, e, None)?;
     check_finite(index, f, e, &[])?;
     f.noise_model().whiten(e);
-    Ok(f.noise_model().loss(e))
+    check_loss(index, f, f.noise_model().loss(e))
+}
+
+/// The sum of finite factor losses, unless it overflows.
+pub(crate) fn finite_total(total: f64) -> Result<f64, Error> {
+    if total.is_finite() {
+        Ok(total)
+    } else {
+        Err(Error::NonFinite("the total error (a sum of finite factor losses that overflows)".into()))
+    }
+}
+
+/// `loss` if it is finite, else an error naming the factor (a finite error whose whitened square
+/// overflows: a huge residual under a small sigma).
+pub(crate) fn check_loss(index: usize, f: &dyn Factor, loss: f64) -> Result<f64, Error> {
+    if loss.is_finite() {
+        return Ok(loss);
+    }
+    let keys: Vec<String> = f.keys().iter().map(|k| k.to_string()).collect();
+    Err(Error::NonFinite(format!("the loss ({loss}) of factor {index} ({} on {})", f.name(), keys.join(", "))))
 }
 
 /// An error naming the factor if its error or Jacobian holds NaN or infinity.

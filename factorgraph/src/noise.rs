@@ -12,12 +12,16 @@ use crate::Error;
 /// An M-estimator: its loss `ρ(r)` of the whitened error norm `r` and its IRLS weight
 /// `w(r) = ρ'(r)/r` (GTSAM's formulas).
 ///
+/// The parameter is a threshold in whitened units (standard deviations); [`NoiseModel::robust`]
+/// accepts it within [`RobustKernel::PARAMETER_RANGE`].
+///
 /// ```
 /// use factorgraph::RobustKernel;
 /// let h = RobustKernel::Huber(1.0);
 /// assert_eq!(h.weight(0.5), 1.0);
 /// assert_eq!(h.weight(4.0), 0.25);
 /// assert_eq!(h.loss(4.0), 3.5); // k (|r| − k/2)
+/// assert!(RobustKernel::Cauchy(1e-300).validate().is_err());
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RobustKernel {
@@ -32,6 +36,11 @@ pub enum RobustKernel {
 }
 
 impl RobustKernel {
+    /// The thresholds a kernel accepts, in whitened units: below 1e-6 or above 1e6 the kernels'
+    /// squares and quotients leave the range of `f64` for ordinary residuals (Cauchy at 1e-300
+    /// gives `0 · ln ∞`), and no practical kernel is tuned so far from one standard deviation.
+    pub const PARAMETER_RANGE: (f64, f64) = (1e-6, 1e6);
+
     fn param(&self) -> f64 {
         match *self {
             RobustKernel::Huber(k)
@@ -39,6 +48,12 @@ impl RobustKernel {
             | RobustKernel::Tukey(k)
             | RobustKernel::GemanMcClure(k) => k,
         }
+    }
+
+    /// Checks the parameter against [`PARAMETER_RANGE`](RobustKernel::PARAMETER_RANGE).
+    pub fn validate(&self) -> Result<(), Error> {
+        in_range(|| format!("the parameter of robust kernel {self:?}"), self.param(), Self::PARAMETER_RANGE)?;
+        Ok(())
     }
 
     /// The loss `ρ(r)`.
@@ -52,7 +67,7 @@ impl RobustKernel {
                     k * (r.abs() - 0.5 * k)
                 }
             }
-            RobustKernel::Cauchy(k) => 0.5 * k * k * (1.0 + r2 / (k * k)).ln(),
+            RobustKernel::Cauchy(k) => 0.5 * k * k * (r2 / (k * k)).ln_1p(),
             RobustKernel::Tukey(c) => {
                 let c2 = c * c;
                 if r.abs() <= c {
@@ -90,15 +105,16 @@ impl RobustKernel {
                 }
             }
             RobustKernel::GemanMcClure(c) => {
-                let c2 = c * c;
-                let d = c2 + r2;
-                c2 * c2 / (d * d)
+                // c⁴/(c² + r²)² written as a square of a ratio, which cannot overflow
+                let q = c * c / (c * c + r2);
+                q * q
             }
         }
     }
 }
 
-/// How a factor's error is weighted. Construct with the checked constructors below.
+/// How a factor's error is weighted. Built only by the checked constructors below, so every model
+/// holds positive, finite weights within [`NoiseModel::SIGMA_RANGE`].
 ///
 /// ```
 /// use factorgraph::{NoiseModel, RobustKernel};
@@ -110,10 +126,16 @@ impl RobustKernel {
 /// let robust = NoiseModel::robust(RobustKernel::Cauchy(1.0), NoiseModel::isotropic(2, 0.5)?)?;
 /// assert_eq!(robust.dim(), 2);
 /// assert!(NoiseModel::isotropic(2, -1.0).is_err());
+/// assert!(NoiseModel::isotropic(2, 1e-300).is_err()); // outside SIGMA_RANGE
 /// # Ok::<(), factorgraph::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
-pub enum NoiseModel {
+pub struct NoiseModel {
+    kind: Kind,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Kind {
     /// Unit covariance.
     Unit { dim: usize },
     /// `σ² I`.
@@ -122,49 +144,67 @@ pub enum NoiseModel {
     Diagonal { inv_sigmas: DVector<f64> },
     /// A full covariance, held as the upper-triangular square-root information `R` (`RᵀR = Σ⁻¹`).
     Gaussian { sqrt_info: DMatrix<f64> },
-    /// A robust kernel on top of a base model.
+    /// A robust kernel on top of a base model (itself not robust).
     Robust { base: Box<NoiseModel>, kernel: RobustKernel },
 }
 
-fn positive(what: impl FnOnce() -> String, v: f64) -> Result<f64, Error> {
-    if v.is_finite() && v > 0.0 { Ok(v) } else { Err(Error::NonPositive { what: what(), value: v }) }
+/// `v` if it lies in `[lo, hi]` (so also finite), else an error naming `what` and the range.
+pub(crate) fn in_range(what: impl FnOnce() -> String, v: f64, (lo, hi): (f64, f64)) -> Result<f64, Error> {
+    if v >= lo && v <= hi {
+        Ok(v)
+    } else {
+        let hi = if hi == f64::MAX { "any finite value".to_string() } else { number(hi) };
+        Err(Error::OutOfRange { what: what(), value: v, allowed: format!("[{}, {hi}]", number(lo)) })
+    }
+}
+
+/// A number as people write it: plain near one, in exponent form far from it.
+pub(crate) fn number(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e6).contains(&v.abs()) { format!("{v}") } else { format!("{v:e}") }
 }
 
 impl NoiseModel {
+    /// The standard deviations a model accepts (for full matrices: the inverse of every diagonal
+    /// entry of the square-root information). Outside it the whitened errors of ordinary residuals
+    /// overflow (σ = 1e-300 turns a 1 m error into 1e300 and its square into ∞) or carry no
+    /// information at all.
+    pub const SIGMA_RANGE: (f64, f64) = (1e-10, 1e10);
+
     /// Unit covariance of dimension `dim`.
     pub fn unit(dim: usize) -> NoiseModel {
-        NoiseModel::Unit { dim }
+        NoiseModel { kind: Kind::Unit { dim } }
     }
 
     /// Isotropic: every component has standard deviation `sigma`.
     pub fn isotropic(dim: usize, sigma: f64) -> Result<NoiseModel, Error> {
-        let s = positive(|| "isotropic sigma".into(), sigma)?;
-        Ok(NoiseModel::Isotropic { dim, inv_sigma: 1.0 / s })
+        let s = in_range(|| "noise model: isotropic sigma".into(), sigma, Self::SIGMA_RANGE)?;
+        Ok(NoiseModel { kind: Kind::Isotropic { dim, inv_sigma: 1.0 / s } })
     }
 
     /// Diagonal with the given standard deviations.
     pub fn diagonal(sigmas: &[f64]) -> Result<NoiseModel, Error> {
         let mut inv = DVector::zeros(sigmas.len());
         for (i, &s) in sigmas.iter().enumerate() {
-            inv[i] = 1.0 / positive(|| format!("sigma {i}"), s)?;
+            inv[i] = 1.0 / in_range(|| format!("noise model: sigma {i}"), s, Self::SIGMA_RANGE)?;
         }
-        Ok(NoiseModel::Diagonal { inv_sigmas: inv })
+        Ok(NoiseModel { kind: Kind::Diagonal { inv_sigmas: inv } })
     }
 
     /// Diagonal with the given precisions (inverse variances), as in g2o's diagonal information.
     pub fn diagonal_precisions(precisions: &[f64]) -> Result<NoiseModel, Error> {
+        let (lo, hi) = Self::SIGMA_RANGE;
         let mut inv = DVector::zeros(precisions.len());
         for (i, &p) in precisions.iter().enumerate() {
-            inv[i] = positive(|| format!("precision {i}"), p)?.sqrt();
+            inv[i] = in_range(|| format!("noise model: precision {i}"), p, (1.0 / (hi * hi), 1.0 / (lo * lo)))?.sqrt();
         }
-        Ok(NoiseModel::Diagonal { inv_sigmas: inv })
+        Ok(NoiseModel { kind: Kind::Diagonal { inv_sigmas: inv } })
     }
 
     /// A full Gaussian from its information matrix `Σ⁻¹` (symmetric positive definite).
     pub fn from_information(information: DMatrix<f64>) -> Result<NoiseModel, Error> {
         check_square_finite(&information, "information")?;
         let chol = information.cholesky().ok_or(Error::NotPositiveDefinite("information"))?;
-        Ok(NoiseModel::Gaussian { sqrt_info: chol.l().transpose() })
+        Self::from_sqrt_info(chol.l().transpose(), "information")
     }
 
     /// A full Gaussian from its covariance `Σ` (symmetric positive definite).
@@ -173,23 +213,51 @@ impl NoiseModel {
         let chol = covariance.cholesky().ok_or(Error::NotPositiveDefinite("covariance"))?;
         let info = chol.inverse();
         let info = (&info + info.transpose()) * 0.5;
+        if !info.iter().all(|v| v.is_finite()) {
+            return Err(Error::NonFinite("the inverse of the covariance matrix".into()));
+        }
         let c2 = info.cholesky().ok_or(Error::NotPositiveDefinite("covariance"))?;
-        Ok(NoiseModel::Gaussian { sqrt_info: c2.l().transpose() })
+        Self::from_sqrt_info(c2.l().transpose(), "covariance")
     }
 
-    /// A robust kernel applied on top of `base`; the kernel's parameter must be positive.
+    fn from_sqrt_info(sqrt_info: DMatrix<f64>, what: &'static str) -> Result<NoiseModel, Error> {
+        let (lo, hi) = Self::SIGMA_RANGE;
+        for i in 0..sqrt_info.nrows() {
+            // R's diagonal is the inverse of each component's conditional standard deviation
+            in_range(
+                || format!("noise model: the {what} matrix's square-root information entry ({i}, {i})"),
+                sqrt_info[(i, i)],
+                (1.0 / hi, 1.0 / lo),
+            )?;
+        }
+        Ok(NoiseModel { kind: Kind::Gaussian { sqrt_info } })
+    }
+
+    /// A robust kernel applied on top of `base` (not itself robust); the kernel's parameter must be
+    /// within [`RobustKernel::PARAMETER_RANGE`].
     pub fn robust(kernel: RobustKernel, base: NoiseModel) -> Result<NoiseModel, Error> {
-        positive(|| format!("robust kernel parameter of {kernel:?}"), kernel.param())?;
-        Ok(NoiseModel::Robust { base: Box::new(base), kernel })
+        kernel.validate()?;
+        if base.is_robust() {
+            return Err(Error::InvalidProblem("a robust noise model cannot wrap another robust model".into()));
+        }
+        Ok(NoiseModel { kind: Kind::Robust { base: Box::new(base), kernel } })
+    }
+
+    /// The robust kernel, if any.
+    pub fn kernel(&self) -> Option<RobustKernel> {
+        match &self.kind {
+            Kind::Robust { kernel, .. } => Some(*kernel),
+            _ => None,
+        }
     }
 
     /// Dimension of the error it weighs.
     pub fn dim(&self) -> usize {
-        match self {
-            NoiseModel::Unit { dim } | NoiseModel::Isotropic { dim, .. } => *dim,
-            NoiseModel::Diagonal { inv_sigmas } => inv_sigmas.len(),
-            NoiseModel::Gaussian { sqrt_info } => sqrt_info.nrows(),
-            NoiseModel::Robust { base, .. } => base.dim(),
+        match &self.kind {
+            Kind::Unit { dim } | Kind::Isotropic { dim, .. } => *dim,
+            Kind::Diagonal { inv_sigmas } => inv_sigmas.len(),
+            Kind::Gaussian { sqrt_info } => sqrt_info.nrows(),
+            Kind::Robust { base, .. } => base.dim(),
         }
     }
 
@@ -204,16 +272,16 @@ impl NoiseModel {
         if m == 0 {
             return;
         }
-        match self {
-            NoiseModel::Unit { .. } => {}
-            NoiseModel::Isotropic { inv_sigma, .. } => data.iter_mut().for_each(|x| *x *= inv_sigma),
-            NoiseModel::Diagonal { inv_sigmas } => {
+        match &self.kind {
+            Kind::Unit { .. } => {}
+            Kind::Isotropic { inv_sigma, .. } => data.iter_mut().for_each(|x| *x *= inv_sigma),
+            Kind::Diagonal { inv_sigmas } => {
                 let w = inv_sigmas.as_slice();
                 for col in data.chunks_exact_mut(m) {
                     col.iter_mut().zip(w).for_each(|(x, s)| *x *= s);
                 }
             }
-            NoiseModel::Gaussian { sqrt_info } => {
+            Kind::Gaussian { sqrt_info } => {
                 // R is upper triangular: row i uses v[i..], so ascending rows can overwrite in place.
                 // Column-major storage: R[i, j] = r[i + j m].
                 let r = sqrt_info.as_slice();
@@ -227,7 +295,7 @@ impl NoiseModel {
                     }
                 }
             }
-            NoiseModel::Robust { base, .. } => base.whiten_columns(data, m),
+            Kind::Robust { base, .. } => base.whiten_columns(data, m),
         }
     }
 
@@ -241,14 +309,14 @@ impl NoiseModel {
     /// # Ok::<(), factorgraph::Error>(())
     /// ```
     pub fn is_robust(&self) -> bool {
-        matches!(self, NoiseModel::Robust { .. })
+        matches!(self.kind, Kind::Robust { .. })
     }
 
     /// `½‖w‖²`, or `ρ(‖w‖)` for a robust model, of an already whitened error `w`.
     pub fn loss(&self, whitened: &[f64]) -> f64 {
         let sq: f64 = whitened.iter().map(|x| x * x).sum();
-        match self {
-            NoiseModel::Robust { kernel, .. } => kernel.loss(sq.sqrt()),
+        match &self.kind {
+            Kind::Robust { kernel, .. } => kernel.loss(sq.sqrt()),
             _ => 0.5 * sq,
         }
     }
@@ -259,7 +327,7 @@ impl NoiseModel {
         self.whiten(error);
         self.whiten_columns(jacobian, error.len());
         let loss = self.loss(error);
-        if let NoiseModel::Robust { kernel, .. } = self {
+        if let Kind::Robust { kernel, .. } = &self.kind {
             let r = error.iter().map(|x| x * x).sum::<f64>().sqrt();
             let sw = kernel.weight(r).sqrt();
             error.iter_mut().for_each(|x| *x *= sw);
@@ -312,7 +380,7 @@ mod tests {
 
     #[test]
     fn bad_noise_is_an_error() {
-        assert!(matches!(NoiseModel::diagonal(&[1.0, 0.0]), Err(Error::NonPositive { .. })));
+        assert!(matches!(NoiseModel::diagonal(&[1.0, 0.0]), Err(Error::OutOfRange { .. })));
         assert!(NoiseModel::diagonal(&[f64::NAN]).is_err());
         let indefinite = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
         assert_eq!(NoiseModel::from_covariance(indefinite), Err(Error::NotPositiveDefinite("covariance")));

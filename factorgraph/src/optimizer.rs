@@ -7,9 +7,10 @@
 
 use std::time::{Duration, Instant};
 
-use crate::graph::{check_finite, factor_loss};
+use crate::graph::{check_finite, check_loss, factor_loss, finite_total};
 use crate::jacobian::{JacobianCheck, check_jacobians_with};
 use crate::linear::{HessianPattern, Ordering, SparseCholesky};
+use crate::noise::in_range;
 use crate::{Error, Factor, FactorGraph, Key, Values};
 
 /// Why an optimisation stopped.
@@ -197,7 +198,7 @@ impl Workspace {
         for (i, f) in graph.factors().iter().enumerate() {
             total += factor_loss(i, f.as_ref(), values, &mut self.e[..self.factor_rows[i]])?;
         }
-        Ok(total)
+        finite_total(total)
     }
 
     /// Assembles `H = AᵀA` and `g = Aᵀb` at `values`; returns the error there.
@@ -232,7 +233,7 @@ impl Workspace {
             jac.fill(0.0);
             f.evaluate(values, e, Some(jac))?;
             check_finite(i, f.as_ref(), e, jac)?;
-            total += f.noise_model().whiten_system(e, jac);
+            total += check_loss(i, f.as_ref(), f.noise_model().whiten_system(e, jac))?;
             if let Some(at) = self.constant_at[i] {
                 self.constant_jac[at..at + m * n].copy_from_slice(jac);
                 self.pattern.scatter(i, m, e, jac, &mut self.constant_h, &mut self.g);
@@ -247,7 +248,7 @@ impl Workspace {
             self.h.iter_mut().zip(&self.constant_h).for_each(|(h, c)| *h += c);
             self.constants_cached = true;
         }
-        Ok(total)
+        finite_total(total)
     }
 
     /// Exchanges the linearisation with the trial one (see [`LevenbergMarquardt::optimize`]).
@@ -331,6 +332,23 @@ fn check_convergence(rel: f64, abs: f64, err_tol: f64, current: f64, new: f64) -
     None
 }
 
+/// `v` must lie in `[lo, hi]` (so be finite); the error names the parameter.
+fn param(owner: &str, name: &str, v: f64, range: (f64, f64)) -> Result<(), Error> {
+    in_range(|| format!("{owner}.{name}"), v, range).map(|_| ())
+}
+
+/// The tolerances shared by both optimisers: finite and not negative.
+fn check_tolerances(owner: &str, rel: f64, abs: f64, err: f64) -> Result<(), Error> {
+    for (name, v) in [("relative_error_tol", rel), ("absolute_error_tol", abs), ("error_tol", err)] {
+        param(owner, name, v, (0.0, f64::MAX))?;
+    }
+    Ok(())
+}
+
+/// Most linear solves Levenberg-Marquardt tries at one linearisation before it gives up (as if
+/// lambda had reached its upper bound): a guard, far above what valid parameters can reach.
+const MAX_TRIALS_PER_ITERATION: usize = 10_000;
+
 fn prepare<'a>(
     slot: &'a mut Option<Workspace>,
     graph: &FactorGraph,
@@ -364,6 +382,20 @@ pub struct GaussNewtonParams {
     pub error_tol: f64,
     /// Check every factor's Jacobian numerically at the first linearisation.
     pub check_jacobians: Option<JacobianCheck>,
+}
+
+impl GaussNewtonParams {
+    /// Checks every parameter; the error names it, its value and the allowed range.
+    ///
+    /// ```
+    /// use factorgraph::GaussNewtonParams;
+    /// assert!(GaussNewtonParams::default().validate().is_ok());
+    /// let bad = GaussNewtonParams { relative_error_tol: f64::NAN, ..Default::default() };
+    /// assert!(bad.validate().unwrap_err().to_string().contains("relative_error_tol"));
+    /// ```
+    pub fn validate(&self) -> Result<(), Error> {
+        check_tolerances("GaussNewtonParams", self.relative_error_tol, self.absolute_error_tol, self.error_tol)
+    }
 }
 
 impl Default for GaussNewtonParams {
@@ -419,6 +451,7 @@ impl GaussNewton {
     pub fn optimize(&mut self, graph: &FactorGraph, initial: &Values) -> Result<Solution, Error> {
         let start = Instant::now();
         let p = self.params;
+        p.validate()?;
         let (ws, symbolic, symbolic_reused) = prepare(&mut self.workspace, graph, initial)?;
         let mut times = PhaseTimes { symbolic, ..Default::default() };
         let offsets = initial.offsets(|k| ws.ordering.offset(k));
@@ -455,9 +488,13 @@ impl GaussNewton {
             let t = Instant::now();
             // a Jacobian that is not finite where the error is still ends the run at the next
             // step, not at this one (which may be the last)
+            let diverged = |e: Error| match e {
+                Error::NonFinite(what) => Error::Diverged(format!("Gauss-Newton step {}: {what}", iterations + 1)),
+                other => other,
+            };
             let new_error;
             (new_error, linearized) = match ws.relinearize(graph, &candidate) {
-                Err(Error::NonFinite(_)) => (ws.error(graph, &candidate)?, false),
+                Err(Error::NonFinite(_)) => (ws.error(graph, &candidate).map_err(diverged)?, false),
                 other => (other?, true),
             };
             times.linearize += t.elapsed();
@@ -535,6 +572,45 @@ pub struct LevenbergMarquardtParams {
     pub linearize_trials: bool,
 }
 
+impl LevenbergMarquardtParams {
+    /// Checks every parameter; the error names it, its value and the allowed range. Lambda must
+    /// start positive and below its upper bound and grow by a factor above one on a rejected step,
+    /// or the search for an acceptable step would never end (λ = 0 stays 0 however often it is
+    /// multiplied).
+    ///
+    /// ```
+    /// use factorgraph::LevenbergMarquardtParams;
+    /// assert!(LevenbergMarquardtParams::default().validate().is_ok());
+    /// let bad = LevenbergMarquardtParams { lambda_initial: 0.0, ..Default::default() };
+    /// let e = bad.validate().unwrap_err().to_string();
+    /// assert!(e.contains("lambda_initial = 0") && e.contains("allowed range"), "{e}");
+    /// ```
+    pub fn validate(&self) -> Result<(), Error> {
+        let o = "LevenbergMarquardtParams";
+        check_tolerances(o, self.relative_error_tol, self.absolute_error_tol, self.error_tol)?;
+        param(o, "lambda_upper_bound", self.lambda_upper_bound, (f64::MIN_POSITIVE, 1e300))?;
+        param(o, "lambda_initial", self.lambda_initial, (f64::MIN_POSITIVE, self.lambda_upper_bound))?;
+        param(o, "lambda_lower_bound", self.lambda_lower_bound, (0.0, self.lambda_initial))?;
+        if !(self.lambda_factor > 1.0 && self.lambda_factor <= 1e6) {
+            return Err(Error::OutOfRange {
+                what: format!("{o}.lambda_factor"),
+                value: self.lambda_factor,
+                allowed: "(1, 1e6]".into(),
+            });
+        }
+        if !(self.min_model_fidelity >= 0.0 && self.min_model_fidelity < 1.0) {
+            return Err(Error::OutOfRange {
+                what: format!("{o}.min_model_fidelity"),
+                value: self.min_model_fidelity,
+                allowed: "[0, 1)".into(),
+            });
+        }
+        param(o, "max_diagonal", self.max_diagonal, (f64::MIN_POSITIVE, f64::MAX))?;
+        param(o, "min_diagonal", self.min_diagonal, (f64::MIN_POSITIVE, self.max_diagonal))?;
+        Ok(())
+    }
+}
+
 impl Default for LevenbergMarquardtParams {
     fn default() -> Self {
         LevenbergMarquardtParams {
@@ -595,6 +671,7 @@ impl LevenbergMarquardt {
     pub fn optimize(&mut self, graph: &FactorGraph, initial: &Values) -> Result<Solution, Error> {
         let start = Instant::now();
         let p = self.params;
+        p.validate()?;
         let (ws, symbolic, symbolic_reused) = prepare(&mut self.workspace, graph, initial)?;
         let mut times = PhaseTimes { symbolic, ..Default::default() };
         let offsets = initial.offsets(|k| ws.ordering.offset(k));
@@ -629,7 +706,9 @@ impl LevenbergMarquardt {
             linearized = false;
             let mut gave_up = false;
             let previous = error;
+            let mut trials = 0;
             loop {
+                trials += 1;
                 let t = Instant::now();
                 let solved = ws.solve_damped(lambda, diagonal).is_ok();
                 times.solve += t.elapsed();
@@ -701,7 +780,8 @@ impl LevenbergMarquardt {
                     if p.use_fixed_lambda_factor {
                         lambda /= p.lambda_factor;
                     }
-                    lambda = lambda.max(p.lambda_lower_bound);
+                    // never 0 (a zero lambda cannot grow again): at least the smallest normal f64
+                    lambda = lambda.max(p.lambda_lower_bound).max(f64::MIN_POSITIVE);
                     break;
                 }
                 if stop_searching {
@@ -713,7 +793,7 @@ impl LevenbergMarquardt {
                     lambda *= nielsen_factor;
                     nielsen_factor *= 2.0;
                 }
-                if lambda >= p.lambda_upper_bound {
+                if lambda >= p.lambda_upper_bound || trials >= MAX_TRIALS_PER_ITERATION {
                     gave_up = true;
                     break;
                 }

@@ -104,17 +104,17 @@ pub fn chain_problem(n: u64) -> (FactorGraph, Values) {
     let step = Vector4::new(1.0, 0.0, 0.0, 0.0);
     let fixed = |r: Result<(), crate::Error>| r.expect("fixed, valid problem"); // ok: constants
     fixed(g.add(
-        PriorFactor::new(X(0), Vector4::zeros(), NoiseModel::Isotropic { dim: 4, inv_sigma: 1e3 }).expect("prior"), // ok: constants
+        PriorFactor::new(X(0), Vector4::zeros(), NoiseModel::isotropic(4, 1e-3).expect("sigma")).expect("prior"), // ok: constants
     ));
     for i in 0..n {
         let guess = Vector4::new(i as f64, 0.3 * (i as f64 * 0.1).sin(), 1.0, 0.0);
         fixed(v.insert(X(i), guess));
         if i + 1 < n {
-            let f = BetweenFactor::new(X(i), X(i + 1), step, NoiseModel::Isotropic { dim: 4, inv_sigma: 10.0 });
+            let f = BetweenFactor::new(X(i), X(i + 1), step, NoiseModel::isotropic(4, 0.1).expect("sigma"));
             fixed(g.add(f.expect("between"))); // ok: constants
         }
         let ring = Ring { centre: [i as f64, 2.0], radius: 1.5 };
-        fixed(g.add(Factor1::new([X(i)], NoiseModel::Isotropic { dim: 1, inv_sigma: 2.0 }, ring).expect("ring"))); // ok: constants
+        fixed(g.add(Factor1::new([X(i)], NoiseModel::isotropic(1, 0.5).expect("sigma"), ring).expect("ring"))); // ok: constants
     }
     (g, v)
 }

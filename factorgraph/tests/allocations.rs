@@ -37,10 +37,10 @@ fn no_allocation_inside_the_iteration_loop() {
     assert!(lm_iters >= 3, "too few iterations to measure: {lm_iters}");
     assert!(lm_diffs.iter().all(|&d| d == 0), "LM allocations per iteration: {lm_diffs:?}");
     let (gn_diffs, gn_iters) = allocations_between_callbacks(|counts| {
-        // negative tolerances: never converged, so all `max_iterations` run
+        // zero tolerances: converged only when the error stops changing
         let params = factorgraph::GaussNewtonParams {
-            relative_error_tol: -1.0,
-            absolute_error_tol: -1.0,
+            relative_error_tol: 0.0,
+            absolute_error_tol: 0.0,
             max_iterations: 6,
             ..Default::default()
         };

@@ -80,8 +80,8 @@ fn dimension_mismatches_are_errors() {
 
 #[test]
 fn bad_noise_parameters_are_errors() {
-    assert!(matches!(NoiseModel::isotropic(3, 0.0), Err(Error::NonPositive { .. })));
-    assert!(matches!(NoiseModel::diagonal(&[1.0, -2.0]), Err(Error::NonPositive { .. })));
+    assert!(matches!(NoiseModel::isotropic(3, 0.0), Err(Error::OutOfRange { .. })));
+    assert!(matches!(NoiseModel::diagonal(&[1.0, -2.0]), Err(Error::OutOfRange { .. })));
     let not_pd = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1.0]);
     assert_eq!(NoiseModel::from_covariance(not_pd.clone()).unwrap_err(), Error::NotPositiveDefinite("covariance"));
     assert_eq!(NoiseModel::from_information(not_pd).unwrap_err(), Error::NotPositiveDefinite("information"));

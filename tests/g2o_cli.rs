@@ -8,8 +8,8 @@ fn data(name: &str) -> PathBuf {
 }
 
 fn reference() -> serde_json::Value {
-    let text = std::fs::read_to_string(data("reference.json"))
-        .expect("data/posegraph/reference.json ships with the project");
+    let text =
+        std::fs::read_to_string(data("reference.json")).expect("data/posegraph/reference.json ships with the project");
     serde_json::from_str(&text).expect("reference.json parses")
 }
 

@@ -22,7 +22,7 @@ pub enum Error {
     NonFinite(String),
     /// A number (a sigma, a precision, a robust threshold, an optimiser parameter) is outside the
     /// range where it is allowed; `allowed` states that range.
-    #[error("{what} = {value} is outside the allowed range {allowed}")]
+    #[error("{what} = {} is outside the allowed range {allowed}", crate::noise::number(*value))]
     OutOfRange { what: String, value: f64, allowed: String },
     /// A covariance or information matrix that should be symmetric positive definite is not.
     #[error("noise model: the {0} matrix is not symmetric positive definite")]

@@ -158,8 +158,14 @@ pub(crate) fn in_range(what: impl FnOnce() -> String, v: f64, (lo, hi): (f64, f6
     }
 }
 
-/// A number as people write it: plain near one, in exponent form far from it.
-pub(crate) fn number(v: f64) -> String {
+/// A number as people write it: plain near one, in exponent form far from it (as the errors of
+/// this crate print them).
+///
+/// ```
+/// assert_eq!(factorgraph::noise::number(1e308), "1e308");
+/// assert_eq!(factorgraph::noise::number(0.25), "0.25");
+/// ```
+pub fn number(v: f64) -> String {
     if v == 0.0 || (1e-4..1e6).contains(&v.abs()) { format!("{v}") } else { format!("{v:e}") }
 }
 

@@ -588,8 +588,19 @@ impl LevenbergMarquardtParams {
     pub fn validate(&self) -> Result<(), Error> {
         let o = "LevenbergMarquardtParams";
         check_tolerances(o, self.relative_error_tol, self.absolute_error_tol, self.error_tol)?;
-        param(o, "lambda_upper_bound", self.lambda_upper_bound, (f64::MIN_POSITIVE, 1e300))?;
-        param(o, "lambda_initial", self.lambda_initial, (f64::MIN_POSITIVE, self.lambda_upper_bound))?;
+        let positive_up_to = |name: &str, v: f64, hi: f64| {
+            if v > 0.0 && v <= hi {
+                Ok(())
+            } else {
+                Err(Error::OutOfRange {
+                    what: format!("{o}.{name}"),
+                    value: v,
+                    allowed: format!("(0, {}]", crate::noise::number(hi)),
+                })
+            }
+        };
+        positive_up_to("lambda_upper_bound", self.lambda_upper_bound, 1e300)?;
+        positive_up_to("lambda_initial", self.lambda_initial, self.lambda_upper_bound)?;
         param(o, "lambda_lower_bound", self.lambda_lower_bound, (0.0, self.lambda_initial))?;
         if !(self.lambda_factor > 1.0 && self.lambda_factor <= 1e6) {
             return Err(Error::OutOfRange {
@@ -605,8 +616,8 @@ impl LevenbergMarquardtParams {
                 allowed: "[0, 1)".into(),
             });
         }
-        param(o, "max_diagonal", self.max_diagonal, (f64::MIN_POSITIVE, f64::MAX))?;
-        param(o, "min_diagonal", self.min_diagonal, (f64::MIN_POSITIVE, self.max_diagonal))?;
+        positive_up_to("max_diagonal", self.max_diagonal, f64::MAX)?;
+        positive_up_to("min_diagonal", self.min_diagonal, self.max_diagonal)?;
         Ok(())
     }
 }

@@ -93,28 +93,24 @@ pub struct Target {
 }
 
 impl Target {
-    /// Checks the numbers; the error names the field under `prefix`.
+    /// Checks the numbers against [`limits`](crate::limits); the error names the field under
+    /// `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<(), Error> {
+        use crate::limits::{self, check};
         let f = |n: &str| format!("{prefix}.{n}");
-        for (name, v) in [
-            ("x_m", self.position.x),
-            ("y_m", self.position.y),
-            ("speed_mps", self.speed_mps),
-            ("course_deg", self.course_deg),
-        ] {
-            if !v.is_finite() {
-                return Err(Error::invalid(f(name), format!("must be finite, got {v}")));
-            }
-        }
-        if self.speed_mps < 0.0 {
-            return Err(Error::invalid(f("speed_mps"), format!("must not be negative, got {}", self.speed_mps)));
-        }
-        let parts: Vec<f64> = match self.size {
-            TargetSize::Ais { a, b, c, d } => vec![a, b, c, d],
-            TargetSize::LengthWidth { length, width } => vec![length, width],
+        check(&f("x_m"), self.position.x, limits::COORDINATE_M, "m")?;
+        check(&f("y_m"), self.position.y, limits::COORDINATE_M, "m")?;
+        check(&f("speed_mps"), self.speed_mps, limits::SPEED_MPS, "m/s")?;
+        check(&f("course_deg"), self.course_deg, (-3600.0, 3600.0), "°")?;
+        let parts: Vec<(&str, f64)> = match self.size {
+            TargetSize::Ais { a, b, c, d } => vec![("ais_a_m", a), ("ais_b_m", b), ("ais_c_m", c), ("ais_d_m", d)],
+            TargetSize::LengthWidth { length, width } => vec![("length_m", length), ("width_m", width)],
         };
-        if parts.iter().any(|v| !v.is_finite() || *v < 0.0) || self.size.length_plus_width() <= 0.0 {
-            return Err(Error::invalid(f("size"), "dimensions must be finite, not negative, and not all zero"));
+        for (name, v) in parts {
+            check(&f(name), v, limits::TARGET_DIMENSION_M, "m")?;
+        }
+        if self.size.length_plus_width() <= 0.0 {
+            return Err(Error::invalid(f("size"), "the dimensions must not all be zero"));
         }
         Ok(())
     }
@@ -202,6 +198,34 @@ impl DynamicModel {
     /// Along-track variance factor `(η v + 1) a^(b v)` (eq. 19).
     pub fn stretch(&self, speed_mps: f64) -> f64 {
         (self.eta * speed_mps + 1.0) * self.a.powf(self.b * speed_mps)
+    }
+
+    /// Checks that `target`'s field under this model is representable: its safe radius at least a
+    /// millimetre and its along-track standard deviation (after the speed stretch) within the
+    /// coordinate range, so that every variance and its inverse are finite.
+    ///
+    /// ```
+    /// use planning::dynamic::{DynamicModel, Target, TargetSize};
+    /// let model = DynamicModel { a: 100.0, b: 10.0, ..Default::default() };
+    /// let t = Target { position: Default::default(), speed_mps: 150.0, course_deg: 0.0,
+    ///                  size: TargetSize::LengthWidth { length: 6.0, width: 3.0 } };
+    /// assert!(model.validate_target(&t, "targets[0]").is_err()); // 100^1500: no finite field
+    /// assert!(DynamicModel::default().validate_target(&t, "targets[0]").is_ok());
+    /// ```
+    pub fn validate_target(&self, target: &Target, prefix: &str) -> Result<(), Error> {
+        let r = self.safe_radius(target);
+        let sigma_along = r * self.stretch(target.speed_mps).sqrt();
+        if !(r >= 1e-3 && sigma_along.is_finite() && sigma_along <= crate::limits::COORDINATE_M.1) {
+            return Err(Error::invalid(
+                prefix,
+                format!(
+                    "its risk field has safe radius {r:e} m and along-track deviation {sigma_along:e} m \
+                     (ζ, η, a, b with speed {} m/s): allowed are 1e-3 m to 1e7 m",
+                    target.speed_mps
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// The risk field of `target` at time `t` seconds after the start (eq. 19–20).

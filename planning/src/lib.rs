@@ -15,6 +15,7 @@
 
 pub mod dynamic;
 pub mod interval;
+pub mod limits;
 pub mod map;
 pub mod obstacle;
 pub mod planner;

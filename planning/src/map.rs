@@ -7,7 +7,7 @@ use std::path::Path;
 
 use nalgebra::Vector2;
 
-use crate::Error;
+use crate::{Error, limits};
 
 /// A shape of land, in metres.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,20 +61,32 @@ pub struct OccupancyGrid {
 }
 
 fn check_geometry(origin: &Vector2<f64>, cell: f64, rows: usize, cols: usize) -> Result<(), Error> {
-    if !(cell.is_finite() && cell > 0.0) {
-        return Err(Error::invalid("map.cell_m", format!("the cell size must be positive and finite, got {cell}")));
-    }
-    if !origin.iter().all(|v| v.is_finite()) {
-        return Err(Error::invalid("map.origin", "the origin must be finite"));
-    }
+    limits::check("map.cell_m", cell, limits::CELL_M, "m")?;
+    limits::check("map.origin_x_m", origin.x, limits::COORDINATE_M, "m")?;
+    limits::check("map.origin_y_m", origin.y, limits::COORDINATE_M, "m")?;
     if rows < 2 || cols < 2 {
         return Err(Error::invalid("map", format!("a map needs at least 2 × 2 cells, got {cols} × {rows}")));
+    }
+    limits::check_product("map (columns × rows)", cols, rows, limits::MAX_MAP_CELLS)?;
+    for (field, o, n) in [("map.width_m", origin.x, cols), ("map.height_m", origin.y, rows)] {
+        limits::check(field, o + (n - 1) as f64 * cell, limits::COORDINATE_M, "m (the far edge)")?;
     }
     Ok(())
 }
 
+/// The cells `lo..=hi` (clamped to `0..n`) whose centres `origin + k · cell` lie in `[a, b]`.
+fn cell_span(a: f64, b: f64, origin: f64, cell: f64, n: usize) -> std::ops::Range<usize> {
+    let lo = ((a - origin) / cell).ceil().max(0.0);
+    let hi = ((b - origin) / cell).floor().min(n as f64 - 1.0);
+    if hi < lo { 0..0 } else { lo as usize..hi as usize + 1 }
+}
+
 impl OccupancyGrid {
     /// `cols × rows` cells of size `cell` with their first centre at `origin`, occupied inside `shapes`.
+    ///
+    /// Each circle and rectangle marks only the cells of its bounding box, and each polygon is
+    /// filled row by row from its edge crossings (the even-odd rule of [`Shape::contains`], exactly),
+    /// so the time is about cells + rows × polygon edges, whatever the shapes.
     pub fn from_shapes(
         origin: Vector2<f64>,
         cell: f64,
@@ -83,22 +95,75 @@ impl OccupancyGrid {
         shapes: &[Shape],
     ) -> Result<Self, Error> {
         check_geometry(&origin, cell, rows, cols)?;
+        let vertices: usize =
+            shapes.iter().map(|s| if let Shape::Polygon { points } = s { points.len() } else { 1 }).sum();
+        if vertices > limits::MAX_SHAPE_VERTICES {
+            return Err(Error::invalid(
+                "map",
+                format!("{vertices} shapes and polygon vertices: the limit is {}", limits::MAX_SHAPE_VERTICES),
+            ));
+        }
         let mut occupied = vec![false; rows * cols];
-        for r in 0..rows {
-            for c in 0..cols {
-                let p = origin + Vector2::new(c as f64, r as f64) * cell;
-                occupied[r * cols + c] = shapes.iter().any(|s| s.contains(&p));
+        let x_at = |c: usize| origin.x + c as f64 * cell;
+        let y_at = |r: usize| origin.y + r as f64 * cell;
+        let mut crossings = Vec::new();
+        for shape in shapes {
+            let (min, max) = match shape {
+                Shape::Circle { centre, radius } => (centre.add_scalar(-radius), centre.add_scalar(*radius)),
+                Shape::Rectangle { min, max } => (*min, *max),
+                Shape::Polygon { points } => points
+                    .iter()
+                    .fold((Vector2::repeat(f64::INFINITY), Vector2::repeat(f64::NEG_INFINITY)), |(lo, hi), p| {
+                        (lo.inf(p), hi.sup(p))
+                    }),
+            };
+            // one cell wider on each side than the box: a centre on its edge stays in despite rounding
+            let col_span = cell_span(min.x - cell, max.x + cell, origin.x, cell, cols);
+            for r in cell_span(min.y - cell, max.y + cell, origin.y, cell, rows) {
+                let row = &mut occupied[r * cols..(r + 1) * cols];
+                let y = y_at(r);
+                match shape {
+                    Shape::Polygon { points } => {
+                        // a cell centre is inside when an odd number of crossings lie at or left of it
+                        crossings.clear();
+                        let n = points.len();
+                        for i in 0..n {
+                            let (a, b) = (points[i], points[(i + n - 1) % n]);
+                            if (a.y > y) != (b.y > y) {
+                                crossings.push((b.x - a.x) * (y - a.y) / (b.y - a.y) + a.x);
+                            }
+                        }
+                        crossings.sort_by(f64::total_cmp);
+                        for pair in crossings.chunks_exact(2) {
+                            for c in cell_span(pair[0] - cell, pair[1] + cell, origin.x, cell, cols) {
+                                let x = x_at(c);
+                                if x >= pair[0] && x < pair[1] {
+                                    row[c] = true;
+                                }
+                            }
+                        }
+                    }
+                    _ => {
+                        for c in col_span.clone() {
+                            if !row[c] {
+                                row[c] = shape.contains(&Vector2::new(x_at(c), y));
+                            }
+                        }
+                    }
+                }
             }
         }
         Ok(OccupancyGrid { origin, cell, rows, cols, occupied })
     }
 
     /// From an image file (PNG or PGM): a pixel darker than `dark_below` (0–255 grey) is land. The
-    /// image's top row is the north edge of the map.
+    /// image's top row is the north edge of the map. An image of more than
+    /// [`limits::MAX_MAP_CELLS`] pixels is refused before it is decoded.
     pub fn from_image(path: &Path, origin: Vector2<f64>, cell: f64, dark_below: u8) -> Result<Self, Error> {
-        let img = image::open(path)
-            .map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() })?
-            .to_luma8();
+        let io = |e: &dyn std::fmt::Display| Error::Io { path: path.display().to_string(), message: e.to_string() };
+        let (w, h) = image::image_dimensions(path).map_err(|e| io(&e))?;
+        check_geometry(&origin, cell, h as usize, w as usize)?;
+        let img = image::open(path).map_err(|e| io(&e))?.to_luma8();
         let (cols, rows) = (img.width() as usize, img.height() as usize);
         check_geometry(&origin, cell, rows, cols)?;
         let mut occupied = vec![false; rows * cols];
@@ -132,5 +197,52 @@ impl OccupancyGrid {
     /// Row-major occupancy.
     pub fn cells(&self) -> &[bool] {
         &self.occupied
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn point() -> impl Strategy<Value = Vector2<f64>> {
+        (-5.0f64..45.0, -5.0f64..35.0).prop_map(|(x, y)| Vector2::new(x, y))
+    }
+
+    fn shape() -> impl Strategy<Value = Shape> {
+        prop_oneof![
+            (point(), 0.0f64..15.0).prop_map(|(centre, radius)| Shape::Circle { centre, radius }),
+            (point(), point()).prop_map(|(a, b)| Shape::Rectangle { min: a.inf(&b), max: a.sup(&b) }),
+            // whole-cell coordinates too, so that edges and vertices fall on cell centres
+            proptest::collection::vec(prop_oneof![point(), point().prop_map(|p| p.map(f64::round))], 3..9)
+                .prop_map(|points| Shape::Polygon { points }),
+        ]
+    }
+
+    proptest! {
+        /// The bounding-box and scan-line fill marks exactly the cells whose centre a shape contains.
+        #[test]
+        fn from_shapes_equals_the_containment_test(shapes in proptest::collection::vec(shape(), 1..5), cell in prop_oneof![Just(1.0), 0.3f64..2.0]) {
+            let origin = Vector2::new(-2.0, -1.0);
+            let (cols, rows) = ((44.0 / cell) as usize, (37.0 / cell) as usize);
+            let grid = OccupancyGrid::from_shapes(origin, cell, cols, rows, &shapes).unwrap();
+            for r in 0..rows {
+                for c in 0..cols {
+                    let p = origin + Vector2::new(c as f64, r as f64) * cell;
+                    let expected = shapes.iter().any(|s| s.contains(&p));
+                    prop_assert_eq!(grid.is_occupied(r, c), expected, "cell ({}, {}) at {:?}", r, c, p);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn sizes_beyond_the_budget_are_refused_before_allocating() {
+        let e = OccupancyGrid::from_shapes(Vector2::zeros(), 1.0, 1_000_000, 1_000_000, &[]).unwrap_err();
+        assert!(e.to_string().contains("more than the limit"), "{e}");
+        let e = OccupancyGrid::from_shapes(Vector2::zeros(), 1e-300, 10, 10, &[]).unwrap_err();
+        assert!(e.to_string().contains("map.cell_m"), "{e}");
+        let e = OccupancyGrid::from_shapes(Vector2::zeros(), 1e3, 100_000, 2, &[]).unwrap_err();
+        assert!(e.to_string().contains("far edge"), "{e}");
     }
 }

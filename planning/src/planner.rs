@@ -69,47 +69,41 @@ impl Default for PlannerSettings {
 }
 
 impl PlannerSettings {
-    /// Checks every number; the error names the setting.
+    /// Checks every number against [`limits`](crate::limits); the error names the setting, its
+    /// value and the allowed range.
     pub fn validate(&self) -> Result<(), Error> {
-        let pos = |field: &'static str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(Error::invalid(field, format!("must be positive and finite, got {v}")))
-            }
-        };
-        pos("planner.total_time_s", self.total_time_s)?;
-        pos("planner.qc", self.qc)?;
-        pos("planner.boundary_sigma", self.boundary_sigma)?;
-        pos("planner.obstacle_sigma", self.obstacle_sigma)?;
-        pos("planner.dynamic_sigma", self.dynamic_sigma)?;
+        use crate::limits::{self, check, check_count, check_product};
+        check("planner.total_time_s", self.total_time_s, limits::TOTAL_TIME_S, "s")?;
+        check("planner.qc", self.qc, limits::QC, "m²/s³")?;
+        check("planner.boundary_sigma", self.boundary_sigma, limits::SIGMA, "")?;
+        check("planner.obstacle_sigma", self.obstacle_sigma, limits::SIGMA, "m")?;
+        check("planner.dynamic_sigma", self.dynamic_sigma, limits::SIGMA, "")?;
+        check("planner.safety_distance_m", self.safety_distance_m, limits::HULL_M, "m")?;
+        let n = check_count("planner.intervals", self.intervals, limits::INTERVALS)?;
+        let k = check_count("planner.interpolation_points", self.interpolation_points, limits::INTERPOLATION_POINTS)?;
+        let dense = check_count(
+            "planner.dense_points_per_interval",
+            self.dense_points_per_interval,
+            limits::DENSE_POINTS_PER_INTERVAL,
+        )?;
+        check_product("planner.intervals × (interpolation_points + 1)", n, k + 1, limits::MAX_PLAN_STATES)?;
+        check_product("planner.intervals × dense_points_per_interval", n, dense, limits::MAX_PLAN_STATES)?;
+        check_count("planner.lm_max_iterations", self.lm.max_iterations, limits::LM_ITERATIONS)?;
+        // the optimiser's own checks, under the scenario file's names
+        self.lm.validate().map_err(|e| match e {
+            factorgraph::Error::OutOfRange { what, value, allowed } => Error::invalid(
+                what.replace("LevenbergMarquardtParams.", "planner.lm_"),
+                format!("{} is outside the allowed range {allowed}", factorgraph::noise::number(value)),
+            ),
+            other => Error::Graph(other),
+        })?;
         let d = &self.dynamic;
-        pos("dynamic_model.zeta", d.zeta)?;
-        pos("dynamic_model.a", d.a)?;
-        for (field, v) in [("dynamic_model.eta", d.eta), ("dynamic_model.b", d.b)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(Error::invalid(field, format!("must be finite and not negative, got {v}")));
-            }
-        }
-        if let crate::dynamic::Prediction::ConstantVelocity { growth_mps } = d.prediction
-            && !(growth_mps.is_finite() && growth_mps >= 0.0)
-        {
-            return Err(Error::invalid(
-                "dynamic_model.growth_mps",
-                format!("must be finite and not negative, got {growth_mps}"),
-            ));
-        }
-        if !(self.safety_distance_m.is_finite() && self.safety_distance_m >= 0.0) {
-            return Err(Error::invalid(
-                "planner.safety_distance_m",
-                format!("must be finite and not negative, got {}", self.safety_distance_m),
-            ));
-        }
-        if self.intervals == 0 {
-            return Err(Error::invalid("planner.intervals", "needs at least one interval"));
-        }
-        if self.dense_points_per_interval == 0 {
-            return Err(Error::invalid("planner.dense_points_per_interval", "needs at least one point"));
+        check("dynamic_model.zeta", d.zeta, limits::ZETA, "")?;
+        check("dynamic_model.a", d.a, limits::STRETCH_A, "")?;
+        check("dynamic_model.eta", d.eta, limits::STRETCH_RATE, "s/m")?;
+        check("dynamic_model.b", d.b, limits::STRETCH_RATE, "s/m")?;
+        if let crate::dynamic::Prediction::ConstantVelocity { growth_mps } = d.prediction {
+            check("dynamic_model.growth_mps", growth_mps, limits::GROWTH_MPS, "m/s")?;
         }
         Ok(())
     }
@@ -129,6 +123,43 @@ pub struct Problem {
     pub goal: Vector4<f64>,
     /// Target vessels at the start of the plan (constant velocity).
     pub targets: Vec<Target>,
+}
+
+impl Problem {
+    /// Checks the start, goal, hull and targets against [`limits`](crate::limits) (and each
+    /// target's field under `model`); the error names the field.
+    pub fn validate(&self, model: &DynamicModel) -> Result<(), Error> {
+        use crate::limits::{self, check};
+        for (name, x) in [("start", &self.start), ("goal", &self.goal)] {
+            check(&format!("{name}.x_m"), x[0], limits::COORDINATE_M, "m")?;
+            check(&format!("{name}.y_m"), x[1], limits::COORDINATE_M, "m")?;
+            let (lo, hi) = limits::SPEED_MPS;
+            check(&format!("{name}.vx_mps"), x[2], (-hi, hi), "m/s")?;
+            check(&format!("{name}.vy_mps"), x[3], (-hi, hi), "m/s")?;
+            check(&format!("{name} speed"), x.fixed_rows::<2>(2).norm(), (lo, hi), "m/s")?;
+        }
+        if self.body.circles.is_empty() || self.body.circles.len() > 100 {
+            return Err(Error::invalid("body", format!("{} hull circles: give 1 to 100", self.body.circles.len())));
+        }
+        let (lo, hi) = limits::HULL_M;
+        for (i, c) in self.body.circles.iter().enumerate() {
+            check(&format!("body[{i}].radius_m"), c.radius_m, limits::HULL_M, "m")?;
+            check(&format!("body[{i}].forward_m"), c.forward_m, (lo - hi, hi), "m")?;
+            check(&format!("body[{i}].left_m"), c.left_m, (lo - hi, hi), "m")?;
+        }
+        if self.targets.len() > limits::MAX_TARGETS {
+            return Err(Error::invalid(
+                "targets",
+                format!("{} targets: the limit is {}", self.targets.len(), limits::MAX_TARGETS),
+            ));
+        }
+        for (k, t) in self.targets.iter().enumerate() {
+            let field = format!("targets[{k}]");
+            t.validate(&field)?;
+            model.validate_target(t, &field)?;
+        }
+        Ok(())
+    }
 }
 
 /// Time spent in each phase, milliseconds (the paper's Table 9).
@@ -170,8 +201,59 @@ pub struct Plan {
     pub reused_structure: bool,
     /// Per target, measured from the dense trajectory against the target's motion at the same times.
     pub targets: Vec<TargetReport>,
+    /// What makes the plan unsafe to follow, measured from the dense trajectory (empty: none): it
+    /// crosses land, or it comes inside a target's safe radius after being clear of it (a start
+    /// already inside `R` is reported only if the plan closes in again). See [`Plan::feasible`].
+    pub infeasibilities: Vec<String>,
     /// Time per phase.
     pub timings: Timings,
+}
+
+impl Plan {
+    /// Whether nothing in [`infeasibilities`](Plan::infeasibilities) was found.
+    pub fn feasible(&self) -> bool {
+        self.infeasibilities.is_empty()
+    }
+}
+
+/// What makes a dense trajectory unsafe: land crossed (a hull circle's edge at negative clearance)
+/// and every target whose safe radius it enters after being clear of it (or from the start, when
+/// it starts clear). Each entry says what, where and when.
+pub fn infeasibilities(
+    dense: &[(f64, Vector4<f64>)],
+    sdf: &SignedDistanceField,
+    body: &ShipBody,
+    targets: &[Target],
+    model: &DynamicModel,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    let worst = dense.iter().map(|(t, x)| (min_clearance(sdf, body, std::iter::once(x)), *t, *x)).fold(
+        None,
+        |a: Option<(f64, f64, Vector4<f64>)>, b| match a {
+            Some(a) if a.0 <= b.0 => Some(a),
+            _ => Some(b),
+        },
+    );
+    if let Some((d, t, x)) = worst.filter(|w| w.0 < 0.0) {
+        out.push(format!("crosses land: {:.2} m into it at t = {t:.1} s near ({:.1}, {:.1})", -d, x[0], x[1]));
+    }
+    for (k, target) in targets.iter().enumerate() {
+        let r = model.safe_radius(target);
+        let mut clear = false;
+        let mut inside: Option<(f64, f64)> = None; // (smallest separation, its time) once clear
+        for (t, x) in dense {
+            let sep = (position(x) - target.position_at(*t)).norm();
+            if sep >= r {
+                clear = true;
+            } else if clear && inside.is_none_or(|w| sep < w.0) {
+                inside = Some((sep, *t));
+            }
+        }
+        if let Some((sep, t)) = inside {
+            out.push(format!("inside the safe radius of target {k}: {sep:.2} m < R = {r:.2} m at t = {t:.1} s"));
+        }
+    }
+    out
 }
 
 /// How close a plan came to one target, time-aligned: own position at `t` against the target's
@@ -271,9 +353,13 @@ impl Planner {
         let taus: Vec<f64> =
             (1..=s.interpolation_points).map(|j| j as f64 * dt / (s.interpolation_points + 1) as f64).collect();
         let interps = taus.iter().map(|&tau| self.prior.interpolator(dt, tau)).collect::<Result<Vec<_>, _>>()?;
-        for (k, t) in problem.targets.iter().enumerate() {
-            t.validate(&format!("targets[{k}]"))?;
-        }
+        problem.validate(&s.dynamic)?;
+        crate::limits::check_product(
+            "planner states × targets (risk fields)",
+            n * (taus.len() + 1) + 1,
+            problem.targets.len(),
+            crate::limits::MAX_RISK_FIELDS,
+        )?;
         // every target's field at every support and interpolated time, in time order (the dynamic
         // model, timed as one phase)
         let td = Instant::now();
@@ -293,7 +379,7 @@ impl Planner {
             let step = i * (taus.len() + 1);
             points.clear();
             points.push(IntervalPoint { interpolator: None, fields: at(step) });
-            let keys = if i < n {
+            let keys = if i < n && !interps.is_empty() {
                 for (j, it) in interps.iter().enumerate() {
                     points.push(IntervalPoint { interpolator: Some(*it), fields: at(step + 1 + j) });
                 }
@@ -402,11 +488,7 @@ impl Planner {
         warm_start: Option<&[Vector4<f64>]>,
         extra: Vec<Box<dyn Factor>>,
     ) -> Result<Plan, Error> {
-        for (field, v) in [("start", &problem.start), ("goal", &problem.goal)] {
-            if !v.iter().all(|x| x.is_finite()) {
-                return Err(Error::invalid(field, "every coordinate must be finite"));
-            }
-        }
+        problem.validate(&self.settings.dynamic)?;
         let t0 = Instant::now();
         let n = self.settings.intervals;
         let (mut graph, dynamic_model_ms) = self.build_graph_timed(problem)?;
@@ -451,6 +533,8 @@ impl Planner {
                 }
             })
             .collect();
+        let infeasibilities =
+            infeasibilities(&dense, &problem.sdf, &problem.body, &problem.targets, &self.settings.dynamic);
         let r = solution.report;
         Ok(Plan {
             support_times: (0..=n).map(|i| i as f64 * dt).collect(),
@@ -463,6 +547,7 @@ impl Planner {
             converged: r.stop_reason.converged(),
             reused_structure: r.symbolic_reused,
             targets,
+            infeasibilities,
             timings: Timings {
                 sdf_ms: 0.0,
                 dynamic_model_ms,

@@ -27,12 +27,12 @@ use std::time::Instant;
 use nalgebra::{Vector2, Vector4};
 use serde::Deserialize;
 
-use crate::Error;
 use crate::dynamic::{Normalization, Prediction, Target, TargetSize};
 use crate::map::{OccupancyGrid, Shape};
 use crate::obstacle::{BodyCircle, ShipBody};
 use crate::planner::{PlannerSettings, Problem};
 use crate::sdf::SignedDistanceField;
+use crate::{Error, limits};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -183,10 +183,17 @@ fn finite(field: &str, v: f64) -> Result<f64, Error> {
 }
 
 fn cells(field: &str, length_m: f64, cell: f64) -> Result<usize, Error> {
-    let length_m = finite(field, length_m)?;
+    let (lo, hi) = limits::COORDINATE_M;
+    let length_m = limits::check(field, length_m, (cell, hi - lo), "m")?;
     let n = (length_m / cell).round();
-    if length_m <= 0.0 || (n * cell - length_m).abs() > 1e-6 * length_m.max(1.0) {
-        return Err(Error::invalid(field, format!("{length_m} m is not a positive whole number of {cell} m cells")));
+    if n > limits::MAX_MAP_CELLS as f64 {
+        return Err(Error::invalid(
+            field,
+            format!("{length_m} m is {n} cells of {cell} m: more than the limit of {} cells", limits::MAX_MAP_CELLS),
+        ));
+    }
+    if (n * cell - length_m).abs() > 1e-6 * length_m.max(1.0) {
+        return Err(Error::invalid(field, format!("{length_m} m is not a whole number of {cell} m cells")));
     }
     Ok(n as usize)
 }
@@ -210,27 +217,26 @@ impl Scenario {
         let f: ScenarioFile =
             toml::from_str(text).map_err(|e| Error::Parse { path: "<scenario>".into(), message: e.to_string() })?;
         let m = &f.map;
-        let cell = finite("map.cell_m", m.cell_m)?;
-        if cell <= 0.0 {
-            return Err(Error::invalid("map.cell_m", format!("must be positive, got {cell}")));
-        }
-        let origin = Vector2::new(finite("map.origin_x_m", m.origin_x_m)?, finite("map.origin_y_m", m.origin_y_m)?);
+        let cell = limits::check("map.cell_m", m.cell_m, limits::CELL_M, "m")?;
+        let coordinate = |field: &str, v: f64| limits::check(field, v, limits::COORDINATE_M, "m");
+        let origin =
+            Vector2::new(coordinate("map.origin_x_m", m.origin_x_m)?, coordinate("map.origin_y_m", m.origin_y_m)?);
         let mut shapes = Vec::new();
         for (i, c) in m.circles.iter().enumerate() {
             let field = |n: &str| format!("map.circles[{i}].{n}");
-            let r = finite(&field("radius_m"), c.radius_m)?;
+            let r = limits::check(&field("radius_m"), c.radius_m, (0.0, limits::COORDINATE_M.1), "m")?;
             if r <= 0.0 {
                 return Err(Error::invalid(field("radius_m"), format!("must be positive, got {r}")));
             }
             shapes.push(Shape::Circle {
-                centre: Vector2::new(finite(&field("x_m"), c.x_m)?, finite(&field("y_m"), c.y_m)?),
+                centre: Vector2::new(coordinate(&field("x_m"), c.x_m)?, coordinate(&field("y_m"), c.y_m)?),
                 radius: r,
             });
         }
         for (i, r) in m.rectangles.iter().enumerate() {
             let field = |n: &str| format!("map.rectangles[{i}].{n}");
-            let (x0, x1) = (finite(&field("x_min_m"), r.x_min_m)?, finite(&field("x_max_m"), r.x_max_m)?);
-            let (y0, y1) = (finite(&field("y_min_m"), r.y_min_m)?, finite(&field("y_max_m"), r.y_max_m)?);
+            let (x0, x1) = (coordinate(&field("x_min_m"), r.x_min_m)?, coordinate(&field("x_max_m"), r.x_max_m)?);
+            let (y0, y1) = (coordinate(&field("y_min_m"), r.y_min_m)?, coordinate(&field("y_max_m"), r.y_max_m)?);
             if x1 < x0 || y1 < y0 {
                 return Err(Error::invalid(format!("map.rectangles[{i}]"), "max must not be below min"));
             }
@@ -243,7 +249,7 @@ impl Scenario {
             }
             let mut pts = Vec::with_capacity(p.points_m.len());
             for q in &p.points_m {
-                pts.push(Vector2::new(finite(&field, q[0])?, finite(&field, q[1])?));
+                pts.push(Vector2::new(coordinate(&field, q[0])?, coordinate(&field, q[1])?));
             }
             shapes.push(Shape::Polygon { points: pts });
         }
@@ -335,26 +341,15 @@ impl Scenario {
             }
         };
         settings.validate()?;
-        for (field, v) in [
-            ("planner.lm_lambda_initial", settings.lm.lambda_initial),
-            ("planner.lm_relative_error_tol", settings.lm.relative_error_tol),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(Error::invalid(field, format!("must be finite and not negative, got {v}")));
-            }
-        }
 
         let mut body = ShipBody { circles: Vec::new() };
         for (i, c) in f.body.iter().enumerate() {
             let field = |n: &str| format!("body[{i}].{n}");
-            let r = finite(&field("radius_m"), c.radius_m)?;
-            if r < 0.0 {
-                return Err(Error::invalid(field("radius_m"), format!("must not be negative, got {r}")));
-            }
+            let (lo, hi) = limits::HULL_M;
             body.circles.push(BodyCircle {
-                forward_m: finite(&field("forward_m"), c.forward_m)?,
-                left_m: finite(&field("left_m"), c.left_m)?,
-                radius_m: r,
+                forward_m: limits::check(&field("forward_m"), c.forward_m, (lo - hi, hi), "m")?,
+                left_m: limits::check(&field("left_m"), c.left_m, (lo - hi, hi), "m")?,
+                radius_m: limits::check(&field("radius_m"), c.radius_m, limits::HULL_M, "m")?,
             });
         }
         if body.circles.is_empty() {
@@ -404,10 +399,12 @@ impl Scenario {
             t.validate(&field)?;
             targets.push(t);
         }
+        let problem = Problem { sdf, body, start, goal, targets };
+        problem.validate(&settings.dynamic)?;
         Ok(Scenario {
             name: f.name.clone().unwrap_or_else(|| default_name.to_string()),
             grid,
-            problem: Problem { sdf, body, start, goal, targets },
+            problem,
             settings,
             sdf_ms,
         })

@@ -146,8 +146,10 @@ fn bad_targets_are_named() {
         (target(50.0, 20.0, f64::INFINITY, 0.0, 6.0, 3.0), "targets[0].speed_mps"),
         (target(50.0, 20.0, 1.0, f64::NAN, 6.0, 3.0), "targets[0].course_deg"),
         (target(50.0, 20.0, 1.0, 0.0, 0.0, 0.0), "targets[0].size"),
-        (target(50.0, 20.0, 1.0, 0.0, -6.0, 3.0), "targets[0].size"),
-        (target(50.0, 20.0, 1.0, 0.0, f64::NAN, 3.0), "targets[0].size"),
+        (target(50.0, 20.0, 1.0, 0.0, -6.0, 3.0), "targets[0].length_m"),
+        (target(50.0, 20.0, 1.0, 0.0, f64::NAN, 3.0), "targets[0].length_m"),
+        (target(50.0, 20.0, 1.0, 0.0, 6.0, 1e300), "targets[0].width_m"),
+        (target(50.0, 20.0, 300.0, 0.0, 6.0, 3.0), "targets[0].speed_mps"),
     ];
     for (t, field) in cases {
         problem.targets = vec![t];

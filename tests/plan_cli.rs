@@ -104,7 +104,10 @@ fn plan_colregs_json_judges_both_planners() {
     assert_eq!(c["targets"][0]["pass_side"], "port");
     assert_eq!(c["targets"][0]["compliant"], true);
     assert_eq!(c["seeds"], 4);
-    let bad = run(&["plan", scenario.to_str().unwrap(), "--colregs", "--seeds", "0"]);
-    assert!(!bad.status.success());
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("colregs.seeds"));
+    for seeds in ["0", "100000"] {
+        let bad = run(&["plan", scenario.to_str().unwrap(), "--colregs", "--seeds", seeds]);
+        assert_eq!(bad.status.code(), Some(2), "a usage error");
+        assert!(String::from_utf8_lossy(&bad.stderr).contains("--seeds"));
+        assert!(String::from_utf8_lossy(&bad.stderr).contains("1..=64"));
+    }
 }

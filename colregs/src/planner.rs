@@ -82,11 +82,17 @@ impl Default for ColregSettings {
     }
 }
 
+/// Most seeds one plan tries (each is a whole optimisation; 64 take about a second).
+pub const MAX_SEEDS: usize = 64;
+
 impl ColregSettings {
     /// Checks the numbers; the error names the setting.
     pub fn validate(&self) -> Result<(), Error> {
-        if self.seeds == 0 {
-            return Err(Error::invalid("colregs.seeds", "needs at least one seed"));
+        if !(1..=MAX_SEEDS).contains(&self.seeds) {
+            return Err(Error::invalid(
+                "colregs.seeds (--seeds)",
+                format!("{} is outside the allowed range [1, {MAX_SEEDS}]", self.seeds),
+            ));
         }
         let (lo, hi) = self.psi_range_deg;
         if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo <= hi && hi < 90.0) {

@@ -98,6 +98,9 @@ pub struct AisStats {
     pub unknown_type: usize,
     /// Multi-sentence messages abandoned incomplete.
     pub dropped_fragments: usize,
+    /// Position reports whose latitude or longitude lies outside ±90° / ±180° without being the
+    /// "not available" value (91° / 181°): decoded with no position.
+    pub bad_position: usize,
 }
 
 /// Most partial multi-sentence messages kept at once (older ones are abandoned and counted).
@@ -166,6 +169,15 @@ impl AisDecoder {
         let out = decode(&bits);
         if out.is_empty() {
             self.stats.unknown_type += 1;
+        }
+        for m in &out {
+            if let AisMessage::Position(p) = m {
+                let bad_lat = p.lat_deg.is_none() && p.lat_raw != 91 * 600_000;
+                let bad_lon = p.lon_deg.is_none() && p.lon_raw != 181 * 600_000;
+                if bad_lat || bad_lon {
+                    self.stats.bad_position += 1;
+                }
+            }
         }
         self.stats.decoded += out.len();
         out
@@ -316,8 +328,10 @@ fn decode(bits: &[bool]) -> Vec<AisMessage> {
         PositionReport {
             msg_type,
             mmsi,
-            lon_deg: (lon_raw != 181 * 600_000).then(|| lon_raw as f64 / 600_000.0),
-            lat_deg: (lat_raw != 91 * 600_000).then(|| lat_raw as f64 / 600_000.0),
+            // 181° and 91° mean "not available"; anything else beyond ±180° / ±90° is no position
+            // either (and counted as such by the decoder)
+            lon_deg: (lon_raw.unsigned_abs() <= 180 * 600_000).then(|| lon_raw as f64 / 600_000.0),
+            lat_deg: (lat_raw.unsigned_abs() <= 90 * 600_000).then(|| lat_raw as f64 / 600_000.0),
             lat_raw,
             lon_raw,
             sog_knots: (sog != 1023).then(|| sog as f64 / 10.0),

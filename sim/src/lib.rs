@@ -8,6 +8,7 @@ pub mod ais;
 pub mod bench;
 pub mod dwa;
 pub mod mission;
+pub mod replay;
 pub mod target;
 pub mod vessel;
 

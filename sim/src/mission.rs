@@ -95,6 +95,47 @@ impl Default for MissionSettings {
     }
 }
 
+/// Most simulation steps of one mission (`max_time_s / dt_s`): ten million, a day at 10 ms.
+pub const MAX_STEPS: f64 = 1e7;
+
+impl MissionSettings {
+    /// Checks every setting; the error names it (and the `sim` option that sets it), its value and
+    /// the allowed range.
+    ///
+    /// ```
+    /// use sim::mission::MissionSettings;
+    /// assert!(MissionSettings::default().validate().is_ok());
+    /// let e = MissionSettings { max_time_s: f64::NAN, ..Default::default() }.validate().unwrap_err();
+    /// assert!(e.to_string().contains("max_time_s"), "{e}");
+    /// ```
+    pub fn validate(&self) -> Result<(), crate::Error> {
+        use planning::limits::check;
+        check("mission.dt_s", self.dt_s, (1e-3, 10.0), "s")?;
+        check("mission.replan_hz (--replan-hz)", self.replan_hz, (1e-3, 1.0 / self.dt_s), "Hz")?;
+        check("mission.max_time_s (--max-time)", self.max_time_s, (self.dt_s, self.dt_s * MAX_STEPS), "s")?;
+        check("mission.goal_tolerance_m", self.goal_tolerance_m, (1e-3, 1e4), "m")?;
+        check("mission.cruise_mps", self.cruise_mps, (1e-3, planning::limits::SPEED_MPS.1), "m/s")?;
+        check("mission.min_horizon_s", self.min_horizon_s, planning::limits::TOTAL_TIME_S, "s")?;
+        check("mission.own_half_length_m", self.own_half_length_m, (0.0, 1e3), "m")?;
+        check("mission.replan_from_plan_m", self.replan_from_plan_m, (0.0, 1e4), "m")?;
+        if let Some(every) = self.ais_interval_s {
+            check("mission.ais_interval_s (--ais-interval)", every, (self.dt_s, 3600.0), "s")?;
+        }
+        for (k, &t) in self.appears_s.iter().enumerate() {
+            check(&format!("mission.appears_s[{k}]"), t, (0.0, self.max_time_s), "s")?;
+        }
+        if self.log_every == 0 {
+            return Err(crate::Error::invalid("mission.log_every", "must be at least 1"));
+        }
+        if let Some((lines, _)) = &self.ais_replay
+            && let Some((k, (t, _))) = lines.iter().enumerate().find(|(_, (t, _))| !t.is_finite())
+        {
+            return Err(crate::Error::invalid(format!("mission.ais_replay[{k}]"), format!("time {t} is not finite")));
+        }
+        Ok(())
+    }
+}
+
 /// One logged instant.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogRow {
@@ -198,12 +239,8 @@ pub fn run(
     settings: &MissionSettings,
 ) -> Result<MissionResult, crate::Error> {
     let s = settings;
-    if !(s.replan_hz.is_finite() && s.replan_hz > 0.0 && s.dt_s.is_finite() && s.dt_s > 0.0) {
-        return Err(crate::Error::invalid("mission.replan_hz / dt_s", "must be positive and finite"));
-    }
-    if !(s.cruise_mps.is_finite() && s.cruise_mps > 0.0) {
-        return Err(crate::Error::invalid("mission.cruise_mps", "must be positive and finite"));
-    }
+    s.validate()?;
+    problem.validate(&planner_settings.dynamic)?;
     let goal = Vector2::new(problem.goal[0], problem.goal[1]);
     let start_v = Vector2::new(problem.start[2], problem.start[3]);
     let mut own = ShipState::new(Vector2::new(problem.start[0], problem.start[1]), start_v);

@@ -1,0 +1,217 @@
+//! `dgpmp2 bench`: run a folder of scenarios or a seeded random suite with every planner, open or
+//! closed loop, and tabulate what was measured from the trajectories.
+
+use std::path::PathBuf;
+
+use super::{Output, progress};
+use crate::ModelKind;
+
+/// Runs `dgpmp2 bench` open loop: a folder of scenarios or a seeded random suite.
+pub fn run_open_loop(suite: Option<&PathBuf>, random: Option<usize>, seed: u64, json: bool) -> Result<Output, String> {
+    use colregs::suite::{Row, run_all};
+    use planning::suite::random_encounter;
+    let mut out = String::new();
+    let col = colregs::planner::ColregSettings::default();
+    let mut rows: Vec<Row> = Vec::new();
+    match (suite, random) {
+        (Some(_), Some(_)) | (None, None) => return Err("give a scenario folder or --random N, not both".into()),
+        (Some(dir), None) => {
+            let files = planning::scenario::scenario_files(dir).map_err(|e| e.to_string())?;
+            if files.is_empty() {
+                return Err(format!("{}: no scenario files (*.toml)", dir.display()));
+            }
+            let bar = progress(files.len(), "scenarios");
+            for f in &files {
+                bar.set_message(f.display().to_string());
+                let s = planning::scenario::Scenario::load(f).map_err(|e| e.to_string())?;
+                let r = run_all(&s.name, &s.problem, &s.settings, s.grid.cell(), &col);
+                rows.extend(r.map_err(|e| format!("{}: {e}", f.display()))?);
+                bar.inc(1);
+            }
+            bar.finish_and_clear();
+        }
+        (None, Some(n)) => {
+            let base = planning::planner::PlannerSettings::default();
+            let bar = progress(n, "random encounters");
+            for k in 0..n {
+                let (name, problem, settings) =
+                    random_encounter(seed.wrapping_mul(1_000_003).wrapping_add(k as u64), &base);
+                rows.extend(run_all(&name, &problem, &settings, 1.0, &col).map_err(|e| format!("{name}: {e}"))?);
+                bar.inc(1);
+            }
+            bar.finish_and_clear();
+        }
+    }
+    if json {
+        let v: Vec<_> = rows
+            .iter()
+            .map(|row| {
+                let r = &row.case;
+                serde_json::json!({
+                    "scenario": r.scenario, "mode": r.mode, "success": r.success,
+                    "path_length_m": r.path_length_m, "min_clearance_m": r.min_clearance_m,
+                    "min_separation_over_r": r.min_separation_over_r, "plan_ms": r.plan_ms,
+                    "compliant": row.report.compliant, "colregs_score": row.report.score,
+                    "encounters": row.report.verdicts.iter().map(|v| v.encounter.name()).collect::<Vec<_>>(),
+                    "pass_sides": row.report.verdicts.iter().map(|v| v.pass_side.name()).collect::<Vec<_>>(),
+                    "crossed_ahead": row.report.verdicts.iter().map(|v| v.crossed_ahead).collect::<Vec<_>>(),
+                    "min_cpa_over_r": row.min_cpa_over_r(),
+                })
+            })
+            .collect();
+        say!(out, "{}", serde_json::Value::Array(v));
+        return Ok(Output::answer(out));
+    }
+    say!(
+        out,
+        "{:<28} {:<18} {:>9} {:>10} {:>8} {:>8} {:>10} {:>6} {:>9}",
+        "scenario",
+        "mode",
+        "path m",
+        "clear m",
+        "sep/R",
+        "success",
+        "compliant",
+        "score",
+        "plan ms"
+    );
+    for row in &rows {
+        let r = &row.case;
+        let sep = r.min_separation_over_r.map_or("-".to_string(), |v| format!("{v:.2}"));
+        say!(
+            out,
+            "{:<28} {:<18} {:>9.1} {:>10.1} {:>8} {:>8} {:>10} {:>6.2} {:>9.2}",
+            r.scenario,
+            r.mode,
+            r.path_length_m,
+            r.min_clearance_m,
+            sep,
+            r.success,
+            row.report.compliant,
+            row.report.score,
+            r.plan_ms
+        );
+    }
+    let quantile = |mut v: Vec<f64>, q: f64| {
+        v.sort_by(f64::total_cmp);
+        if v.is_empty() { f64::NAN } else { v[((v.len() as f64 * q).ceil() as usize).clamp(1, v.len()) - 1] }
+    };
+    say!(out);
+    for mode in ["frozen", "constant_velocity", "colregs"] {
+        let m: Vec<&Row> = rows.iter().filter(|r| r.case.mode == mode).collect();
+        let ok = m.iter().filter(|r| r.case.success).count();
+        let comp = m.iter().filter(|r| r.report.compliant).count();
+        let pct = |k: usize| 100.0 * k as f64 / m.len().max(1) as f64;
+        say!(
+            out,
+            "{mode:<18} success {ok}/{} ({:.0} %), compliant {comp} ({:.0} %), median sep/R {:.2}, median path {:.1} m, plan p50 {:.2} ms, p99 {:.2} ms",
+            m.len(),
+            pct(ok),
+            pct(comp),
+            quantile(m.iter().filter_map(|r| r.case.min_separation_over_r).collect(), 0.5),
+            quantile(m.iter().map(|r| r.case.path_length_m).collect(), 0.5),
+            quantile(m.iter().map(|r| r.case.plan_ms).collect(), 0.5),
+            quantile(m.iter().map(|r| r.case.plan_ms).collect(), 0.99),
+        );
+    }
+    Ok(Output::answer(out))
+}
+
+/// Runs `dgpmp2 bench --closed-loop` on a folder of scenarios.
+pub fn run_closed_loop(
+    suite: Option<&PathBuf>,
+    model: ModelKind,
+    replan_hz: f64,
+    json: bool,
+) -> Result<Output, String> {
+    let dir = suite.ok_or("--closed-loop needs a scenario folder")?;
+    let files = planning::scenario::scenario_files(dir).map_err(|e| e.to_string())?;
+    if files.is_empty() {
+        return Err(format!("{}: no scenario files (*.toml)", dir.display()));
+    }
+    let own = match model {
+        ModelKind::Perfect => sim::mission::OwnModel::Perfect,
+        ModelKind::ThreeDof => sim::mission::OwnModel::ThreeDof(Default::default(), Default::default()),
+    };
+    let mut out = String::new();
+    let mut rows = Vec::new();
+    let bar = progress(files.len(), "scenarios in closed loop");
+    for f in &files {
+        bar.set_message(f.display().to_string());
+        let s = planning::scenario::Scenario::load(f).map_err(|e| e.to_string())?;
+        rows.extend(
+            sim::bench::closed_loop(&s.name, &s.problem, &s.settings, own, replan_hz)
+                .map_err(|e| format!("{}: {e}", f.display()))?,
+        );
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    if json {
+        let v: Vec<_> = rows
+            .iter()
+            .map(|r| {
+                serde_json::json!({
+                    "scenario": r.scenario, "planner": r.planner, "reached_goal": r.reached_goal,
+                    "collided": r.collided, "min_separation_over_r": r.min_separation_over_r,
+                    "path_length_m": r.path_length_m, "mission_time_s": r.mission_time_s,
+                    "latency_ms": { "p50": r.latency_ms.0, "p99": r.latency_ms.1 }, "compliant": r.compliant,
+                    "failures": r.failures,
+                })
+            })
+            .collect();
+        say!(out, "{}", serde_json::Value::Array(v));
+        return Ok(Output::answer(out));
+    }
+    say!(
+        out,
+        "{:<26} {:<15} {:>6} {:>9} {:>7} {:>8} {:>8} {:>10} {:>9} {:>9}",
+        "scenario",
+        "planner",
+        "goal",
+        "collided",
+        "sep/R",
+        "path m",
+        "time s",
+        "compliant",
+        "p50 ms",
+        "p99 ms"
+    );
+    for r in &rows {
+        let sep = r.min_separation_over_r.map_or("-".to_string(), |v| format!("{v:.2}"));
+        say!(
+            out,
+            "{:<26} {:<15} {:>6} {:>9} {:>7} {:>8.1} {:>8.1} {:>10} {:>9.2} {:>9.2}",
+            r.scenario,
+            r.planner,
+            r.reached_goal,
+            r.collided,
+            sep,
+            r.path_length_m,
+            r.mission_time_s,
+            r.compliant,
+            r.latency_ms.0,
+            r.latency_ms.1
+        );
+    }
+    say!(out);
+    for planner in ["dgpmp2_frozen", "dgpmp2", "dgpmp2_colregs", "dwa"] {
+        let m: Vec<_> = rows.iter().filter(|r| r.planner == planner).collect();
+        let count = |f: &dyn Fn(&&sim::bench::ClosedLoopRow) -> bool| m.iter().filter(|r| f(r)).count();
+        let mut paths: Vec<f64> = m.iter().map(|r| r.path_length_m).collect();
+        paths.sort_by(f64::total_cmp);
+        let mut p99: Vec<f64> = m.iter().map(|r| r.latency_ms.1).collect();
+        p99.sort_by(f64::total_cmp);
+        say!(
+            out,
+            "{planner:<15} goal {}/{}, no collision {}, separation >= R {}, compliant {}, median path {:.1} m, worst p99 {:.2} ms",
+            count(&|r| r.reached_goal),
+            m.len(),
+            count(&|r| !r.collided),
+            count(&|r| r.min_separation_over_r.is_none_or(|v| v >= 1.0)),
+            count(&|r| r.compliant),
+            paths.get(paths.len() / 2).copied().unwrap_or(f64::NAN),
+            p99.last().copied().unwrap_or(f64::NAN),
+        );
+    }
+    Ok(Output::answer(out))
+}

@@ -1,0 +1,96 @@
+//! `dgpmp2 g2o`: optimise a 2-D pose graph from its initial guess.
+
+use std::path::PathBuf;
+
+use factorgraph::g2o::PoseGraph2;
+use factorgraph::{GaussNewton, LevenbergMarquardt, Solution};
+
+use super::Output;
+use crate::{InitKind, OptimizerKind};
+
+/// The options of `dgpmp2 g2o`.
+pub struct G2oArgs<'a> {
+    pub file: &'a PathBuf,
+    pub optimizer: OptimizerKind,
+    pub out: Option<&'a PathBuf>,
+    pub json: bool,
+    pub anchor_sigma: f64,
+    pub init: InitKind,
+}
+
+/// Runs `dgpmp2 g2o`.
+pub fn run(a: G2oArgs<'_>) -> Result<Output, String> {
+    let mut text = String::new();
+    let G2oArgs { file, optimizer, out, json, anchor_sigma, init } = a;
+    let pg = PoseGraph2::read(file).map_err(|e| e.to_string())?;
+    for w in &pg.warnings {
+        super::warn(&format!("{}: {w}", file.display()));
+    }
+    let graph = pg.factor_graph(Some(anchor_sigma)).map_err(|e| e.to_string())?;
+    let t_init = std::time::Instant::now();
+    let initial = match init {
+        InitKind::File => pg.initial_values(),
+        InitKind::Lago => pg.lago_initial(),
+    }
+    .map_err(|e| e.to_string())?;
+    let init_ms = t_init.elapsed().as_secs_f64() * 1e3;
+    let result: Solution = match optimizer {
+        OptimizerKind::Lm => LevenbergMarquardt::default().optimize(&graph, &initial),
+        OptimizerKind::Gn => GaussNewton::default().optimize(&graph, &initial),
+    }
+    .map_err(|e| e.to_string())?;
+    let r = &result.report;
+    if let Some(path) = out {
+        pg.write(path, &result.values).map_err(|e| e.to_string())?;
+    }
+    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+    if json {
+        let v = serde_json::json!({
+            "file": file.display().to_string(),
+            "optimizer": match optimizer { OptimizerKind::Lm => "lm", OptimizerKind::Gn => "gn" },
+            "init": match init { InitKind::File => "file", InitKind::Lago => "lago" },
+            "init_ms": init_ms,
+            "poses": pg.vertices.len(),
+            "edges": pg.edges.len(),
+            "warnings": pg.warnings,
+            "iterations": r.iterations,
+            "linear_solves": r.linear_solves,
+            "initial_error": r.initial_error,
+            "final_error": r.final_error,
+            "converged": r.stop_reason.converged(),
+            "stop_reason": format!("{:?}", r.stop_reason),
+            "time_ms": ms(r.times.total),
+            "timings_ms": {
+                "symbolic": ms(r.times.symbolic),
+                "linearize": ms(r.times.linearize),
+                "solve": ms(r.times.solve),
+                "error": ms(r.times.error),
+            },
+        });
+        say!(text, "{v}");
+    } else {
+        say!(text, "{}: {} poses, {} edges", file.display(), pg.vertices.len(), pg.edges.len());
+        if let InitKind::Lago = init {
+            say!(text, "LAGO initial estimate in {init_ms:.1} ms");
+        }
+        say!(
+            text,
+            "iterations {} ({} linear solves), error {:.6} -> {:.6}, stopped: {:?}",
+            r.iterations,
+            r.linear_solves,
+            r.initial_error,
+            r.final_error,
+            r.stop_reason
+        );
+        say!(
+            text,
+            "time {:.1} ms (symbolic {:.1}, linearize {:.1}, solve {:.1}, error {:.1})",
+            ms(r.times.total),
+            ms(r.times.symbolic),
+            ms(r.times.linearize),
+            ms(r.times.solve),
+            ms(r.times.error)
+        );
+    }
+    Ok(Output::answer(text))
+}

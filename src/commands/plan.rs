@@ -1,0 +1,166 @@
+//! `dgpmp2 plan`: plan one scenario with D-GPMP2 or D-GPMP2-COLREGs and report it.
+
+use std::path::PathBuf;
+
+use super::{Output, write_file};
+
+/// The options of `dgpmp2 plan`.
+pub struct PlanArgs<'a> {
+    pub path: &'a PathBuf,
+    pub json: bool,
+    pub csv: Option<&'a PathBuf>,
+    pub plot: Option<&'a PathBuf>,
+    pub colregs: Option<colregs::planner::ColregSettings>,
+    /// Exit 0 even when the plan is infeasible (it is reported either way).
+    pub allow_infeasible: bool,
+}
+
+/// Runs `dgpmp2 plan`.
+pub fn run(a: PlanArgs<'_>) -> Result<Output, String> {
+    let mut out = String::new();
+    let PlanArgs { path, json, csv, plot, colregs, allow_infeasible } = a;
+    let scenario = planning::scenario::Scenario::load(path).map_err(|e| e.to_string())?;
+    let checker = colregs.as_ref().map(|c| c.checker).unwrap_or_default();
+    let (mut plan, report, chosen) = match &colregs {
+        None => {
+            let mut planner = planning::planner::Planner::new(scenario.settings.clone()).map_err(|e| e.to_string())?;
+            let plan = planner.plan(&scenario.problem, None).map_err(|e| e.to_string())?;
+            let report =
+                colregs::checker::check(&plan.dense, &scenario.problem.targets, &scenario.settings.dynamic, &checker);
+            (plan, report, None)
+        }
+        Some(c) => {
+            let planner = colregs::planner::ColregPlanner::new(scenario.settings.clone(), c.clone())
+                .map_err(|e| e.to_string())?;
+            let t = std::time::Instant::now();
+            let res = planner.plan(&scenario.problem).map_err(|e| e.to_string())?;
+            let mut plan = res.plan;
+            plan.timings.total_ms = t.elapsed().as_secs_f64() * 1e3;
+            (plan, res.report, Some((res.candidates[res.chosen].clone(), res.candidates.len())))
+        }
+    };
+    let planner_name = if colregs.is_some() { "D-GPMP2-COLREGs" } else { "D-GPMP2" };
+    plan.timings.sdf_ms = scenario.sdf_ms;
+    if let Some(csv) = csv {
+        let mut text = String::from("t,x,y,vx,vy\n");
+        for (t, x) in &plan.dense {
+            text.push_str(&format!("{t},{},{},{},{}\n", x[0], x[1], x[2], x[3]));
+        }
+        write_file(csv, &text)?;
+    }
+    if let Some(file) = plot {
+        let input = planning::plot::PlotInput {
+            title: format!("{}: {planner_name} plan", scenario.name),
+            sdf: &scenario.problem.sdf,
+            plan: &plan,
+            safety_distance_m: scenario.settings.safety_distance_m,
+            targets: &scenario.problem.targets,
+            model: &scenario.settings.dynamic,
+        };
+        planning::plot::plot_plan(file, &input).map_err(|e| e.to_string())?;
+    }
+    let t = &plan.timings;
+    if json {
+        let v = serde_json::json!({
+            "scenario": scenario.name,
+            "path_length_m": plan.path_length_m,
+            "min_clearance_m": plan.min_clearance_m,
+            "safety_distance_m": scenario.settings.safety_distance_m,
+            "iterations": plan.iterations,
+            "final_error": plan.final_error,
+            "converged": plan.converged,
+            "feasible": plan.feasible(),
+            "infeasibilities": plan.infeasibilities,
+            "support_states": plan.support.len(),
+            "planner": planner_name,
+            "colregs_compliant": report.compliant,
+            "colregs_score": report.score,
+            "seed": chosen.as_ref().map(|c| c.0.seed),
+            "seeds": chosen.as_ref().map(|c| c.1),
+            "psi_deg": chosen.as_ref().map(|c| c.0.psi_deg),
+            "targets": plan.targets.iter().zip(&report.verdicts).map(|(r, v)| serde_json::json!({
+                "min_separation_m": r.min_separation_m,
+                "time_of_min_s": r.time_of_min_s,
+                "safe_radius_m": r.safe_radius_m,
+                "on_land": r.on_land,
+                "encounter": v.encounter.name(),
+                "pass_side": v.pass_side.name(),
+                "crossed_ahead": v.crossed_ahead,
+                "cpa_m": v.cpa_m,
+                "tcpa_s": v.tcpa_s,
+                "course_change_deg": v.course_change_deg,
+                "compliant": v.compliant,
+                "score": v.score,
+                "failures": v.failures,
+            })).collect::<Vec<_>>(),
+            "timings_ms": {
+                "sdf": t.sdf_ms,
+                "dynamic_model": t.dynamic_model_ms,
+                "graph": t.graph_ms,
+                "optimize": t.optimize_ms,
+                "total": t.total_ms + t.sdf_ms,
+            },
+        });
+        say!(out, "{v}");
+    } else {
+        let (s, g) = (scenario.problem.start, scenario.problem.goal);
+        say!(
+            out,
+            "{}: ({:.1}, {:.1}) -> ({:.1}, {:.1}) in {:.1} s",
+            scenario.name,
+            s[0],
+            s[1],
+            g[0],
+            g[1],
+            scenario.settings.total_time_s
+        );
+        say!(
+            out,
+            "path {:.2} m, minimum clearance to land {:.2} m (safety distance {:.1} m)",
+            plan.path_length_m,
+            plan.min_clearance_m,
+            scenario.settings.safety_distance_m
+        );
+        for (k, r) in plan.targets.iter().enumerate() {
+            say!(
+                out,
+                "target {k}: closest {:.2} m at t = {:.1} s (time-aligned; safe radius {:.1} m)",
+                r.min_separation_m,
+                r.time_of_min_s,
+                r.safe_radius_m
+            );
+            if r.on_land {
+                say!(out, "target {k}: warning: its position is on land in this map");
+            }
+            if let Some(v) = report.verdicts.get(k) {
+                let verdict = if v.compliant { "compliant".to_string() } else { v.failures.join("; ") };
+                say!(
+                    out,
+                    "target {k}: {}, passes on our {} side, CPA {:.1} m at {:.1} s, course change {:.0}°: {verdict}",
+                    v.encounter.name(),
+                    v.pass_side.name(),
+                    v.cpa_m,
+                    v.tcpa_s,
+                    v.course_change_deg
+                );
+            }
+        }
+        if let Some((c, k)) = &chosen {
+            say!(out, "{planner_name}: seed {} of {k} (waypoint angle {:.1}°)", c.seed, c.psi_deg);
+        }
+        say!(
+            out,
+            "LM: {} iterations, final error {:.4}, converged: {}",
+            plan.iterations,
+            plan.final_error,
+            plan.converged
+        );
+        say!(out, "time: sdf {:.2} ms, graph {:.2} ms, optimise {:.2} ms", t.sdf_ms, t.graph_ms, t.optimize_ms);
+        for why in &plan.infeasibilities {
+            say!(out, "INFEASIBLE: {why}");
+        }
+    }
+    let failure = (!plan.feasible() && !allow_infeasible)
+        .then(|| format!("the plan is infeasible: {} (--allow-infeasible exits 0)", plan.infeasibilities.join("; ")));
+    Ok(Output { stdout: out, failure })
+}

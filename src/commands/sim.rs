@@ -1,0 +1,173 @@
+//! `dgpmp2 sim`: a closed-loop mission on one scenario.
+
+use std::path::PathBuf;
+
+use super::{Output, write_file};
+use crate::ModelKind;
+
+/// The options of `dgpmp2 sim`.
+pub struct SimArgs<'a> {
+    pub scenario: &'a PathBuf,
+    pub model: ModelKind,
+    pub colregs: bool,
+    pub ais: Option<&'a PathBuf>,
+    pub datum: Option<&'a str>,
+    pub ais_interval: Option<f64>,
+    pub replan_hz: f64,
+    pub max_time: f64,
+    pub plot: Option<&'a PathBuf>,
+    pub log: Option<&'a PathBuf>,
+    pub json: bool,
+    /// Exit 0 even after a collision (it is reported either way).
+    pub allow_collision: bool,
+}
+
+/// Runs `dgpmp2 sim`.
+pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
+    use sim::mission::{MissionSettings, OwnModel, PlannerKind};
+    let mut out = String::new();
+    let scenario = planning::scenario::Scenario::load(a.scenario).map_err(|e| e.to_string())?;
+    let p = &scenario.problem;
+    let route = (p.goal - p.start).fixed_rows::<2>(0).norm();
+    let mut replay_stats = None;
+    let replay = match (a.ais, a.datum) {
+        (Some(file), Some(datum)) => {
+            let (lat, lon) = datum
+                .split_once(',')
+                .and_then(|(x, y)| Some((x.trim().parse::<f64>().ok()?, y.trim().parse::<f64>().ok()?)))
+                .filter(|(x, y)| x.is_finite() && y.is_finite() && x.abs() <= 90.0 && y.abs() <= 180.0)
+                .ok_or_else(|| format!("--datum: '{datum}' is not LAT,LON in degrees"))?;
+            let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
+            let (lines, stats) = sim::replay::timed_lines(&text);
+            if stats.bad_time > 0 {
+                super::warn(&format!(
+                    "{}: {} of {} lines left out: their tag block time (c:) is not a time in 1970-2100",
+                    file.display(),
+                    stats.bad_time,
+                    stats.lines
+                ));
+            }
+            if lines.is_empty() {
+                return Err(format!(
+                    "{}: no line to replay ({} read, {} with a bad time)",
+                    file.display(),
+                    stats.lines,
+                    stats.bad_time
+                ));
+            }
+            replay_stats = Some(stats);
+            Some((lines, sim::ais::LocalFrame::new(lat, lon)))
+        }
+        (Some(_), None) => return Err("--ais needs --datum LAT,LON".into()),
+        _ => None,
+    };
+    let settings = MissionSettings {
+        replan_hz: a.replan_hz,
+        max_time_s: a.max_time,
+        cruise_mps: (route / scenario.settings.total_time_s).max(0.1),
+        model: match a.model {
+            ModelKind::Perfect => OwnModel::Perfect,
+            ModelKind::ThreeDof => OwnModel::ThreeDof(Default::default(), Default::default()),
+        },
+        planner: if a.colregs { PlannerKind::Colregs(Default::default()) } else { PlannerKind::Dgpmp2 },
+        ais_interval_s: a.ais_interval,
+        ais_replay: replay,
+        ..Default::default()
+    };
+    let mut targets: Vec<Box<dyn sim::target::TargetModel>> = if settings.ais_replay.is_some() {
+        vec![]
+    } else {
+        p.targets
+            .iter()
+            .map(|t| Box::new(sim::target::Scripted::new(*t, vec![])) as Box<dyn sim::target::TargetModel>)
+            .collect()
+    };
+    let r = sim::mission::run(p, &scenario.settings, &mut targets, &settings).map_err(|e| e.to_string())?;
+    let (p50, p99, max) = r.latency_summary();
+    if let Some(file) = a.log {
+        let n = r.log.iter().map(|l| l.targets.len()).max().unwrap_or(0);
+        let mut text = String::from("t,x,y,heading_deg,speed_mps");
+        for k in 0..n {
+            text.push_str(&format!(",target{k}_x,target{k}_y"));
+        }
+        text.push('\n');
+        for l in &r.log {
+            text.push_str(&format!("{},{},{},{},{}", l.t, l.own.x, l.own.y, l.heading_deg, l.speed_mps));
+            for k in 0..n {
+                match l.targets.get(k) {
+                    Some(q) => text.push_str(&format!(",{},{}", q.x, q.y)),
+                    None => text.push_str(",,"),
+                }
+            }
+            text.push('\n');
+        }
+        write_file(file, &text)?;
+    }
+    if let Some(file) = a.plot {
+        let own: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
+        let n = p.targets.len().min(r.log.first().map_or(0, |l| l.targets.len()));
+        let tracks: Vec<Vec<_>> =
+            (0..n).map(|k| r.log.iter().map(|l| l.targets.get(k).copied().unwrap_or_default()).collect()).collect();
+        let radii: Vec<f64> = p.targets.iter().take(n).map(|t| scenario.settings.dynamic.safe_radius(t)).collect();
+        let model = match a.model {
+            ModelKind::Perfect => "perfect tracker",
+            ModelKind::ThreeDof => "3-DOF WAM-V",
+        };
+        let input = planning::plot::Storyboard {
+            title: format!("{}: closed loop, {model}, every 2 s", scenario.name),
+            sdf: &p.sdf,
+            own: &own,
+            targets: &tracks,
+            safe_radii: &radii,
+            every_s: 2.0,
+            goal: nalgebra::Vector2::new(p.goal[0], p.goal[1]),
+        };
+        planning::plot::plot_storyboard(file, &input).map_err(|e| e.to_string())?;
+    }
+    if a.json {
+        let v = serde_json::json!({
+            "scenario": scenario.name,
+            "model": match a.model { ModelKind::Perfect => "perfect", ModelKind::ThreeDof => "3dof" },
+            "planner": if a.colregs { "D-GPMP2-COLREGs" } else { "D-GPMP2" },
+            "reached_goal": r.reached_goal,
+            "collided": r.collided,
+            "min_separation_m": r.min_separation_m,
+            "min_separation_over_r": r.min_separation_over_r,
+            "path_length_m": r.path_length_m,
+            "mission_time_s": r.mission_time_s,
+            "min_clearance_m": r.min_clearance_m,
+            "replans": r.replan_latency_ms.len(),
+            "failed_replans": r.failed_replans,
+            "replan_latency_ms": { "p50": p50, "p99": p99, "max": max },
+            "ais": r.ais.map(|s| serde_json::json!({
+                "lines": s.lines, "decoded": s.decoded, "malformed": s.malformed,
+                "bad_checksum": s.bad_checksum, "unknown_type": s.unknown_type,
+                "dropped_fragments": s.dropped_fragments, "bad_position": s.bad_position,
+                "bad_time": replay_stats.map(|x| x.bad_time),
+            })),
+        });
+        say!(out, "{v}");
+    } else {
+        say!(
+            out,
+            "{}: goal {} in {:.1} s, path {:.1} m, min separation {:.1} m ({:.2} R), clearance to land {:.1} m{}",
+            scenario.name,
+            if r.reached_goal { "reached" } else { "NOT reached" },
+            r.mission_time_s,
+            r.path_length_m,
+            r.min_separation_m,
+            r.min_separation_over_r,
+            r.min_clearance_m,
+            if r.collided { ", COLLIDED" } else { "" }
+        );
+        say!(
+            out,
+            "{} replans ({} failed), latency p50 {p50:.2} ms, p99 {p99:.2} ms, max {max:.2} ms",
+            r.replan_latency_ms.len(),
+            r.failed_replans
+        );
+    }
+    let failure = (r.collided && !a.allow_collision)
+        .then(|| format!("the own ship collided (closest {:.2} m; --allow-collision exits 0)", r.min_separation_m));
+    Ok(Output { stdout: out, failure })
+}

@@ -25,6 +25,7 @@ struct Cli {
 enum Command {
     /// Run every scenario of a folder (or a seeded random suite) with D-GPMP2 in both prediction
     /// modes and with D-GPMP2-COLREGs, and tabulate what was measured from the trajectories.
+    #[command(allow_negative_numbers = true)]
     Bench {
         /// Folder of scenario files (*.toml); not with --random.
         suite: Option<PathBuf>,
@@ -78,6 +79,7 @@ enum Command {
     },
     /// Run a closed-loop mission on a scenario: the own ship follows replanned trajectories with a
     /// vessel model while the targets move; report what was measured.
+    #[command(allow_negative_numbers = true)]
     Sim {
         /// The scenario file (map, start, goal, planner settings, targets at constant velocity).
         scenario: PathBuf,
@@ -120,6 +122,7 @@ enum Command {
         allow_collision: bool,
     },
     /// Optimise a 2-D pose graph (g2o VERTEX_SE2 / EDGE_SE2) from its initial guess.
+    #[command(allow_negative_numbers = true)]
     G2o {
         /// The g2o file.
         file: PathBuf,

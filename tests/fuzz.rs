@@ -268,8 +268,7 @@ struct Run {
     timed_out: bool,
 }
 
-fn run(args: &[&str]) -> Run {
-    let bin = env!("CARGO_BIN_EXE_dgpmp2");
+fn run(bin: &Path, args: &[&str]) -> Run {
     let limited = Path::new("/usr/bin/prlimit").exists();
     let mut cmd = if limited {
         let mut c = Command::new("/usr/bin/prlimit");
@@ -429,6 +428,9 @@ fn mutated_inputs_give_named_errors_or_finite_answers() {
     let seeds = seeds();
     let dir = std::env::temp_dir().join(format!("dgpmp2-fuzz-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
+    // a copy of the program, so that a long run is not disturbed by a rebuild
+    let bin = dir.join("dgpmp2");
+    std::fs::copy(env!("CARGO_BIN_EXE_dgpmp2"), &bin).unwrap();
     let failures = root().join("target/fuzz-failures");
     let mut key = [0u8; 32];
     key[..8].copy_from_slice(&seed.to_le_bytes());
@@ -454,7 +456,7 @@ fn mutated_inputs_give_named_errors_or_finite_answers() {
         std::fs::write(&file, &text).unwrap();
         for args in commands(s.kind, file.to_str().unwrap(), case) {
             let args: Vec<&str> = args.iter().map(String::as_str).collect();
-            let r = run(&args);
+            let r = run(&bin, &args);
             {
                 let mut w = slowest.lock().unwrap();
                 *w = (*w).max(r.elapsed);

@@ -80,6 +80,14 @@ impl PlannerSettings {
         check("planner.dynamic_sigma", self.dynamic_sigma, limits::SIGMA, "")?;
         check("planner.safety_distance_m", self.safety_distance_m, limits::HULL_M, "m")?;
         let n = check_count("planner.intervals", self.intervals, limits::INTERVALS)?;
+        // the GP prior's information grows as 1/Δt³: a step shorter than a millisecond leaves the
+        // factor graph's noise range
+        check(
+            "planner.total_time_s / planner.intervals (the time step)",
+            self.total_time_s / n as f64,
+            (1e-3, 1e5),
+            "s",
+        )?;
         let k = check_count("planner.interpolation_points", self.interpolation_points, limits::INTERPOLATION_POINTS)?;
         let dense = check_count(
             "planner.dense_points_per_interval",

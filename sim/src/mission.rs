@@ -95,8 +95,8 @@ impl Default for MissionSettings {
     }
 }
 
-/// Most simulation steps of one mission (`max_time_s / dt_s`): ten million, a day at 10 ms.
-pub const MAX_STEPS: f64 = 1e7;
+/// Most simulation steps of one mission (`max_time_s / dt_s`): two million (a day at 50 ms, the default step).
+pub const MAX_STEPS: f64 = 2e6;
 
 impl MissionSettings {
     /// Checks every setting; the error names it (and the `sim` option that sets it), its value and

@@ -78,6 +78,23 @@ impl FactorGraph {
         Ok(())
     }
 
+    /// Keeps the first `len` factors and drops the rest (nothing when `len` is at least
+    /// [`len`](FactorGraph::len)): how a caller replaces the factors it added last.
+    ///
+    /// ```
+    /// use factorgraph::{FactorGraph, NoiseModel, PriorFactor, X};
+    /// use nalgebra::Vector1;
+    /// let mut g = FactorGraph::new();
+    /// g.add(PriorFactor::new(X(0), Vector1::new(1.0), NoiseModel::unit(1))?)?;
+    /// g.add(PriorFactor::new(X(0), Vector1::new(2.0), NoiseModel::unit(1))?)?;
+    /// g.truncate(1);
+    /// assert_eq!(g.len(), 1);
+    /// # Ok::<(), factorgraph::Error>(())
+    /// ```
+    pub fn truncate(&mut self, len: usize) {
+        self.factors.truncate(len);
+    }
+
     /// Number of factors.
     pub fn len(&self) -> usize {
         self.factors.len()

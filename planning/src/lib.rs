@@ -23,6 +23,7 @@ pub mod plot;
 pub mod scenario;
 pub mod sdf;
 pub mod suite;
+pub mod vessel;
 
 /// Errors from maps, scenarios and planning; each names what is wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

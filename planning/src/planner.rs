@@ -43,6 +43,10 @@ pub struct PlannerSettings {
     pub dynamic: DynamicModel,
     /// The optimiser's parameters.
     pub lm: LevenbergMarquardtParams,
+    /// The own vessel's limits, as hinge factors on every interval
+    /// ([`KinematicLimitFactor`](crate::vessel::KinematicLimitFactor)); `None`: a point that can
+    /// do anything (the paper, gpmp2).
+    pub vessel: Option<crate::vessel::VesselLimits>,
 }
 
 impl Default for PlannerSettings {
@@ -64,6 +68,7 @@ impl Default for PlannerSettings {
                 max_iterations: 50,
                 ..Default::default()
             },
+            vessel: None,
         }
     }
 }
@@ -112,6 +117,9 @@ impl PlannerSettings {
         check("dynamic_model.b", d.b, limits::STRETCH_RATE, "s/m")?;
         if let crate::dynamic::Prediction::ConstantVelocity { growth_mps } = d.prediction {
             check("dynamic_model.growth_mps", growth_mps, limits::GROWTH_MPS, "m/s")?;
+        }
+        if let Some(v) = &self.vessel {
+            v.validate("vessel")?;
         }
         Ok(())
     }
@@ -211,7 +219,9 @@ pub struct Plan {
     pub targets: Vec<TargetReport>,
     /// What makes the plan unsafe to follow, measured from the dense trajectory (empty: none): it
     /// crosses land, or it comes inside a target's safe radius after being clear of it (a start
-    /// already inside `R` is reported only if the plan closes in again). See [`Plan::feasible`].
+    /// already inside `R` is reported only if the plan closes in again), or it asks the vessel
+    /// for more than its limits (by more than [`LIMIT_TOLERANCE`](crate::vessel::LIMIT_TOLERANCE)).
+    /// See [`Plan::feasible`].
     pub infeasibilities: Vec<String>,
     /// Time per phase.
     pub timings: Timings,
@@ -315,6 +325,10 @@ pub struct Planner {
     lm: LevenbergMarquardt,
 }
 
+/// How many times a plan that still breaks the vessel's limits is solved again with them ten times
+/// stiffer.
+pub const LIMIT_ROUNDS: usize = 2;
+
 /// The key of support state `i` in the planner's graph (`X(i)`), for factors added to a plan with
 /// [`Planner::plan_with_factors`].
 pub fn state_key(i: usize) -> Key {
@@ -347,7 +361,43 @@ impl Planner {
     /// The factor graph of `problem`: priors on start and goal, GP priors, obstacle factors, and
     /// dynamic-obstacle factors for every target at every support and interpolated state.
     pub fn build_graph(&self, problem: &Problem) -> Result<FactorGraph, Error> {
-        Ok(self.build_graph_timed(problem)?.0)
+        let mut g = self.build_graph_timed(problem)?.0;
+        self.add_limit_factors(&mut g, 1.0)?;
+        Ok(g)
+    }
+
+    /// The vessel's limits on every interval ([`KinematicLimitFactor`](crate::vessel::KinematicLimitFactor)),
+    /// their sigmas times `stiffness` (none without [`PlannerSettings::vessel`]).
+    fn add_limit_factors(&self, g: &mut FactorGraph, stiffness: f64) -> Result<(), Error> {
+        let s = &self.settings;
+        let Some(limits) = &s.vessel else { return Ok(()) };
+        let limits = crate::vessel::VesselLimits {
+            speed_sigma_mps: limits.speed_sigma_mps * stiffness,
+            accel_sigma_mps2: limits.accel_sigma_mps2 * stiffness,
+            yaw_rate_sigma_dps: limits.yaw_rate_sigma_dps * stiffness,
+            ..*limits
+        };
+        let n = s.intervals;
+        let dt = s.total_time_s / n as f64;
+        let k = s.interpolation_points;
+        let sampled = (1..=k)
+            .map(|j| {
+                let tau = j as f64 * dt / (k + 1) as f64;
+                Ok((tau, self.prior.interpolator(dt, tau)?))
+            })
+            .collect::<Result<Vec<_>, Error>>()?;
+        for i in 0..n {
+            let f = crate::vessel::KinematicLimitFactor::new(
+                state_key(i),
+                state_key(i + 1),
+                dt,
+                &sampled,
+                i + 1 == n,
+                &limits,
+            )?;
+            g.add(f)?;
+        }
+        Ok(())
     }
 
     fn build_graph_timed(&self, problem: &Problem) -> Result<(FactorGraph, f64), Error> {
@@ -517,14 +567,43 @@ impl Planner {
         for (i, x) in init.iter().enumerate() {
             values.insert(state_key(i), *x)?;
         }
+        let limits_from = graph.len();
+        self.add_limit_factors(&mut graph, 1.0)?;
         let graph_ms = t0.elapsed().as_secs_f64() * 1e3;
         let t1 = Instant::now();
-        let solution = self.lm.optimize(&graph, &values)?;
-        let optimize_ms = t1.elapsed().as_secs_f64() * 1e3;
-        let support: Vec<Vector4<f64>> =
-            (0..=n).map(|i| solution.values.get::<Vector4<f64>>(state_key(i)).copied()).collect::<Result<_, _>>()?;
+        let mut solution = self.lm.optimize(&graph, &values)?;
         let dt = self.settings.total_time_s / n as f64;
-        let dense = self.densify(&support, dt)?;
+        let support_of = |values: &Values| -> Result<Vec<Vector4<f64>>, Error> {
+            Ok((0..=n).map(|i| values.get::<Vector4<f64>>(state_key(i)).copied()).collect::<Result<_, _>>()?)
+        };
+        let mut support = support_of(&solution.values)?;
+        let mut dense = self.densify(&support, dt)?;
+        // the limits are soft: while the plan still asks more of the vessel than it has, stiffen
+        // them tenfold and solve again from where it is (the graph keeps its shape)
+        // (a stiffer round that leaves the plan further beyond the limits is not kept)
+        let mut iterations = solution.report.iterations;
+        if let Some(limits) = &self.settings.vessel {
+            let mut stiffness = 1.0;
+            let mut excess = crate::vessel::excess(&dense, limits);
+            for _ in 0..LIMIT_ROUNDS {
+                if excess == 0.0 {
+                    break;
+                }
+                stiffness *= 0.1;
+                graph.truncate(limits_from);
+                self.add_limit_factors(&mut graph, stiffness)?;
+                let stiffer = self.lm.optimize(&graph, &solution.values)?;
+                iterations += stiffer.report.iterations;
+                let s = support_of(&stiffer.values)?;
+                let d = self.densify(&s, dt)?;
+                let e = crate::vessel::excess(&d, limits);
+                if e >= excess {
+                    break;
+                }
+                (solution, support, dense, excess) = (stiffer, s, d, e);
+            }
+        }
+        let optimize_ms = t1.elapsed().as_secs_f64() * 1e3;
         let path_length_m =
             dense.windows(2).map(|w| (w[1].1.fixed_rows::<2>(0) - w[0].1.fixed_rows::<2>(0)).norm()).sum();
         let min_clearance_m = min_clearance(&problem.sdf, &problem.body, dense.iter().map(|(_, x)| x));
@@ -541,8 +620,11 @@ impl Planner {
                 }
             })
             .collect();
-        let infeasibilities =
+        let mut infeasibilities =
             infeasibilities(&dense, &problem.sdf, &problem.body, &problem.targets, &self.settings.dynamic);
+        if let Some(limits) = &self.settings.vessel {
+            infeasibilities.extend(crate::vessel::violations(&dense, limits, crate::vessel::LIMIT_TOLERANCE));
+        }
         let r = solution.report;
         Ok(Plan {
             support_times: (0..=n).map(|i| i as f64 * dt).collect(),
@@ -550,7 +632,7 @@ impl Planner {
             dense,
             path_length_m,
             min_clearance_m,
-            iterations: r.iterations,
+            iterations,
             final_error: r.final_error,
             converged: r.stop_reason.converged(),
             reused_structure: r.symbolic_reused,

@@ -18,6 +18,10 @@
 //! [planner]
 //! total_time_s = 10.0
 //! safety_distance_m = 2.0
+//! [vessel]               # optional: the hull's limits as factors in the plan
+//! max_speed_mps = 8.0
+//! max_accel_mps2 = 1.0
+//! max_yaw_rate_dps = 10.0
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -51,6 +55,23 @@ struct ScenarioFile {
     targets: Vec<TargetSpec>,
     #[serde(default)]
     dynamic_model: DynamicSpec,
+    vessel: Option<VesselSpec>,
+}
+
+/// The own vessel's limits (`planning::vessel::VesselLimits`); unset fields keep its defaults.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct VesselSpec {
+    max_speed_mps: f64,
+    cruise_speed_mps: Option<f64>,
+    min_speed_mps: Option<f64>,
+    max_accel_mps2: Option<f64>,
+    max_yaw_rate_dps: Option<f64>,
+    min_turn_radius_m: Option<f64>,
+    speed_sigma_mps: Option<f64>,
+    accel_sigma_mps2: Option<f64>,
+    yaw_rate_sigma_dps: Option<f64>,
+    margin: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -340,6 +361,31 @@ impl Scenario {
                 ));
             }
         };
+        if let Some(v) = &f.vessel {
+            let d = crate::vessel::VesselLimits::default();
+            if let Some(cruise) = v.cruise_speed_mps {
+                limits::check("vessel.cruise_speed_mps", cruise, (0.01, v.max_speed_mps), "m/s")?;
+                if p.total_time_s.is_some() {
+                    return Err(Error::invalid(
+                        "vessel.cruise_speed_mps",
+                        "give either it (the plan then takes the route at that speed) or planner.total_time_s",
+                    ));
+                }
+                let route = ((f.goal.x_m - f.start.x_m).powi(2) + (f.goal.y_m - f.start.y_m).powi(2)).sqrt();
+                settings.total_time_s = route / cruise;
+            }
+            settings.vessel = Some(crate::vessel::VesselLimits {
+                max_speed_mps: v.max_speed_mps,
+                min_speed_mps: v.min_speed_mps.unwrap_or(d.min_speed_mps),
+                max_accel_mps2: v.max_accel_mps2.unwrap_or(d.max_accel_mps2),
+                max_yaw_rate_dps: v.max_yaw_rate_dps.unwrap_or(d.max_yaw_rate_dps),
+                min_turn_radius_m: v.min_turn_radius_m.unwrap_or(d.min_turn_radius_m),
+                speed_sigma_mps: v.speed_sigma_mps.unwrap_or(d.speed_sigma_mps),
+                accel_sigma_mps2: v.accel_sigma_mps2.unwrap_or(d.accel_sigma_mps2),
+                yaw_rate_sigma_dps: v.yaw_rate_sigma_dps.unwrap_or(d.yaw_rate_sigma_dps),
+                margin: v.margin.unwrap_or(d.margin),
+            });
+        }
         settings.validate()?;
 
         let mut body = ShipBody { circles: Vec::new() };

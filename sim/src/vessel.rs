@@ -97,7 +97,41 @@ impl ThreeDofParams {
     pub fn top_speed(&self) -> f64 {
         self.steady_speed(2.0 * self.max_thrust_n.0)
     }
+
+    /// What this hull can do, for the planner: its top speed; the acceleration its spare thrust
+    /// gives at [`CRUISE_FRACTION`] of it (`(2 T_max − D(u)) / m`); and the yaw rate the thrust
+    /// difference left at that speed holds against the yaw damping (the autopilot gives the turn
+    /// priority, so at cruise the difference is what the surge leaves: `N = 2 l min(T_max − D/2,
+    /// D/2 + T_rev)`, `N_r r + N_rr r² = N`).
+    ///
+    /// ```
+    /// let l = sim::vessel::ThreeDofParams::default().vessel_limits();
+    /// assert!((l.max_speed_mps - 2.30).abs() < 0.01);
+    /// assert!(l.max_accel_mps2 > 0.5 && l.max_accel_mps2 < 1.0, "{}", l.max_accel_mps2);
+    /// assert!(l.max_yaw_rate_dps > 10.0 && l.max_yaw_rate_dps < 30.0, "{}", l.max_yaw_rate_dps);
+    /// ```
+    pub fn vessel_limits(&self) -> planning::vessel::VesselLimits {
+        let top = self.top_speed();
+        let u = CRUISE_FRACTION * top;
+        let drag = self.linear[0] * u + self.quadratic[0] * u * u;
+        let (fwd, rev) = self.max_thrust_n;
+        let accel = (2.0 * fwd - drag) / (self.mass_kg + self.added[0]);
+        let diff = (fwd - drag / 2.0).min(drag / 2.0 + rev).max(0.0);
+        let moment = 2.0 * self.thruster_offset_m * diff;
+        let (a, b) = (self.quadratic[2], self.linear[2]);
+        let r = if a > 0.0 { (-b + (b * b + 4.0 * a * moment).sqrt()) / (2.0 * a) } else { moment / b };
+        planning::vessel::VesselLimits {
+            max_speed_mps: top,
+            max_accel_mps2: accel,
+            max_yaw_rate_dps: r.to_degrees(),
+            ..Default::default()
+        }
+    }
 }
+
+/// The fraction of its top speed a vessel cruises at, where [`ThreeDofParams::vessel_limits`]
+/// measures its spare acceleration and turn rate.
+pub const CRUISE_FRACTION: f64 = 0.85;
 
 /// The 3-DOF model with its thrusters' current forces `(port, starboard)`.
 #[derive(Debug, Clone, PartialEq)]

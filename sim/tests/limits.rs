@@ -1,0 +1,127 @@
+//! Plans made with the WAM-V's limits are plans the WAM-V can fly: flown open loop (no replanning)
+//! by the 3-DOF model and its autopilot, the ship stays within a stated distance of the plan's
+//! position at the same time; a plan made without them asks for more than the hull has.
+
+use std::sync::Arc;
+
+use nalgebra::{Vector2, Vector4};
+use planning::dynamic::{Target, TargetSize};
+use planning::map::OccupancyGrid;
+use planning::planner::{Plan, Planner, PlannerSettings, Problem};
+use planning::sdf::SignedDistanceField;
+use planning::vessel::violations;
+use sim::vessel::{Autopilot, ShipState, ThreeDof, ThreeDofParams};
+
+/// Under way north at 1.6 m/s from (150, 20) to (150, 280); a 6 × 3 m target crosses from the
+/// starboard bow at 2 m/s, timed to meet us.
+fn problem() -> Problem {
+    problem_with(2.0, 270.0, 50.0)
+}
+
+fn problem_with(speed: f64, course: f64, meet_s: f64) -> Problem {
+    let grid = OccupancyGrid::from_shapes(Vector2::zeros(), 1.0, 300, 300, &[]).unwrap();
+    let meet = Vector2::new(150.0, 20.0 + 1.6 * meet_s); // where we are at meet_s
+    let dir = planning::dynamic::course_to_unit(course);
+    let target = Target {
+        position: meet - dir * speed * meet_s,
+        speed_mps: speed,
+        course_deg: course,
+        size: TargetSize::LengthWidth { length: 6.0, width: 3.0 },
+    };
+    Problem {
+        sdf: Arc::new(SignedDistanceField::from_grid(&grid)),
+        body: Default::default(),
+        start: Vector4::new(150.0, 20.0, 0.0, 1.6),
+        goal: Vector4::new(150.0, 280.0, 0.0, 1.6),
+        targets: vec![target],
+    }
+}
+
+fn settings(limits: Option<planning::vessel::VesselLimits>) -> PlannerSettings {
+    PlannerSettings {
+        total_time_s: 260.0 / 1.6,
+        intervals: 40,
+        safety_distance_m: 1.0,
+        obstacle_sigma: 0.1,
+        dynamic_sigma: 0.1,
+        vessel: limits,
+        ..Default::default()
+    }
+}
+
+/// Flies `plan` with the WAM-V model (no replanning); the largest distance between the ship and
+/// the plan's position at the same time, metres.
+fn fly(plan: &Plan) -> f64 {
+    let path: Vec<_> =
+        plan.dense.iter().map(|(t, x)| (*t, Vector2::new(x[0], x[1]), Vector2::new(x[2], x[3]))).collect();
+    let x0 = plan.dense[0].1;
+    let mut m = ThreeDof::new(
+        ThreeDofParams::default(),
+        ShipState::new(Vector2::new(x0[0], x0[1]), Vector2::new(x0[2], x0[3])),
+    );
+    let ap = Autopilot::default();
+    let dt = 0.05;
+    let end = plan.dense.last().unwrap().0;
+    let mut worst = 0.0f64;
+    let mut t = 0.0;
+    while t < end {
+        let cmd = ap.command(&m, &path, t);
+        m.step(cmd, dt);
+        t += dt;
+        let k = plan.dense.partition_point(|q| q.0 <= t).clamp(1, plan.dense.len() - 1);
+        let (a, b) = (&plan.dense[k - 1], &plan.dense[k]);
+        let w = ((t - a.0) / (b.0 - a.0)).clamp(0.0, 1.0);
+        let want = a.1 + (b.1 - a.1) * w;
+        worst = worst.max((m.state.position - Vector2::new(want[0], want[1])).norm());
+    }
+    worst
+}
+
+/// The largest distance the WAM-V may keep from a plan made with its limits (flown open loop).
+const TRACKING_BOUND_M: f64 = 4.0;
+
+#[test]
+fn plans_within_the_wamv_limits_are_flown_by_the_wamv() {
+    let hull = ThreeDofParams::default().vessel_limits();
+    // (target speed m/s, course °, when it meets the straight line s)
+    for (speed, course, meet) in
+        [(2.0, 270.0, 50.0), (5.0, 90.0, 30.0), (3.0, 180.0, 40.0), (5.0, 225.0, 30.0), (7.7, 135.0, 25.0)]
+    {
+        let p = problem_with(speed, course, meet);
+        let free = Planner::new(settings(None)).unwrap().plan(&p, None).unwrap();
+        let limited = Planner::new(settings(Some(hull))).unwrap().plan(&p, None).unwrap();
+        let case = format!("target {speed} m/s on {course}°");
+        // within the hull's limits, measured from the plan's dense trajectory
+        assert!(
+            violations(&limited.dense, &hull, 0.0).is_empty(),
+            "{case}: {:?}",
+            violations(&limited.dense, &hull, 0.0)
+        );
+        let (e_free, e_limited) = (fly(&free), fly(&limited));
+        assert!(e_limited <= TRACKING_BOUND_M, "{case}: the WAM-V strays {e_limited:.2} m from its own plan");
+        // where the free plan asks for more speed than the hull has, the hull falls behind it
+        if !violations(&free.dense, &hull, 0.0).is_empty() {
+            assert!(e_free > 2.0 * e_limited, "{case}: free plan flown within {e_free:.2} m, limited {e_limited:.2} m");
+        }
+    }
+    // the two cases where the free plan needs 2.7–2.8 m/s of a 2.3 m/s hull
+    for (speed, course, meet) in [(5.0, 90.0, 30.0), (7.7, 135.0, 25.0)] {
+        let free = Planner::new(settings(None)).unwrap().plan(&problem_with(speed, course, meet), None).unwrap();
+        assert!(!violations(&free.dense, &hull, 0.0).is_empty());
+    }
+}
+
+#[test]
+fn limits_that_do_not_bind_leave_the_plan_unchanged() {
+    let p = problem();
+    let loose = planning::vessel::VesselLimits {
+        max_speed_mps: 20.0,
+        max_accel_mps2: 5.0,
+        max_yaw_rate_dps: 90.0,
+        ..Default::default()
+    };
+    let free = Planner::new(settings(None)).unwrap().plan(&p, None).unwrap();
+    let limited = Planner::new(settings(Some(loose))).unwrap().plan(&p, None).unwrap();
+    assert_eq!(free.support, limited.support);
+    assert_eq!(free.iterations, limited.iterations);
+}

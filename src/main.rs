@@ -107,6 +107,9 @@ enum Command {
         /// Give up after this many seconds.
         #[arg(long, default_value_t = 300.0)]
         max_time: f64,
+        /// The goal is reached within this many metres (default: two hull lengths, at least 3 m).
+        #[arg(long)]
+        goal_tolerance: Option<f64>,
         /// Draw a storyboard of both vessels every 2 s (.png or .svg).
         #[arg(long)]
         plot: Option<PathBuf>,
@@ -148,9 +151,35 @@ enum Command {
 enum ModelKind {
     /// Follows the plan exactly (the paper's "perfect autopilot").
     Perfect,
-    /// The 3-DOF WAM-V model with line-of-sight guidance.
-    #[value(name = "3dof")]
+    /// The WAM-V 16's 3-DOF model (2.3 m/s) with line-of-sight guidance (also `3dof`).
+    #[value(name = "wamv", alias = "3dof")]
     ThreeDof,
+    /// The Telemetron's 3-DOF model (8 × 3 m, 9.7 m/s) with its course and speed autopilot.
+    Telemetron,
+    /// The first-order kinematic course/speed model (0–15 m/s, 15 °/s).
+    Kinematic,
+}
+
+impl ModelKind {
+    /// The mission's own-ship model.
+    fn own_model(self) -> sim::mission::OwnModel {
+        match self {
+            ModelKind::Perfect => sim::mission::OwnModel::Perfect,
+            ModelKind::ThreeDof => sim::mission::OwnModel::ThreeDof(Default::default(), Default::default()),
+            ModelKind::Telemetron => sim::mission::OwnModel::Telemetron(Default::default()),
+            ModelKind::Kinematic => sim::mission::OwnModel::Kinematic,
+        }
+    }
+
+    /// Its name in output.
+    fn name(self) -> &'static str {
+        match self {
+            ModelKind::Perfect => "perfect",
+            ModelKind::ThreeDof => "wamv",
+            ModelKind::Telemetron => "telemetron",
+            ModelKind::Kinematic => "kinematic",
+        }
+    }
 }
 
 #[derive(Copy, Clone, ValueEnum)]
@@ -202,6 +231,7 @@ fn main() -> ExitCode {
             ais_interval,
             replan_hz,
             max_time,
+            goal_tolerance,
             plot,
             log,
             json,
@@ -215,6 +245,7 @@ fn main() -> ExitCode {
             ais_interval: *ais_interval,
             replan_hz: *replan_hz,
             max_time: *max_time,
+            goal_tolerance: *goal_tolerance,
             plot: plot.as_ref(),
             log: log.as_ref(),
             json: *json,

@@ -13,7 +13,8 @@
 //! equations):
 //!
 //! - speed, at each sample: `g = |v_j| − v_max` and, with a minimum speed, `g = v_min − |v_j|`;
-//! - acceleration, at both ends: `g = |a| − a_max`;
+//! - acceleration along the track, at both ends: `g = |v · a| / |v| − a_max` (across the track a
+//!   hull is limited by its yaw rate: `|v × a| / |v|` is the yaw rate times the speed);
 //! - yaw rate, at each sample: the course turns at `ω = |v × a| / |v|²`, and
 //!   `g = ω − min(r_max, |v| / R_min)` (a minimum turning radius `R` caps the yaw rate at
 //!   `|v| / R`). Below [`TURN_SPEED_FLOOR_MPS`] (or the minimum speed) the course is not defined
@@ -48,7 +49,8 @@ pub struct VesselLimits {
     pub max_speed_mps: f64,
     /// Least speed while under way, m/s (0: it may stop).
     pub min_speed_mps: f64,
-    /// Largest acceleration (speed change and turning together), m/s².
+    /// Largest acceleration along the track (speeding up or slowing down), m/s²; turns are
+    /// limited by the yaw rate.
     pub max_accel_mps2: f64,
     /// Largest rate of turn, degrees per second.
     pub max_yaw_rate_dps: f64,
@@ -131,7 +133,7 @@ pub struct Demands {
     pub max_speed: (f64, f64),
     /// Smallest speed strictly between the ends and its time.
     pub min_speed: (f64, f64),
-    /// Largest acceleration and its time.
+    /// Largest acceleration along the track and its time.
     pub max_accel: (f64, f64),
     /// The yaw rate that most exceeds what the vessel may turn at its speed: (excess, rate, time),
     /// rad/s.
@@ -166,8 +168,9 @@ impl Demands {
             }
             let a = (vel(&w[1].1) - vel(&w[0].1)) / h;
             let vb = (vel(&w[1].1) + vel(&w[0].1)) * 0.5;
-            if a.norm() > d.max_accel.0 {
-                d.max_accel = (a.norm(), w[0].0);
+            let along = (vb.dot(&a) / vb.norm().max(floor)).abs();
+            if along > d.max_accel.0 {
+                d.max_accel = (along, w[0].0);
             }
             let rate = (vb.x * a.y - vb.y * a.x).abs() / vb.norm_squared().max(floor * floor);
             let over = rate - limits.yaw_rate_limit(vb.norm());
@@ -382,11 +385,18 @@ impl Factor for KinematicLimitFactor {
                 put(hinge(l.min_speed_mps - speed, -du), error, &mut jacobian);
             }
         }
-        for da in &self.accel {
-            let acc = da * z;
-            put(hinge(acc.norm() - l.max_accel_mps2, unit_row(&acc) * da), error, &mut jacobian);
-        }
+        // the acceleration along the track at both ends: a_t = v·a / |v| (|v| held at the floor
+        // when slower); across the track the hull is limited by its yaw rate instead
         let floor = l.min_speed_mps.max(TURN_SPEED_FLOOR_MPS);
+        let last = self.samples.len() - 1;
+        for (da, (v, dv)) in self.accel.iter().zip([(&vel[0], &self.samples[0]), (&vel[last], &self.samples[last])]) {
+            let acc = da * z;
+            let speed = v.norm();
+            let (s_eff, ds) = if speed >= floor { (speed, unit_row(v) * dv) } else { (floor, SMatrix::zeros()) };
+            let along = v.dot(&acc) / s_eff;
+            let dalong = (acc.transpose() * dv + v.transpose() * da) / s_eff - ds * (v.dot(&acc) / (s_eff * s_eff));
+            put(hinge(along.abs() - l.max_accel_mps2, dalong * along.signum()), error, &mut jacobian);
+        }
         let r = l.max_yaw_rate_dps.to_radians();
         for ((v, dv), s) in vel.iter().zip(&self.samples).zip(&self.fractions) {
             let da = self.accel[0] * (1.0 - s) + self.accel[1] * *s;

@@ -7,6 +7,7 @@
 pub mod ais;
 pub mod bench;
 pub mod dwa;
+pub mod hulls;
 pub mod mission;
 pub mod replay;
 pub mod target;

@@ -26,8 +26,26 @@ use crate::vessel::{Autopilot, ShipState, ThreeDof, ThreeDofParams};
 pub enum OwnModel {
     /// Exactly along the latest plan (the paper's "perfect autopilot").
     Perfect,
-    /// The 3-DOF model with its autopilot.
+    /// The WAM-V's 3-DOF model with its autopilot.
     ThreeDof(ThreeDofParams, Autopilot),
+    /// The Telemetron's 3-DOF model with its course and speed autopilot.
+    Telemetron(crate::hulls::TelemetronParams),
+    /// The kinematic first-order course/speed model.
+    Kinematic,
+}
+
+impl OwnModel {
+    /// The model at `state` (`None` for the perfect tracker).
+    pub fn hull(&self, state: ShipState) -> Option<Box<dyn crate::hulls::Hull>> {
+        match *self {
+            OwnModel::Perfect => None,
+            OwnModel::ThreeDof(p, ap) => {
+                Some(Box::new(crate::hulls::WamV { model: ThreeDof::new(p, state), autopilot: ap }))
+            }
+            OwnModel::Telemetron(p) => Some(Box::new(crate::hulls::Telemetron::new(p, state))),
+            OwnModel::Kinematic => Some(Box::new(crate::hulls::Kinematic::new(state))),
+        }
+    }
 }
 
 /// Which planner replans.
@@ -48,14 +66,21 @@ pub struct MissionSettings {
     pub dt_s: f64,
     /// Give up after this long, seconds.
     pub max_time_s: f64,
-    /// The goal is reached within this distance, metres.
-    pub goal_tolerance_m: f64,
+    /// The goal is reached within this distance, metres (`None`: [`GOAL_TOLERANCE_HULLS`] hull
+    /// lengths, at least 3 m: a hull cannot hit a point, and one that misses it by less than its
+    /// turning circle would orbit it).
+    pub goal_tolerance_m: Option<f64>,
     /// Cruise speed the horizon is planned at (remaining distance over it), m/s.
     pub cruise_mps: f64,
     /// Shortest planning horizon, seconds.
     pub min_horizon_s: f64,
-    /// Half the own ship's length, for the collision test, metres (WAM-V 16: 2.5).
+    /// Half the own ship's length, for the collision test, metres (WAM-V 16: 2.5); a hull model
+    /// uses its own length instead.
     pub own_half_length_m: f64,
+    /// Plan with the own-ship model's limits ([`crate::hulls::Hull::limits`]) when the planner
+    /// settings have none, and cruise no faster than [`CRUISE_FRACTION`](crate::vessel::CRUISE_FRACTION)
+    /// of its top speed (default true).
+    pub plan_with_hull_limits: bool,
     /// Replan from the previous plan's state for now while the ship is within this distance of
     /// it, metres (else from the ship's measured state).
     pub replan_from_plan_m: f64,
@@ -80,10 +105,11 @@ impl Default for MissionSettings {
             replan_hz: 10.0,
             dt_s: 0.05,
             max_time_s: 300.0,
-            goal_tolerance_m: 3.0,
+            goal_tolerance_m: None,
             cruise_mps: 2.0,
             min_horizon_s: 1.0,
             own_half_length_m: 2.5,
+            plan_with_hull_limits: true,
             replan_from_plan_m: 3.0,
             model: OwnModel::Perfect,
             planner: PlannerKind::Dgpmp2,
@@ -94,6 +120,9 @@ impl Default for MissionSettings {
         }
     }
 }
+
+/// The default goal tolerance in hull lengths ([`MissionSettings::goal_tolerance_m`]).
+pub const GOAL_TOLERANCE_HULLS: f64 = 2.0;
 
 /// Most simulation steps of one mission (`max_time_s / dt_s`): two million (a day at 50 ms, the default step).
 pub const MAX_STEPS: f64 = 2e6;
@@ -113,7 +142,9 @@ impl MissionSettings {
         check("mission.dt_s", self.dt_s, (1e-3, 10.0), "s")?;
         check("mission.replan_hz (--replan-hz)", self.replan_hz, (1e-3, 1.0 / self.dt_s), "Hz")?;
         check("mission.max_time_s (--max-time)", self.max_time_s, (self.dt_s, self.dt_s * MAX_STEPS), "s")?;
-        check("mission.goal_tolerance_m", self.goal_tolerance_m, (1e-3, 1e4), "m")?;
+        if let Some(tol) = self.goal_tolerance_m {
+            check("mission.goal_tolerance_m (--goal-tolerance)", tol, (1e-3, 1e4), "m")?;
+        }
         check("mission.cruise_mps", self.cruise_mps, (1e-3, planning::limits::SPEED_MPS.1), "m/s")?;
         check("mission.min_horizon_s", self.min_horizon_s, planning::limits::TOTAL_TIME_S, "s")?;
         check("mission.own_half_length_m", self.own_half_length_m, (0.0, 1e3), "m")?;
@@ -158,6 +189,8 @@ pub struct LogRow {
 pub struct MissionResult {
     /// Within the goal tolerance before the time limit.
     pub reached_goal: bool,
+    /// The goal tolerance used, metres.
+    pub goal_tolerance_m: f64,
     /// A target came within the two vessels' half lengths (module docs).
     pub collided: bool,
     /// Smallest distance to any target, time-aligned, metres.
@@ -244,16 +277,25 @@ pub fn run(
     let goal = Vector2::new(problem.goal[0], problem.goal[1]);
     let start_v = Vector2::new(problem.start[2], problem.start[3]);
     let mut own = ShipState::new(Vector2::new(problem.start[0], problem.start[1]), start_v);
-    let mut vessel = match s.model {
-        OwnModel::Perfect => None,
-        OwnModel::ThreeDof(p, ap) => Some((ThreeDof::new(p, own), ap)),
-    };
+    let mut vessel = s.model.hull(own);
     let frame = s.ais_replay.as_ref().map_or(LocalFrame::new(50.0, -4.0), |r| r.1); // simulated: any datum
     let mut ais = (s.ais_interval_s.is_some() || s.ais_replay.is_some())
         .then(|| (AisDecoder::new(), TargetTable::new(frame, 60.0)));
     let mut replayed = 0usize;
     let mut replay_ids: Vec<u32> = vec![];
     let mut next_broadcast = vec![0.0; targets.len()];
+    // the hull's limits in the plan, and a cruise speed the hull has
+    let mut with_hull = planner_settings.clone();
+    if s.plan_with_hull_limits && with_hull.vessel.is_none() {
+        with_hull.vessel = vessel.as_ref().map(|h| h.limits());
+    }
+    let planner_settings = &with_hull;
+    let cruise_mps = match &planner_settings.vessel {
+        Some(l) => s.cruise_mps.min(crate::vessel::CRUISE_FRACTION * l.max_speed_mps),
+        None => s.cruise_mps,
+    };
+    let own_half_length_m = vessel.as_ref().map_or(s.own_half_length_m, |h| h.dimensions().0 / 2.0);
+    let goal_tolerance_m = s.goal_tolerance_m.unwrap_or((GOAL_TOLERANCE_HULLS * 2.0 * own_half_length_m).max(3.0));
     let model = planner_settings.dynamic;
     let mut planner = Planner::new(planner_settings.clone())?;
     let n = planner_settings.intervals;
@@ -339,12 +381,15 @@ pub fn run(
         }
         // replan
         let dist = (goal - own.position).norm();
-        if step.is_multiple_of(replan_every) && dist > s.goal_tolerance_m {
+        if step.is_multiple_of(replan_every) && dist > goal_tolerance_m {
             // the remaining distance at the cruise speed, or at the mean of the present and goal
             // speeds when that is faster (a horizon too long for the way left makes the plan slow
             // down first, and a plan followed only for its first instants then never arrives)
             let v_goal = Vector2::new(problem.goal[2], problem.goal[3]).norm();
-            let pace = s.cruise_mps.max(0.5 * (own.velocity().norm() + v_goal));
+            let mut pace = cruise_mps.max(0.5 * (own.velocity().norm() + v_goal));
+            if let Some(l) = &planner_settings.vessel {
+                pace = pace.min(crate::vessel::CRUISE_FRACTION * l.max_speed_mps);
+            }
             let horizon = (dist / pace).max(s.min_horizon_s);
             let v = own.velocity();
             let mut p = problem.clone();
@@ -357,6 +402,15 @@ pub fn run(
                 _ => Vector4::new(own.position.x, own.position.y, v.x, v.y),
             };
             p.targets = picture.iter().map(|x| x.1).collect();
+            // a goal to be reached faster than the hull cruises is reached at its cruise speed
+            if let Some(l) = &planner_settings.vessel {
+                let cap = crate::vessel::CRUISE_FRACTION * l.max_speed_mps;
+                let v = Vector2::new(p.goal[2], p.goal[3]);
+                if v.norm() > cap {
+                    let v = v * (cap / v.norm());
+                    (p.goal[2], p.goal[3]) = (v.x, v.y);
+                }
+            }
             let mut ps = planner_settings.clone();
             ps.total_time_s = horizon;
             // a target new to the picture: plan afresh (the old plan may run straight at it, a
@@ -453,7 +507,7 @@ pub fn run(
             min_sep = min_sep.min(d);
             min_ratio = min_ratio.min(d / r);
             let half = tg.size.length() / 2.0;
-            if d < s.own_half_length_m + half {
+            if d < own_half_length_m + half {
                 collided = true;
             }
         }
@@ -469,7 +523,7 @@ pub fn run(
                 seen: picture.len(),
             });
         }
-        if (goal - own.position).norm() <= s.goal_tolerance_m {
+        if (goal - own.position).norm() <= goal_tolerance_m {
             reached = true;
             break;
         }
@@ -486,14 +540,13 @@ pub fn run(
                     own.heading = (x[0] - before.x).atan2(x[1] - before.y);
                 }
             }
-            (Some((m, ap)), Some(f)) => {
-                let cmd = ap.command(m, &f.path(), t);
-                m.step(cmd, s.dt_s);
-                own = m.state;
+            (Some(m), Some(f)) => {
+                m.step(Some(&f.path()), t, s.dt_s);
+                own = m.state();
             }
-            (Some((m, _)), None) => {
-                m.step((0.0, 0.0), s.dt_s);
-                own = m.state;
+            (Some(m), None) => {
+                m.step(None, t, s.dt_s);
+                own = m.state();
             }
             (None, None) => {}
         }
@@ -506,6 +559,7 @@ pub fn run(
     }
     Ok(MissionResult {
         reached_goal: reached,
+        goal_tolerance_m,
         collided,
         min_separation_m: min_sep,
         min_separation_over_r: min_ratio,

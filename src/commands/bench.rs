@@ -129,10 +129,7 @@ pub fn run_closed_loop(
     if files.is_empty() {
         return Err(format!("{}: no scenario files (*.toml)", dir.display()));
     }
-    let own = match model {
-        ModelKind::Perfect => sim::mission::OwnModel::Perfect,
-        ModelKind::ThreeDof => sim::mission::OwnModel::ThreeDof(Default::default(), Default::default()),
-    };
+    let own = model.own_model();
     let mut out = String::new();
     let mut rows = Vec::new();
     let bar = progress(files.len(), "scenarios in closed loop");

@@ -15,6 +15,7 @@ pub struct SimArgs<'a> {
     pub ais_interval: Option<f64>,
     pub replan_hz: f64,
     pub max_time: f64,
+    pub goal_tolerance: Option<f64>,
     pub plot: Option<&'a PathBuf>,
     pub log: Option<&'a PathBuf>,
     pub json: bool,
@@ -24,7 +25,7 @@ pub struct SimArgs<'a> {
 
 /// Runs `dgpmp2 sim`.
 pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
-    use sim::mission::{MissionSettings, OwnModel, PlannerKind};
+    use sim::mission::{MissionSettings, PlannerKind};
     let mut out = String::new();
     let scenario = planning::scenario::Scenario::load(a.scenario).map_err(|e| e.to_string())?;
     let p = &scenario.problem;
@@ -64,11 +65,9 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
     let settings = MissionSettings {
         replan_hz: a.replan_hz,
         max_time_s: a.max_time,
+        goal_tolerance_m: a.goal_tolerance,
         cruise_mps: (route / scenario.settings.total_time_s).max(0.1),
-        model: match a.model {
-            ModelKind::Perfect => OwnModel::Perfect,
-            ModelKind::ThreeDof => OwnModel::ThreeDof(Default::default(), Default::default()),
-        },
+        model: a.model.own_model(),
         planner: if a.colregs { PlannerKind::Colregs(Default::default()) } else { PlannerKind::Dgpmp2 },
         ais_interval_s: a.ais_interval,
         ais_replay: replay,
@@ -112,6 +111,8 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
         let model = match a.model {
             ModelKind::Perfect => "perfect tracker",
             ModelKind::ThreeDof => "3-DOF WAM-V",
+            ModelKind::Telemetron => "3-DOF Telemetron",
+            ModelKind::Kinematic => "kinematic model",
         };
         let input = planning::plot::Storyboard {
             title: format!("{}: closed loop, {model}, every 2 s", scenario.name),
@@ -127,9 +128,10 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
     if a.json {
         let v = serde_json::json!({
             "scenario": scenario.name,
-            "model": match a.model { ModelKind::Perfect => "perfect", ModelKind::ThreeDof => "3dof" },
+            "model": a.model.name(),
             "planner": if a.colregs { "D-GPMP2-COLREGs" } else { "D-GPMP2" },
             "reached_goal": r.reached_goal,
+            "goal_tolerance_m": r.goal_tolerance_m,
             "collided": r.collided,
             "min_separation_m": r.min_separation_m,
             "min_separation_over_r": r.min_separation_over_r,

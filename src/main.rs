@@ -48,6 +48,16 @@ enum Command {
         /// Closed loop: replans per second.
         #[arg(long, default_value_t = 2.0)]
         replan_hz: f64,
+        /// Closed loop: the longest look-ahead, seconds (default: the whole remaining route).
+        #[arg(long)]
+        horizon_s: Option<f64>,
+        /// Closed loop: time per plan interval, seconds (default: the scenario's intervals).
+        #[arg(long)]
+        interval_s: Option<f64>,
+        /// Closed loop: give up after this many seconds (default: three times the scenario's
+        /// duration plus 30 s).
+        #[arg(long)]
+        max_time: Option<f64>,
     },
     /// Plan a trajectory for a scenario file (TOML) and report it.
     Plan {
@@ -110,6 +120,13 @@ enum Command {
         /// The goal is reached within this many metres (default: two hull lengths, at least 3 m).
         #[arg(long)]
         goal_tolerance: Option<f64>,
+        /// The longest look-ahead, seconds (default: the whole remaining route); beyond it each
+        /// plan ends at an intermediate goal on the route.
+        #[arg(long)]
+        horizon_s: Option<f64>,
+        /// Time per plan interval, seconds (default: the scenario's intervals over its duration).
+        #[arg(long)]
+        interval_s: Option<f64>,
         /// Draw a storyboard of both vessels every 2 s (.png or .svg).
         #[arg(long)]
         plot: Option<PathBuf>,
@@ -201,9 +218,22 @@ enum OptimizerKind {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let res = match &cli.command {
-        Command::Bench { suite, random, seed, json, closed_loop, model, replan_hz } => {
+        Command::Bench {
+            suite,
+            random,
+            seed,
+            json,
+            closed_loop,
+            model,
+            replan_hz,
+            horizon_s,
+            interval_s,
+            max_time,
+        } => {
             if *closed_loop {
-                commands::bench::run_closed_loop(suite.as_ref(), *model, *replan_hz, *json)
+                let horizon =
+                    commands::Horizon { horizon_s: *horizon_s, interval_s: *interval_s, max_time_s: *max_time };
+                commands::bench::run_closed_loop(suite.as_ref(), *model, *replan_hz, horizon, *json)
             } else {
                 commands::bench::run_open_loop(suite.as_ref(), random.map(|n| n as usize), *seed, *json)
             }
@@ -232,6 +262,8 @@ fn main() -> ExitCode {
             replan_hz,
             max_time,
             goal_tolerance,
+            horizon_s,
+            interval_s,
             plot,
             log,
             json,
@@ -246,6 +278,7 @@ fn main() -> ExitCode {
             replan_hz: *replan_hz,
             max_time: *max_time,
             goal_tolerance: *goal_tolerance,
+            horizon: commands::Horizon { horizon_s: *horizon_s, interval_s: *interval_s, max_time_s: None },
             plot: plot.as_ref(),
             log: log.as_ref(),
             json: *json,

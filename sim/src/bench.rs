@@ -46,12 +46,26 @@ fn dense(track: &[(f64, Vector2<f64>)]) -> Vec<(f64, Vector4<f64>)> {
         .collect()
 }
 
-/// The four planners on `problem` (its targets at constant velocity), the own ship as `model`,
-/// replanning at `replan_hz`.
+/// How a closed-loop benchmark flies: the own ship's model, replans per second, and the longest
+/// planning horizon (`None`: the whole remaining route).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Flight {
+    /// The own ship.
+    pub model: OwnModel,
+    /// Replans per second.
+    pub replan_hz: f64,
+    /// [`MissionSettings::horizon_s`].
+    pub horizon_s: Option<f64>,
+    /// Give up after this long (`None`: three times the scenario's duration plus 30 s).
+    pub max_time_s: Option<f64>,
+}
+
+/// The four planners on `problem` (its targets at constant velocity), flown as `flight` says.
 ///
 /// ```no_run
 /// let s = planning::scenario::Scenario::load("scenarios/missions/ros_mission.toml")?;
-/// let rows = sim::bench::closed_loop(&s.name, &s.problem, &s.settings, sim::mission::OwnModel::Perfect, 10.0)?;
+/// let flight = sim::bench::Flight { model: sim::mission::OwnModel::Perfect, replan_hz: 10.0, horizon_s: None, max_time_s: None };
+/// let rows = sim::bench::closed_loop(&s.name, &s.problem, &s.settings, flight)?;
 /// assert_eq!(rows.len(), 4);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
@@ -59,12 +73,12 @@ pub fn closed_loop(
     name: &str,
     problem: &Problem,
     settings: &PlannerSettings,
-    model: OwnModel,
-    replan_hz: f64,
+    flight: Flight,
 ) -> Result<Vec<ClosedLoopRow>, Error> {
+    let Flight { model, replan_hz, horizon_s, max_time_s } = flight;
     let route = (problem.goal - problem.start).fixed_rows::<2>(0).norm();
     let cruise = (route / settings.total_time_s).max(0.1);
-    let max_time = 3.0 * settings.total_time_s + 30.0;
+    let max_time = max_time_s.unwrap_or(3.0 * settings.total_time_s + 30.0);
     let checker = colregs::checker::CheckerParams::default();
     let mut rows = Vec::with_capacity(4);
     let variants: [(&'static str, Prediction, PlannerKind); 3] = [
@@ -81,6 +95,7 @@ pub fn closed_loop(
             replan_hz,
             cruise_mps: cruise,
             max_time_s: max_time,
+            horizon_s,
             model,
             planner,
             ..Default::default()

@@ -74,6 +74,11 @@ pub struct MissionSettings {
     pub cruise_mps: f64,
     /// Shortest planning horizon, seconds.
     pub min_horizon_s: f64,
+    /// Longest planning horizon, seconds (`None`: the whole remaining route). Beyond it each plan
+    /// ends at an intermediate goal on the line to the goal, where the cruise takes the ship in
+    /// that time, passed at the cruise speed: a long route then replans in bounded time at the
+    /// same resolution.
+    pub horizon_s: Option<f64>,
     /// Half the own ship's length, for the collision test, metres (WAM-V 16: 2.5); a hull model
     /// uses its own length instead.
     pub own_half_length_m: f64,
@@ -108,6 +113,7 @@ impl Default for MissionSettings {
             goal_tolerance_m: None,
             cruise_mps: 2.0,
             min_horizon_s: 1.0,
+            horizon_s: None,
             own_half_length_m: 2.5,
             plan_with_hull_limits: true,
             replan_from_plan_m: 3.0,
@@ -147,6 +153,9 @@ impl MissionSettings {
         }
         check("mission.cruise_mps", self.cruise_mps, (1e-3, planning::limits::SPEED_MPS.1), "m/s")?;
         check("mission.min_horizon_s", self.min_horizon_s, planning::limits::TOTAL_TIME_S, "s")?;
+        if let Some(h) = self.horizon_s {
+            check("mission.horizon_s (--horizon-s)", h, (self.min_horizon_s, planning::limits::TOTAL_TIME_S.1), "s")?;
+        }
         check("mission.own_half_length_m", self.own_half_length_m, (0.0, 1e3), "m")?;
         check("mission.replan_from_plan_m", self.replan_from_plan_m, (0.0, 1e4), "m")?;
         if let Some(every) = self.ais_interval_s {
@@ -203,6 +212,8 @@ pub struct MissionResult {
     pub mission_time_s: f64,
     /// Wall-clock latency of every replan, milliseconds.
     pub replan_latency_ms: Vec<f64>,
+    /// The longest plan's duration, seconds (at most [`MissionSettings::horizon_s`]).
+    pub max_plan_horizon_s: f64,
     /// Replans that failed (the ship kept the previous plan).
     pub failed_replans: usize,
     /// When each target first entered the picture, seconds (`None`: never).
@@ -311,6 +322,7 @@ pub fn run(
     let mut min_clear = f64::INFINITY;
     let replan_every = (1.0 / (s.replan_hz * s.dt_s)).round().max(1.0) as usize;
     let mut t = 0.0;
+    let mut max_plan_horizon = 0.0f64;
     let mut step = 0usize;
     let mut reached = false;
     loop {
@@ -390,7 +402,7 @@ pub fn run(
             if let Some(l) = &planner_settings.vessel {
                 pace = pace.min(crate::vessel::CRUISE_FRACTION * l.max_speed_mps);
             }
-            let horizon = (dist / pace).max(s.min_horizon_s);
+            let mut horizon = (dist / pace).max(s.min_horizon_s);
             let v = own.velocity();
             let mut p = problem.clone();
             // plan on from where the plan has the ship now while it tracks it (the tracking error
@@ -411,8 +423,17 @@ pub fn run(
                     (p.goal[2], p.goal[3]) = (v.x, v.y);
                 }
             }
+            // a bounded look-ahead: beyond it, an intermediate goal on the line to the goal, as
+            // far along it as the cruise takes the ship in that time, passed at the cruise speed
+            if let Some(max_h) = s.horizon_s.filter(|h| horizon > *h) {
+                let dir = (goal - own.position) / dist;
+                let (q, w) = (own.position + dir * (pace * max_h), dir * pace);
+                p.goal = Vector4::new(q.x, q.y, w.x, w.y);
+                horizon = max_h;
+            }
             let mut ps = planner_settings.clone();
             ps.total_time_s = horizon;
+            max_plan_horizon = max_plan_horizon.max(horizon);
             // a target new to the picture: plan afresh (the old plan may run straight at it, a
             // stationary point of the risk the optimiser cannot leave); else warm-start
             let known: Vec<usize> = picture.iter().map(|x| x.0).collect();
@@ -566,6 +587,7 @@ pub fn run(
         path_length_m: path_len,
         mission_time_s: t,
         replan_latency_ms: latency,
+        max_plan_horizon_s: max_plan_horizon,
         failed_replans: failed,
         first_seen_s: first_seen,
         first_replan_after_seen_s: replan_after,

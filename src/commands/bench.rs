@@ -122,6 +122,7 @@ pub fn run_closed_loop(
     suite: Option<&PathBuf>,
     model: ModelKind,
     replan_hz: f64,
+    horizon: super::Horizon,
     json: bool,
 ) -> Result<Output, String> {
     let dir = suite.ok_or("--closed-loop needs a scenario folder")?;
@@ -135,9 +136,12 @@ pub fn run_closed_loop(
     let bar = progress(files.len(), "scenarios in closed loop");
     for f in &files {
         bar.set_message(f.display().to_string());
-        let s = planning::scenario::Scenario::load(f).map_err(|e| e.to_string())?;
+        let mut s = planning::scenario::Scenario::load(f).map_err(|e| e.to_string())?;
+        horizon.apply(&mut s.settings)?;
+        let flight =
+            sim::bench::Flight { model: own, replan_hz, horizon_s: horizon.horizon_s, max_time_s: horizon.max_time_s };
         rows.extend(
-            sim::bench::closed_loop(&s.name, &s.problem, &s.settings, own, replan_hz)
+            sim::bench::closed_loop(&s.name, &s.problem, &s.settings, flight)
                 .map_err(|e| format!("{}: {e}", f.display()))?,
         );
         bar.inc(1);

@@ -53,6 +53,32 @@ pub fn write_file(path: &Path, text: &str) -> Result<(), String> {
     std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// The receding horizon's options (`--horizon-s`, `--interval-s`, `--max-time`) shared by `sim`
+/// and `bench --closed-loop`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Horizon {
+    /// Longest look-ahead, seconds.
+    pub horizon_s: Option<f64>,
+    /// Time per interval, seconds: the plan gets `⌈horizon / interval⌉` intervals.
+    pub interval_s: Option<f64>,
+    /// Give up after this long, seconds.
+    pub max_time_s: Option<f64>,
+}
+
+impl Horizon {
+    /// Sets the planner's intervals from `interval_s` (with the horizon, or the scenario's whole
+    /// duration without one).
+    pub fn apply(&self, settings: &mut planning::planner::PlannerSettings) -> Result<(), String> {
+        if let Some(dt) = self.interval_s {
+            planning::limits::check("--interval-s", dt, (0.01, 1e4), "s").map_err(|e| e.to_string())?;
+            let h = self.horizon_s.unwrap_or(settings.total_time_s).min(settings.total_time_s);
+            let (lo, hi) = planning::limits::INTERVALS;
+            settings.intervals = ((h / dt).ceil() as usize).clamp(lo, hi);
+        }
+        Ok(())
+    }
+}
+
 /// A progress bar on standard error, drawn only when it is a terminal.
 pub fn progress(len: usize, what: &str) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(len as u64);

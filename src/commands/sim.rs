@@ -16,6 +16,7 @@ pub struct SimArgs<'a> {
     pub replan_hz: f64,
     pub max_time: f64,
     pub goal_tolerance: Option<f64>,
+    pub horizon: super::Horizon,
     pub plot: Option<&'a PathBuf>,
     pub log: Option<&'a PathBuf>,
     pub json: bool,
@@ -27,7 +28,8 @@ pub struct SimArgs<'a> {
 pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
     use sim::mission::{MissionSettings, PlannerKind};
     let mut out = String::new();
-    let scenario = planning::scenario::Scenario::load(a.scenario).map_err(|e| e.to_string())?;
+    let mut scenario = planning::scenario::Scenario::load(a.scenario).map_err(|e| e.to_string())?;
+    a.horizon.apply(&mut scenario.settings)?;
     let p = &scenario.problem;
     let route = (p.goal - p.start).fixed_rows::<2>(0).norm();
     let mut replay_stats = None;
@@ -66,6 +68,7 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
         replan_hz: a.replan_hz,
         max_time_s: a.max_time,
         goal_tolerance_m: a.goal_tolerance,
+        horizon_s: a.horizon.horizon_s,
         cruise_mps: (route / scenario.settings.total_time_s).max(0.1),
         model: a.model.own_model(),
         planner: if a.colregs { PlannerKind::Colregs(Default::default()) } else { PlannerKind::Dgpmp2 },
@@ -139,6 +142,7 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
             "mission_time_s": r.mission_time_s,
             "min_clearance_m": r.min_clearance_m,
             "replans": r.replan_latency_ms.len(),
+            "max_plan_horizon_s": r.max_plan_horizon_s,
             "failed_replans": r.failed_replans,
             "replan_latency_ms": { "p50": p50, "p99": p99, "max": max },
             "ais": r.ais.map(|s| serde_json::json!({

@@ -19,8 +19,10 @@ pub struct ClosedLoopRow {
     pub planner: &'static str,
     /// Reached the goal within the time limit.
     pub reached_goal: bool,
-    /// Came within the vessels' half lengths of a target.
+    /// The hulls touched ([`crate::contact`]).
     pub collided: bool,
+    /// Smallest hull-to-hull gap, metres (`None` without targets).
+    pub min_hull_gap_m: Option<f64>,
     /// Smallest time-aligned separation over the target's safe radius (`None` without targets).
     pub min_separation_over_r: Option<f64>,
     /// Distance sailed, metres.
@@ -109,6 +111,7 @@ pub fn closed_loop(
             planner: label,
             reached_goal: r.reached_goal,
             collided: r.collided,
+            min_hull_gap_m: (!problem.targets.is_empty()).then_some(r.min_hull_separation_m),
             min_separation_over_r: (!problem.targets.is_empty()).then_some(r.min_separation_over_r),
             path_length_m: r.path_length_m,
             mission_time_s: r.mission_time_s,
@@ -130,16 +133,37 @@ pub fn closed_loop(
         })
         .reduce(f64::min);
     let per_window = d.compute_ms / d.cycles.max(1) as f64;
+    // DWA's hull: the perfect tracker's dimensions, heading along its track
+    let (len, wid) = MissionSettings::default().own_dimensions_m;
+    let gap = problem
+        .targets
+        .iter()
+        .map(|t| {
+            let track = dense(&d.track);
+            track
+                .iter()
+                .map(|(ti, x)| {
+                    let heading = x[2].atan2(x[3]);
+                    let own = crate::contact::rectangle(
+                        Vector2::new(x[0], x[1]),
+                        heading,
+                        len / 2.0,
+                        len / 2.0,
+                        wid / 2.0,
+                        wid / 2.0,
+                    );
+                    let tg = planning::dynamic::Target { position: t.position_at(*ti), ..*t };
+                    crate::contact::distance(&own, &crate::contact::target_rectangle(&tg))
+                })
+                .fold(f64::INFINITY, f64::min)
+        })
+        .reduce(f64::min);
     rows.push(ClosedLoopRow {
         scenario: name.to_string(),
         planner: "dwa",
         reached_goal: d.reached_goal,
-        collided: problem.targets.iter().any(|t| {
-            let half = t.size.length() / 2.0;
-            d.track
-                .iter()
-                .any(|(ti, p)| (t.position_at(*ti) - p).norm() < MissionSettings::default().own_half_length_m + half)
-        }),
+        collided: gap.is_some_and(|g| g <= 0.0),
+        min_hull_gap_m: gap,
         min_separation_over_r: sep,
         path_length_m: d.path_length_m,
         mission_time_s: d.track.last().map_or(0.0, |x| x.0),

@@ -6,6 +6,7 @@
 
 pub mod ais;
 pub mod bench;
+pub mod contact;
 pub mod dwa;
 pub mod hulls;
 pub mod mission;

@@ -7,9 +7,10 @@
 //! can first appear mid-mission), the sentences go through [`crate::ais::AisDecoder`] and a
 //! [`crate::ais::TargetTable`] (dead-reckoned to now), exactly the path a live feed takes.
 //!
-//! Every replan's wall-clock latency is recorded. "Collided" is measured from the log: the own
-//! ship's reference point came within `own_half_length_m` plus the target's half length of the
-//! target's (true) position at the same time.
+//! Every replan's wall-clock latency is recorded. "Collided" is measured at every step from the
+//! true states: the own hull's rectangle (its length and width about its position, turned to its
+//! heading) and the target's (its AIS dimensions or length and width, along its course) touch
+//! ([`crate::contact`]); the smallest hull-to-hull gap is reported beside the centre distance.
 
 use std::time::Instant;
 
@@ -79,9 +80,9 @@ pub struct MissionSettings {
     /// that time, passed at the cruise speed: a long route then replans in bounded time at the
     /// same resolution.
     pub horizon_s: Option<f64>,
-    /// Half the own ship's length, for the collision test, metres (WAM-V 16: 2.5); a hull model
-    /// uses its own length instead.
-    pub own_half_length_m: f64,
+    /// The own ship's length and width for the collision test, metres (the WAM-V 16's,
+    /// 4.88 × 2.44 m); a hull model uses its own instead.
+    pub own_dimensions_m: (f64, f64),
     /// Plan with the own-ship model's limits ([`crate::hulls::Hull::limits`]) when the planner
     /// settings have none, and cruise no faster than [`CRUISE_FRACTION`](crate::vessel::CRUISE_FRACTION)
     /// of its top speed (default true).
@@ -114,7 +115,7 @@ impl Default for MissionSettings {
             cruise_mps: 2.0,
             min_horizon_s: 1.0,
             horizon_s: None,
-            own_half_length_m: 2.5,
+            own_dimensions_m: (4.88, 2.44),
             plan_with_hull_limits: true,
             replan_from_plan_m: 3.0,
             model: OwnModel::Perfect,
@@ -156,7 +157,8 @@ impl MissionSettings {
         if let Some(h) = self.horizon_s {
             check("mission.horizon_s (--horizon-s)", h, (self.min_horizon_s, planning::limits::TOTAL_TIME_S.1), "s")?;
         }
-        check("mission.own_half_length_m", self.own_half_length_m, (0.0, 1e3), "m")?;
+        check("mission.own_dimensions_m (length)", self.own_dimensions_m.0, (0.0, 1e3), "m")?;
+        check("mission.own_dimensions_m (width)", self.own_dimensions_m.1, (0.0, 1e3), "m")?;
         check("mission.replan_from_plan_m", self.replan_from_plan_m, (0.0, 1e4), "m")?;
         if let Some(every) = self.ais_interval_s {
             check("mission.ais_interval_s (--ais-interval)", every, (self.dt_s, 3600.0), "s")?;
@@ -200,8 +202,10 @@ pub struct MissionResult {
     pub reached_goal: bool,
     /// The goal tolerance used, metres.
     pub goal_tolerance_m: f64,
-    /// A target came within the two vessels' half lengths (module docs).
+    /// The two hulls touched (module docs).
     pub collided: bool,
+    /// Smallest hull-to-hull gap to any target, metres (0 on contact).
+    pub min_hull_separation_m: f64,
     /// Smallest distance to any target, time-aligned, metres.
     pub min_separation_m: f64,
     /// Smallest separation over that target's safe radius.
@@ -305,8 +309,9 @@ pub fn run(
         Some(l) => s.cruise_mps.min(crate::vessel::CRUISE_FRACTION * l.max_speed_mps),
         None => s.cruise_mps,
     };
-    let own_half_length_m = vessel.as_ref().map_or(s.own_half_length_m, |h| h.dimensions().0 / 2.0);
-    let goal_tolerance_m = s.goal_tolerance_m.unwrap_or((GOAL_TOLERANCE_HULLS * 2.0 * own_half_length_m).max(3.0));
+    let (own_length, own_width) = vessel.as_ref().map_or(s.own_dimensions_m, |h| h.dimensions());
+    let goal_tolerance_m = s.goal_tolerance_m.unwrap_or((GOAL_TOLERANCE_HULLS * own_length).max(3.0));
+    let mut min_hull = f64::INFINITY;
     let model = planner_settings.dynamic;
     let mut planner = Planner::new(planner_settings.clone())?;
     let n = planner_settings.intervals;
@@ -522,13 +527,16 @@ pub fn run(
             }
         }
         // measure now
+        let (l2, w2) = (own_length / 2.0, own_width / 2.0);
+        let own_hull = crate::contact::rectangle(own.position, own.heading, l2, l2, w2, w2);
         for tg in &truth {
             let d = (tg.position - own.position).norm();
             let r = model.safe_radius(tg);
             min_sep = min_sep.min(d);
             min_ratio = min_ratio.min(d / r);
-            let half = tg.size.length() / 2.0;
-            if d < own_half_length_m + half {
+            let gap = crate::contact::distance(&own_hull, &crate::contact::target_rectangle(tg));
+            min_hull = min_hull.min(gap);
+            if gap <= 0.0 {
                 collided = true;
             }
         }
@@ -581,6 +589,7 @@ pub fn run(
     Ok(MissionResult {
         reached_goal: reached,
         goal_tolerance_m,
+        min_hull_separation_m: min_hull,
         collided,
         min_separation_m: min_sep,
         min_separation_over_r: min_ratio,

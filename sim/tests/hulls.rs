@@ -79,3 +79,46 @@ fn the_limits_are_what_the_models_do() {
     let k = Kinematic::new(ShipState::new(Vector2::zeros(), Vector2::zeros()));
     assert_eq!(k.limits().max_speed_mps, 15.0);
 }
+
+mod contact {
+    use nalgebra::Vector2;
+    use proptest::prelude::*;
+    use sim::contact::{distance, rectangle};
+
+    fn boundary(r: &[Vector2<f64>; 4]) -> Vec<Vector2<f64>> {
+        (0..4).flat_map(|i| (0..100).map(move |k| r[i] + (r[(i + 1) % 4] - r[i]) * (k as f64 / 100.0))).collect()
+    }
+
+    fn inside(p: Vector2<f64>, r: &[Vector2<f64>; 4]) -> bool {
+        (0..4).all(|i| {
+            let (a, b) = (r[i], r[(i + 1) % 4]);
+            (b - a).perp(&(p - a)) <= 1e-12
+        }) || (0..4).all(|i| {
+            let (a, b) = (r[i], r[(i + 1) % 4]);
+            (b - a).perp(&(p - a)) >= -1e-12
+        })
+    }
+
+    proptest! {
+        /// The hull gap equals the smallest distance between the two outlines (sampled), and is
+        /// zero exactly when the rectangles overlap.
+        #[test]
+        fn the_gap_is_the_distance_between_the_outlines(
+            (x, y, h1, h2) in (-30.0f64..30.0, -30.0f64..30.0, 0.0f64..6.3, 0.0f64..6.3),
+            (l1, w1, l2, w2) in (1.0f64..15.0, 0.5f64..5.0, 1.0f64..15.0, 0.5f64..5.0),
+        ) {
+            let a = rectangle(Vector2::zeros(), h1, l1 / 2.0, l1 / 2.0, w1 / 2.0, w1 / 2.0);
+            let b = rectangle(Vector2::new(x, y), h2, l2 / 2.0, l2 / 2.0, w2 / 2.0, w2 / 2.0);
+            let d = distance(&a, &b);
+            prop_assert!((d - distance(&b, &a)).abs() < 1e-9);
+            let (pa, pb) = (boundary(&a), boundary(&b));
+            let brute = pa.iter().flat_map(|p| pb.iter().map(move |q| (p - q).norm())).fold(f64::INFINITY, f64::min);
+            let overlap = pa.iter().any(|p| inside(*p, &b)) || pb.iter().any(|q| inside(*q, &a));
+            if overlap {
+                prop_assert_eq!(d, 0.0);
+            } else {
+                prop_assert!(d > 0.0 && (d - brute).abs() < 0.2, "gap {} against sampled {}", d, brute);
+            }
+        }
+    }
+}

@@ -154,6 +154,7 @@ pub fn run_closed_loop(
                 serde_json::json!({
                     "scenario": r.scenario, "planner": r.planner, "reached_goal": r.reached_goal,
                     "collided": r.collided, "min_separation_over_r": r.min_separation_over_r,
+                    "min_hull_gap_m": r.min_hull_gap_m,
                     "path_length_m": r.path_length_m, "mission_time_s": r.mission_time_s,
                     "latency_ms": { "p50": r.latency_ms.0, "p99": r.latency_ms.1 }, "compliant": r.compliant,
                     "failures": r.failures,
@@ -165,12 +166,13 @@ pub fn run_closed_loop(
     }
     say!(
         out,
-        "{:<26} {:<15} {:>6} {:>9} {:>7} {:>8} {:>8} {:>10} {:>9} {:>9}",
+        "{:<26} {:<15} {:>6} {:>9} {:>7} {:>7} {:>8} {:>8} {:>10} {:>9} {:>9}",
         "scenario",
         "planner",
         "goal",
         "collided",
         "sep/R",
+        "hull m",
         "path m",
         "time s",
         "compliant",
@@ -179,14 +181,16 @@ pub fn run_closed_loop(
     );
     for r in &rows {
         let sep = r.min_separation_over_r.map_or("-".to_string(), |v| format!("{v:.2}"));
+        let gap = r.min_hull_gap_m.map_or("-".to_string(), |v| format!("{v:.1}"));
         say!(
             out,
-            "{:<26} {:<15} {:>6} {:>9} {:>7} {:>8.1} {:>8.1} {:>10} {:>9.2} {:>9.2}",
+            "{:<26} {:<15} {:>6} {:>9} {:>7} {:>7} {:>8.1} {:>8.1} {:>10} {:>9.2} {:>9.2}",
             r.scenario,
             r.planner,
             r.reached_goal,
             r.collided,
             sep,
+            gap,
             r.path_length_m,
             r.mission_time_s,
             r.compliant,
@@ -204,12 +208,13 @@ pub fn run_closed_loop(
         p99.sort_by(f64::total_cmp);
         say!(
             out,
-            "{planner:<15} goal {}/{}, no collision {}, separation >= R {}, compliant {}, median path {:.1} m, worst p99 {:.2} ms",
+            "{planner:<15} goal {}/{}, no collision {}, separation >= R {}, compliant {}, min hull gap {}, median path {:.1} m, worst p99 {:.2} ms",
             count(&|r| r.reached_goal),
             m.len(),
             count(&|r| !r.collided),
             count(&|r| r.min_separation_over_r.is_none_or(|v| v >= 1.0)),
             count(&|r| r.compliant),
+            m.iter().filter_map(|r| r.min_hull_gap_m).reduce(f64::min).map_or("-".into(), |g| format!("{g:.1} m")),
             paths.get(paths.len() / 2).copied().unwrap_or(f64::NAN),
             p99.last().copied().unwrap_or(f64::NAN),
         );

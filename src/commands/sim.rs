@@ -136,6 +136,7 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
             "reached_goal": r.reached_goal,
             "goal_tolerance_m": r.goal_tolerance_m,
             "collided": r.collided,
+            "min_hull_separation_m": r.min_hull_separation_m,
             "min_separation_m": r.min_separation_m,
             "min_separation_over_r": r.min_separation_over_r,
             "path_length_m": r.path_length_m,
@@ -156,13 +157,14 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
     } else {
         say!(
             out,
-            "{}: goal {} in {:.1} s, path {:.1} m, min separation {:.1} m ({:.2} R), clearance to land {:.1} m{}",
+            "{}: goal {} in {:.1} s, path {:.1} m, min separation {:.1} m ({:.2} R, hulls {:.1} m apart), clearance to land {:.1} m{}",
             scenario.name,
             if r.reached_goal { "reached" } else { "NOT reached" },
             r.mission_time_s,
             r.path_length_m,
             r.min_separation_m,
             r.min_separation_over_r,
+            r.min_hull_separation_m,
             r.min_clearance_m,
             if r.collided { ", COLLIDED" } else { "" }
         );

@@ -38,8 +38,9 @@ enum Command {
         /// Print a JSON array, one object per scenario and mode.
         #[arg(long)]
         json: bool,
-        /// Fly every scenario of the folder in closed loop (replanning while the ships move) with
-        /// D-GPMP2 (frozen and predicted), D-GPMP2-COLREGs and DWA instead.
+        /// Fly every scenario of the folder (or, with --random, encounters under way at the hull's
+        /// cruise speed) in closed loop (replanning while the ships move) with D-GPMP2 (frozen and
+        /// predicted), D-GPMP2-COLREGs and DWA instead.
         #[arg(long)]
         closed_loop: bool,
         /// Closed loop: the own ship's model.
@@ -233,7 +234,15 @@ fn main() -> ExitCode {
             if *closed_loop {
                 let horizon =
                     commands::Horizon { horizon_s: *horizon_s, interval_s: *interval_s, max_time_s: *max_time };
-                commands::bench::run_closed_loop(suite.as_ref(), *model, *replan_hz, horizon, *json)
+                let cases = match (suite, random) {
+                    (Some(dir), None) => commands::bench::Cases::Folder(dir),
+                    (None, Some(n)) => commands::bench::Cases::Random { n: *n as usize, seed: *seed },
+                    _ => {
+                        let _ = writeln!(std::io::stderr(), "error: give a scenario folder or --random N, not both");
+                        return ExitCode::FAILURE;
+                    }
+                };
+                commands::bench::run_closed_loop(cases, *model, *replan_hz, horizon, *json)
             } else {
                 commands::bench::run_open_loop(suite.as_ref(), random.map(|n| n as usize), *seed, *json)
             }

@@ -163,3 +163,78 @@ pub fn random_encounter(seed: u64, base: &PlannerSettings) -> (String, Problem, 
     let settings = PlannerSettings { total_time_s: total, safety_distance_m: 1.0, obstacle_sigma: 0.1, ..base.clone() };
     (format!("random-{seed}"), problem, settings)
 }
+
+/// A seeded random encounter for a ship under way at `cruise_mps` (the field's harder kind): the own
+/// ship runs 150 s straight on a random course at its cruise speed, under way at both ends; one to
+/// three targets, each of length 1.35–15 m (width 0.35 of it) at 1–10 m/s on a random course, on a
+/// true collision course (it passes within 3 m of where the own ship is at a random time in the
+/// middle half of the run, so from any relative bearing), and starting at least 1.2 `R` away (from
+/// just outside its safe radius to far off). The map is open water holding every track for twice
+/// the run. The same seed gives the same encounter.
+///
+/// ```
+/// let base = planning::planner::PlannerSettings::default();
+/// let (name, p, s) = planning::suite::under_way_encounter(7, 1.95, &base);
+/// assert_eq!(name, "under-way-7");
+/// assert!((p.start.fixed_rows::<2>(2).norm() - 1.95).abs() < 1e-12 && (s.total_time_s - 150.0).abs() < 1e-9);
+/// assert!((1..=3).contains(&p.targets.len()));
+/// ```
+pub fn under_way_encounter(seed: u64, cruise_mps: f64, base: &PlannerSettings) -> (String, Problem, PlannerSettings) {
+    let mut rng = SplitMix64::new(seed ^ 0x0005_eed0_fa11);
+    let total = 150.0;
+    let heading = rng.uniform(0.0, std::f64::consts::TAU);
+    let dir = Vector2::new(heading.sin(), heading.cos());
+    let length = cruise_mps * total;
+    let (a, b) = (Vector2::zeros(), dir * length);
+    let model = base.dynamic;
+    let n_targets = 1 + (rng.next_u64() % 3) as usize;
+    let mut targets = Vec::with_capacity(n_targets);
+    while targets.len() < n_targets {
+        let tm = rng.uniform(0.25, 0.75) * total;
+        let miss = rng.uniform(0.0, 3.0);
+        let miss_dir = rng.uniform(0.0, std::f64::consts::TAU);
+        let meet = a + dir * (cruise_mps * tm) + Vector2::new(miss_dir.cos(), miss_dir.sin()) * miss;
+        let len = rng.uniform(1.35, 15.0);
+        let t = Target {
+            position: Vector2::zeros(),
+            speed_mps: rng.uniform(1.0, 10.0),
+            course_deg: rng.uniform(0.0, 360.0),
+            size: TargetSize::LengthWidth { length: len, width: 0.35 * len },
+        };
+        let t = Target { position: meet - t.velocity() * tm, ..t };
+        if (t.position - a).norm() >= 1.2 * model.safe_radius(&t) {
+            targets.push(t);
+        }
+    }
+    // open water around every track over twice the run, at most 1000 cells a side
+    let mut lo = a.inf(&b);
+    let mut hi = a.sup(&b);
+    for t in &targets {
+        for p in [t.position, t.position_at(2.0 * total)] {
+            lo = lo.inf(&p);
+            hi = hi.sup(&p);
+        }
+    }
+    let margin = 100.0;
+    let (lo, hi) = (lo.add_scalar(-margin), hi.add_scalar(margin));
+    let span = (hi - lo).max();
+    let cell = (span / 1000.0).max(1.0).ceil();
+    let n = (span / cell).ceil() as usize + 1;
+    let grid = OccupancyGrid::from_shapes(lo, cell, n, n, &[]).expect("open water within the limits"); // ok: bounded above
+    let problem = Problem {
+        sdf: Arc::new(SignedDistanceField::from_grid(&grid)),
+        body: Default::default(),
+        start: Vector4::new(a.x, a.y, dir.x * cruise_mps, dir.y * cruise_mps),
+        goal: Vector4::new(b.x, b.y, dir.x * cruise_mps, dir.y * cruise_mps),
+        targets,
+    };
+    let settings = PlannerSettings {
+        total_time_s: total,
+        intervals: 40,
+        interpolation_points: 4,
+        safety_distance_m: 1.0,
+        obstacle_sigma: 0.1,
+        ..base.clone()
+    };
+    (format!("under-way-{seed}"), problem, settings)
+}

@@ -117,35 +117,65 @@ pub fn run_open_loop(suite: Option<&PathBuf>, random: Option<usize>, seed: u64, 
     Ok(Output::answer(out))
 }
 
-/// Runs `dgpmp2 bench --closed-loop` on a folder of scenarios.
+/// Where the closed-loop cases come from: a folder of scenarios, or a seeded random suite of
+/// encounters under way at the hull's cruise speed.
+pub enum Cases<'a> {
+    /// Every scenario file of the folder.
+    Folder(&'a PathBuf),
+    /// `n` encounters made by `planning::suite::under_way_encounter` from `seed`.
+    Random { n: usize, seed: u64 },
+}
+
+/// Runs `dgpmp2 bench --closed-loop` on a folder of scenarios or a random suite.
 pub fn run_closed_loop(
-    suite: Option<&PathBuf>,
+    cases: Cases<'_>,
     model: ModelKind,
     replan_hz: f64,
     horizon: super::Horizon,
     json: bool,
 ) -> Result<Output, String> {
-    let dir = suite.ok_or("--closed-loop needs a scenario folder")?;
-    let files = planning::scenario::scenario_files(dir).map_err(|e| e.to_string())?;
-    if files.is_empty() {
-        return Err(format!("{}: no scenario files (*.toml)", dir.display()));
-    }
     let own = model.own_model();
     let mut out = String::new();
     let mut rows = Vec::new();
-    let bar = progress(files.len(), "scenarios in closed loop");
-    for f in &files {
-        bar.set_message(f.display().to_string());
-        let mut s = planning::scenario::Scenario::load(f).map_err(|e| e.to_string())?;
-        horizon.apply(&mut s.settings)?;
+    let mut fly = |name: &str,
+                   problem: &planning::planner::Problem,
+                   settings: &mut planning::planner::PlannerSettings| {
+        horizon.apply(settings)?;
         let flight =
             sim::bench::Flight { model: own, replan_hz, horizon_s: horizon.horizon_s, max_time_s: horizon.max_time_s };
-        rows.extend(
-            sim::bench::closed_loop(&s.name, &s.problem, &s.settings, flight)
-                .map_err(|e| format!("{}: {e}", f.display()))?,
-        );
-        bar.inc(1);
-    }
+        rows.extend(sim::bench::closed_loop(name, problem, settings, flight).map_err(|e| format!("{name}: {e}"))?);
+        Ok::<(), String>(())
+    };
+    let bar = match cases {
+        Cases::Folder(dir) => {
+            let files = planning::scenario::scenario_files(dir).map_err(|e| e.to_string())?;
+            if files.is_empty() {
+                return Err(format!("{}: no scenario files (*.toml)", dir.display()));
+            }
+            let bar = progress(files.len(), "scenarios in closed loop");
+            for f in &files {
+                bar.set_message(f.display().to_string());
+                let mut s = planning::scenario::Scenario::load(f).map_err(|e| e.to_string())?;
+                fly(&s.name, &s.problem, &mut s.settings)?;
+                bar.inc(1);
+            }
+            bar
+        }
+        Cases::Random { n, seed } => {
+            // the hull's cruise speed (the perfect tracker: 3 m/s)
+            let start = sim::vessel::ShipState::new(Default::default(), Default::default());
+            let cruise = own.hull(start).map_or(3.0, |h| sim::vessel::CRUISE_FRACTION * h.limits().max_speed_mps);
+            let base = planning::planner::PlannerSettings::default();
+            let bar = progress(n, "random encounters in closed loop");
+            for k in 0..n {
+                let case = seed.wrapping_mul(1_000_003).wrapping_add(k as u64);
+                let (name, problem, mut settings) = planning::suite::under_way_encounter(case, cruise, &base);
+                fly(&name, &problem, &mut settings)?;
+                bar.inc(1);
+            }
+            bar
+        }
+    };
     bar.finish_and_clear();
     if json {
         let v: Vec<_> = rows

@@ -244,49 +244,16 @@ impl Autopilot {
         if path.len() < 2 {
             return (0.0, 0.0);
         }
-        // the closest segment to the ship, and the cross-track error on it
-        let (mut best, mut k_best, mut f_best) = (f64::INFINITY, 0, 0.0);
-        for k in 0..path.len() - 1 {
-            let (a, b) = (path[k].1, path[k + 1].1);
-            let ab = b - a;
-            let f = if ab.norm_squared() > 0.0 {
-                ((s.position - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let d = (a + ab * f - s.position).norm();
-            if d < best {
-                (best, k_best, f_best) = (d, k, f);
-            }
-        }
-        // the aim point: `lookahead` metres along the path from the closest point
-        let mut aim = path[k_best].1 + (path[k_best + 1].1 - path[k_best].1) * f_best;
-        let mut left = self.lookahead_m;
-        for q in &path[k_best + 1..] {
-            let d = (q.1 - aim).norm();
-            if d >= left {
-                aim += (q.1 - aim) * (left / d);
-                break;
-            }
-            left -= d;
-            aim = q.1;
-        }
-        let to_aim = aim - s.position;
-        let psi_d = if to_aim.norm() > 1e-6 { to_aim.x.atan2(to_aim.y) } else { s.heading };
-        // schedule: the plan's speed a little ahead (a plan made from our own state starts at our
-        // own speed: following its first instant would never accelerate)
-        let speed_at = |t: f64| {
-            let k = path.partition_point(|q| q.0 <= t).clamp(1, path.len() - 1);
-            let (q0, q1) = (&path[k - 1], &path[k]);
-            let w = if q1.0 > q0.0 { ((t - q0.0) / (q1.0 - q0.0)).clamp(0.0, 1.0) } else { 1.0 };
-            (q0.1 + (q1.1 - q0.1) * w, (q0.2 + (q1.2 - q0.2) * w).norm())
-        };
-        let (p_ref, _) = speed_at(t);
-        let (_, v_lead) = speed_at(t + self.lead_s);
-        let tangent =
-            if to_aim.norm() > 1e-6 { to_aim.normalize() } else { Vector2::new(s.heading.sin(), s.heading.cos()) };
-        let lag = (p_ref - s.position).dot(&tangent);
-        let u_d = (v_lead + self.k_along * lag).clamp(0.0, p.top_speed());
+        let (psi_d, u_d) = crate::hulls::guidance(
+            s.position,
+            s.heading,
+            path,
+            t,
+            self.lookahead_m,
+            self.lead_s,
+            self.k_along,
+            p.top_speed(),
+        );
         let u = s.nu.x;
         let surge = p.linear[0] * u_d + p.quadratic[0] * u_d.abs() * u_d + self.kp_u * (u_d - u);
         let yaw = self.kp_psi * wrap_pi(psi_d - s.heading) - self.kd_psi * s.nu.z;

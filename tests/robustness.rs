@@ -201,3 +201,12 @@ fn unbounded_options_are_usage_errors_naming_the_range() {
         }
     }
 }
+
+#[test]
+fn a_horizon_shorter_than_an_interval_and_a_tolerance_beyond_the_map_are_named() {
+    let m = "scenarios/missions/ros_mission.toml";
+    named_error(&["sim", m, "--horizon-s", "5", "--interval-s", "10"], &["--horizon-s 5", "one interval"]);
+    named_error(&["sim", m, "--goal-tolerance", "1000"], &["--goal-tolerance", "larger than the map"]);
+    named_error(&["sim", m, "--goal-tolerance", "nan"], &["--goal-tolerance", "allowed range"]);
+    named_error(&["sim", m, "--horizon-s", "-1"], &["--horizon-s", "allowed range"]);
+}

@@ -312,6 +312,13 @@ pub fn run(
     let (own_length, own_width) = vessel.as_ref().map_or(s.own_dimensions_m, |h| h.dimensions());
     let goal_tolerance_m = s.goal_tolerance_m.unwrap_or((GOAL_TOLERANCE_HULLS * own_length).max(3.0));
     let mut min_hull = f64::INFINITY;
+    let map_size = (problem.sdf.extent() - problem.sdf.origin()).norm();
+    if goal_tolerance_m > map_size {
+        return Err(crate::Error::invalid(
+            "mission.goal_tolerance_m (--goal-tolerance)",
+            format!("{goal_tolerance_m} m is larger than the map ({map_size:.0} m across)"),
+        ));
+    }
     let model = planner_settings.dynamic;
     let mut planner = Planner::new(planner_settings.clone())?;
     let n = planner_settings.intervals;

@@ -75,3 +75,40 @@ fn an_ais_replay_drives_the_picture() {
     let out = run(&["sim", scenario.to_str().unwrap(), "--ais", file.to_str().unwrap(), "--datum", "north"]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("LAT,LON"));
 }
+
+#[test]
+fn a_mission_table_sets_the_horizon_the_tolerance_and_the_hull() {
+    let base = std::fs::read_to_string(root().join("scenarios/missions/ros_mission.toml")).unwrap();
+    let dir = std::env::temp_dir().join(format!("dgpmp2-mission-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("m.toml");
+    let with = |table: &str| {
+        std::fs::write(&file, format!("{base}\n[mission]\n{table}\n")).unwrap();
+        run(&["sim", file.to_str().unwrap(), "--json"])
+    };
+    let out = with("horizon_s = 10.0\ninterval_s = 0.5\ngoal_tolerance_m = 4.0\nlength_m = 2.0\nwidth_m = 1.0");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["max_plan_horizon_s"].as_f64().unwrap() <= 10.0 + 1e-9, "{v}");
+    assert_eq!(v["goal_tolerance_m"], 4.0);
+    assert_eq!(v["reached_goal"], true);
+    // the command line wins over the file
+    std::fs::write(&file, format!("{base}\n[mission]\ngoal_tolerance_m = 4.0\n")).unwrap();
+    let v = json(&["sim", file.to_str().unwrap(), "--json", "--goal-tolerance", "6"]);
+    assert_eq!(v["goal_tolerance_m"], 6.0);
+    for (table, field) in [
+        ("horizon_s = -1.0", "mission.horizon_s"),
+        ("goal_tolerance_m = nan", "mission.goal_tolerance_m"),
+        ("length_m = 3.0", "mission.length_m"),
+        ("speed = 3.0", "unknown field"),
+    ] {
+        let out = with(table);
+        assert_eq!(out.status.code(), Some(1), "{table}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains(field),
+            "{table}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -56,6 +56,35 @@ struct ScenarioFile {
     #[serde(default)]
     dynamic_model: DynamicSpec,
     vessel: Option<VesselSpec>,
+    #[serde(default)]
+    mission: MissionSpec,
+}
+
+/// How a closed-loop mission on this scenario flies (read by `sim`; every field optional, a
+/// command-line option overrides it).
+///
+/// ```toml
+/// [mission]
+/// horizon_s = 120.0        # the longest look-ahead; beyond it an intermediate goal on the route
+/// interval_s = 3.0         # time per plan interval
+/// goal_tolerance_m = 20.0  # the goal is reached within this distance
+/// length_m = 8.0           # the own hull (the perfect tracker's; a hull model has its own)
+/// width_m = 3.0
+/// ```
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MissionSpec {
+    /// Longest look-ahead, seconds.
+    pub horizon_s: Option<f64>,
+    /// Time per plan interval, seconds.
+    pub interval_s: Option<f64>,
+    /// Goal tolerance, metres.
+    pub goal_tolerance_m: Option<f64>,
+    /// The own hull's length, metres (for the perfect tracker's collision test and goal
+    /// tolerance; a hull model has its own).
+    pub length_m: Option<f64>,
+    /// The own hull's width, metres.
+    pub width_m: Option<f64>,
 }
 
 /// The own vessel's limits (`planning::vessel::VesselLimits`); unset fields keep its defaults.
@@ -197,6 +226,8 @@ pub struct Scenario {
     pub settings: PlannerSettings,
     /// Time to build the SDF, ms.
     pub sdf_ms: f64,
+    /// The `[mission]` table (all unset when the file has none).
+    pub mission: MissionSpec,
 }
 
 fn finite(field: &str, v: f64) -> Result<f64, Error> {
@@ -447,12 +478,28 @@ impl Scenario {
         }
         let problem = Problem { sdf, body, start, goal, targets };
         problem.validate(&settings.dynamic)?;
+        let ms = f.mission;
+        for (field, v, range) in [
+            ("mission.horizon_s", ms.horizon_s, limits::TOTAL_TIME_S),
+            ("mission.interval_s", ms.interval_s, (0.01, 1e4)),
+            ("mission.goal_tolerance_m", ms.goal_tolerance_m, (1e-3, 1e4)),
+            ("mission.length_m", ms.length_m, (0.1, 1e3)),
+            ("mission.width_m", ms.width_m, (0.1, 1e3)),
+        ] {
+            if let Some(v) = v {
+                limits::check(field, v, range, if field.ends_with("_s") { "s" } else { "m" })?;
+            }
+        }
+        if ms.length_m.is_some() != ms.width_m.is_some() {
+            return Err(Error::invalid("mission.length_m", "give the own hull's length_m and width_m together"));
+        }
         Ok(Scenario {
             name: f.name.clone().unwrap_or_else(|| default_name.to_string()),
             grid,
             problem,
             settings,
             sdf_ms,
+            mission: ms,
         })
     }
 }

@@ -139,7 +139,8 @@ pub fn run_closed_loop(
     let mut rows = Vec::new();
     let mut fly = |name: &str,
                    problem: &planning::planner::Problem,
-                   settings: &mut planning::planner::PlannerSettings| {
+                   settings: &mut planning::planner::PlannerSettings,
+                   horizon: super::Horizon| {
         horizon.apply(settings)?;
         let flight =
             sim::bench::Flight { model: own, replan_hz, horizon_s: horizon.horizon_s, max_time_s: horizon.max_time_s };
@@ -156,7 +157,13 @@ pub fn run_closed_loop(
             for f in &files {
                 bar.set_message(f.display().to_string());
                 let mut s = planning::scenario::Scenario::load(f).map_err(|e| e.to_string())?;
-                fly(&s.name, &s.problem, &mut s.settings)?;
+                // the scenario's [mission] table where the command line is silent
+                let h = super::Horizon {
+                    horizon_s: horizon.horizon_s.or(s.mission.horizon_s),
+                    interval_s: horizon.interval_s.or(s.mission.interval_s),
+                    max_time_s: horizon.max_time_s,
+                };
+                fly(&s.name, &s.problem, &mut s.settings, h)?;
                 bar.inc(1);
             }
             bar
@@ -170,7 +177,7 @@ pub fn run_closed_loop(
             for k in 0..n {
                 let case = seed.wrapping_mul(1_000_003).wrapping_add(k as u64);
                 let (name, problem, mut settings) = planning::suite::under_way_encounter(case, cruise, &base);
-                fly(&name, &problem, &mut settings)?;
+                fly(&name, &problem, &mut settings, horizon)?;
                 bar.inc(1);
             }
             bar

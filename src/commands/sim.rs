@@ -29,7 +29,14 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
     use sim::mission::{MissionSettings, PlannerKind};
     let mut out = String::new();
     let mut scenario = planning::scenario::Scenario::load(a.scenario).map_err(|e| e.to_string())?;
-    a.horizon.apply(&mut scenario.settings)?;
+    // the scenario's [mission] table, where the command line is silent
+    let ms = scenario.mission;
+    let horizon = super::Horizon {
+        horizon_s: a.horizon.horizon_s.or(ms.horizon_s),
+        interval_s: a.horizon.interval_s.or(ms.interval_s),
+        max_time_s: a.horizon.max_time_s,
+    };
+    horizon.apply(&mut scenario.settings)?;
     let p = &scenario.problem;
     let route = (p.goal - p.start).fixed_rows::<2>(0).norm();
     let mut replay_stats = None;
@@ -67,8 +74,9 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
     let settings = MissionSettings {
         replan_hz: a.replan_hz,
         max_time_s: a.max_time,
-        goal_tolerance_m: a.goal_tolerance,
-        horizon_s: a.horizon.horizon_s,
+        goal_tolerance_m: a.goal_tolerance.or(ms.goal_tolerance_m),
+        horizon_s: horizon.horizon_s,
+        own_dimensions_m: ms.length_m.zip(ms.width_m).unwrap_or(MissionSettings::default().own_dimensions_m),
         cruise_mps: (route / scenario.settings.total_time_s).max(0.1),
         model: a.model.own_model(),
         planner: if a.colregs { PlannerKind::Colregs(Default::default()) } else { PlannerKind::Dgpmp2 },

@@ -10,6 +10,7 @@ use planning::map::OccupancyGrid;
 use planning::planner::{Plan, Planner, PlannerSettings, Problem};
 use planning::sdf::SignedDistanceField;
 use planning::vessel::violations;
+use sim::hulls::{Hull, Telemetron, TelemetronParams, WamV};
 use sim::vessel::{Autopilot, ShipState, ThreeDof, ThreeDofParams};
 
 /// Under way north at 1.6 m/s from (150, 20) to (150, 280); a 6 × 3 m target crosses from the
@@ -19,8 +20,14 @@ fn problem() -> Problem {
 }
 
 fn problem_with(speed: f64, course: f64, meet_s: f64) -> Problem {
-    let grid = OccupancyGrid::from_shapes(Vector2::zeros(), 1.0, 300, 300, &[]).unwrap();
-    let meet = Vector2::new(150.0, 20.0 + 1.6 * meet_s); // where we are at meet_s
+    scaled(1.0, speed, course, meet_s)
+}
+
+/// The encounter of [`problem_with`] with every distance and speed times `k` (the same times).
+fn scaled(k: f64, speed: f64, course: f64, meet_s: f64) -> Problem {
+    let speed = speed * k;
+    let grid = OccupancyGrid::from_shapes(Vector2::zeros(), k, 300, 300, &[]).unwrap();
+    let meet = Vector2::new(150.0, 20.0 + 1.6 * meet_s) * k; // where we are at meet_s
     let dir = planning::dynamic::course_to_unit(course);
     let target = Target {
         position: meet - dir * speed * meet_s,
@@ -31,8 +38,8 @@ fn problem_with(speed: f64, course: f64, meet_s: f64) -> Problem {
     Problem {
         sdf: Arc::new(SignedDistanceField::from_grid(&grid)),
         body: Default::default(),
-        start: Vector4::new(150.0, 20.0, 0.0, 1.6),
-        goal: Vector4::new(150.0, 280.0, 0.0, 1.6),
+        start: Vector4::new(150.0 * k, 20.0 * k, 0.0, 1.6 * k),
+        goal: Vector4::new(150.0 * k, 280.0 * k, 0.0, 1.6 * k),
         targets: vec![target],
     }
 }
@@ -52,27 +59,29 @@ fn settings(limits: Option<planning::vessel::VesselLimits>) -> PlannerSettings {
 /// Flies `plan` with the WAM-V model (no replanning); the largest distance between the ship and
 /// the plan's position at the same time, metres.
 fn fly(plan: &Plan) -> f64 {
+    let x0 = plan.dense[0].1;
+    let start = ShipState::new(Vector2::new(x0[0], x0[1]), Vector2::new(x0[2], x0[3]));
+    let mut hull = WamV { model: ThreeDof::new(ThreeDofParams::default(), start), autopilot: Autopilot::default() };
+    fly_hull(&mut hull, plan)
+}
+
+/// Flies `plan` with `hull` (no replanning); the largest distance from the plan's position at the
+/// same time, metres.
+fn fly_hull(hull: &mut dyn Hull, plan: &Plan) -> f64 {
     let path: Vec<_> =
         plan.dense.iter().map(|(t, x)| (*t, Vector2::new(x[0], x[1]), Vector2::new(x[2], x[3]))).collect();
-    let x0 = plan.dense[0].1;
-    let mut m = ThreeDof::new(
-        ThreeDofParams::default(),
-        ShipState::new(Vector2::new(x0[0], x0[1]), Vector2::new(x0[2], x0[3])),
-    );
-    let ap = Autopilot::default();
     let dt = 0.05;
     let end = plan.dense.last().unwrap().0;
     let mut worst = 0.0f64;
     let mut t = 0.0;
     while t < end {
-        let cmd = ap.command(&m, &path, t);
-        m.step(cmd, dt);
+        hull.step(Some(&path), t, dt);
         t += dt;
         let k = plan.dense.partition_point(|q| q.0 <= t).clamp(1, plan.dense.len() - 1);
         let (a, b) = (&plan.dense[k - 1], &plan.dense[k]);
         let w = ((t - a.0) / (b.0 - a.0)).clamp(0.0, 1.0);
         let want = a.1 + (b.1 - a.1) * w;
-        worst = worst.max((m.state.position - Vector2::new(want[0], want[1])).norm());
+        worst = worst.max((hull.state().position - Vector2::new(want[0], want[1])).norm());
     }
     worst
 }
@@ -125,3 +134,30 @@ fn limits_that_do_not_bind_leave_the_plan_unchanged() {
     assert_eq!(free.support, limited.support);
     assert_eq!(free.iterations, limited.iterations);
 }
+
+#[test]
+fn plans_within_the_telemetron_limits_are_flown_by_the_telemetron() {
+    // the same encounters five times larger and faster: 8 m/s under way, targets up to 38 m/s
+    // (the five-times speeds keep the geometry; the planner only sees kinematics)
+    let p0 = Telemetron::new(TelemetronParams::default(), ShipState::new(Vector2::zeros(), Vector2::zeros()));
+    let hull = p0.limits();
+    let mut settings = settings(Some(hull));
+    settings.safety_distance_m = 5.0;
+    for (speed, course, meet) in [(2.0, 270.0, 50.0), (3.0, 180.0, 40.0), (5.0, 225.0, 30.0)] {
+        let p = scaled(5.0, speed, course, meet);
+        let plan = Planner::new(settings.clone()).unwrap().plan(&p, None).unwrap();
+        let case = format!("target {} m/s on {course}°", 5.0 * speed);
+        assert!(violations(&plan.dense, &hull, 0.0).is_empty(), "{case}: {:?}", violations(&plan.dense, &hull, 0.0));
+        let x0 = plan.dense[0].1;
+        let mut t = Telemetron::new(
+            TelemetronParams::default(),
+            ShipState::new(Vector2::new(x0[0], x0[1]), Vector2::new(x0[2], x0[3])),
+        );
+        let e = fly_hull(&mut t, &plan);
+        eprintln!("{case}: flown within {e:.2} m");
+        assert!(e <= TELEMETRON_BOUND_M, "{case}: the Telemetron strays {e:.2} m from its own plan");
+    }
+}
+
+/// The largest distance the Telemetron may keep from a plan made with its limits (half its length).
+const TELEMETRON_BOUND_M: f64 = 4.0;

@@ -110,7 +110,7 @@ pub fn chain_problem(n: u64) -> (FactorGraph, Values) {
         let guess = Vector4::new(i as f64, 0.3 * (i as f64 * 0.1).sin(), 1.0, 0.0);
         fixed(v.insert(X(i), guess));
         if i + 1 < n {
-            let f = BetweenFactor::new(X(i), X(i + 1), step, NoiseModel::isotropic(4, 0.1).expect("sigma"));
+            let f = BetweenFactor::new(X(i), X(i + 1), step, NoiseModel::isotropic(4, 0.1).expect("sigma")); // ok: constants
             fixed(g.add(f.expect("between"))); // ok: constants
         }
         let ring = Ring { centre: [i as f64, 2.0], radius: 1.5 };

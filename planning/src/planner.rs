@@ -244,14 +244,29 @@ pub fn infeasibilities(
     targets: &[Target],
     model: &DynamicModel,
 ) -> Vec<String> {
+    land_and_targets(worst_clearance(dense, sdf, body), dense, targets, model)
+}
+
+/// The dense state of least clearance to land: `(clearance m, t, state)` (`None` for no states).
+fn worst_clearance(
+    dense: &[(f64, Vector4<f64>)],
+    sdf: &SignedDistanceField,
+    body: &ShipBody,
+) -> Option<(f64, f64, Vector4<f64>)> {
+    dense.iter().map(|(t, x)| (min_clearance(sdf, body, std::iter::once(x)), *t, *x)).fold(None, |a, b| match a {
+        Some(a) if a.0 <= b.0 => Some(a),
+        _ => Some(b),
+    })
+}
+
+/// [`infeasibilities`] given the dense trajectory's least clearance.
+fn land_and_targets(
+    worst: Option<(f64, f64, Vector4<f64>)>,
+    dense: &[(f64, Vector4<f64>)],
+    targets: &[Target],
+    model: &DynamicModel,
+) -> Vec<String> {
     let mut out = Vec::new();
-    let worst = dense.iter().map(|(t, x)| (min_clearance(sdf, body, std::iter::once(x)), *t, *x)).fold(
-        None,
-        |a: Option<(f64, f64, Vector4<f64>)>, b| match a {
-            Some(a) if a.0 <= b.0 => Some(a),
-            _ => Some(b),
-        },
-    );
     if let Some((d, t, x)) = worst.filter(|w| w.0 < 0.0) {
         out.push(format!("crosses land: {:.2} m into it at t = {t:.1} s near ({:.1}, {:.1})", -d, x[0], x[1]));
     }
@@ -402,6 +417,7 @@ impl Planner {
 
     fn build_graph_timed(&self, problem: &Problem) -> Result<(FactorGraph, f64), Error> {
         let s = &self.settings;
+        problem.validate(&s.dynamic)?;
         let n = s.intervals;
         let dt = s.total_time_s / n as f64;
         let mut g = FactorGraph::new();
@@ -411,7 +427,6 @@ impl Planner {
         let taus: Vec<f64> =
             (1..=s.interpolation_points).map(|j| j as f64 * dt / (s.interpolation_points + 1) as f64).collect();
         let interps = taus.iter().map(|&tau| self.prior.interpolator(dt, tau)).collect::<Result<Vec<_>, _>>()?;
-        problem.validate(&s.dynamic)?;
         crate::limits::check_product(
             "planner states × targets (risk fields)",
             n * (taus.len() + 1) + 1,
@@ -546,8 +561,7 @@ impl Planner {
         warm_start: Option<&[Vector4<f64>]>,
         extra: Vec<Box<dyn Factor>>,
     ) -> Result<Plan, Error> {
-        problem.validate(&self.settings.dynamic)?;
-        let t0 = Instant::now();
+        let t0 = Instant::now(); // build_graph_timed validates the problem
         let n = self.settings.intervals;
         let (mut graph, dynamic_model_ms) = self.build_graph_timed(problem)?;
         for f in extra {
@@ -606,7 +620,8 @@ impl Planner {
         let optimize_ms = t1.elapsed().as_secs_f64() * 1e3;
         let path_length_m =
             dense.windows(2).map(|w| (w[1].1.fixed_rows::<2>(0) - w[0].1.fixed_rows::<2>(0)).norm()).sum();
-        let min_clearance_m = min_clearance(&problem.sdf, &problem.body, dense.iter().map(|(_, x)| x));
+        let worst = worst_clearance(&dense, &problem.sdf, &problem.body);
+        let min_clearance_m = worst.map_or(f64::INFINITY, |w| w.0);
         let targets = problem
             .targets
             .iter()
@@ -620,8 +635,7 @@ impl Planner {
                 }
             })
             .collect();
-        let mut infeasibilities =
-            infeasibilities(&dense, &problem.sdf, &problem.body, &problem.targets, &self.settings.dynamic);
+        let mut infeasibilities = land_and_targets(worst, &dense, &problem.targets, &self.settings.dynamic);
         if let Some(limits) = &self.settings.vessel {
             infeasibilities.extend(crate::vessel::violations(&dense, limits, crate::vessel::LIMIT_TOLERANCE));
         }

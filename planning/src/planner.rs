@@ -274,8 +274,9 @@ fn land_and_targets(
         let r = model.safe_radius(target);
         let mut clear = false;
         let mut inside: Option<(f64, f64)> = None; // (smallest separation, its time) once clear
+        let v = target.velocity(); // once, not a sine and cosine per point
         for (t, x) in dense {
-            let sep = (position(x) - target.position_at(*t)).norm();
+            let sep = (position(x) - (target.position + v * *t)).norm();
             if sep >= r {
                 clear = true;
             } else if clear && inside.is_none_or(|w| sep < w.0) {
@@ -306,9 +307,10 @@ pub struct TargetReport {
 
 /// The time-aligned closest approach of a dense trajectory to a constant-velocity target.
 pub fn closest_approach(dense: &[(f64, Vector4<f64>)], target: &Target) -> (f64, f64) {
+    let v = target.velocity(); // once, not a sine and cosine per point
     dense
         .iter()
-        .map(|(t, x)| ((Vector2::new(x[0], x[1]) - target.position_at(*t)).norm(), *t))
+        .map(|(t, x)| ((Vector2::new(x[0], x[1]) - (target.position + v * *t)).norm(), *t))
         .fold((f64::INFINITY, 0.0), |a, b| if b.0 < a.0 { b } else { a })
 }
 

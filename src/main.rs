@@ -142,7 +142,8 @@ enum Command {
         #[arg(long)]
         allow_collision: bool,
     },
-    /// Optimise a 2-D pose graph (g2o VERTEX_SE2 / EDGE_SE2) from its initial guess.
+    /// Optimise a 2-D or 3-D pose graph (g2o VERTEX_SE2 / EDGE_SE2 or VERTEX_SE3:QUAT /
+    /// EDGE_SE3:QUAT) from its initial guess.
     #[command(allow_negative_numbers = true)]
     G2o {
         /// The g2o file.

@@ -50,6 +50,44 @@ fn city10000_lm() {
     optimise("city10000");
 }
 
+/// The 3-D sets reach the reference within 1e-5 (GTSAM 4.3 and factrs agree to that).
+fn optimise_3d(set: &str) -> serde_json::Value {
+    let v = optimise(set);
+    let expected = reference()[set]["final_error"].as_f64().unwrap();
+    let got = v["final_error"].as_f64().unwrap();
+    assert!((got - expected).abs() / expected <= 1e-5, "{set}: final error {got}, reference {expected}");
+    assert_eq!(v["dimension"], "SE(3)");
+    v
+}
+
+#[test]
+fn sphere2500_lm() {
+    let v = optimise_3d("sphere2500");
+    assert!(v["iterations"].as_u64().unwrap() <= 10);
+}
+
+#[test]
+fn parking_garage_lm() {
+    optimise_3d("parking-garage");
+}
+
+#[test]
+fn a_3d_graph_round_trips_through_out() {
+    let out_path = std::env::temp_dir().join(format!("dgpmp2-garage-{}.g2o", std::process::id()));
+    let input = data("parking-garage.g2o");
+    let out = run(&["g2o", input.to_str().unwrap(), "--out", out_path.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // the written graph is already optimal: optimising it again starts at the reference error
+    let again = run(&["g2o", out_path.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    let expected = reference()["parking-garage"]["final_error"].as_f64().unwrap();
+    assert!((v["initial_error"].as_f64().unwrap() - expected).abs() / expected < 1e-4, "{v}");
+    let _ = std::fs::remove_file(&out_path);
+    let lago = run(&["g2o", input.to_str().unwrap(), "--init", "lago"]);
+    assert_eq!(lago.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&lago.stderr).contains("--init lago is for 2-D graphs"));
+}
+
 #[test]
 fn intel_gn() {
     optimise("intel");

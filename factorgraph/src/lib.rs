@@ -46,10 +46,14 @@ pub mod variable;
 
 pub use error::Error;
 pub use factor::{BetweenFactor, Factor, Factor1, Factor2, Factor3, PriorFactor, Residual1, Residual2, Residual3};
-pub use geometry::{Pose2, Rot2};
+pub use geometry::{Pose2, Pose3, Rot2, Rot3};
 pub use graph::{FactorGraph, LinearizedSystem};
 pub use jacobian::{JacobianCheck, JacobianMismatch, check_jacobians, check_jacobians_with};
 pub use key::{Key, L, V, X};
+/// The nalgebra this crate is built with: use it for vectors and matrices that cross its API, so
+/// that a different nalgebra version in your own dependencies cannot cause "trait not implemented"
+/// errors between two copies.
+pub use nalgebra;
 pub use noise::{NoiseModel, RobustKernel};
 pub use optimizer::{
     GaussNewton, GaussNewtonParams, IterationInfo, LevenbergMarquardt, LevenbergMarquardtParams, Marginals,

@@ -19,13 +19,13 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use nalgebra::{DVector, SMatrix, SVector, Vector1, Vector4};
+use nalgebra::{DVector, SMatrix, SVector, Vector1, Vector3, Vector4};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 
 use crate::{
-    BetweenFactor, Factor, Factor1, FactorGraph, NoiseModel, Pose2, PriorFactor, Residual1, Rot2, Values, X,
-    check_jacobians,
+    BetweenFactor, Factor, Factor1, FactorGraph, NoiseModel, Pose2, Pose3, PriorFactor, Residual1, Rot2, Rot3, Values,
+    X, check_jacobians,
 };
 
 /// Coordinates in `[-10, 10]`.
@@ -56,6 +56,21 @@ pub fn any_rot2() -> impl Strategy<Value = Rot2> {
 /// Any pose with translation in `[-10, 10]²`.
 pub fn any_pose2() -> impl Strategy<Value = Pose2> {
     (any_coordinate(), any_coordinate(), any_angle()).prop_map(|(x, y, t)| Pose2::new(x, y, t))
+}
+
+/// Any rotation of space: a uniformly drawn axis (a normalised vector of `[-1, 1]³`, the x axis if it
+/// is near zero) and an angle in `[0, 3.1]`.
+pub fn any_rot3() -> impl Strategy<Value = Rot3> {
+    (any_vector::<3>(), 0.0f64..3.1).prop_map(|(a, angle)| {
+        let n = a.norm();
+        let axis = if n < 1e-3 { Vector3::x() } else { a / n };
+        Rot3::expmap(&(axis * angle))
+    })
+}
+
+/// Any pose of space with translation in `[-10, 10]³`.
+pub fn any_pose3() -> impl Strategy<Value = Pose3> {
+    (any_rot3(), any_vector::<3>()).prop_map(|(r, t)| Pose3::from_parts(r, t))
 }
 
 /// Small tangent vectors (entries in `[-0.5, 0.5]`) of dimension `n`.

@@ -56,6 +56,25 @@ proptest! {
     fn pose2_laws(x in any_pose2(), d in any_tangent(3)) { laws(&x, &d)?; }
 
     #[test]
+    fn rot3_laws(x in any_rot3(), d in any_tangent(3)) { laws(&x, &d)?; }
+
+    #[test]
+    fn pose3_laws(x in any_pose3(), d in any_tangent(6)) { laws(&x, &d)?; }
+
+    #[test]
+    fn rot3_factor_jacobians(a in any_rot3(), b in any_rot3(), m in any_rot3()) {
+        // Log is not differentiable at angle π (the axis flips): keep the errors short of it
+        prop_assume!(m.between(&a.between(&b)).angle() < 3.0 && m.between(&a).angle() < 3.0);
+        check_prior_between(a, b, m)?;
+    }
+
+    #[test]
+    fn pose3_factor_jacobians(a in any_pose3(), b in any_pose3(), m in any_pose3()) {
+        prop_assume!(m.between(&a.between(&b)).rotation().angle() < 3.0 && m.between(&a).rotation().angle() < 3.0);
+        check_prior_between(a, b, m)?;
+    }
+
+    #[test]
     fn vector_factor_jacobians(a in any_vector::<3>(), b in any_vector::<3>(), m in any_vector::<3>()) {
         check_prior_between(a, b, m)?;
     }

@@ -1,8 +1,8 @@
-//! `dgpmp2 g2o`: optimise a 2-D pose graph from its initial guess.
+//! `dgpmp2 g2o`: optimise a 2-D or 3-D pose graph from its initial guess.
 
 use std::path::PathBuf;
 
-use factorgraph::g2o::PoseGraph2;
+use factorgraph::g2o::PoseGraph;
 use factorgraph::{GaussNewton, LevenbergMarquardt, Solution};
 
 use super::Output;
@@ -22,15 +22,23 @@ pub struct G2oArgs<'a> {
 pub fn run(a: G2oArgs<'_>) -> Result<Output, String> {
     let mut text = String::new();
     let G2oArgs { file, optimizer, out, json, anchor_sigma, init } = a;
-    let pg = PoseGraph2::read(file).map_err(|e| e.to_string())?;
-    for w in &pg.warnings {
+    let pg = PoseGraph::read(file).map_err(|e| e.to_string())?;
+    for w in pg.warnings() {
         super::warn(&format!("{}: {w}", file.display()));
     }
     let graph = pg.factor_graph(Some(anchor_sigma)).map_err(|e| e.to_string())?;
     let t_init = std::time::Instant::now();
     let initial = match init {
         InitKind::File => pg.initial_values(),
-        InitKind::Lago => pg.lago_initial(),
+        InitKind::Lago => match &pg {
+            PoseGraph::Planar(g) => g.lago_initial(),
+            PoseGraph::Spatial(_) => {
+                return Err(format!(
+                    "{}: --init lago is for 2-D graphs; this one is 3-D (use --init file)",
+                    file.display()
+                ));
+            }
+        },
     }
     .map_err(|e| e.to_string())?;
     let init_ms = t_init.elapsed().as_secs_f64() * 1e3;
@@ -44,15 +52,20 @@ pub fn run(a: G2oArgs<'_>) -> Result<Output, String> {
         pg.write(path, &result.values).map_err(|e| e.to_string())?;
     }
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+    let dimension = match pg {
+        PoseGraph::Planar(_) => "SE(2)",
+        PoseGraph::Spatial(_) => "SE(3)",
+    };
     if json {
         let v = serde_json::json!({
             "file": file.display().to_string(),
             "optimizer": match optimizer { OptimizerKind::Lm => "lm", OptimizerKind::Gn => "gn" },
             "init": match init { InitKind::File => "file", InitKind::Lago => "lago" },
             "init_ms": init_ms,
-            "poses": pg.vertices.len(),
-            "edges": pg.edges.len(),
-            "warnings": pg.warnings,
+            "dimension": dimension,
+            "poses": pg.vertex_count(),
+            "edges": pg.edge_count(),
+            "warnings": pg.warnings(),
             "iterations": r.iterations,
             "linear_solves": r.linear_solves,
             "initial_error": r.initial_error,
@@ -69,7 +82,7 @@ pub fn run(a: G2oArgs<'_>) -> Result<Output, String> {
         });
         say!(text, "{v}");
     } else {
-        say!(text, "{}: {} poses, {} edges", file.display(), pg.vertices.len(), pg.edges.len());
+        say!(text, "{}: {} poses, {} edges ({dimension})", file.display(), pg.vertex_count(), pg.edge_count());
         if let InitKind::Lago = init {
             say!(text, "LAGO initial estimate in {init_ms:.1} ms");
         }

@@ -1,4 +1,4 @@
-//! Reading and writing SE(2) pose graphs in the g2o text format (`VERTEX_SE2`, `EDGE_SE2`).
+//! SE(2) pose graphs in g2o text (`VERTEX_SE2`, `EDGE_SE2`).
 //!
 //! An `EDGE_SE2 i j dx dy dθ I11 I12 I13 I22 I23 I33` line is a [`BetweenFactor<Pose2>`] from `x_i`
 //! to `x_j` whose noise is the given information matrix (upper triangle, row by row).
@@ -8,7 +8,8 @@ use std::path::Path;
 
 use nalgebra::{DMatrix, Matrix3};
 
-use crate::{BetweenFactor, Error, FactorGraph, Key, NoiseModel, Pose2, PriorFactor, Values, X};
+use super::{check_edges, for_each_record, read_text, vertex_key, write_text};
+use crate::{BetweenFactor, Error, FactorGraph, Key, NoiseModel, Pose2, PriorFactor, Values};
 
 /// One `EDGE_SE2`.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,39 +36,9 @@ pub struct PoseGraph2 {
     pub warnings: Vec<String>,
 }
 
-/// The key of g2o vertex `id`: `x{id}`.
-pub fn vertex_key(id: u64) -> Key {
-    X(id)
-}
-
-fn parse_f(tok: Option<&str>, line: usize, what: &str) -> Result<f64, Error> {
-    let t = tok.ok_or_else(|| Error::G2o { line, message: format!("missing {what}") })?;
-    let v: f64 = t.parse().map_err(|_| Error::G2o { line, message: format!("{what} '{t}' is not a number") })?;
-    if !v.is_finite() {
-        return Err(Error::G2o { line, message: format!("{what} '{t}' is not finite") });
-    }
-    Ok(v)
-}
-
-/// The largest vertex id: keys hold an index of 56 bits beside their symbol (see [`Key`]), so a
-/// larger id would alias a smaller one.
-pub const MAX_VERTEX_ID: u64 = (1 << 56) - 1;
-
-fn parse_id(tok: Option<&str>, line: usize, what: &str) -> Result<u64, Error> {
-    let t = tok.ok_or_else(|| Error::G2o { line, message: format!("missing {what}") })?;
-    let id: u64 = t.parse().map_err(|_| Error::G2o { line, message: format!("{what} '{t}' is not a vertex id") })?;
-    if id > MAX_VERTEX_ID {
-        return Err(Error::G2o {
-            line,
-            message: format!("{what} {id} is too large: vertex ids are 0 to {MAX_VERTEX_ID} (2^56 - 1)"),
-        });
-    }
-    Ok(id)
-}
-
 impl PoseGraph2 {
-    /// Parses g2o text. Unknown record types are an error naming the line (3-D records are not
-    /// read by this 2-D reader); blank lines and `#` comments are skipped.
+    /// Parses g2o text. Unknown record types are an error naming the line (3-D records are read by
+    /// [`PoseGraph3`]); blank lines and `#` comments are skipped.
     ///
     /// ```
     /// let text = "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 1 1 0 0 100 0 0 100 0 1000\n";
@@ -80,75 +51,54 @@ impl PoseGraph2 {
     pub fn parse(text: &str) -> Result<PoseGraph2, Error> {
         let mut g = PoseGraph2::default();
         let mut seen = std::collections::HashSet::new();
-        for (i, raw) in text.lines().enumerate() {
-            let line = i + 1;
-            let l = raw.trim();
-            if l.is_empty() || l.starts_with('#') {
-                continue;
-            }
-            let mut t = l.split_whitespace();
-            match t.next() {
-                Some("VERTEX_SE2") => {
-                    let id = parse_id(t.next(), line, "vertex id")?;
-                    let x = parse_f(t.next(), line, "vertex x")?;
-                    let y = parse_f(t.next(), line, "vertex y")?;
-                    let th = parse_f(t.next(), line, "vertex theta")?;
+        g.warnings = for_each_record(text, |r| {
+            let line = r.line;
+            match r.tag {
+                "VERTEX_SE2" => {
+                    let id = r.id("vertex id")?;
+                    let x = r.number("vertex x")?;
+                    let y = r.number("vertex y")?;
+                    let th = r.number("vertex theta")?;
                     if !seen.insert(id) {
                         return Err(Error::G2o { line, message: format!("vertex {id} is defined twice") });
                     }
                     g.vertices.push((id, Pose2::new(x, y, th)));
                 }
-                Some("EDGE_SE2") => {
-                    let from = parse_id(t.next(), line, "edge source id")?;
-                    let to = parse_id(t.next(), line, "edge target id")?;
-                    let dx = parse_f(t.next(), line, "edge dx")?;
-                    let dy = parse_f(t.next(), line, "edge dy")?;
-                    let dth = parse_f(t.next(), line, "edge dtheta")?;
-                    let mut u = [0.0; 6];
-                    for (k, v) in u.iter_mut().enumerate() {
-                        *v = parse_f(t.next(), line, &format!("information entry {}", k + 1))?;
-                    }
-                    let information = Matrix3::new(u[0], u[1], u[2], u[1], u[3], u[4], u[2], u[4], u[5]);
+                "EDGE_SE2" => {
+                    let from = r.id("edge source id")?;
+                    let to = r.id("edge target id")?;
+                    let dx = r.number("edge dx")?;
+                    let dy = r.number("edge dy")?;
+                    let dth = r.number("edge dtheta")?;
+                    let information = Matrix3::from_column_slice(r.information(3)?.as_slice());
                     if from == to {
                         return Err(Error::G2o { line, message: format!("edge from vertex {from} to itself") });
                     }
                     g.edges.push(Edge2 { from, to, measured: Pose2::new(dx, dy, dth), information });
                 }
-                Some(other) => {
+                other => {
+                    let hint = if other.starts_with("VERTEX_SE3") || other.starts_with("EDGE_SE3") {
+                        " (a 3-D record in a 2-D file: read a 3-D file with PoseGraph3 or PoseGraph)"
+                    } else {
+                        ""
+                    };
                     return Err(Error::G2o {
                         line,
-                        message: format!("unsupported record '{other}' (this reader takes VERTEX_SE2 and EDGE_SE2)"),
-                    });
-                }
-                None => {}
-            }
-            if let Some(extra) = t.next() {
-                return Err(Error::G2o { line, message: format!("unexpected extra field '{extra}'") });
-            }
-        }
-        if !text.is_empty() && !text.ends_with('\n') {
-            let last = text.lines().count();
-            g.warnings.push(format!("line {last} has no line end: the file may have been cut short"));
-        }
-        for (i, e) in g.edges.iter().enumerate() {
-            for id in [e.from, e.to] {
-                if !seen.contains(&id) {
-                    return Err(Error::G2o {
-                        line: 0,
-                        message: format!("edge {} refers to vertex {id}, which has no VERTEX_SE2", i + 1),
+                        message: format!(
+                            "unsupported record '{other}' (this reader takes VERTEX_SE2 and EDGE_SE2){hint}"
+                        ),
                     });
                 }
             }
-        }
+            Ok(())
+        })?;
+        check_edges(g.edges.iter().map(|e| (e.from, e.to)), &seen, "VERTEX_SE2")?;
         Ok(g)
     }
 
     /// Reads a g2o file.
     pub fn read(path: impl AsRef<Path>) -> Result<PoseGraph2, Error> {
-        let p = path.as_ref();
-        let text = std::fs::read_to_string(p)
-            .map_err(|e| Error::Io { path: p.display().to_string(), message: e.to_string() })?;
-        PoseGraph2::parse(&text)
+        PoseGraph2::parse(&read_text(path.as_ref())?)
     }
 
     /// The factor graph: one between factor per edge, plus (if `anchor_sigma` is given) a prior
@@ -297,9 +247,7 @@ impl PoseGraph2 {
 
     /// Writes [`to_g2o`](PoseGraph2::to_g2o) to a file.
     pub fn write(&self, path: impl AsRef<Path>, values: &Values) -> Result<(), Error> {
-        let p = path.as_ref();
-        std::fs::write(p, self.to_g2o(values))
-            .map_err(|e| Error::Io { path: p.display().to_string(), message: e.to_string() })
+        write_text(path.as_ref(), &self.to_g2o(values))
     }
 }
 
@@ -323,7 +271,8 @@ mod tests {
             ("\nVERTEX_SE2 a 0 0 0\n", "g2o line 2: vertex id 'a' is not a vertex id"),
             (
                 "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\n",
-                "g2o line 1: unsupported record 'VERTEX_SE3:QUAT' (this reader takes VERTEX_SE2 and EDGE_SE2)",
+                "g2o line 1: unsupported record 'VERTEX_SE3:QUAT' (this reader takes VERTEX_SE2 and EDGE_SE2) \
+                 (a 3-D record in a 2-D file: read a 3-D file with PoseGraph3 or PoseGraph)",
             ),
             ("VERTEX_SE2 0 0 0 nan\n", "g2o line 1: vertex theta 'nan' is not finite"),
             ("VERTEX_SE2 0 0 0 0 7\n", "g2o line 1: unexpected extra field '7'"),

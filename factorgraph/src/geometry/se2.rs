@@ -6,28 +6,13 @@
 //! the identity). Measured on the standard pose graphs, this chart converges in fewer iterations
 //! than the first-order chart `x · Pose2(δ)` (M3500: 5 against 6) and reaches GTSAM's final errors.
 
-use std::f64::consts::PI;
 use std::fmt;
 use std::ops::Mul;
 
 use nalgebra::{DMatrixViewMut, Matrix2, Matrix3, Vector2};
 
+use super::write_block;
 use crate::{Error, LieGroup, Variable};
-
-/// Wraps an angle in radians to `(−π, π]`.
-///
-/// ```
-/// use factorgraph::geometry::wrap_angle;
-/// assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
-/// assert!((wrap_angle(-0.5) + 0.5).abs() < 1e-15);
-/// ```
-pub fn wrap_angle(a: f64) -> f64 {
-    if a > -PI && a <= PI {
-        return a;
-    }
-    let r = (a + PI).rem_euclid(2.0 * PI) - PI;
-    if r <= -PI { r + 2.0 * PI } else { r }
-}
 
 /// A rotation in the plane, stored as `(cos θ, sin θ)`.
 ///
@@ -302,14 +287,6 @@ impl Variable for Pose2 {
     }
 }
 
-fn write3(m: &Matrix3<f64>, mut j: DMatrixViewMut<'_, f64>) {
-    for r in 0..3 {
-        for c in 0..3 {
-            j[(r, c)] = m[(r, c)];
-        }
-    }
-}
-
 impl LieGroup for Pose2 {
     fn between(&self, other: &Self) -> Self {
         let ri = self.r.inverse();
@@ -323,7 +300,7 @@ impl LieGroup for Pose2 {
     ) -> Result<(), Error> {
         prior.between(x).logmap(error);
         if let Some(j) = jacobian {
-            write3(&inverse_right_jacobian(error), j);
+            write_block(&inverse_right_jacobian(error), j);
         }
         Ok(())
     }
@@ -340,8 +317,8 @@ impl LieGroup for Pose2 {
         measured.between(&g).logmap(error);
         if let Some((ja, jb)) = jacobians {
             let jri = inverse_right_jacobian(error);
-            write3(&(-jri * g.inverse().adjoint()), ja);
-            write3(&jri, jb);
+            write_block(&(-jri * g.inverse().adjoint()), ja);
+            write_block(&jri, jb);
         }
         Ok(())
     }
@@ -349,8 +326,10 @@ impl LieGroup for Pose2 {
 
 #[cfg(test)]
 mod tests {
+    use super::super::wrap_angle;
     use super::*;
     use approx::assert_relative_eq;
+    use std::f64::consts::PI;
 
     #[test]
     fn wrap_angle_range() {

@@ -215,6 +215,8 @@ enum OptimizerKind {
     Lm,
     /// Gauss-Newton.
     Gn,
+    /// Powell's dogleg (GTSAM's trust-region semantics and defaults).
+    Dogleg,
 }
 
 fn main() -> ExitCode {

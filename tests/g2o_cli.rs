@@ -89,6 +89,16 @@ fn a_3d_graph_round_trips_through_out() {
 }
 
 #[test]
+fn intel_dogleg_from_the_files_guess() {
+    let file = data("intel.g2o");
+    let out = run(&["g2o", file.to_str().unwrap(), "--optimizer", "dogleg", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["optimizer"], "dogleg");
+    assert!(v["final_error"].as_f64().unwrap() <= 107.93, "{v}");
+}
+
+#[test]
 fn intel_gn() {
     optimise("intel");
 }

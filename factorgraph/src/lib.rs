@@ -56,8 +56,8 @@ pub use key::{Key, L, V, X};
 pub use nalgebra;
 pub use noise::{NoiseModel, RobustKernel};
 pub use optimizer::{
-    GaussNewton, GaussNewtonParams, IterationInfo, LevenbergMarquardt, LevenbergMarquardtParams, Marginals,
-    OptimizationReport, PhaseTimes, Solution, StopReason, Workspace,
+    Dogleg, DoglegParams, GaussNewton, GaussNewtonParams, IterationInfo, LevenbergMarquardt, LevenbergMarquardtParams,
+    Marginals, OptimizationReport, PhaseTimes, Solution, StopReason, Workspace,
 };
 pub use values::Values;
 pub use variable::{LieGroup, Variable};

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use factorgraph::g2o::PoseGraph;
-use factorgraph::{GaussNewton, LevenbergMarquardt, Solution};
+use factorgraph::{Dogleg, GaussNewton, LevenbergMarquardt, Solution};
 
 use super::Output;
 use crate::{InitKind, OptimizerKind};
@@ -45,6 +45,7 @@ pub fn run(a: G2oArgs<'_>) -> Result<Output, String> {
     let result: Solution = match optimizer {
         OptimizerKind::Lm => LevenbergMarquardt::default().optimize(&graph, &initial),
         OptimizerKind::Gn => GaussNewton::default().optimize(&graph, &initial),
+        OptimizerKind::Dogleg => Dogleg::default().optimize(&graph, &initial),
     }
     .map_err(|e| e.to_string())?;
     let r = &result.report;
@@ -59,7 +60,7 @@ pub fn run(a: G2oArgs<'_>) -> Result<Output, String> {
     if json {
         let v = serde_json::json!({
             "file": file.display().to_string(),
-            "optimizer": match optimizer { OptimizerKind::Lm => "lm", OptimizerKind::Gn => "gn" },
+            "optimizer": match optimizer { OptimizerKind::Lm => "lm", OptimizerKind::Gn => "gn", OptimizerKind::Dogleg => "dogleg" },
             "init": match init { InitKind::File => "file", InitKind::Lago => "lago" },
             "init_ms": init_ms,
             "dimension": dimension,

@@ -8,7 +8,8 @@
 //!   [`Residual3`] with [`Factor1`] / [`Factor2`] / [`Factor3`] make a typed factor with fixed-size
 //!   Jacobians in about twenty lines. [`PriorFactor`] and [`BetweenFactor`] cover every
 //!   [`LieGroup`].
-//! - [`NoiseModel`]s whiten errors; robust kernels ([`RobustKernel`]) reweight as GTSAM does.
+//! - [`NoiseModel`]s whiten errors; robust kernels (the [`RobustKernel`] trait: [`Huber`], [`Cauchy`],
+//!   [`Tukey`], [`GemanMcClure`] or yours) reweight as GTSAM does.
 //! - [`FactorGraph`] sums the losses; [`GaussNewton`] and [`LevenbergMarquardt`] minimise them with a
 //!   sparse Cholesky (faer) whose symbolic analysis is computed once per graph structure
 //!   ([`linear`]), and report iterations, errors, the stop reason and the time per phase.
@@ -39,6 +40,7 @@ pub mod key;
 pub mod linear;
 pub mod noise;
 pub mod optimizer;
+pub mod robust;
 #[cfg(feature = "testing")]
 pub mod testing;
 pub mod values;
@@ -54,11 +56,12 @@ pub use key::{Key, L, V, X};
 /// that a different nalgebra version in your own dependencies cannot cause "trait not implemented"
 /// errors between two copies.
 pub use nalgebra;
-pub use noise::{NoiseModel, RobustKernel};
+pub use noise::NoiseModel;
 pub use optimizer::{
     Dogleg, DoglegParams, GaussNewton, GaussNewtonParams, IterationInfo, LevenbergMarquardt, LevenbergMarquardtParams,
     Marginals, OptimizationReport, PhaseTimes, Solution, StopReason, Workspace,
 };
+pub use robust::{Cauchy, GemanMcClure, Huber, RobustKernel, Tukey};
 pub use values::Values;
 pub use variable::{LieGroup, Variable};
 

@@ -1,140 +1,40 @@
-//! Noise models: Gaussian (square-root information), diagonal, isotropic, unit, and robust wrappers.
+//! Noise models: Gaussian (square-root information), diagonal, isotropic, unit, and robust wrappers
+//! (any [`RobustKernel`]).
 //!
 //! A factor's unwhitened error `e` is whitened to `w = R e` with `RᵀR = Σ⁻¹`; its contribution to the
 //! objective is `½‖w‖²`, or `ρ(‖w‖)` under a robust kernel. Robust kernels are applied as GTSAM
 //! applies them (`mEstimator::reweight`): the whitened error and Jacobian are both scaled by
 //! `√w(‖w‖)`, the iteratively-reweighted-least-squares weight of the kernel.
 
+use std::sync::Arc;
+
 use nalgebra::{DMatrix, DVector};
 
 use crate::Error;
-
-/// An M-estimator: its loss `ρ(r)` of the whitened error norm `r` and its IRLS weight
-/// `w(r) = ρ'(r)/r` (GTSAM's formulas).
-///
-/// The parameter is a threshold in whitened units (standard deviations); [`NoiseModel::robust`]
-/// accepts it within [`RobustKernel::PARAMETER_RANGE`].
-///
-/// ```
-/// use factorgraph::RobustKernel;
-/// let h = RobustKernel::Huber(1.0);
-/// assert_eq!(h.weight(0.5), 1.0);
-/// assert_eq!(h.weight(4.0), 0.25);
-/// assert_eq!(h.loss(4.0), 3.5); // k (|r| − k/2)
-/// assert!(RobustKernel::Cauchy(1e-300).validate().is_err());
-/// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum RobustKernel {
-    /// `ρ = r²/2` for `|r| ≤ k`, `k(|r| − k/2)` beyond.
-    Huber(f64),
-    /// `ρ = k²/2 · ln(1 + r²/k²)`.
-    Cauchy(f64),
-    /// `ρ = c²/6 · (1 − (1 − r²/c²)³)` for `|r| ≤ c`, `c²/6` beyond.
-    Tukey(f64),
-    /// `ρ = ½ c² r² / (c² + r²)`.
-    GemanMcClure(f64),
-}
-
-impl RobustKernel {
-    /// The thresholds a kernel accepts, in whitened units: below 1e-6 or above 1e6 the kernels'
-    /// squares and quotients leave the range of `f64` for ordinary residuals (Cauchy at 1e-300
-    /// gives `0 · ln ∞`), and no practical kernel is tuned so far from one standard deviation.
-    pub const PARAMETER_RANGE: (f64, f64) = (1e-6, 1e6);
-
-    fn param(&self) -> f64 {
-        match *self {
-            RobustKernel::Huber(k)
-            | RobustKernel::Cauchy(k)
-            | RobustKernel::Tukey(k)
-            | RobustKernel::GemanMcClure(k) => k,
-        }
-    }
-
-    /// Checks the parameter against [`PARAMETER_RANGE`](RobustKernel::PARAMETER_RANGE).
-    pub fn validate(&self) -> Result<(), Error> {
-        in_range(|| format!("the parameter of robust kernel {self:?}"), self.param(), Self::PARAMETER_RANGE)?;
-        Ok(())
-    }
-
-    /// The loss `ρ(r)`.
-    pub fn loss(&self, r: f64) -> f64 {
-        let r2 = r * r;
-        match *self {
-            RobustKernel::Huber(k) => {
-                if r.abs() <= k {
-                    0.5 * r2
-                } else {
-                    k * (r.abs() - 0.5 * k)
-                }
-            }
-            RobustKernel::Cauchy(k) => 0.5 * k * k * (r2 / (k * k)).ln_1p(),
-            RobustKernel::Tukey(c) => {
-                let c2 = c * c;
-                if r.abs() <= c {
-                    let t = 1.0 - r2 / c2;
-                    c2 / 6.0 * (1.0 - t * t * t)
-                } else {
-                    c2 / 6.0
-                }
-            }
-            RobustKernel::GemanMcClure(c) => {
-                let c2 = c * c;
-                0.5 * c2 * r2 / (c2 + r2)
-            }
-        }
-    }
-
-    /// The weight `w(r) = ρ'(r)/r`.
-    pub fn weight(&self, r: f64) -> f64 {
-        let r2 = r * r;
-        match *self {
-            RobustKernel::Huber(k) => {
-                if r.abs() <= k {
-                    1.0
-                } else {
-                    k / r.abs()
-                }
-            }
-            RobustKernel::Cauchy(k) => 1.0 / (1.0 + r2 / (k * k)),
-            RobustKernel::Tukey(c) => {
-                if r.abs() <= c {
-                    let t = 1.0 - r2 / (c * c);
-                    t * t
-                } else {
-                    0.0
-                }
-            }
-            RobustKernel::GemanMcClure(c) => {
-                // c⁴/(c² + r²)² written as a square of a ratio, which cannot overflow
-                let q = c * c / (c * c + r2);
-                q * q
-            }
-        }
-    }
-}
+use crate::robust::RobustKernel;
 
 /// How a factor's error is weighted. Built only by the checked constructors below, so every model
 /// holds positive, finite weights within [`NoiseModel::SIGMA_RANGE`].
 ///
 /// ```
-/// use factorgraph::{NoiseModel, RobustKernel};
+/// use factorgraph::{Cauchy, NoiseModel};
 /// let n = NoiseModel::diagonal(&[0.1, 0.1, 0.05])?;
 /// let mut e = [0.1, -0.2, 0.05];
 /// n.whiten(&mut e);
 /// assert_eq!(e, [1.0, -2.0, 1.0]);
 /// assert_eq!(n.loss(&e), 3.0);
-/// let robust = NoiseModel::robust(RobustKernel::Cauchy(1.0), NoiseModel::isotropic(2, 0.5)?)?;
+/// let robust = NoiseModel::robust(Cauchy::new(1.0)?, NoiseModel::isotropic(2, 0.5)?)?;
 /// assert_eq!(robust.dim(), 2);
 /// assert!(NoiseModel::isotropic(2, -1.0).is_err());
 /// assert!(NoiseModel::isotropic(2, 1e-300).is_err()); // outside SIGMA_RANGE
 /// # Ok::<(), factorgraph::Error>(())
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct NoiseModel {
     kind: Kind,
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 enum Kind {
     /// Unit covariance.
     Unit { dim: usize },
@@ -145,7 +45,7 @@ enum Kind {
     /// A full covariance, held as the upper-triangular square-root information `R` (`RᵀR = Σ⁻¹`).
     Gaussian { sqrt_info: DMatrix<f64> },
     /// A robust kernel on top of a base model (itself not robust).
-    Robust { base: Box<NoiseModel>, kernel: RobustKernel },
+    Robust { base: Box<NoiseModel>, kernel: Arc<dyn RobustKernel> },
 }
 
 /// `v` if it lies in `[lo, hi]` (so also finite), else an error naming `what` and the range.
@@ -239,20 +139,19 @@ impl NoiseModel {
         Ok(NoiseModel { kind: Kind::Gaussian { sqrt_info } })
     }
 
-    /// A robust kernel applied on top of `base` (not itself robust); the kernel's parameter must be
-    /// within [`RobustKernel::PARAMETER_RANGE`].
-    pub fn robust(kernel: RobustKernel, base: NoiseModel) -> Result<NoiseModel, Error> {
-        kernel.validate()?;
+    /// A robust kernel (a built-in such as [`Huber`](crate::Huber), or your own
+    /// [`RobustKernel`]) applied on top of `base`, which must not itself be robust.
+    pub fn robust(kernel: impl RobustKernel, base: NoiseModel) -> Result<NoiseModel, Error> {
         if base.is_robust() {
             return Err(Error::InvalidProblem("a robust noise model cannot wrap another robust model".into()));
         }
-        Ok(NoiseModel { kind: Kind::Robust { base: Box::new(base), kernel } })
+        Ok(NoiseModel { kind: Kind::Robust { base: Box::new(base), kernel: Arc::new(kernel) } })
     }
 
     /// The robust kernel, if any.
-    pub fn kernel(&self) -> Option<RobustKernel> {
+    pub fn kernel(&self) -> Option<&dyn RobustKernel> {
         match &self.kind {
-            Kind::Robust { kernel, .. } => Some(*kernel),
+            Kind::Robust { kernel, .. } => Some(kernel.as_ref()),
             _ => None,
         }
     }
@@ -308,10 +207,10 @@ impl NoiseModel {
     /// Whether a robust kernel reweighs the error (so a whitened Jacobian depends on the error).
     ///
     /// ```
-    /// use factorgraph::{NoiseModel, RobustKernel};
+    /// use factorgraph::{Huber, NoiseModel};
     /// let base = NoiseModel::isotropic(2, 0.5)?;
     /// assert!(!base.is_robust());
-    /// assert!(NoiseModel::robust(RobustKernel::Huber(1.0), base)?.is_robust());
+    /// assert!(NoiseModel::robust(Huber::new(1.0)?, base)?.is_robust());
     /// # Ok::<(), factorgraph::Error>(())
     /// ```
     pub fn is_robust(&self) -> bool {
@@ -328,14 +227,20 @@ impl NoiseModel {
     }
 
     /// Whitens an error and its Jacobian (column-major, `error.len()` rows) in place, then applies the
-    /// robust reweighting `√w(‖R e‖)` to both. Returns the factor's loss (before reweighting).
+    /// robust reweighting `√w(‖R e‖)` to both. Returns the factor's loss (before reweighting); NaN
+    /// if a kernel's weight is negative or not finite, which the optimisers report as that
+    /// factor's non-finite loss.
     pub fn whiten_system(&self, error: &mut [f64], jacobian: &mut [f64]) -> f64 {
         self.whiten(error);
         self.whiten_columns(jacobian, error.len());
         let loss = self.loss(error);
         if let Kind::Robust { kernel, .. } = &self.kind {
             let r = error.iter().map(|x| x * x).sum::<f64>().sqrt();
-            let sw = kernel.weight(r).sqrt();
+            let w = kernel.weight(r);
+            if !(w >= 0.0 && w.is_finite()) {
+                return f64::NAN;
+            }
+            let sw = w.sqrt();
             error.iter_mut().for_each(|x| *x *= sw);
             jacobian.iter_mut().for_each(|x| *x *= sw);
         }
@@ -365,7 +270,6 @@ fn check_square_finite(m: &DMatrix<f64>, what: &'static str) -> Result<(), Error
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
-    use proptest::prelude::*;
 
     #[test]
     fn gaussian_whitening_matches_covariance() {
@@ -389,15 +293,15 @@ mod tests {
         assert!(matches!(NoiseModel::diagonal(&[1.0, 0.0]), Err(Error::OutOfRange { .. })));
         assert!(NoiseModel::diagonal(&[f64::NAN]).is_err());
         let indefinite = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
-        assert_eq!(NoiseModel::from_covariance(indefinite), Err(Error::NotPositiveDefinite("covariance")));
+        assert!(matches!(NoiseModel::from_covariance(indefinite), Err(Error::NotPositiveDefinite("covariance"))));
         let asym = DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.0, 1.0]);
         assert!(NoiseModel::from_information(asym).is_err());
-        assert!(NoiseModel::robust(RobustKernel::Huber(0.0), NoiseModel::unit(1)).is_err());
+        assert!(crate::Huber::new(0.0).is_err());
     }
 
     #[test]
     fn robust_reweighting_scales_by_sqrt_weight() {
-        let n = NoiseModel::robust(RobustKernel::Huber(1.0), NoiseModel::isotropic(2, 0.5).unwrap()).unwrap();
+        let n = NoiseModel::robust(crate::Huber::new(1.0).unwrap(), NoiseModel::isotropic(2, 0.5).unwrap()).unwrap();
         let mut e = [3.0, 4.0]; // whitened: [6, 8], norm 10
         let mut j = DMatrix::<f64>::identity(2, 2);
         let loss = n.whiten_system(&mut e, j.as_mut_slice());
@@ -405,26 +309,5 @@ mod tests {
         let sw = (1.0f64 / 10.0).sqrt();
         assert_relative_eq!(e[0], 6.0 * sw, epsilon = 1e-12);
         assert_relative_eq!(j[(1, 1)], 2.0 * sw, epsilon = 1e-12);
-    }
-
-    fn numeric_weight(k: &RobustKernel, r: f64) -> f64 {
-        let h = 1e-6 * r.max(1e-3);
-        (k.loss(r + h) - k.loss(r - h)) / (2.0 * h) / r
-    }
-
-    proptest! {
-        /// w(r) = ρ'(r)/r for every kernel (the defining relation of IRLS weights), and ρ ≤ r²/2.
-        #[test]
-        fn robust_weights_match_their_losses(r in 0.01f64..20.0, k in 0.1f64..5.0) {
-            for kernel in [RobustKernel::Huber(k), RobustKernel::Cauchy(k), RobustKernel::Tukey(k), RobustKernel::GemanMcClure(k)] {
-                // skip the kink of Huber and Tukey
-                if (r - k).abs() < 1e-3 { continue; }
-                let w = kernel.weight(r);
-                let wn = numeric_weight(&kernel, r);
-                prop_assert!((w - wn).abs() < 1e-5 * (1.0 + w.abs()), "{kernel:?} r={r}: {w} vs {wn}");
-                prop_assert!(kernel.loss(r) <= 0.5 * r * r + 1e-12);
-                prop_assert!((0.0..=1.0).contains(&w));
-            }
-        }
     }
 }

@@ -4,7 +4,7 @@
 
 use factorgraph::{
     Factor1, Factor2, FactorGraph, LevenbergMarquardt, LevenbergMarquardtParams, NoiseModel, Residual1, Residual2,
-    RobustKernel, Values, X,
+    Values, X,
 };
 use nalgebra::{Matrix2, SMatrix, Vector2};
 
@@ -59,7 +59,8 @@ fn graph(constant: bool, robust: bool, scale: f64) -> FactorGraph {
     let a = Matrix2::new(0.9, 0.2, -0.1, 1.1) * scale;
     for i in 0..5 {
         let noise = NoiseModel::diagonal(&[0.3, 0.5]).unwrap();
-        let noise = if robust { NoiseModel::robust(RobustKernel::Huber(0.5), noise).unwrap() } else { noise };
+        let noise =
+            if robust { NoiseModel::robust(factorgraph::Huber::new(0.5).unwrap(), noise).unwrap() } else { noise };
         g.add(Factor2::new([X(i), X(i + 1)], noise, Linear { a, constant }).unwrap()).unwrap();
         let beacon = Vector2::new(i as f64, 2.0);
         g.add(Factor1::new([X(i)], NoiseModel::isotropic(1, 0.2).unwrap(), Range { c: beacon, r: 1.5 }).unwrap())

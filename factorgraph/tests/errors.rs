@@ -2,7 +2,7 @@
 
 use factorgraph::{
     BetweenFactor, Error, Factor1, FactorGraph, GaussNewton, JacobianCheck, LevenbergMarquardt,
-    LevenbergMarquardtParams, Marginals, NoiseModel, Pose2, PriorFactor, Residual1, RobustKernel, Values, X,
+    LevenbergMarquardtParams, Marginals, NoiseModel, Pose2, PriorFactor, Residual1, Values, X,
 };
 use nalgebra::{DMatrix, DVector, SMatrix, Vector1, Vector2};
 
@@ -212,9 +212,53 @@ fn a_robust_kernel_rejects_an_outlier() {
         LevenbergMarquardt::default().optimize(&g, &v).unwrap().values.get::<Vector1<f64>>(X(0)).unwrap()[0]
     };
     let plain = solve(NoiseModel::isotropic(1, 0.1).unwrap());
-    let robust = solve(NoiseModel::robust(RobustKernel::Huber(1.0), NoiseModel::isotropic(1, 0.1).unwrap()).unwrap());
+    let robust = solve(
+        NoiseModel::robust(factorgraph::Huber::new(1.0).unwrap(), NoiseModel::isotropic(1, 0.1).unwrap()).unwrap(),
+    );
     assert!((plain - 5.81).abs() < 0.01, "least squares is pulled to the mean: {plain}");
     assert!((robust - 1.0).abs() < 0.1, "Huber stays with the inliers: {robust}");
+}
+
+#[test]
+fn a_user_kernel_works_in_the_graph_and_a_broken_one_is_named() {
+    use factorgraph::RobustKernel;
+    /// Welsch's kernel (not a built-in): redescending, so a far outlier gets almost no weight.
+    #[derive(Debug)]
+    struct Welsch(f64);
+    impl RobustKernel for Welsch {
+        fn loss(&self, r: f64) -> f64 {
+            0.5 * self.0 * self.0 * (1.0 - (-(r * r) / (self.0 * self.0)).exp())
+        }
+        fn weight(&self, r: f64) -> f64 {
+            (-(r * r) / (self.0 * self.0)).exp()
+        }
+    }
+    /// A kernel whose weight is NaN beyond r = 1.
+    #[derive(Debug)]
+    struct Broken;
+    impl RobustKernel for Broken {
+        fn loss(&self, r: f64) -> f64 {
+            0.5 * r * r
+        }
+        fn weight(&self, r: f64) -> f64 {
+            if r < 1.0 { 1.0 } else { f64::NAN }
+        }
+    }
+    let graph = |noise: NoiseModel| {
+        let mut g = FactorGraph::new();
+        for z in [1.0, 1.1, 0.9, 1.05, 25.0] {
+            g.add(PriorFactor::new(X(0), Vector1::new(z), noise.clone()).unwrap()).unwrap();
+        }
+        let mut v = Values::new();
+        v.insert(X(0), Vector1::new(1.2)).unwrap();
+        (g, v)
+    };
+    let (g, v) = graph(NoiseModel::robust(Welsch(3.0), NoiseModel::isotropic(1, 0.1).unwrap()).unwrap());
+    let x = LevenbergMarquardt::default().optimize(&g, &v).unwrap().values.get::<Vector1<f64>>(X(0)).unwrap()[0];
+    assert!((x - 1.0125).abs() < 0.01, "Welsch ignores the outlier: {x}");
+    let (g, v) = graph(NoiseModel::robust(Broken, NoiseModel::isotropic(1, 0.1).unwrap()).unwrap());
+    let e = LevenbergMarquardt::default().optimize(&g, &v).unwrap_err().to_string();
+    assert!(e.contains("loss (NaN) of factor") && e.contains("PriorFactor on x0"), "{e}");
 }
 
 #[test]

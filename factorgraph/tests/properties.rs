@@ -99,7 +99,7 @@ proptest! {
     #[test]
     fn robust_factor_jacobians_are_unwhitened(a in any_pose2(), m in any_pose2()) {
         prop_assume!(away_from_wrap(m.between(&a).theta()));
-        let noise = NoiseModel::robust(factorgraph::RobustKernel::Cauchy(1.0), NoiseModel::diagonal(&[0.1, 0.2, 0.05]).unwrap()).unwrap();
+        let noise = NoiseModel::robust(factorgraph::Cauchy::new(1.0).unwrap(), NoiseModel::diagonal(&[0.1, 0.2, 0.05]).unwrap()).unwrap();
         let f = PriorFactor::new(X(0), m, noise).unwrap();
         let mut v = Values::new();
         v.insert(X(0), a).unwrap();

@@ -6,8 +6,8 @@ use std::time::Duration;
 
 use factorgraph::g2o::PoseGraph2;
 use factorgraph::{
-    BetweenFactor, Error, Factor1, FactorGraph, GaussNewton, GaussNewtonParams, LevenbergMarquardt,
-    LevenbergMarquardtParams, NoiseModel, PriorFactor, Residual1, RobustKernel, Solution, Values, X,
+    BetweenFactor, Cauchy, Error, Factor1, FactorGraph, GaussNewton, GaussNewtonParams, GemanMcClure, Huber,
+    LevenbergMarquardt, LevenbergMarquardtParams, NoiseModel, PriorFactor, Residual1, Solution, Tukey, Values, X,
 };
 use nalgebra::{DMatrix, SMatrix, Vector1, Vector2};
 
@@ -149,32 +149,34 @@ fn noise_models_outside_their_range_are_refused() {
     assert!(NoiseModel::from_information(DMatrix::from_diagonal_element(2, 2, 1e-320)).is_err());
     assert!(NoiseModel::from_information(DMatrix::zeros(2, 2)).is_err());
     for k in [0.0, -1.0, f64::NAN, 1e-300, 1e300] {
-        for kernel in
-            [RobustKernel::Huber(k), RobustKernel::Cauchy(k), RobustKernel::Tukey(k), RobustKernel::GemanMcClure(k)]
-        {
-            let e = NoiseModel::robust(kernel, NoiseModel::unit(2)).unwrap_err();
-            assert!(e.to_string().contains("allowed range"), "{kernel:?}: {e}");
+        let errors = [Huber::new(k).err(), Cauchy::new(k).err(), Tukey::new(k).err(), GemanMcClure::new(k).err()];
+        for e in errors {
+            let e = e.expect("refused");
+            assert!(e.to_string().contains("allowed range"), "{k}: {e}");
         }
     }
-    let robust = NoiseModel::robust(RobustKernel::Huber(1.0), NoiseModel::unit(2)).unwrap();
-    assert!(NoiseModel::robust(RobustKernel::Cauchy(1.0), robust).is_err());
+    let robust = NoiseModel::robust(Huber::new(1.0).unwrap(), NoiseModel::unit(2)).unwrap();
+    assert!(NoiseModel::robust(Cauchy::new(1.0).unwrap(), robust).is_err());
 }
 
 #[test]
 fn kernels_at_the_ends_of_their_range_give_finite_answers() {
-    let (lo, hi) = RobustKernel::PARAMETER_RANGE;
+    let (lo, hi) = factorgraph::robust::PARAMETER_RANGE;
     for k in [lo, hi] {
-        for kernel in
-            [RobustKernel::Huber(k), RobustKernel::Cauchy(k), RobustKernel::Tukey(k), RobustKernel::GemanMcClure(k)]
-        {
-            let noise = NoiseModel::robust(kernel, NoiseModel::unit(2)).unwrap();
+        let kernels: [(&str, NoiseModel); 4] = [
+            ("Huber", NoiseModel::robust(Huber::new(k).unwrap(), NoiseModel::unit(2)).unwrap()),
+            ("Cauchy", NoiseModel::robust(Cauchy::new(k).unwrap(), NoiseModel::unit(2)).unwrap()),
+            ("Tukey", NoiseModel::robust(Tukey::new(k).unwrap(), NoiseModel::unit(2)).unwrap()),
+            ("GemanMcClure", NoiseModel::robust(GemanMcClure::new(k).unwrap(), NoiseModel::unit(2)).unwrap()),
+        ];
+        for (kernel, noise) in kernels {
             for start in [[5.0, 3.0], [1.0, 0.0]] {
                 let mut g = FactorGraph::new();
                 g.add(PriorFactor::new(X(0), Vector2::zeros(), NoiseModel::isotropic(2, 10.0).unwrap()).unwrap())
                     .unwrap();
                 g.add(BetweenFactor::new(X(0), X(1), Vector2::new(1.0, 0.0), noise.clone()).unwrap()).unwrap();
                 let v = vals(&[(0, [0.0, 0.0]), (1, start)]);
-                let name = format!("{kernel:?} from {start:?}");
+                let name = format!("{kernel}({k}) from {start:?}");
                 let (g2, v2) = (g, v.clone());
                 honest(&name, &within_time(&name, move || LevenbergMarquardt::default().optimize(&g2, &v2)));
             }

@@ -67,7 +67,7 @@ pub fn jacobian_block(jacobian: &mut [f64], rows: usize, col: usize, dim: usize)
     DMatrixViewMut::from_slice(&mut jacobian[col * rows..(col + dim) * rows], rows, dim)
 }
 
-fn check_noise_dim(noise: &NoiseModel, m: usize, what: &str) -> Result<(), Error> {
+pub(crate) fn check_noise_dim(noise: &NoiseModel, m: usize, what: &str) -> Result<(), Error> {
     if noise.dim() == m {
         Ok(())
     } else {
@@ -75,7 +75,7 @@ fn check_noise_dim(noise: &NoiseModel, m: usize, what: &str) -> Result<(), Error
     }
 }
 
-fn check_var_dim(key: Key, found: usize, expected: usize) -> Result<(), Error> {
+pub(crate) fn check_var_dim(key: Key, found: usize, expected: usize) -> Result<(), Error> {
     if found == expected {
         Ok(())
     } else {
@@ -83,7 +83,7 @@ fn check_var_dim(key: Key, found: usize, expected: usize) -> Result<(), Error> {
     }
 }
 
-fn check_unique(keys: &[Key]) -> Result<(), Error> {
+pub(crate) fn check_unique(keys: &[Key]) -> Result<(), Error> {
     for (i, k) in keys.iter().enumerate() {
         if keys[..i].contains(k) {
             return Err(Error::RepeatedKey(*k));

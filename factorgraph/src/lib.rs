@@ -30,6 +30,7 @@
 //! assert!((solution.values.get::<Vector2<f64>>(X(1))?.x - 1.0).abs() < 1e-9);
 //! # Ok::<(), factorgraph::Error>(())
 //! ```
+pub mod autodiff;
 pub mod error;
 pub mod factor;
 pub mod g2o;

@@ -1,0 +1,247 @@
+//! Every built-in factor's analytic Jacobian agrees with automatic differentiation of the same
+//! residual written once over `Real` (and with the numeric adapter), at random points; a user
+//! variable and an autodiff factor optimise like hand-written ones.
+
+use factorgraph::autodiff::{
+    AutoFactor1, AutoFactor2, AutoResidual1, AutoResidual2, AutoVariable, NumericFactor2, NumericResidual2, Pose2T,
+    Pose3T, Real, Rot2T, Rot3T,
+};
+use factorgraph::testing::*;
+use factorgraph::{
+    BetweenFactor, Factor, LevenbergMarquardt, LieGroup, NoiseModel, Pose2, Pose3, PriorFactor, Rot2, Rot3, Values,
+    Variable, X,
+};
+use nalgebra::SVector;
+use proptest::prelude::*;
+
+/// `e = Log(m⁻¹ a⁻¹ b)` and `e = Log(p⁻¹ x)` over any scalar, for each built-in group.
+trait GenericGroup: AutoVariable + LieGroup {
+    fn between_t<T: Real>(m: &Self, a: &Self::Repr<T>, b: &Self::Repr<T>) -> Vec<T>;
+    fn prior_t<T: Real>(p: &Self, x: &Self::Repr<T>) -> Vec<T>;
+}
+
+impl GenericGroup for SVector<f64, 3> {
+    fn between_t<T: Real>(m: &Self, a: &SVector<T, 3>, b: &SVector<T, 3>) -> Vec<T> {
+        (b - a - m.map(T::constant)).as_slice().to_vec()
+    }
+    fn prior_t<T: Real>(p: &Self, x: &SVector<T, 3>) -> Vec<T> {
+        (x - p.map(T::constant)).as_slice().to_vec()
+    }
+}
+
+impl GenericGroup for Rot2 {
+    fn between_t<T: Real>(m: &Self, a: &Rot2T<T>, b: &Rot2T<T>) -> Vec<T> {
+        vec![Rot2T::from_rot(m).inverse().compose(&a.inverse().compose(b)).angle()]
+    }
+    fn prior_t<T: Real>(p: &Self, x: &Rot2T<T>) -> Vec<T> {
+        vec![Rot2T::from_rot(p).inverse().compose(x).angle()]
+    }
+}
+
+impl GenericGroup for Pose2 {
+    fn between_t<T: Real>(m: &Self, a: &Pose2T<T>, b: &Pose2T<T>) -> Vec<T> {
+        Pose2T::from_pose(m).between(&a.between(b)).logmap().as_slice().to_vec()
+    }
+    fn prior_t<T: Real>(p: &Self, x: &Pose2T<T>) -> Vec<T> {
+        Pose2T::from_pose(p).between(x).logmap().as_slice().to_vec()
+    }
+}
+
+impl GenericGroup for Rot3 {
+    fn between_t<T: Real>(m: &Self, a: &Rot3T<T>, b: &Rot3T<T>) -> Vec<T> {
+        Rot3T::from_rot(m).between(&a.between(b)).logmap().as_slice().to_vec()
+    }
+    fn prior_t<T: Real>(p: &Self, x: &Rot3T<T>) -> Vec<T> {
+        Rot3T::from_rot(p).between(x).logmap().as_slice().to_vec()
+    }
+}
+
+impl GenericGroup for Pose3 {
+    fn between_t<T: Real>(m: &Self, a: &Pose3T<T>, b: &Pose3T<T>) -> Vec<T> {
+        Pose3T::from_pose(m).between(&a.between(b)).logmap().as_slice().to_vec()
+    }
+    fn prior_t<T: Real>(p: &Self, x: &Pose3T<T>) -> Vec<T> {
+        Pose3T::from_pose(p).between(x).logmap().as_slice().to_vec()
+    }
+}
+
+struct AutoBetween<G>(G);
+impl<G: GenericGroup, const D: usize> AutoResidual2<D, D, D> for AutoBetween<G> {
+    type V1 = G;
+    type V2 = G;
+    fn residual<T: Real>(&self, a: &G::Repr<T>, b: &G::Repr<T>) -> SVector<T, D> {
+        SVector::from_vec(G::between_t(&self.0, a, b))
+    }
+}
+
+struct AutoPrior<G>(G);
+impl<G: GenericGroup, const D: usize> AutoResidual1<D, D> for AutoPrior<G> {
+    type V1 = G;
+    fn residual<T: Real>(&self, x: &G::Repr<T>) -> SVector<T, D> {
+        SVector::from_vec(G::prior_t(&self.0, x))
+    }
+}
+
+struct NumericBetween<G>(G);
+impl<G: GenericGroup, const D: usize> NumericResidual2<D, D, D> for NumericBetween<G> {
+    type V1 = G;
+    type V2 = G;
+    fn residual(&self, a: &G, b: &G) -> SVector<f64, D> {
+        SVector::from_vec(self.0.local_vec(&a.between(b)).as_slice().to_vec())
+    }
+}
+
+fn linearize(f: &dyn Factor, v: &Values) -> (Vec<f64>, Vec<f64>) {
+    let m = f.residual_dim();
+    let n: usize = f.keys().iter().map(|k| v.dim(*k).unwrap()).sum();
+    let (mut e, mut j) = (vec![0.0; m], vec![0.0; m * n]);
+    f.evaluate(v, &mut e, Some(&mut j)).unwrap();
+    (e, j)
+}
+
+fn agree(analytic: &dyn Factor, other: &dyn Factor, v: &Values, tol: f64) -> Result<(), TestCaseError> {
+    let (ea, ja) = linearize(analytic, v);
+    let (eo, jo) = linearize(other, v);
+    for (a, b) in ea.iter().zip(&eo) {
+        prop_assert!((a - b).abs() < 1e-9, "errors {ea:?} vs {eo:?}");
+    }
+    for (a, b) in ja.iter().zip(&jo) {
+        prop_assert!((a - b).abs() < tol * (1.0 + a.abs()), "Jacobians\n{ja:?}\nvs\n{jo:?}");
+    }
+    Ok(())
+}
+
+fn check<G: GenericGroup, const D: usize>(a: G, b: G, m: G) -> Result<(), TestCaseError>
+where
+    AutoBetween<G>: AutoResidual2<D, D, D>,
+    AutoPrior<G>: AutoResidual1<D, D>,
+    NumericBetween<G>: NumericResidual2<D, D, D>,
+{
+    let mut v = Values::new();
+    v.insert(X(0), a).unwrap();
+    v.insert(X(1), b).unwrap();
+    let noise = NoiseModel::unit(D);
+    let between = BetweenFactor::new(X(0), X(1), m.clone(), noise.clone()).unwrap();
+    let auto = AutoFactor2::new([X(0), X(1)], noise.clone(), AutoBetween(m.clone())).unwrap();
+    agree(&between, &auto, &v, 1e-9)?;
+    let numeric = NumericFactor2::new([X(0), X(1)], noise.clone(), NumericBetween(m.clone())).unwrap();
+    agree(&between, &numeric, &v, 1e-5)?;
+    let prior = PriorFactor::new(X(0), m.clone(), noise.clone()).unwrap();
+    let auto = AutoFactor1::new([X(0)], noise, AutoPrior(m)).unwrap();
+    agree(&prior, &auto, &v, 1e-9)
+}
+
+/// Keeps rotation errors short of π, where Log is not differentiable.
+fn short<G: LieGroup>(a: &G, b: &G, m: &G, angle: impl Fn(&G) -> f64) -> bool {
+    angle(&m.between(&a.between(b))) < 3.0 && angle(&m.between(a)) < 3.0
+}
+
+proptest! {
+    #[test]
+    fn vectors(a in any_vector::<3>(), b in any_vector::<3>(), m in any_vector::<3>()) {
+        check::<SVector<f64, 3>, 3>(a, b, m)?;
+    }
+
+    #[test]
+    fn rot2(a in any_rot2(), b in any_rot2(), m in any_rot2()) {
+        prop_assume!(short(&a, &b, &m, |r| r.angle().abs()));
+        check::<Rot2, 1>(a, b, m)?;
+    }
+
+    #[test]
+    fn pose2(a in any_pose2(), b in any_pose2(), m in any_pose2()) {
+        prop_assume!(short(&a, &b, &m, |p| p.theta().abs()));
+        check::<Pose2, 3>(a, b, m)?;
+    }
+
+    #[test]
+    fn rot3(a in any_rot3(), b in any_rot3(), m in any_rot3()) {
+        prop_assume!(short(&a, &b, &m, Rot3::angle));
+        check::<Rot3, 3>(a, b, m)?;
+    }
+
+    #[test]
+    fn pose3(a in any_pose3(), b in any_pose3(), m in any_pose3()) {
+        prop_assume!(short(&a, &b, &m, |p| p.rotation().angle()));
+        check::<Pose3, 6>(a, b, m)?;
+    }
+}
+
+#[test]
+fn at_the_identity_the_derivatives_are_finite() {
+    // a prior at its own value: every error is zero, where sqrt and acos have infinite slopes
+    for g in [Pose3::identity(), Pose3::from_parts(Rot3::identity(), nalgebra::Vector3::new(1.0, -2.0, 3.0))] {
+        let mut v = Values::new();
+        v.insert(X(0), g).unwrap();
+        let prior = PriorFactor::new(X(0), g, NoiseModel::unit(6)).unwrap();
+        let auto = AutoFactor1::<_, 6, 6>::new([X(0)], NoiseModel::unit(6), AutoPrior(g)).unwrap();
+        let (ea, ja) = linearize(&prior, &v);
+        let (eo, jo) = linearize(&auto, &v);
+        assert_eq!(ea, eo);
+        assert!(jo.iter().all(|x| x.is_finite()));
+        assert!(ja.iter().zip(&jo).all(|(a, b)| (a - b).abs() < 1e-12), "{ja:?} vs {jo:?}");
+    }
+}
+
+/// A user variable: a positive scale optimised through its logarithm, s ⊕ δ = s·exp(δ).
+#[derive(Clone, Debug)]
+struct Scale(f64);
+impl Variable for Scale {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn retract(&self, d: &[f64]) -> Self {
+        Scale(self.0 * d[0].exp())
+    }
+    fn local(&self, o: &Self, out: &mut [f64]) {
+        out[0] = (o.0 / self.0).ln();
+    }
+    fn is_finite(&self) -> bool {
+        self.0.is_finite()
+    }
+}
+impl AutoVariable for Scale {
+    const DIM: usize = 1;
+    type Repr<T: Real> = T;
+    fn constant<T: Real>(&self) -> T {
+        T::constant(self.0)
+    }
+    fn perturbed<T: Real>(&self, d: &[T]) -> T {
+        d[0].exp() * self.0
+    }
+}
+
+/// A scaled distance between two points: ‖b − a‖ · s = measured.
+struct ScaledRange(f64);
+impl factorgraph::autodiff::AutoResidual3<1, 2, 2, 1> for ScaledRange {
+    type V1 = SVector<f64, 2>;
+    type V2 = SVector<f64, 2>;
+    type V3 = Scale;
+    fn residual<T: Real>(&self, a: &SVector<T, 2>, b: &SVector<T, 2>, s: &T) -> SVector<T, 1> {
+        let d = b - a;
+        SVector::<T, 1>::new((d.x * d.x + d.y * d.y).sqrt() * *s - self.0)
+    }
+}
+
+#[test]
+fn a_user_variable_in_an_autodiff_factor_optimises() {
+    let mut g = factorgraph::FactorGraph::new();
+    let noise = NoiseModel::isotropic(2, 1e-3).unwrap();
+    g.add(PriorFactor::new(X(0), SVector::<f64, 2>::new(0.0, 0.0), noise.clone()).unwrap()).unwrap();
+    g.add(PriorFactor::new(X(1), SVector::<f64, 2>::new(3.0, 4.0), noise).unwrap()).unwrap();
+    let f = factorgraph::autodiff::AutoFactor3::new(
+        [X(0), X(1), factorgraph::Key::symbol('s', 0)],
+        NoiseModel::isotropic(1, 0.01).unwrap(),
+        ScaledRange(10.0),
+    )
+    .unwrap();
+    let mut v = Values::new();
+    v.insert(X(0), SVector::<f64, 2>::new(0.1, -0.1)).unwrap();
+    v.insert(X(1), SVector::<f64, 2>::new(2.9, 4.2)).unwrap();
+    v.insert(factorgraph::Key::symbol('s', 0), Scale(1.6)).unwrap();
+    factorgraph::check_jacobians(&f, &v).unwrap();
+    g.add(f).unwrap();
+    let s = LevenbergMarquardt::default().optimize(&g, &v).unwrap();
+    let scale = s.values.get::<Scale>(factorgraph::Key::symbol('s', 0)).unwrap().0;
+    assert!((scale - 2.0).abs() < 1e-4, "scale {scale}");
+}

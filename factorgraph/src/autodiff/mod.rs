@@ -10,8 +10,10 @@
 //!   the Jacobians are central differences along the retraction. For prototyping.
 //!
 //! The dual numbers are this crate's own [`Dual`] (a value and a fixed `[f64; N]`), not num-dual's:
-//! num-dual 0.13 holds derivatives as an `Option` of a nalgebra matrix (a branch in every
-//! operation) and brings its own nalgebra version beside this crate's.
+//! num-dual 0.15 holds derivatives as an `Option` of a nalgebra matrix, a branch in every
+//! operation, and measured on the Pose2 between residual with six derivatives (2·10⁶ evaluations,
+//! inputs varying so nothing is hoisted) it took 144–185 ns per evaluation against 68–79 ns here,
+//! 2.1–2.6× slower.
 //!
 //! ```
 //! use factorgraph::autodiff::{AutoFactor2, AutoResidual2, Pose2T, Real};

@@ -42,6 +42,7 @@ pub mod linear;
 pub mod noise;
 pub mod optimizer;
 pub mod robust;
+pub mod sensors;
 #[cfg(feature = "testing")]
 pub mod testing;
 pub mod values;

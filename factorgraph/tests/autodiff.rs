@@ -245,3 +245,144 @@ fn a_user_variable_in_an_autodiff_factor_optimises() {
     let scale = s.values.get::<Scale>(factorgraph::Key::symbol('s', 0)).unwrap().0;
     assert!((scale - 2.0).abs() < 1e-4, "scale {scale}");
 }
+
+mod sensors {
+    use super::*;
+    use factorgraph::sensors::{BearingRange2, BearingRange3, Position2, Position3};
+    use factorgraph::{Factor1, Factor2, L};
+    use nalgebra::{Vector2, Vector3};
+
+    struct AutoBearingRange2(f64, f64);
+    impl AutoResidual2<2, 3, 2> for AutoBearingRange2 {
+        type V1 = Pose2;
+        type V2 = Vector2<f64>;
+        fn residual<T: Real>(&self, x: &Pose2T<T>, l: &SVector<T, 2>) -> SVector<T, 2> {
+            let q = x.transform_to(l);
+            let n = (q.x * q.x + q.y * q.y).sqrt();
+            let seen = Rot2T { c: q.x / n, s: q.y / n };
+            let b = Rot2T::new(T::constant(self.0)).inverse().compose(&seen).angle();
+            SVector::<T, 2>::new(b, n - self.1)
+        }
+    }
+
+    struct AutoBearingRange3(BearingRange3);
+    impl AutoResidual2<3, 6, 3> for AutoBearingRange3 {
+        type V1 = Pose3;
+        type V2 = Vector3<f64>;
+        fn residual<T: Real>(&self, x: &Pose3T<T>, l: &SVector<T, 3>) -> SVector<T, 3> {
+            let q = x.transform_to(l);
+            let n = (q.x * q.x + q.y * q.y + q.z * q.z).sqrt();
+            let d = q / n;
+            let (b1, b2) = self.0.basis();
+            let dot = |b: Vector3<f64>| d.x * b.x + d.y * b.y + d.z * b.z;
+            SVector::<T, 3>::new(dot(b1), dot(b2), n - self.0.range())
+        }
+    }
+
+    struct AutoPosition2(Vector2<f64>);
+    impl AutoResidual1<2, 3> for AutoPosition2 {
+        type V1 = Pose2;
+        fn residual<T: Real>(&self, x: &Pose2T<T>) -> SVector<T, 2> {
+            x.t - self.0.map(T::constant)
+        }
+    }
+
+    struct AutoPosition3(Vector3<f64>);
+    impl AutoResidual1<3, 6> for AutoPosition3 {
+        type V1 = Pose3;
+        fn residual<T: Real>(&self, x: &Pose3T<T>) -> SVector<T, 3> {
+            x.t - self.0.map(T::constant)
+        }
+    }
+
+    fn values<P: Variable, Q: Variable>(p: P, l: Q) -> Values {
+        let mut v = Values::new();
+        v.insert(X(0), p).unwrap();
+        v.insert(L(0), l).unwrap();
+        v
+    }
+
+    proptest! {
+        #[test]
+        fn bearing_range_2d(x in any_pose2(), l in any_vector::<2>(), b in -3.0f64..3.0, r in 0.1f64..20.0) {
+            prop_assume!((l - x.translation()).norm() > 0.1);
+            let v = values(x, l);
+            let noise = NoiseModel::diagonal(&[0.01, 0.1]).unwrap();
+            let hand = Factor2::new([X(0), L(0)], noise.clone(), BearingRange2::new(b, r).unwrap()).unwrap();
+            assert_jacobians(&hand, &v)?;
+            // away from the bearing error's wrap at ±π
+            let e = linearize(&hand, &v).0[0];
+            prop_assume!(e.abs() < 3.0);
+            agree(&hand, &AutoFactor2::new([X(0), L(0)], noise, AutoBearingRange2(b, r)).unwrap(), &v, 1e-9)?;
+        }
+
+        #[test]
+        fn bearing_range_3d(x in any_pose3(), l in any_vector::<3>(), u in any_vector::<3>(), r in 0.1f64..20.0) {
+            prop_assume!((l - x.translation()).norm() > 0.1 && u.norm() > 0.1);
+            let v = values(x, l);
+            let m = BearingRange3::new(u, r).unwrap();
+            let noise = NoiseModel::diagonal(&[0.01, 0.01, 0.1]).unwrap();
+            let hand = Factor2::new([X(0), L(0)], noise.clone(), m).unwrap();
+            assert_jacobians(&hand, &v)?;
+            agree(&hand, &AutoFactor2::new([X(0), L(0)], noise, AutoBearingRange3(m)).unwrap(), &v, 1e-9)?;
+        }
+
+        #[test]
+        fn positions(x2 in any_pose2(), x3 in any_pose3(), m2 in any_vector::<2>(), m3 in any_vector::<3>()) {
+            let mut v = Values::new();
+            v.insert(X(0), x2).unwrap();
+            v.insert(X(1), x3).unwrap();
+            let hand2 = Factor1::new([X(0)], NoiseModel::unit(2), Position2::new(m2).unwrap()).unwrap();
+            let hand3 = Factor1::new([X(1)], NoiseModel::unit(3), Position3::new(m3).unwrap()).unwrap();
+            assert_jacobians(&hand2, &v)?;
+            assert_jacobians(&hand3, &v)?;
+            agree(&hand2, &AutoFactor1::new([X(0)], NoiseModel::unit(2), AutoPosition2(m2)).unwrap(), &v, 1e-12)?;
+            agree(&hand3, &AutoFactor1::new([X(1)], NoiseModel::unit(3), AutoPosition3(m3)).unwrap(), &v, 1e-12)?;
+        }
+    }
+
+    #[test]
+    fn slam_with_bearing_range_and_gps_recovers_the_landmarks() {
+        // a robot on a square, seeing four landmarks, with a GPS fix at two poses
+        let truth: Vec<Pose2> =
+            (0..8).map(|i| Pose2::new((i % 4) as f64 * 2.0, (i / 4) as f64 * 2.0, 0.1 * i as f64)).collect();
+        let marks = [Vector2::new(1.0, 5.0), Vector2::new(5.0, 5.0), Vector2::new(7.0, -1.0), Vector2::new(-1.0, -2.0)];
+        let mut g = factorgraph::FactorGraph::new();
+        let mut v = Values::new();
+        for (i, p) in truth.iter().enumerate() {
+            let i = i as u64;
+            if i > 0 {
+                let m = truth[i as usize - 1].between(p);
+                g.add(BetweenFactor::new(X(i - 1), X(i), m, NoiseModel::isotropic(3, 0.05).unwrap()).unwrap()).unwrap();
+            }
+            for (k, l) in marks.iter().enumerate() {
+                let b = p.bearing_jac(l, None, None).angle();
+                let r = p.range_jac(l, None, None);
+                let f = Factor2::new(
+                    [X(i), L(k as u64)],
+                    NoiseModel::diagonal(&[0.01, 0.05]).unwrap(),
+                    BearingRange2::new(b, r).unwrap(),
+                );
+                g.add(f.unwrap()).unwrap();
+            }
+            v.insert(X(i), Pose2::new(p.x() + 0.3, p.y() - 0.2, p.theta() + 0.1)).unwrap();
+        }
+        for i in [0usize, 7] {
+            let gps = Factor1::new(
+                [X(i as u64)],
+                NoiseModel::isotropic(2, 0.01).unwrap(),
+                Position2::new(truth[i].translation()).unwrap(),
+            );
+            g.add(gps.unwrap()).unwrap();
+        }
+        for (k, l) in marks.iter().enumerate() {
+            v.insert(L(k as u64), l + Vector2::new(0.5, -0.4)).unwrap();
+        }
+        let s = LevenbergMarquardt::default().optimize(&g, &v).unwrap();
+        assert!(s.report.final_error < 1e-6, "{:?}", s.report);
+        for (k, l) in marks.iter().enumerate() {
+            let got = s.values.get::<Vector2<f64>>(L(k as u64)).unwrap();
+            assert!((got - l).norm() < 1e-4, "landmark {k}: {got} vs {l}");
+        }
+    }
+}

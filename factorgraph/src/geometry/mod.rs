@@ -27,6 +27,7 @@ use std::f64::consts::PI;
 use nalgebra::{DMatrixViewMut, SMatrix};
 
 mod se2;
+mod se2_jacobians;
 mod se3;
 mod so3;
 
@@ -59,7 +60,7 @@ fn write_block<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>, mut j: DM
 }
 
 /// Writes `value` into an optional Jacobian output.
-fn set<const R: usize, const C: usize>(h: Option<&mut SMatrix<f64, R, C>>, value: impl FnOnce() -> SMatrix<f64, R, C>) {
+fn set<M>(h: Option<&mut M>, value: impl FnOnce() -> M) {
     if let Some(h) = h {
         *h = value();
     }

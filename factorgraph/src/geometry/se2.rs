@@ -233,13 +233,12 @@ impl Pose2 {
     }
 }
 
-/// The inverse right Jacobian of SE(2)'s exponential at `ξ = (ρ1, ρ2, θ)`:
-/// `Log(Exp(ξ) Exp(δ)) ≈ ξ + Jr⁻¹(ξ) δ`. `Jr` is in closed form (Solà et al., "A micro Lie theory",
-/// eq. 163) with block structure `[[A, b], [0, 1]]`, so `Jr⁻¹ = [[A⁻¹, −A⁻¹ b], [0, 1]]`.
-fn inverse_right_jacobian(xi: &[f64]) -> Matrix3<f64> {
+/// The blocks of SE(2)'s right Jacobian at `ξ = (ρ1, ρ2, θ)`: `Jr = [[a11, a12, b1], [−a12, a11, b2],
+/// [0, 0, 1]]` (Solà et al., "A micro Lie theory", eq. 163), by series below θ = 1e-5.
+fn right_jacobian_parts(xi: &[f64]) -> (f64, f64, f64, f64) {
     let (r1, r2, th) = (xi[0], xi[1], xi[2]);
     let s = th.sin();
-    let (a11, a12, b1, b2) = if th.abs() < 1e-5 {
+    if th.abs() < 1e-5 {
         let t2 = th * th;
         (
             1.0 - t2 / 6.0,
@@ -251,7 +250,19 @@ fn inverse_right_jacobian(xi: &[f64]) -> Matrix3<f64> {
         let t2 = th * th;
         let omc = 2.0 * (0.5 * th).sin().powi(2); // 1 − cos θ without cancellation
         (s / th, omc / th, (th * r1 - r2 * omc - r1 * s) / t2, (r1 * omc + th * r2 - r2 * s) / t2)
-    };
+    }
+}
+
+/// The right Jacobian of SE(2)'s exponential: `Exp(ξ + δ) ≈ Exp(ξ) Exp(Jr(ξ) δ)`.
+pub(super) fn right_jacobian(xi: &[f64]) -> Matrix3<f64> {
+    let (a11, a12, b1, b2) = right_jacobian_parts(xi);
+    Matrix3::new(a11, a12, b1, -a12, a11, b2, 0.0, 0.0, 1.0)
+}
+
+/// The inverse right Jacobian: `Log(Exp(ξ) Exp(δ)) ≈ ξ + Jr⁻¹(ξ) δ`. `Jr` has block structure
+/// `[[A, b], [0, 1]]`, so `Jr⁻¹ = [[A⁻¹, −A⁻¹ b], [0, 1]]`.
+pub(super) fn inverse_right_jacobian(xi: &[f64]) -> Matrix3<f64> {
+    let (a11, a12, b1, b2) = right_jacobian_parts(xi);
     // A = [[a11, a12], [−a12, a11]]: a scaled rotation, inverse [[a11, −a12], [a12, a11]] / det.
     let det = a11 * a11 + a12 * a12;
     let (i11, i12) = (a11 / det, -a12 / det);

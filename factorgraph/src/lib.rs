@@ -32,6 +32,8 @@
 //! ```
 pub mod autodiff;
 pub mod error;
+#[cfg(feature = "sprs")]
+pub mod export;
 pub mod factor;
 pub mod g2o;
 pub mod geometry;

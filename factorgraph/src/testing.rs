@@ -15,6 +15,9 @@
 //! });
 //! ```
 
+/// The proptest this crate's strategies are built with, so that your tests use the same version.
+pub use proptest;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -42,10 +42,42 @@ enum Kind {
     Isotropic { dim: usize, inv_sigma: f64 },
     /// `diag(σ²)`.
     Diagonal { inv_sigmas: DVector<f64> },
-    /// A full covariance, held as the upper-triangular square-root information `R` (`RᵀR = Σ⁻¹`).
-    Gaussian { sqrt_info: DMatrix<f64> },
+    /// A full covariance, held as the upper-triangular square-root information `R` (`RᵀR = Σ⁻¹`),
+    /// packed by rows (row `i` holds `R[i, i..]`), so that each whitened component is one
+    /// contiguous dot product.
+    Gaussian { dim: usize, packed_rows: Vec<f64> },
     /// A robust kernel on top of a base model (itself not robust).
     Robust { base: Box<NoiseModel>, kernel: Arc<dyn RobustKernel> },
+}
+
+/// `v ← R v` for every column of `data`, `R` upper triangular packed by rows: row `i` uses
+/// `v[i..]`, so ascending rows can overwrite `v` in place.
+fn whiten_packed_any(packed_rows: &[f64], data: &mut [f64], m: usize) {
+    for v in data.chunks_exact_mut(m) {
+        let mut start = 0;
+        for i in 0..m {
+            let row = &packed_rows[start..start + m - i];
+            v[i] = row.iter().zip(&v[i..]).map(|(r, x)| r * x).sum();
+            start += m - i;
+        }
+    }
+}
+
+/// [`whiten_packed_any`] for `M` rows, with loops of fixed length that unroll.
+#[inline(always)]
+fn whiten_packed<const M: usize>(packed_rows: &[f64], data: &mut [f64]) {
+    for v in data.as_chunks_mut::<M>().0 {
+        let x = *v;
+        let mut start = 0;
+        for i in 0..M {
+            let mut acc = 0.0;
+            for j in i..M {
+                acc += packed_rows[start + j - i] * x[j];
+            }
+            v[i] = acc;
+            start += M - i;
+        }
+    }
 }
 
 /// `v` if it lies in `[lo, hi]` (so also finite), else an error naming `what` and the range.
@@ -126,6 +158,8 @@ impl NoiseModel {
         Self::from_sqrt_info(c2.l().transpose(), "covariance")
     }
 
+    /// From an upper-triangular `R`; a diagonal `R` becomes a diagonal model (GTSAM's "smart"
+    /// constructors do the same), which whitens in a third of the work.
     fn from_sqrt_info(sqrt_info: DMatrix<f64>, what: &'static str) -> Result<NoiseModel, Error> {
         let (lo, hi) = Self::SIGMA_RANGE;
         for i in 0..sqrt_info.nrows() {
@@ -136,7 +170,14 @@ impl NoiseModel {
                 (1.0 / hi, 1.0 / lo),
             )?;
         }
-        Ok(NoiseModel { kind: Kind::Gaussian { sqrt_info } })
+        let m = sqrt_info.nrows();
+        let diagonal = (0..m).all(|i| (i + 1..m).all(|j| sqrt_info[(i, j)] == 0.0));
+        if diagonal {
+            let inv_sigmas = DVector::from_iterator(m, (0..m).map(|i| sqrt_info[(i, i)]));
+            return Ok(NoiseModel { kind: Kind::Diagonal { inv_sigmas } });
+        }
+        let packed_rows = (0..m).flat_map(|i| (i..m).map(move |j| (i, j))).map(|(i, j)| sqrt_info[(i, j)]).collect();
+        Ok(NoiseModel { kind: Kind::Gaussian { dim: m, packed_rows } })
     }
 
     /// A robust kernel (a built-in such as [`Huber`](crate::Huber), or your own
@@ -161,7 +202,7 @@ impl NoiseModel {
         match &self.kind {
             Kind::Unit { dim } | Kind::Isotropic { dim, .. } => *dim,
             Kind::Diagonal { inv_sigmas } => inv_sigmas.len(),
-            Kind::Gaussian { sqrt_info } => sqrt_info.nrows(),
+            Kind::Gaussian { dim, .. } => *dim,
             Kind::Robust { base, .. } => base.dim(),
         }
     }
@@ -186,20 +227,13 @@ impl NoiseModel {
                     col.iter_mut().zip(w).for_each(|(x, s)| *x *= s);
                 }
             }
-            Kind::Gaussian { sqrt_info } => {
-                // R is upper triangular: row i uses v[i..], so ascending rows can overwrite in place.
-                // Column-major storage: R[i, j] = r[i + j m].
-                let r = sqrt_info.as_slice();
-                for v in data.chunks_exact_mut(m) {
-                    for i in 0..m {
-                        let mut acc = 0.0;
-                        for (j, x) in v.iter().enumerate().skip(i) {
-                            acc += r[i + j * m] * x;
-                        }
-                        v[i] = acc;
-                    }
-                }
-            }
+            Kind::Gaussian { packed_rows, .. } => match m {
+                2 => whiten_packed::<2>(packed_rows, data),
+                3 => whiten_packed::<3>(packed_rows, data),
+                4 => whiten_packed::<4>(packed_rows, data),
+                6 => whiten_packed::<6>(packed_rows, data),
+                _ => whiten_packed_any(packed_rows, data, m),
+            },
             Kind::Robust { base, .. } => base.whiten_columns(data, m),
         }
     }
@@ -286,6 +320,16 @@ mod tests {
         for (a, b) in w.iter().zip(&w2) {
             assert_relative_eq!(a, b, epsilon = 1e-9);
         }
+    }
+
+    #[test]
+    fn a_diagonal_information_matrix_is_a_diagonal_model() {
+        let info = DMatrix::from_diagonal(&DVector::from_vec(vec![4.0, 100.0, 0.25]));
+        let n = NoiseModel::from_information(info).unwrap();
+        assert!(matches!(n.kind, Kind::Diagonal { .. }));
+        let mut e = [1.0, 1.0, 1.0];
+        n.whiten(&mut e);
+        assert_eq!(e, [2.0, 10.0, 0.5]);
     }
 
     #[test]

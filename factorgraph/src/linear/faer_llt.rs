@@ -2,6 +2,7 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
 };
@@ -10,6 +11,14 @@ use faer::{Conj, MatMut, Par, Side};
 
 use super::{HessianPattern, Ordering};
 use crate::Error;
+
+/// faer picks its supernodal factorisation when the flops per stored entry of `L` exceed this times
+/// its own constant (its default is 1). Half of its default: a factor graph's variables are dense
+/// blocks of 3 or 6 columns, which make supernodes at least that wide, so the supernodal kernel pays
+/// off earlier than faer's scalar rule assumes. Measured: parking-garage (SE(3)) 93 → 30 ms of
+/// solves per optimisation, M3500 34 → 29 ms; intel, nearly a chain, stays simplicial; sphere2500
+/// and city10000 were supernodal already.
+const SUPERNODAL_THRESHOLD: f64 = 0.5;
 
 /// faer's sparse Cholesky under a block AMD ordering.
 pub(super) struct FaerCholesky {
@@ -30,7 +39,10 @@ impl FaerCholesky {
             sym,
             Side::Lower,
             SymmetricOrdering::Custom(p),
-            CholeskySymbolicParams::default(),
+            CholeskySymbolicParams {
+                supernodal_flop_ratio_threshold: SupernodalThreshold(SUPERNODAL_THRESHOLD),
+                ..Default::default()
+            },
         )
         .map_err(|e| Error::InvalidProblem(format!("symbolic Cholesky failed: {e:?}")))?;
         let l_values = vec![0.0; symbolic.len_val()];

@@ -275,9 +275,18 @@ impl HessianPattern {
             }
             return;
         }
-        let col = |c: usize| &jac[c * m..(c + 1) * m];
-        for &(a, b, p) in entries {
-            h[p] += dot(col(a as usize), col(b as usize));
+        // the common residual sizes get dot products of a fixed length, which unroll
+        match m {
+            2 => scatter_fixed::<2>(entries, jac, h),
+            3 => scatter_fixed::<3>(entries, jac, h),
+            4 => scatter_fixed::<4>(entries, jac, h),
+            6 => scatter_fixed::<6>(entries, jac, h),
+            _ => {
+                let col = |c: usize| &jac[c * m..(c + 1) * m];
+                for &(a, b, p) in entries {
+                    h[p] += dot(col(a as usize), col(b as usize));
+                }
+            }
         }
     }
 
@@ -303,6 +312,20 @@ impl HessianPattern {
             inv[p] = i;
         }
         Ok((perm, inv))
+    }
+}
+
+/// [`HessianPattern::scatter_hessian`] for residuals of `M` rows.
+#[inline(always)]
+fn scatter_fixed<const M: usize>(entries: &[(u32, u32, usize)], jac: &[f64], h: &mut [f64]) {
+    let cols: &[[f64; M]] = jac.as_chunks::<M>().0;
+    for &(a, b, p) in entries {
+        let (x, y) = (&cols[a as usize], &cols[b as usize]);
+        let mut s = 0.0;
+        for k in 0..M {
+            s += x[k] * y[k];
+        }
+        h[p] += s;
     }
 }
 

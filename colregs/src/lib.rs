@@ -20,6 +20,8 @@
 //! assert!(!report.compliant);
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod checker;
 pub mod encounter;
 pub mod factor;
@@ -31,7 +33,12 @@ pub mod suite;
 pub enum Error {
     /// A setting is not acceptable.
     #[error("{field}: {message}")]
-    Invalid { field: String, message: String },
+    Invalid {
+        /// The field or option, as written in the file or on the command line.
+        field: String,
+        /// What is wrong with it and what is allowed.
+        message: String,
+    },
     /// From the planner.
     #[error(transparent)]
     Planning(#[from] planning::Error),

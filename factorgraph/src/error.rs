@@ -13,17 +13,38 @@ pub enum Error {
     DuplicateKey(Key),
     /// A key holds a variable of another type than the one asked for.
     #[error("variable {key} holds a {found}, not a {expected}")]
-    WrongType { key: Key, expected: &'static str, found: &'static str },
+    WrongType {
+        /// The variable.
+        key: Key,
+        /// The type asked for.
+        expected: &'static str,
+        /// The type stored.
+        found: &'static str,
+    },
     /// Two sizes that must agree do not.
     #[error("dimension mismatch in {what}: expected {expected}, found {found}")]
-    DimensionMismatch { what: String, expected: usize, found: usize },
+    DimensionMismatch {
+        /// What was measured.
+        what: String,
+        /// The dimension required.
+        expected: usize,
+        /// The dimension found.
+        found: usize,
+    },
     /// A number that must be finite is NaN or infinite.
     #[error("{0} is not finite")]
     NonFinite(String),
     /// A number (a sigma, a precision, a robust threshold, an optimiser parameter) is outside the
     /// range where it is allowed; `allowed` states that range.
     #[error("{what} = {} is outside the allowed range {allowed}", crate::noise::number(*value))]
-    OutOfRange { what: String, value: f64, allowed: String },
+    OutOfRange {
+        /// The quantity, named as a user would find it.
+        what: String,
+        /// Its value.
+        value: f64,
+        /// The allowed range, written out.
+        allowed: String,
+    },
     /// A covariance or information matrix that should be symmetric positive definite is not.
     #[error("noise model: the {0} matrix is not symmetric positive definite")]
     NotPositiveDefinite(&'static str),
@@ -35,7 +56,10 @@ pub enum Error {
     Jacobian(#[from] Box<crate::jacobian::JacobianMismatch>),
     /// The linear system is singular or indefinite (the pivot names the variable it failed at).
     #[error("the linear system is not positive definite at variable {key} (is it constrained?)")]
-    IndefiniteSystem { key: Key },
+    IndefiniteSystem {
+        /// The variable at whose columns the factorisation failed.
+        key: Key,
+    },
     /// The objective became NaN or infinite during an optimisation and no step could avoid it.
     #[error("the optimisation diverged: {0}")]
     Diverged(String),
@@ -44,8 +68,18 @@ pub enum Error {
     InvalidProblem(String),
     /// A g2o file could not be read.
     #[error("g2o line {line}: {message}")]
-    G2o { line: usize, message: String },
+    G2o {
+        /// 1-based line number (0: the file as a whole).
+        line: usize,
+        /// What is wrong there.
+        message: String,
+    },
     /// Input/output failure, with the path.
     #[error("{path}: {message}")]
-    Io { path: String, message: String },
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
 }

@@ -3,19 +3,23 @@
 //! GTSAM-style nonlinear least squares on manifolds, for people who write their own factors.
 //!
 //! - [`Key`]s (`X(3)` prints `x3`) name variables in [`Values`], a typed heterogeneous container
-//!   of anything that implements [`Variable`] (fixed and dynamic vectors, [`Rot2`], [`Pose2`], yours).
+//!   of anything that implements [`Variable`] (fixed and dynamic vectors, [`Rot2`], [`Pose2`],
+//!   [`Rot3`], [`Pose3`], yours). The groups' operations come with optional Jacobians
+//!   ([`geometry`]).
 //! - A [`Factor`] gives an unwhitened error and its Jacobians; [`Residual1`] / [`Residual2`] /
 //!   [`Residual3`] with [`Factor1`] / [`Factor2`] / [`Factor3`] make a typed factor with fixed-size
-//!   Jacobians in about twenty lines. [`PriorFactor`] and [`BetweenFactor`] cover every
-//!   [`LieGroup`].
+//!   Jacobians in about twenty lines; [`autodiff`] takes the Jacobians of a residual written once
+//!   over a generic scalar (dual numbers), or by central differences. [`PriorFactor`] and
+//!   [`BetweenFactor`] cover every [`LieGroup`]; [`sensors`] has bearing-range and position factors.
 //! - [`NoiseModel`]s whiten errors; robust kernels (the [`RobustKernel`] trait: [`Huber`], [`Cauchy`],
 //!   [`Tukey`], [`GemanMcClure`] or yours) reweight as GTSAM does.
-//! - [`FactorGraph`] sums the losses; [`GaussNewton`] and [`LevenbergMarquardt`] minimise them with a
+//! - [`FactorGraph`] sums the losses; [`GaussNewton`], [`LevenbergMarquardt`] and [`Dogleg`] minimise them with a
 //!   sparse Cholesky (faer) whose symbolic analysis is computed once per graph structure
 //!   ([`linear`]), and report iterations, errors, the stop reason and the time per phase.
 //! - [`check_jacobians`] compares analytic Jacobians with central differences on the manifold and
 //!   names the key, block and entry that disagree; the `testing` feature adds proptest strategies.
-//! - [`g2o`] reads and writes SE(2) pose graphs.
+//! - [`g2o`] reads and writes SE(2) and SE(3) pose graphs; with the feature `sprs`, the `export` module writes
+//!   a linearisation as `sprs` matrices and Matrix Market files.
 //!
 //! ```
 //! use factorgraph::{BetweenFactor, FactorGraph, LevenbergMarquardt, NoiseModel, PriorFactor, Values, X};
@@ -30,6 +34,8 @@
 //! assert!((solution.values.get::<Vector2<f64>>(X(1))?.x - 1.0).abs() < 1e-9);
 //! # Ok::<(), factorgraph::Error>(())
 //! ```
+#![warn(missing_docs)]
+
 pub mod autodiff;
 pub mod error;
 #[cfg(feature = "sprs")]

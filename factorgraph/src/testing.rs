@@ -81,7 +81,7 @@ pub fn any_tangent(n: usize) -> impl Strategy<Value = Vec<f64>> {
     proptest::collection::vec(-0.5f64..0.5, n)
 }
 
-/// [`check_jacobians`](crate::check_jacobians) as a proptest assertion: fails the case with the
+/// [`check_jacobians`] as a proptest assertion: fails the case with the
 /// mismatch message (key, block, entry).
 pub fn assert_jacobians(factor: &dyn Factor, values: &Values) -> Result<(), TestCaseError> {
     check_jacobians(factor, values).map_err(|e| TestCaseError::fail(e.to_string()))

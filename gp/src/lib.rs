@@ -9,8 +9,8 @@
 //! - the prior factor between consecutive support states, error `Φ(Δt) θi − θi+1` under `Q(Δt)`,
 //! - interpolation at `τ ∈ [ti, ti+1]`: `θ(τ) = Λ θi + Ψ θi+1` with
 //!   `Ψ = Q(τ−ti) Φ(ti+1−τ)ᵀ Q(Δt)⁻¹` and `Λ = Φ(τ−ti) − Ψ Φ(Δt)`,
-//! - [`Interpolated`]: any [`Residual1`](factorgraph::Residual1) on one state becomes a
-//!   [`Residual2`](factorgraph::Residual2) on the two neighbouring support states, with the
+//! - [`Interpolated`]: any [`Residual1`] on one state becomes a
+//!   [`Residual2`] on the two neighbouring support states, with the
 //!   chain-rule Jacobians `J Λ` and `J Ψ`.
 //!
 //! `D` and `S` are both const parameters (stable Rust cannot write `2 * D` in a type); `S == 2 D` is
@@ -27,6 +27,8 @@
 //! # Ok::<(), gp::Error>(())
 //! ```
 
+#![warn(missing_docs)]
+
 use factorgraph::{Factor2, Key, NoiseModel, Residual1, Residual2};
 use nalgebra::{DMatrix, SMatrix, SVector};
 
@@ -35,10 +37,20 @@ use nalgebra::{DMatrix, SMatrix, SVector};
 pub enum Error {
     /// A time step or an interpolation time that must be positive and finite is not.
     #[error("{what} must be positive and finite, got {value}")]
-    NonPositiveTime { what: &'static str, value: f64 },
+    NonPositiveTime {
+        /// Which time.
+        what: &'static str,
+        /// Its value, seconds.
+        value: f64,
+    },
     /// `τ` is outside `[0, Δt]`.
     #[error("interpolation time {tau} s is outside the interval [0, {dt}] s")]
-    TauOutOfRange { tau: f64, dt: f64 },
+    TauOutOfRange {
+        /// The interpolation time, seconds from the interval's start.
+        tau: f64,
+        /// The interval's length, seconds.
+        dt: f64,
+    },
     /// `Qc` is not symmetric positive definite (or not finite).
     #[error("the power-spectral density Qc is not symmetric positive definite and finite")]
     InvalidQc,

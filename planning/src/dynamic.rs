@@ -51,9 +51,23 @@ pub fn velocity_to_course(ve: f64, vn: f64) -> f64 {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TargetSize {
     /// AIS `A` (to bow), `B` (to stern), `C` (to port), `D` (to starboard).
-    Ais { a: f64, b: f64, c: f64, d: f64 },
+    Ais {
+        /// Metres from the reference point to the bow.
+        a: f64,
+        /// Metres from the reference point to the stern.
+        b: f64,
+        /// Metres from the reference point to port.
+        c: f64,
+        /// Metres from the reference point to starboard.
+        d: f64,
+    },
     /// Length and width.
-    LengthWidth { length: f64, width: f64 },
+    LengthWidth {
+        /// Overall length, metres.
+        length: f64,
+        /// Beam, metres.
+        width: f64,
+    },
 }
 
 impl TargetSize {
@@ -142,7 +156,10 @@ pub enum Prediction {
     /// At the target's current position throughout (the paper).
     Frozen,
     /// At the target's constant-velocity position at each state's time, widened by `growth_mps · t`.
-    ConstantVelocity { growth_mps: f64 },
+    ConstantVelocity {
+        /// Growth of the position uncertainty per second of prediction, metres per second.
+        growth_mps: f64,
+    },
 }
 
 /// Parameters of the model (the defaults are documented in the module).

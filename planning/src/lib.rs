@@ -13,6 +13,8 @@
 //! # Ok::<(), planning::Error>(())
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod dynamic;
 pub mod interval;
 pub mod limits;
@@ -30,13 +32,28 @@ pub mod vessel;
 pub enum Error {
     /// A value of a scenario or a setting is not acceptable.
     #[error("{field}: {message}")]
-    Invalid { field: String, message: String },
+    Invalid {
+        /// The field or option, as written in the file or on the command line.
+        field: String,
+        /// What is wrong with it and what is allowed.
+        message: String,
+    },
     /// A file could not be read.
     #[error("{path}: {message}")]
-    Io { path: String, message: String },
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
     /// A scenario file does not parse (the message names the line and the key).
     #[error("{path}: {message}")]
-    Parse { path: String, message: String },
+    Parse {
+        /// The file.
+        path: String,
+        /// The parser's message.
+        message: String,
+    },
     /// From the factor graph.
     #[error(transparent)]
     Graph(#[from] factorgraph::Error),

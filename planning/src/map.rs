@@ -13,11 +13,24 @@ use crate::{Error, limits};
 #[derive(Debug, Clone, PartialEq)]
 pub enum Shape {
     /// A disc.
-    Circle { centre: Vector2<f64>, radius: f64 },
+    Circle {
+        /// Centre, world frame (metres).
+        centre: Vector2<f64>,
+        /// Radius, metres.
+        radius: f64,
+    },
     /// An axis-aligned rectangle `[min.x, max.x] × [min.y, max.y]`.
-    Rectangle { min: Vector2<f64>, max: Vector2<f64> },
+    Rectangle {
+        /// The corner with the smallest coordinates (metres).
+        min: Vector2<f64>,
+        /// The corner with the largest coordinates (metres).
+        max: Vector2<f64>,
+    },
     /// A simple polygon (even-odd rule), vertices in order.
-    Polygon { points: Vec<Vector2<f64>> },
+    Polygon {
+        /// The vertices in order (metres); the last joins the first.
+        points: Vec<Vector2<f64>>,
+    },
 }
 
 impl Shape {

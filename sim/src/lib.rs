@@ -4,6 +4,8 @@
 //! ([`vessel`]: a perfect tracker and a 3-DOF WAM-V model with line-of-sight guidance), target
 //! motion ([`target`]) and receding-horizon replanning ([`mission`]).
 
+#![warn(missing_docs)]
+
 pub mod ais;
 pub mod bench;
 pub mod contact;
@@ -19,7 +21,12 @@ pub mod vessel;
 pub enum Error {
     /// A setting is not acceptable.
     #[error("{field}: {message}")]
-    Invalid { field: String, message: String },
+    Invalid {
+        /// The field or option, as written in the file or on the command line.
+        field: String,
+        /// What is wrong with it and what is allowed.
+        message: String,
+    },
     /// From the planner.
     #[error(transparent)]
     Planning(#[from] planning::Error),

@@ -38,7 +38,7 @@ pub struct PoseGraph2 {
 
 impl PoseGraph2 {
     /// Parses g2o text. Unknown record types are an error naming the line (3-D records are read by
-    /// [`PoseGraph3`]); blank lines and `#` comments are skipped.
+    /// [`PoseGraph3`](super::PoseGraph3)); blank lines and `#` comments are skipped.
     ///
     /// ```
     /// let text = "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 1 1 0 0 100 0 0 100 0 1000\n";

@@ -2,14 +2,21 @@
 //!
 //! Maps ([`map`]), signed distance fields ([`sdf`]), the hull and the static-obstacle factor
 //! ([`obstacle`]), the paper's dynamic-obstacle model and factor ([`dynamic`]), both stacked per GP
-//! interval ([`interval`]), the D-GPMP2 planner ([`planner`]), scenario files ([`scenario`]),
-//! benchmark suites ([`suite`]) and plots ([`plot`]) for surface vessels. Frame: x east, y north, metres, seconds; states `[x, y, vx, vy]`.
+//! interval ([`interval`]), the D-GPMP2 planner ([`planner`]), scenario files (`scenario`, feature
+//! `scenario`), benchmark suites ([`suite`]) and plots (`plot`, feature `plot`) for surface vessels.
+//! Frame: x east, y north, metres, seconds; states `[x, y, vx, vy]`.
+//!
+//! Features (both on by default): `plot` (plotters and a font), `scenario` (TOML files through serde
+//! and toml, and `image` for maps from PNG/PGM). A solver-only user sets `default-features = false`
+//! and builds only `factorgraph`, `gp`, nalgebra and thiserror beside this crate.
 //!
 //! ```no_run
+//! # #[cfg(feature = "scenario")] {
 //! let scenario = planning::scenario::Scenario::load("scenarios/lake.toml")?;
 //! let mut planner = planning::planner::Planner::new(scenario.settings.clone())?;
 //! let plan = planner.plan(&scenario.problem, None)?;
 //! println!("{:.1} m, clearance {:.1} m", plan.path_length_m, plan.min_clearance_m);
+//! # }
 //! # Ok::<(), planning::Error>(())
 //! ```
 
@@ -21,7 +28,9 @@ pub mod limits;
 pub mod map;
 pub mod obstacle;
 pub mod planner;
+#[cfg(feature = "plot")]
 pub mod plot;
+#[cfg(feature = "scenario")]
 pub mod scenario;
 pub mod sdf;
 pub mod suite;

@@ -3,6 +3,7 @@
 //! Cell `(r, c)` has its centre at `origin + (c, r) · cell` (rows go north with y, columns east
 //! with x); a cell is occupied when its centre is inside a shape, or when its pixel is dark.
 
+#[cfg(feature = "image")]
 use std::path::Path;
 
 use nalgebra::Vector2;
@@ -171,7 +172,8 @@ impl OccupancyGrid {
 
     /// From an image file (PNG or PGM): a pixel darker than `dark_below` (0–255 grey) is land. The
     /// image's top row is the north edge of the map. An image of more than
-    /// [`limits::MAX_MAP_CELLS`] pixels is refused before it is decoded.
+    /// [`limits::MAX_MAP_CELLS`] pixels is refused before it is decoded. Feature `image`.
+    #[cfg(feature = "image")]
     pub fn from_image(path: &Path, origin: Vector2<f64>, cell: f64, dark_below: u8) -> Result<Self, Error> {
         let io = |e: &dyn std::fmt::Display| Error::Io { path: path.display().to_string(), message: e.to_string() };
         let (w, h) = image::image_dimensions(path).map_err(|e| io(&e))?;

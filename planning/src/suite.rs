@@ -14,6 +14,7 @@ use crate::Error;
 use crate::dynamic::{Prediction, Target, TargetSize};
 use crate::map::OccupancyGrid;
 use crate::planner::{Plan, Planner, PlannerSettings, Problem, closest_approach};
+#[cfg(feature = "scenario")]
 use crate::scenario::Scenario;
 use crate::sdf::SignedDistanceField;
 
@@ -86,6 +87,7 @@ pub fn measure(
 }
 
 /// Runs a loaded scenario in both prediction modes.
+#[cfg(feature = "scenario")]
 pub fn run_scenario(s: &Scenario) -> Result<Vec<CaseResult>, Error> {
     modes().into_iter().map(|m| Ok(run_case(&s.name, &s.problem, &s.settings, s.grid.cell(), m)?.0)).collect()
 }

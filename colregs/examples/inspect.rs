@@ -1,5 +1,5 @@
 //! Plans one seeded random encounter with D-GPMP2 and D-GPMP2-COLREGs, prints the checker's verdicts
-//! and draws both plans: `cargo run --release -p colregs --example inspect SEED OUT_PREFIX`.
+//! and draws both plans: `cargo run --release -p dgpmp2-colregs --example inspect SEED OUT_PREFIX`.
 
 use colregs::checker::{CheckerParams, check};
 use colregs::planner::{ColregPlanner, ColregSettings};

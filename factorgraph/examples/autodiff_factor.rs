@@ -3,7 +3,7 @@
 //! `Pose2::range_jac`.
 //!
 //! ```text
-//! cargo run --release -p factorgraph --example autodiff_factor
+//! cargo run --release -p dgpmp2-factorgraph --example autodiff_factor
 //! ```
 
 use factorgraph::autodiff::{AutoFactor1, AutoResidual1, Pose2T, Real};

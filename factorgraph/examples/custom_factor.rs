@@ -2,7 +2,7 @@
 //! (a "GPS-denied" localisation), checked against numerical differences before it is used.
 //!
 //! ```text
-//! cargo run --release -p factorgraph --example custom_factor
+//! cargo run --release -p dgpmp2-factorgraph --example custom_factor
 //! ```
 
 use factorgraph::nalgebra::{SMatrix, Vector1, Vector2};

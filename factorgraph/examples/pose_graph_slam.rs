@@ -1,7 +1,7 @@
 //! Pose-graph SLAM from a g2o file, 2-D or 3-D:
 //!
 //! ```text
-//! cargo run --release -p factorgraph --example pose_graph_slam -- data/posegraph/sphere2500.g2o [lm|dogleg|gn]
+//! cargo run --release -p dgpmp2-factorgraph --example pose_graph_slam -- data/posegraph/sphere2500.g2o [lm|dogleg|gn]
 //! ```
 //!
 //! Without a file it builds a small 3-D graph (a helix of poses with odometry and loop closures,

@@ -3,7 +3,7 @@
 //! prior and between factors' Jacobians; then a small estimation with it.
 //!
 //! ```text
-//! cargo run --release -p factorgraph --example user_variable
+//! cargo run --release -p dgpmp2-factorgraph --example user_variable
 //! ```
 
 use factorgraph::nalgebra::DMatrixViewMut;

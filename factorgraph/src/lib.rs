@@ -76,5 +76,5 @@ pub use values::Values;
 pub use variable::{LieGroup, Variable};
 
 #[cfg(doctest)]
-#[doc = include_str!("../../README.md")]
+#[doc = include_str!("../README.md")]
 struct ReadmeDoctests;

@@ -207,11 +207,8 @@ fn g2o_ids_that_would_alias_and_cut_files_are_reported() {
     let text = "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 72057594037927936 1 0 0\n";
     let e = PoseGraph2::parse(text).unwrap_err().to_string();
     assert!(e.contains("line 2") && e.contains("too large") && e.contains("2^56"), "{e}");
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../data/robustness/g2o_id_2pow56_aliases_x0.g2o"
-    ))
-    .unwrap();
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/g2o_id_2pow56_aliases_x0.g2o"))
+        .unwrap();
     assert!(PoseGraph2::parse(&text).unwrap_err().to_string().contains("too large"));
     // cut mid-number: readable, but the reader says so
     let cut = "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 1 1 0 0 100 0 0 100 0 10";
@@ -223,7 +220,7 @@ fn g2o_ids_that_would_alias_and_cut_files_are_reported() {
 
 #[test]
 fn g2o_with_an_overflowing_vertex_is_an_error() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/robustness/g2o_lm_inf_rc0.g2o");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/g2o_lm_inf_rc0.g2o");
     let pg = PoseGraph2::read(path).unwrap();
     let graph = pg.factor_graph(Some(1e-3)).unwrap();
     let v = pg.initial_values().unwrap();

@@ -2,7 +2,7 @@
 //! random suite, in both prediction modes, and prints success rate, median separation / R and median
 //! path length per sigma: the evidence for `PlannerSettings::dynamic_sigma`'s default.
 //!
-//! `cargo run --release -p planning --example calibrate_sigma [N_RANDOM] [--stretch]`
+//! `cargo run --release -p dgpmp2-planning --example calibrate_sigma [N_RANDOM] [--stretch]`
 //! (`--stretch`: keep the speed stretch under constant-velocity prediction).
 
 use planning::scenario::{Scenario, scenario_files};

@@ -1,5 +1,5 @@
 //! Writes the along-track stretch of the default dynamic-obstacle model against speed:
-//! `cargo run --release -p planning --example stretch_curve -- docs/stretch.png`.
+//! `cargo run --release -p dgpmp2-planning --example stretch_curve -- docs/stretch.png`.
 
 fn main() -> Result<(), planning::Error> {
     let out = std::env::args().nth(1).unwrap_or_else(|| "stretch.png".into());

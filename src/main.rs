@@ -100,9 +100,9 @@ enum Command {
         /// Replan with D-GPMP2-COLREGs instead of D-GPMP2.
         #[arg(long)]
         colregs: bool,
-        /// Replay a recorded AIS stream (NMEA 0183) instead of the scenario's targets: each line's
-        /// time from its tag block `c:` (UNIX seconds; the mission starts at the first), lines without
-        /// one a second after the previous. Needs --datum.
+        /// Replay a recorded AIS stream (NMEA 0183) instead of the scenario's targets, timed by its
+        /// tag blocks' `c:` (UNIX seconds), else by its GNSS sentences' UTC time, else by the AIS
+        /// reports' UTC seconds (`dgpmp2 ais FILE` shows which). Needs --datum.
         #[arg(long)]
         ais: Option<PathBuf>,
         /// The local frame's datum for --ais, "LAT,LON" in degrees (south and west negative:
@@ -141,6 +141,19 @@ enum Command {
         /// collision exits 3.
         #[arg(long)]
         allow_collision: bool,
+    },
+    /// Look inside a recorded NMEA log: what the decoder counted, how the replay is timed, and the
+    /// vessels heard (name, dimensions, messages, first and last time, last position, SOG, COG).
+    Ais {
+        /// The log (NMEA 0183 lines, with or without tag blocks).
+        file: PathBuf,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Also give positions in the local frame of this datum, "LAT,LON" in degrees (east and
+        /// north metres).
+        #[arg(long, allow_hyphen_values = true)]
+        datum: Option<String>,
     },
     /// Optimise a 2-D or 3-D pose graph (g2o VERTEX_SE2 / EDGE_SE2 or VERTEX_SE3:QUAT /
     /// EDGE_SE3:QUAT) from its initial guess.
@@ -296,6 +309,9 @@ fn main() -> ExitCode {
             json: *json,
             allow_collision: *allow_collision,
         }),
+        Command::Ais { file, json, datum } => {
+            commands::ais::run(commands::ais::AisArgs { file, json: *json, datum: datum.as_deref() })
+        }
         Command::G2o { file, optimizer, out, json, anchor_sigma, init } => commands::g2o::run(commands::g2o::G2oArgs {
             file,
             optimizer: *optimizer,

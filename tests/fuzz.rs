@@ -1,5 +1,5 @@
 //! Offline fuzzing of the command line: mutated scenario files, g2o files and NMEA logs go through
-//! `dgpmp2 plan`, `plan --colregs`, `sim`, `sim --ais` and `g2o` exactly as a user runs them, each
+//! `dgpmp2 plan`, `plan --colregs`, `sim`, `sim --ais`, `ais` and `g2o` exactly as a user runs them, each
 //! in its own process under a memory limit and a time limit. Every run must end, in time, with
 //! either a named error (exit 1, `error: …` on stderr) or an answer (exit 0, or 3 for an honest but
 //! unsafe answer) whose JSON numbers are all finite. A panic (101), an abort (134, an allocation
@@ -407,17 +407,20 @@ fn commands(kind: Kind, file: &str, case: u64) -> Vec<Vec<String>> {
             }
             c
         }
-        Kind::Nmea => vec![v(&[
-            "sim",
-            "scenarios/missions/ros_mission.toml",
-            "--ais",
-            file,
-            "--datum",
-            "50.0,-4.0",
-            "--max-time",
-            "20",
-            "--json",
-        ])],
+        Kind::Nmea => vec![
+            v(&[
+                "sim",
+                "scenarios/missions/ros_mission.toml",
+                "--ais",
+                file,
+                "--datum",
+                "50.0,-4.0",
+                "--max-time",
+                "20",
+                "--json",
+            ]),
+            v(&["ais", file, "--json", "--datum", "50.0,-4.0"]),
+        ],
     }
 }
 

@@ -90,8 +90,11 @@ pub struct AisStats {
     pub lines: usize,
     /// Messages decoded.
     pub decoded: usize,
-    /// Lines that are not a well-formed VDM/VDO sentence (fields, numbers, armouring).
+    /// Lines that are neither a well-formed VDM/VDO sentence (fields, numbers, armouring) nor
+    /// another NMEA sentence.
     pub malformed: usize,
+    /// Well-formed NMEA sentences that are not AIS (`$GPRMC`, `$GPGGA`, …), checksum correct.
+    pub other_nmea: usize,
     /// Lines whose checksum does not match.
     pub bad_checksum: usize,
     /// Messages of a type not decoded here, or too short for their type.
@@ -151,6 +154,10 @@ impl AisDecoder {
             }
             Err(LineError::Malformed) => {
                 self.stats.malformed += 1;
+                return vec![];
+            }
+            Err(LineError::OtherNmea) => {
+                self.stats.other_nmea += 1;
                 return vec![];
             }
         };
@@ -222,6 +229,8 @@ impl AisDecoder {
 enum LineError {
     Malformed,
     Checksum,
+    /// A valid NMEA sentence of another kind.
+    OtherNmea,
 }
 
 struct Sentence {
@@ -241,14 +250,16 @@ impl Sentence {
             Some(rest) => rest.split_once('\\').map(|(_, s)| s).ok_or(LineError::Malformed)?,
             None => line,
         };
-        let body = line.strip_prefix('!').ok_or(LineError::Malformed)?;
-        let (data, cs) = body.rsplit_once('*').ok_or(LineError::Malformed)?;
-        let cs = u8::from_str_radix(cs.get(..2).ok_or(LineError::Malformed)?, 16).map_err(|_| LineError::Malformed)?;
-        if data.bytes().fold(0u8, |a, b| a ^ b) != cs {
-            return Err(LineError::Checksum);
-        }
+        let data = crate::nmea::checked_body(line).map_err(|bad| match bad {
+            crate::nmea::Bad::Checksum => LineError::Checksum,
+            crate::nmea::Bad::Malformed => LineError::Malformed,
+        })?;
         let f: Vec<&str> = data.split(',').collect();
-        if f.len() != 7 || f[0].len() != 5 || !(f[0].ends_with("VDM") || f[0].ends_with("VDO")) {
+        let ais = f[0].len() == 5 && (f[0].ends_with("VDM") || f[0].ends_with("VDO"));
+        if !ais {
+            return Err(if crate::nmea::is_sentence_name(f[0]) { LineError::OtherNmea } else { LineError::Malformed });
+        }
+        if f.len() != 7 || !line.starts_with('!') {
             return Err(LineError::Malformed);
         }
         let num = |s: &str| s.parse::<u8>().map_err(|_| LineError::Malformed);

@@ -12,6 +12,7 @@ pub mod contact;
 pub mod dwa;
 pub mod hulls;
 pub mod mission;
+pub mod nmea;
 pub mod replay;
 pub mod target;
 pub mod vessel;

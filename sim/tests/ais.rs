@@ -143,17 +143,19 @@ fn bad_lines_are_counted_and_skipped() {
         sentence("AIVDM,0,1,,B,15M67FC000G?ufbE`FepT@3n00Sa,0"), // zero count
         sentence("AIVDM,1,1,,B,15M67FC000G?ufbE`FepT@3n00Sa,6"), // fill > 5
         sentence("AIVDM,1,1,,B,15M67FC000G?ufbE`Fe|T@3n00Sa,0"), // '|' is not armouring
-        "$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47".into(),
     ];
     for line in &malformed {
         assert!(d.push_line(line).is_empty(), "{line}");
     }
     assert_eq!(d.stats().malformed, malformed.len());
+    // a valid NMEA sentence of another kind is counted as such, not as malformed
+    assert!(d.push_line("$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47").is_empty());
+    assert_eq!((d.stats().other_nmea, d.stats().malformed), (1, malformed.len()));
     assert!(d.push_line("!AIVDM,1,1,,B,15M67FC000G?ufbE`FepT@3n00Sa,0*5D").is_empty()); // checksum
     assert!(d.push_line(&sentence("AIVDM,1,1,,B,85M67FC000G?ufbE`FepT@3n00Sa,0")).is_empty()); // type 8
     assert!(d.push_line(&sentence("AIVDM,1,1,,B,15M67FC0,0")).is_empty()); // too short for type 1
     let s = d.stats();
-    assert_eq!((s.lines, s.bad_checksum, s.unknown_type, s.decoded), (malformed.len() + 3, 1, 2, 0), "{s:?}");
+    assert_eq!((s.lines, s.bad_checksum, s.unknown_type, s.decoded), (malformed.len() + 4, 1, 2, 0), "{s:?}");
     // and a good line still decodes afterwards
     assert_eq!(d.push_line("!AIVDM,1,1,,B,15M67FC000G?ufbE`FepT@3n00Sa,0*5C").len(), 1);
 }

@@ -13,6 +13,7 @@ macro_rules! say {
     }};
 }
 
+pub mod ais;
 pub mod bench;
 pub mod g2o;
 pub mod plan;
@@ -41,6 +42,15 @@ impl Output {
 /// Exit status of a run whose answer is unsafe (see [`Output::failure`]); errors exit with 1 and
 /// usage errors with 2.
 pub const EXIT_UNSAFE: u8 = 3;
+
+/// `--datum LAT,LON` in degrees, latitude within ±90° and longitude within ±180°.
+pub fn parse_datum(datum: &str) -> Result<(f64, f64), String> {
+    datum
+        .split_once(',')
+        .and_then(|(x, y)| Some((x.trim().parse::<f64>().ok()?, y.trim().parse::<f64>().ok()?)))
+        .filter(|(x, y)| x.is_finite() && y.is_finite() && x.abs() <= 90.0 && y.abs() <= 180.0)
+        .ok_or_else(|| format!("--datum: '{datum}' is not LAT,LON in degrees (latitude -90..90, longitude -180..180)"))
+}
 
 /// A line on standard error; a standard error that cannot be written to is ignored (there is
 /// nowhere left to say so).

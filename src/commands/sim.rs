@@ -42,11 +42,7 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
     let mut replay_stats = None;
     let replay = match (a.ais, a.datum) {
         (Some(file), Some(datum)) => {
-            let (lat, lon) = datum
-                .split_once(',')
-                .and_then(|(x, y)| Some((x.trim().parse::<f64>().ok()?, y.trim().parse::<f64>().ok()?)))
-                .filter(|(x, y)| x.is_finite() && y.is_finite() && x.abs() <= 90.0 && y.abs() <= 180.0)
-                .ok_or_else(|| format!("--datum: '{datum}' is not LAT,LON in degrees"))?;
+            let (lat, lon) = super::parse_datum(datum)?;
             let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
             let (lines, stats) = sim::replay::timed_lines(&text);
             if stats.bad_time > 0 {

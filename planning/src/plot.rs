@@ -126,7 +126,7 @@ fn draw<DB: DrawingBackend>(
     blocks: usize,
 ) -> Result<(), Error> {
     let e = err(path);
-    let mut chart = map_chart(&root, &input.title, input.sdf, input.safety_distance_m, blocks, path)?;
+    let mut chart = map_chart(&root, &input.title, input.sdf, input.safety_distance_m, None, blocks, path)?;
     let plan = input.plan;
     let total = plan.support_times.last().copied().unwrap_or(0.0);
     let magenta = RGBColor(200, 0, 160);
@@ -227,20 +227,69 @@ fn draw<DB: DrawingBackend>(
 type Chart<'a, DB> =
     ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
 
-/// A chart over the map with its signed distance drawn as the colour field (`blocks` × `blocks`
-/// rectangles) and, if positive, the safety-distance contour.
+/// A window `(x0, x1, y0, y1)` of the map, metres.
+type View = (f64, f64, f64, f64);
+
+/// The storyboard's window: the own track, the goal, and the targets wherever they come within
+/// four safe radii (or a quarter of the track's extent) of the own ship, padded by a tenth and by
+/// the largest safe radius, squared (the image is square), and kept inside the map. A short route
+/// on a large map is drawn at the scale of the encounter, not of the map.
+fn storyboard_view(input: &Storyboard<'_>) -> View {
+    let (lo, hi) = (input.sdf.origin(), input.sdf.extent());
+    let mut pts: Vec<nalgebra::Vector2<f64>> = input.own.iter().map(|(_, p)| *p).collect();
+    pts.push(input.goal);
+    let extent = |pts: &[nalgebra::Vector2<f64>]| {
+        pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY), |b, p| {
+            (b.0.min(p.x), b.1.max(p.x), b.2.min(p.y), b.3.max(p.y))
+        })
+    };
+    let own = extent(&pts);
+    let span = (own.1 - own.0).max(own.3 - own.2);
+    let r_max = input.safe_radii.iter().copied().fold(0.0, f64::max);
+    for (k, track) in input.targets.iter().enumerate() {
+        let near = (4.0 * input.safe_radii.get(k).copied().unwrap_or(0.0)).max(0.25 * span);
+        for (i, q) in track.iter().enumerate() {
+            if input.own.get(i).is_some_and(|(_, p)| (p - q).norm() <= near) {
+                pts.push(*q);
+            }
+        }
+    }
+    let (x0, x1, y0, y1) = extent(&pts);
+    if !(x0.is_finite() && y0.is_finite()) {
+        return (lo.x, hi.x, lo.y, hi.y);
+    }
+    let pad = 0.1 * (x1 - x0).max(y1 - y0) + r_max + 5.0;
+    let half = 0.5 * (x1 - x0).max(y1 - y0) + pad;
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    // a square window, shifted (not shrunk) to stay on the map where the map is large enough
+    let fit = |c: f64, lo: f64, hi: f64| {
+        if hi - lo <= 2.0 * half {
+            (lo, hi)
+        } else {
+            let c = c.clamp(lo + half, hi - half);
+            (c - half, c + half)
+        }
+    };
+    let (a, b) = fit(cx, lo.x, hi.x);
+    let (c, d) = fit(cy, lo.y, hi.y);
+    (a, b, c, d)
+}
+
+/// A chart over the map (or the window `view` of it) with its signed distance drawn as the colour
+/// field (`blocks` × `blocks` rectangles) and, if positive, the safety-distance contour.
 fn map_chart<'a, DB: DrawingBackend>(
     root: &'a DrawingArea<DB, Shift>,
     title: &str,
     sdf: &SignedDistanceField,
     safety_distance_m: f64,
+    view: Option<View>,
     blocks: usize,
     path: &Path,
 ) -> Result<Chart<'a, DB>, Error> {
     let e = err(path);
     let (lo, hi) = (sdf.origin(), sdf.extent());
     let half = sdf.cell() / 2.0;
-    let (x0, x1, y0, y1) = (lo.x - half, hi.x + half, lo.y - half, hi.y + half);
+    let (x0, x1, y0, y1) = view.unwrap_or((lo.x - half, hi.x + half, lo.y - half, hi.y + half));
     root.fill(&WHITE).map_err(&e)?;
     let mut chart = ChartBuilder::on(root)
         .caption(title, ("sans-serif", 20))
@@ -317,7 +366,7 @@ fn draw_storyboard<DB: DrawingBackend>(
     blocks: usize,
 ) -> Result<(), Error> {
     let e = err(path);
-    let mut chart = map_chart(&root, &input.title, input.sdf, 0.0, blocks, path)?;
+    let mut chart = map_chart(&root, &input.title, input.sdf, 0.0, Some(storyboard_view(input)), blocks, path)?;
     let (orange, magenta) = (RGBColor(255, 120, 0), RGBColor(200, 0, 160));
     for (k, track) in input.targets.iter().enumerate() {
         let s = chart

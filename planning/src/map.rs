@@ -79,9 +79,12 @@ fn check_geometry(origin: &Vector2<f64>, cell: f64, rows: usize, cols: usize) ->
     limits::check("map.origin_x_m", origin.x, limits::COORDINATE_M, "m")?;
     limits::check("map.origin_y_m", origin.y, limits::COORDINATE_M, "m")?;
     if rows < 2 || cols < 2 {
-        return Err(Error::invalid("map", format!("a map needs at least 2 × 2 cells, got {cols} × {rows}")));
+        return Err(Error::invalid(
+            "map",
+            format!("a map needs at least 2 × 2 cells, got {rows} rows × {cols} columns"),
+        ));
     }
-    limits::check_product("map (columns × rows)", cols, rows, limits::MAX_MAP_CELLS)?;
+    limits::check_product("map (rows × columns)", rows, cols, limits::MAX_MAP_CELLS)?;
     for (field, o, n) in [("map.width_m", origin.x, cols), ("map.height_m", origin.y, rows)] {
         limits::check(field, o + (n - 1) as f64 * cell, limits::COORDINATE_M, "m (the far edge)")?;
     }
@@ -96,7 +99,9 @@ fn cell_span(a: f64, b: f64, origin: f64, cell: f64, n: usize) -> std::ops::Rang
 }
 
 impl OccupancyGrid {
-    /// `cols × rows` cells of size `cell` with their first centre at `origin`, occupied inside `shapes`.
+    /// `rows × cols` cells (rows along y north, columns along x east, the order of
+    /// [`SignedDistanceField::from_data`](crate::sdf::SignedDistanceField::from_data) and of every grid
+    /// in this crate) of size `cell` with their first centre at `origin`, occupied inside `shapes`.
     ///
     /// Each circle and rectangle marks only the cells of its bounding box, and each polygon is
     /// filled row by row from its edge crossings (the even-odd rule of [`Shape::contains`], exactly),
@@ -104,8 +109,8 @@ impl OccupancyGrid {
     pub fn from_shapes(
         origin: Vector2<f64>,
         cell: f64,
-        cols: usize,
         rows: usize,
+        cols: usize,
         shapes: &[Shape],
     ) -> Result<Self, Error> {
         check_geometry(&origin, cell, rows, cols)?;
@@ -240,7 +245,7 @@ mod tests {
         fn from_shapes_equals_the_containment_test(shapes in proptest::collection::vec(shape(), 1..5), cell in prop_oneof![Just(1.0), 0.3f64..2.0]) {
             let origin = Vector2::new(-2.0, -1.0);
             let (cols, rows) = ((44.0 / cell) as usize, (37.0 / cell) as usize);
-            let grid = OccupancyGrid::from_shapes(origin, cell, cols, rows, &shapes).unwrap();
+            let grid = OccupancyGrid::from_shapes(origin, cell, rows, cols, &shapes).unwrap();
             for r in 0..rows {
                 for c in 0..cols {
                     let p = origin + Vector2::new(c as f64, r as f64) * cell;

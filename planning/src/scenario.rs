@@ -328,13 +328,9 @@ impl Scenario {
                 let w = m.width_m.ok_or_else(|| Error::invalid("map.width_m", "missing (needed without an image)"))?;
                 let h =
                     m.height_m.ok_or_else(|| Error::invalid("map.height_m", "missing (needed without an image)"))?;
-                OccupancyGrid::from_shapes(
-                    origin,
-                    cell,
-                    cells("map.width_m", w, cell)?,
-                    cells("map.height_m", h, cell)?,
-                    &shapes,
-                )?
+                let cols = cells("map.width_m", w, cell)?;
+                let rows = cells("map.height_m", h, cell)?;
+                OccupancyGrid::from_shapes(origin, cell, rows, cols, &shapes)?
             }
         };
         let t = Instant::now();

@@ -98,7 +98,7 @@ fn grid_from(cells: &[bool], rows: usize, cols: usize, cell: f64) -> OccupancyGr
             planning::map::Shape::Rectangle { min: p.add_scalar(-0.1 * cell), max: p.add_scalar(0.1 * cell) }
         })
         .collect();
-    OccupancyGrid::from_shapes(Vector2::zeros(), cell, cols, rows, &shapes).unwrap()
+    OccupancyGrid::from_shapes(Vector2::zeros(), cell, rows, cols, &shapes).unwrap()
 }
 
 proptest! {
@@ -143,7 +143,7 @@ fn large_grids_split_over_threads_equal_brute_force() {
             Shape::Rectangle { min: Vector2::new(0.6 * w, 0.1 * h), max: Vector2::new(0.8 * w, 0.9 * h) },
             Shape::Circle { centre: Vector2::new(0.9 * w, 0.95 * h), radius: 2.5 },
         ];
-        let grid = OccupancyGrid::from_shapes(Vector2::zeros(), 0.5, cols, rows, &shapes).unwrap();
+        let grid = OccupancyGrid::from_shapes(Vector2::zeros(), 0.5, rows, cols, &shapes).unwrap();
         let sdf = SignedDistanceField::from_grid(&grid);
         // a fixed scatter of cells, the corners and both sides of the shores included
         let mut seed = 12345u64;

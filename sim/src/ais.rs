@@ -20,6 +20,8 @@ use std::collections::HashMap;
 use nalgebra::Vector2;
 use planning::dynamic::{Target, TargetSize};
 
+pub use crate::geodesy::LocalFrame;
+
 /// One decoded AIS message (the parts the planner uses).
 #[derive(Debug, Clone, PartialEq)]
 pub enum AisMessage {
@@ -412,41 +414,6 @@ fn decode(bits: &[bool]) -> Vec<AisMessage> {
     }
 }
 
-/// A local east/north frame about a datum, on the WGS84 ellipsoid's radii of curvature at the
-/// datum's latitude (a flat-earth approximation: under 1 cm of error within 2 km).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LocalFrame {
-    lat0_deg: f64,
-    lon0_deg: f64,
-    north_m_per_deg: f64,
-    east_m_per_deg: f64,
-}
-
-impl LocalFrame {
-    /// The frame about `(lat0, lon0)` degrees.
-    ///
-    /// ```
-    /// let f = sim::ais::LocalFrame::new(50.0, -4.0);
-    /// let p = f.to_local(50.001, -4.0);
-    /// assert!((p.y - 111.2).abs() < 0.1 && p.x.abs() < 1e-9); // 0.001° of latitude ≈ 111 m
-    /// ```
-    pub fn new(lat0_deg: f64, lon0_deg: f64) -> LocalFrame {
-        const A: f64 = 6_378_137.0;
-        const E2: f64 = 6.694_379_990_14e-3;
-        let phi = lat0_deg.to_radians();
-        let w = (1.0 - E2 * phi.sin().powi(2)).sqrt();
-        let m = A * (1.0 - E2) / (w * w * w); // meridian radius
-        let n = A / w; // prime-vertical radius
-        LocalFrame { lat0_deg, lon0_deg, north_m_per_deg: m.to_radians(), east_m_per_deg: (n * phi.cos()).to_radians() }
-    }
-
-    /// East/north metres of a latitude/longitude in degrees.
-    pub fn to_local(&self, lat_deg: f64, lon_deg: f64) -> Vector2<f64> {
-        let dlon = (lon_deg - self.lon0_deg + 540.0).rem_euclid(360.0) - 180.0;
-        Vector2::new(dlon * self.east_m_per_deg, (lat_deg - self.lat0_deg) * self.north_m_per_deg)
-    }
-}
-
 /// One vessel as last heard.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Track {
@@ -669,12 +636,5 @@ impl Broadcast {
         let data = format!("AIVDM,1,1,,A,{payload},{fill}");
         let cs = data.bytes().fold(0u8, |a, b| a ^ b);
         format!("!{data}*{cs:02X}")
-    }
-}
-
-impl LocalFrame {
-    /// Latitude and longitude in degrees of east/north metres (the inverse of [`LocalFrame::to_local`]).
-    pub fn to_geodetic(&self, p: Vector2<f64>) -> (f64, f64) {
-        (self.lat0_deg + p.y / self.north_m_per_deg, self.lon0_deg + p.x / self.east_m_per_deg)
     }
 }

@@ -10,6 +10,7 @@ pub mod ais;
 pub mod bench;
 pub mod contact;
 pub mod dwa;
+pub mod geodesy;
 pub mod hulls;
 pub mod mission;
 pub mod nmea;

@@ -195,8 +195,11 @@ fn local_frame_distances_match_the_ellipsoid() {
     let f = LocalFrame::new(50.0, -4.0);
     let n = f.to_local(50.01, -4.0);
     let e = f.to_local(50.0, -3.99);
-    assert!((n.y - 1112.3).abs() < 0.1 && n.x.abs() < 1e-9, "{n}");
-    assert!((e.x - 717.0).abs() < 0.1 && e.y.abs() < 1e-9, "{e}");
+    assert!((n.y - 1112.3).abs() < 0.1 && n.x.abs() < 1e-6, "{n}");
+    assert!((e.x - 717.0).abs() < 0.1, "{e}");
+    // a parallel is not a straight line in the tangent plane: 717 m along it, it lies
+    // x² tan φ / 2N = 4.8 cm north of the plane's east axis
+    assert!((e.y - 717.0f64.powi(2) * 50f64.to_radians().tan() / (2.0 * 6_390_702.0)).abs() < 1e-3, "{e}");
     // across the antimeridian
     let g = LocalFrame::new(0.0, 179.999);
     assert!((g.to_local(0.0, -179.999).x - 222.6).abs() < 0.5);

@@ -112,3 +112,31 @@ fn a_mission_table_sets_the_horizon_the_tolerance_and_the_hull() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_json_has_the_checkers_verdicts_and_the_log_has_velocities() {
+    let scenario = root().join("scenarios/encounters/imazu_05.toml");
+    let log = std::env::temp_dir().join(format!("dgpmp2-{}-log.csv", std::process::id()));
+    let v = json(&["sim", scenario.to_str().unwrap(), "--colregs", "--json", "--log", log.to_str().unwrap()]);
+    let verdicts = v["colregs"]["verdicts"].as_array().unwrap();
+    assert_eq!(verdicts.len(), 2, "{v}");
+    let encounters: Vec<&str> = verdicts.iter().map(|x| x["encounter"].as_str().unwrap()).collect();
+    assert_eq!(encounters, ["head_on", "crossing_give_way"]);
+    for x in verdicts {
+        for f in ["cpa_m", "tcpa_s", "pass_side", "crossed_ahead", "compliant", "failures"] {
+            assert!(!x[f].is_null(), "{f} missing: {x}");
+        }
+        // the verdict's CPA is the run's separation, measured from the track
+        assert!(x["cpa_m"].as_f64().unwrap() >= v["min_separation_m"].as_f64().unwrap() - 1e-9);
+    }
+    assert_eq!(v["colregs"]["compliant"], verdicts.iter().all(|x| x["compliant"] == true));
+    let text = std::fs::read_to_string(&log).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,x,y,vx,vy,heading_deg,speed_mps,target0_x,target0_y,target1_x,target1_y"));
+    // vx, vy agree with the speed column
+    for l in lines.take(50) {
+        let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        assert!((f[3].hypot(f[4]) - f[6]).abs() < 1e-9, "{l}");
+    }
+    let _ = std::fs::remove_file(&log);
+}

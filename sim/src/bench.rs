@@ -37,8 +37,14 @@ pub struct ClosedLoopRow {
     pub failures: Vec<String>,
 }
 
-/// The sailed track as a dense trajectory `(t, [x, y, vx, vy])` for the checker.
-fn dense(track: &[(f64, Vector2<f64>)]) -> Vec<(f64, Vector4<f64>)> {
+/// The sailed track as a dense trajectory `(t, [x, y, vx, vy])` for the checker, velocities by
+/// central differences of the positions (as `dgpmp2 sim --json` and `bench --closed-loop` judge it).
+///
+/// ```
+/// let track = [(0.0, nalgebra::Vector2::new(0.0, 0.0)), (1.0, nalgebra::Vector2::new(0.0, 2.0))];
+/// assert_eq!(sim::bench::dense(&track)[0].1[3], 2.0);
+/// ```
+pub fn dense(track: &[(f64, Vector2<f64>)]) -> Vec<(f64, Vector4<f64>)> {
     (0..track.len())
         .map(|k| {
             let (a, b) = (track[k.saturating_sub(1)], track[(k + 1).min(track.len() - 1)]);

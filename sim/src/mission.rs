@@ -185,6 +185,8 @@ pub struct LogRow {
     pub t: f64,
     /// Own position, metres.
     pub own: Vector2<f64>,
+    /// Own velocity over ground, east/north m/s.
+    pub velocity: Vector2<f64>,
     /// Own heading, degrees clockwise from north.
     pub heading_deg: f64,
     /// Own speed over ground, m/s.
@@ -553,6 +555,7 @@ pub fn run(
             log.push(LogRow {
                 t,
                 own: own.position,
+                velocity: v,
                 heading_deg: own.heading.to_degrees().rem_euclid(360.0),
                 speed_mps: v.norm(),
                 targets: truth.iter().map(|x| x.position).collect(),

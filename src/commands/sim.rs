@@ -92,13 +92,16 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
     let (p50, p99, max) = r.latency_summary();
     if let Some(file) = a.log {
         let n = r.log.iter().map(|l| l.targets.len()).max().unwrap_or(0);
-        let mut text = String::from("t,x,y,heading_deg,speed_mps");
+        let mut text = String::from("t,x,y,vx,vy,heading_deg,speed_mps");
         for k in 0..n {
             text.push_str(&format!(",target{k}_x,target{k}_y"));
         }
         text.push('\n');
         for l in &r.log {
-            text.push_str(&format!("{},{},{},{},{}", l.t, l.own.x, l.own.y, l.heading_deg, l.speed_mps));
+            text.push_str(&format!(
+                "{},{},{},{},{},{},{}",
+                l.t, l.own.x, l.own.y, l.velocity.x, l.velocity.y, l.heading_deg, l.speed_mps
+            ));
             for k in 0..n {
                 match l.targets.get(k) {
                     Some(q) => text.push_str(&format!(",{},{}", q.x, q.y)),
@@ -132,9 +135,37 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
         };
         planning::plot::plot_storyboard(file, &input).map_err(|e| e.to_string())?;
     }
+    // the checker's verdict on the flown track, for targets whose motion the scenario gives
+    let verdicts = if settings.ais_replay.is_none() && !p.targets.is_empty() {
+        let track: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
+        let checker = colregs::checker::CheckerParams::default();
+        Some(colregs::checker::check(&sim::bench::dense(&track), &p.targets, &scenario.settings.dynamic, &checker))
+    } else {
+        None
+    };
     if a.json {
+        let colregs_json = verdicts.as_ref().map(|rep| {
+            serde_json::json!({
+                "compliant": rep.compliant,
+                "score": rep.score,
+                "verdicts": rep.verdicts.iter().map(|v| serde_json::json!({
+                    "encounter": v.encounter.name(),
+                    "safe_radius_m": v.safe_radius_m,
+                    "cpa_m": v.cpa_m,
+                    "tcpa_s": v.tcpa_s,
+                    "pass_side": v.pass_side.name(),
+                    "crossed_ahead": v.crossed_ahead,
+                    "course_change_deg": v.course_change_deg,
+                    "speed_change_frac": v.speed_change_frac,
+                    "action_range_m": v.action_range_m,
+                    "compliant": v.compliant,
+                    "failures": v.failures,
+                })).collect::<Vec<_>>(),
+            })
+        });
         let v = serde_json::json!({
             "scenario": scenario.name,
+            "colregs": colregs_json,
             "model": a.model.name(),
             "planner": if a.colregs { "D-GPMP2-COLREGs" } else { "D-GPMP2" },
             "reached_goal": r.reached_goal,

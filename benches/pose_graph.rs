@@ -9,10 +9,16 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use factorgraph::LevenbergMarquardt;
-use factorgraph::g2o::PoseGraph2;
+use factorgraph::g2o::PoseGraph;
 
-/// (data set, GTSAM 4.3 seconds, factrs 0.3 seconds) from the data set README.
-const REFERENCE: [(&str, f64, f64); 2] = [("M3500", 0.174, 0.111), ("city10000", 0.808, 0.536)];
+/// (data set, GTSAM 4.3 seconds, factrs 0.3 seconds) from the data set README (the interleaved
+/// `bench-cmp/run.sh` medians).
+const REFERENCE: [(&str, f64, f64); 4] = [
+    ("M3500", 0.290, 0.208),
+    ("city10000", 1.249, 1.018),
+    ("sphere2500", 0.701, 0.938),
+    ("parking-garage", 0.358, 0.692),
+];
 
 fn path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/posegraph").join(format!("{name}.g2o"))
@@ -23,7 +29,7 @@ fn bench(c: &mut Criterion) {
     group.sample_size(10).measurement_time(Duration::from_secs(8));
     let mut summary = Vec::new();
     for (name, gtsam, factrs) in REFERENCE {
-        let pg = PoseGraph2::read(path(name)).expect("data set readable");
+        let pg = PoseGraph::read(path(name)).expect("data set readable");
         let graph = pg.factor_graph(Some(1e-3)).expect("graph");
         let initial = pg.initial_values().expect("values");
         group.bench_function(format!("{name}/lm"), |b| {

@@ -10,13 +10,31 @@
 //! and toml, and `image` for maps from PNG/PGM). A solver-only user sets `default-features = false`
 //! and builds only `factorgraph`, `gp`, nalgebra and thiserror beside this crate.
 //!
-//! ```no_run
-//! # #[cfg(feature = "scenario")] {
-//! let scenario = planning::scenario::Scenario::load("scenarios/lake.toml")?;
-//! let mut planner = planning::planner::Planner::new(scenario.settings.clone())?;
-//! let plan = planner.plan(&scenario.problem, None)?;
+//! Around an island, past a ship crossing from starboard (a TOML scenario file says the same with
+//! `planning::scenario::Scenario::load`):
+//!
+//! ```
+//! use std::sync::Arc;
+//! use nalgebra::{Vector2, Vector4};
+//! use planning::dynamic::{Target, TargetSize};
+//! use planning::map::{OccupancyGrid, Shape};
+//! use planning::planner::{Planner, PlannerSettings, Problem};
+//! use planning::sdf::SignedDistanceField;
+//! let island = Shape::Circle { centre: Vector2::new(100.0, 60.0), radius: 15.0 };
+//! let grid = OccupancyGrid::from_shapes(Vector2::zeros(), 1.0, 200, 200, &[island])?;
+//! let ship = Target { position: Vector2::new(170.0, 100.0), speed_mps: 2.0, course_deg: 270.0,
+//!                     size: TargetSize::LengthWidth { length: 6.0, width: 3.0 } };
+//! let problem = Problem {
+//!     sdf: Arc::new(SignedDistanceField::from_grid(&grid)),
+//!     body: Default::default(),
+//!     start: Vector4::new(100.0, 10.0, 0.0, 2.0),
+//!     goal: Vector4::new(100.0, 190.0, 0.0, 2.0),
+//!     targets: vec![ship],
+//! };
+//! let settings = PlannerSettings { total_time_s: 90.0, safety_distance_m: 5.0, ..Default::default() };
+//! let plan = Planner::new(settings)?.plan(&problem, None)?;
+//! assert!(plan.min_clearance_m > 0.0, "the plan keeps off the island");
 //! println!("{:.1} m, clearance {:.1} m", plan.path_length_m, plan.min_clearance_m);
-//! # }
 //! # Ok::<(), planning::Error>(())
 //! ```
 

@@ -3,6 +3,35 @@
 //! Closed-loop missions for D-GPMP2 without ROS: AIS ingestion ([`ais`]), own-ship models
 //! ([`vessel`]: a perfect tracker and a 3-DOF WAM-V model with line-of-sight guidance), target
 //! motion ([`target`]) and receding-horizon replanning ([`mission`]).
+//!
+//! A 200 m mission in open water past a ship crossing from starboard, replanned at 2 Hz:
+//!
+//! ```
+//! use std::sync::Arc;
+//! use nalgebra::{Vector2, Vector4};
+//! use planning::dynamic::{Target, TargetSize};
+//! use planning::map::OccupancyGrid;
+//! use planning::planner::{PlannerSettings, Problem};
+//! use planning::sdf::SignedDistanceField;
+//! use sim::mission::{run, MissionSettings};
+//! use sim::target::{Scripted, TargetModel};
+//! let grid = OccupancyGrid::from_shapes(Vector2::new(-150.0, -50.0), 2.0, 150, 150, &[])?;
+//! let ship = Target { position: Vector2::new(90.0, 100.0), speed_mps: 2.0, course_deg: 270.0,
+//!                     size: TargetSize::LengthWidth { length: 6.0, width: 3.0 } };
+//! let problem = Problem {
+//!     sdf: Arc::new(SignedDistanceField::from_grid(&grid)),
+//!     body: Default::default(),
+//!     start: Vector4::new(0.0, 0.0, 0.0, 2.0),
+//!     goal: Vector4::new(0.0, 200.0, 0.0, 2.0),
+//!     targets: vec![],
+//! };
+//! let mut targets: Vec<Box<dyn TargetModel>> = vec![Box::new(Scripted::new(ship, vec![]))];
+//! let settings = PlannerSettings { total_time_s: 100.0, ..Default::default() };
+//! let mission = MissionSettings { replan_hz: 2.0, cruise_mps: 2.0, max_time_s: 200.0, ..Default::default() };
+//! let r = run(&problem, &settings, &mut targets, &mission)?;
+//! assert!(r.reached_goal && !r.collided, "{r:?}");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 #![warn(missing_docs)]
 

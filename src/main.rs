@@ -131,7 +131,7 @@ enum Command {
         /// Draw a storyboard of both vessels every 2 s (.png or .svg).
         #[arg(long)]
         plot: Option<PathBuf>,
-        /// Write the log as CSV (t, own x, y, heading, speed, then each target's x, y).
+        /// Write the log as CSV (t, own x, y, vx, vy, heading, speed, then each target's x, y).
         #[arg(long)]
         log: Option<PathBuf>,
         /// Print one JSON object instead of a summary.

@@ -43,6 +43,18 @@ impl Output {
 /// usage errors with 2.
 pub const EXIT_UNSAFE: u8 = 3;
 
+/// CSV text of a header and rows (the csv crate quotes whatever needs quoting).
+pub fn csv_text(header: &[String], rows: impl Iterator<Item = Vec<String>>) -> Result<String, String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let fail = |e: csv::Error| format!("writing CSV: {e}");
+    w.write_record(header).map_err(fail)?;
+    for row in rows {
+        w.write_record(&row).map_err(fail)?;
+    }
+    let bytes = w.into_inner().map_err(|e| format!("writing CSV: {e}"))?;
+    String::from_utf8(bytes).map_err(|e| format!("writing CSV: {e}"))
+}
+
 /// `--datum LAT,LON` in degrees, latitude within ±90° and longitude within ±180°.
 pub fn parse_datum(datum: &str) -> Result<(f64, f64), String> {
     datum

@@ -42,11 +42,12 @@ pub fn run(a: PlanArgs<'_>) -> Result<Output, String> {
     let planner_name = if colregs.is_some() { "D-GPMP2-COLREGs" } else { "D-GPMP2" };
     plan.timings.sdf_ms = scenario.sdf_ms;
     if let Some(csv) = csv {
-        let mut text = String::from("t,x,y,vx,vy\n");
-        for (t, x) in &plan.dense {
-            text.push_str(&format!("{t},{},{},{},{}\n", x[0], x[1], x[2], x[3]));
-        }
-        write_file(csv, &text)?;
+        let header: Vec<String> = ["t", "x", "y", "vx", "vy"].iter().map(|h| h.to_string()).collect();
+        let rows = plan
+            .dense
+            .iter()
+            .map(|(t, x)| vec![t.to_string(), x[0].to_string(), x[1].to_string(), x[2].to_string(), x[3].to_string()]);
+        write_file(csv, &super::csv_text(&header, rows)?)?;
     }
     if let Some(file) = plot {
         let input = planning::plot::PlotInput {

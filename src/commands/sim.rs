@@ -92,24 +92,26 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
     let (p50, p99, max) = r.latency_summary();
     if let Some(file) = a.log {
         let n = r.log.iter().map(|l| l.targets.len()).max().unwrap_or(0);
-        let mut text = String::from("t,x,y,vx,vy,heading_deg,speed_mps");
+        let mut header: Vec<String> =
+            ["t", "x", "y", "vx", "vy", "heading_deg", "speed_mps"].iter().map(|h| h.to_string()).collect();
         for k in 0..n {
-            text.push_str(&format!(",target{k}_x,target{k}_y"));
+            header.push(format!("target{k}_x"));
+            header.push(format!("target{k}_y"));
         }
-        text.push('\n');
-        for l in &r.log {
-            text.push_str(&format!(
-                "{},{},{},{},{},{},{}",
-                l.t, l.own.x, l.own.y, l.velocity.x, l.velocity.y, l.heading_deg, l.speed_mps
-            ));
+        let rows = r.log.iter().map(|l| {
+            let mut row: Vec<String> = [l.t, l.own.x, l.own.y, l.velocity.x, l.velocity.y, l.heading_deg, l.speed_mps]
+                .iter()
+                .map(|v| v.to_string())
+                .collect();
             for k in 0..n {
                 match l.targets.get(k) {
-                    Some(q) => text.push_str(&format!(",{},{}", q.x, q.y)),
-                    None => text.push_str(",,"),
+                    Some(q) => row.extend([q.x.to_string(), q.y.to_string()]),
+                    None => row.extend([String::new(), String::new()]),
                 }
             }
-            text.push('\n');
-        }
+            row
+        });
+        let text = super::csv_text(&header, rows)?;
         write_file(file, &text)?;
     }
     if let Some(file) = a.plot {

@@ -8,7 +8,7 @@
 //!
 //! Features (both on by default): `plot` (plotters and a font), `scenario` (TOML files through serde
 //! and toml, and `image` for maps from PNG/PGM). A solver-only user sets `default-features = false`
-//! and builds only `factorgraph`, `gp`, nalgebra and thiserror beside this crate.
+//! and builds only `factorgraph`, `gp`, nalgebra, thiserror and `rand_xoshiro` beside this crate.
 //!
 //! Around an island, past a ship crossing from starboard (a TOML scenario file says the same with
 //! `planning::scenario::Scenario::load`):

@@ -42,3 +42,21 @@ fn constant_velocity_succeeds_more_often_than_frozen_at_shorter_paths() {
     assert!(cv_path <= best.2, "frozen at its best ({best:?}) against {cv_path}");
     assert!(cv_ok * 10 >= n as usize * 9, "constant velocity succeeds in {cv_ok}/{n}");
 }
+
+#[test]
+fn the_suite_generator_is_the_reference_splitmix64() {
+    // the stream every seeded suite is drawn from: Steele, Lea and Flood's SplitMix64, seed 7,
+    // computed here independently of the crate's generator
+    let mut s: u64 = 7;
+    let mut reference = || {
+        s = s.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = s;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    };
+    let mut g = planning::suite::SplitMix64::new(7);
+    for _ in 0..1000 {
+        assert_eq!(g.next_u64(), reference());
+    }
+}

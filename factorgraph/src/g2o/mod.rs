@@ -16,7 +16,9 @@
 
 use std::path::Path;
 
-use crate::{Error, FactorGraph, Key, Values, X};
+use nalgebra::DMatrix;
+
+use crate::{BetweenFactor, Error, FactorGraph, Key, LieGroup, NoiseModel, PriorFactor, Values, X};
 
 mod se2;
 mod se3;
@@ -216,6 +218,35 @@ pub(crate) fn check_edges(
         }
     }
     Ok(())
+}
+
+/// The factor graph of a pose graph of either dimension: a between factor per edge
+/// `(from, to, measured, information)`, plus (if `anchor_sigma` is given) a prior fixing the first
+/// vertex at its pose with that standard deviation in every component.
+pub(crate) fn graph_of<T: LieGroup + Copy>(
+    vertices: &[(u64, T)],
+    edges: impl Iterator<Item = (u64, u64, T, DMatrix<f64>)>,
+    anchor_sigma: Option<f64>,
+) -> Result<FactorGraph, Error> {
+    let mut graph = FactorGraph::new();
+    if let (Some(s), Some((id, pose))) = (anchor_sigma, vertices.first()) {
+        graph.add(PriorFactor::new(vertex_key(*id), *pose, NoiseModel::isotropic(pose.dim(), s)?)?)?;
+    }
+    for (i, (from, to, measured, info)) in edges.enumerate() {
+        let noise = NoiseModel::from_information(info)
+            .map_err(|err| Error::G2o { line: 0, message: format!("edge {} ({from} → {to}): {err}", i + 1) })?;
+        graph.add(BetweenFactor::new(vertex_key(from), vertex_key(to), measured, noise)?)?;
+    }
+    Ok(graph)
+}
+
+/// Every vertex under [`vertex_key`].
+pub(crate) fn values_of<T: crate::Variable + Copy>(vertices: &[(u64, T)]) -> Result<Values, Error> {
+    let mut v = Values::new();
+    for (id, p) in vertices {
+        v.insert(vertex_key(*id), *p)?;
+    }
+    Ok(v)
 }
 
 pub(crate) fn read_text(p: &Path) -> Result<String, Error> {

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use nalgebra::{DMatrix, Matrix3};
 
-use super::{check_edges, for_each_record, read_text, vertex_key, write_text};
+use super::{check_edges, for_each_record, graph_of, read_text, values_of, vertex_key, write_text};
 use crate::{BetweenFactor, Error, FactorGraph, Key, NoiseModel, Pose2, PriorFactor, Values};
 
 /// One `EDGE_SE2`.
@@ -105,28 +105,16 @@ impl PoseGraph2 {
     /// fixing the first vertex at its initial pose with that standard deviation in every component
     /// (the reference results use `1e-3`, variance `1e-6`).
     pub fn factor_graph(&self, anchor_sigma: Option<f64>) -> Result<FactorGraph, Error> {
-        let mut graph = FactorGraph::new();
-        if let (Some(s), Some((id, pose))) = (anchor_sigma, self.vertices.first()) {
-            graph.add(PriorFactor::new(vertex_key(*id), *pose, NoiseModel::isotropic(3, s)?)?)?;
-        }
-        for (i, e) in self.edges.iter().enumerate() {
-            let info = DMatrix::from_column_slice(3, 3, e.information.as_slice());
-            let noise = NoiseModel::from_information(info).map_err(|err| Error::G2o {
-                line: 0,
-                message: format!("edge {} ({} → {}): {err}", i + 1, e.from, e.to),
-            })?;
-            graph.add(BetweenFactor::new(vertex_key(e.from), vertex_key(e.to), e.measured, noise)?)?;
-        }
-        Ok(graph)
+        let edges = self
+            .edges
+            .iter()
+            .map(|e| (e.from, e.to, e.measured, DMatrix::from_column_slice(3, 3, e.information.as_slice())));
+        graph_of(&self.vertices, edges, anchor_sigma)
     }
 
     /// The initial estimate: every vertex under [`vertex_key`].
     pub fn initial_values(&self) -> Result<Values, Error> {
-        let mut v = Values::new();
-        for (id, p) in &self.vertices {
-            v.insert(vertex_key(*id), *p)?;
-        }
-        Ok(v)
+        values_of(&self.vertices)
     }
 
     /// An initial estimate by LAGO (Carlone et al., "A fast and accurate approximation for planar pose

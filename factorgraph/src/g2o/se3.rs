@@ -13,10 +13,11 @@ use std::path::Path;
 
 use nalgebra::{DMatrix, Matrix6, Vector3};
 
-use super::{check_edges, for_each_record, read_text, vertex_key, write_text};
-use crate::{BetweenFactor, Error, FactorGraph, NoiseModel, Pose3, PriorFactor, Rot3, Values};
+use super::{check_edges, for_each_record, graph_of, read_text, values_of, vertex_key, write_text};
+use crate::{Error, FactorGraph, Pose3, Rot3, Values};
 
-/// Index in g2o's order `(x, y, z, qx, qy, qz)` of each tangent coordinate `(ωx, ωy, ωz, vx, vy, vz)`.
+/// Index in g2o's order `(x, y, z, qx, qy, qz)` of each tangent coordinate `(ωx, ωy, ωz, vx, vy, vz)`;
+/// swapping the two halves is its own inverse, so it also maps g2o's indices to the tangent's.
 const FROM_G2O: [usize; 6] = [3, 4, 5, 0, 1, 2];
 
 /// One `EDGE_SE3:QUAT`.
@@ -115,28 +116,16 @@ impl PoseGraph3 {
     /// The factor graph: one between factor per edge, plus (if `anchor_sigma` is given) a prior
     /// fixing the first vertex at its initial pose with that standard deviation in every component.
     pub fn factor_graph(&self, anchor_sigma: Option<f64>) -> Result<FactorGraph, Error> {
-        let mut graph = FactorGraph::new();
-        if let (Some(s), Some((id, pose))) = (anchor_sigma, self.vertices.first()) {
-            graph.add(PriorFactor::new(vertex_key(*id), *pose, NoiseModel::isotropic(6, s)?)?)?;
-        }
-        for (i, e) in self.edges.iter().enumerate() {
-            let info = DMatrix::from_column_slice(6, 6, e.information.as_slice());
-            let noise = NoiseModel::from_information(info).map_err(|err| Error::G2o {
-                line: 0,
-                message: format!("edge {} ({} → {}): {err}", i + 1, e.from, e.to),
-            })?;
-            graph.add(BetweenFactor::new(vertex_key(e.from), vertex_key(e.to), e.measured, noise)?)?;
-        }
-        Ok(graph)
+        let edges = self
+            .edges
+            .iter()
+            .map(|e| (e.from, e.to, e.measured, DMatrix::from_column_slice(6, 6, e.information.as_slice())));
+        graph_of(&self.vertices, edges, anchor_sigma)
     }
 
     /// The initial estimate: every vertex under [`vertex_key`].
     pub fn initial_values(&self) -> Result<Values, Error> {
-        let mut v = Values::new();
-        for (id, p) in &self.vertices {
-            v.insert(vertex_key(*id), *p)?;
-        }
-        Ok(v)
+        values_of(&self.vertices)
     }
 
     /// g2o text of this graph with vertex poses taken from `values` (those missing keep theirs).
@@ -156,11 +145,10 @@ impl PoseGraph3 {
         for e in &self.edges {
             let _ = write!(s, "EDGE_SE3:QUAT {} {} ", e.from, e.to);
             write_pose(&mut s, &e.measured);
-            // back to g2o's order: g2o index k is tangent index TO_G2O[k]
-            let to_g2o = |k: usize| FROM_G2O.iter().position(|&g| g == k).unwrap_or(k);
-            for r in 0..6 {
-                for c in r..6 {
-                    let _ = write!(s, " {}", e.information[(to_g2o(r), to_g2o(c))]);
+            // back to g2o's order (the permutation is an involution)
+            for (k, &r) in FROM_G2O.iter().enumerate() {
+                for &c in &FROM_G2O[k..] {
+                    let _ = write!(s, " {}", e.information[(r, c)]);
                 }
             }
             s.push('\n');

@@ -19,6 +19,7 @@ mod pattern;
 pub use cholesky::{ENVELOPE_MAX_WIDTH, SparseCholesky};
 pub use ordering::Ordering;
 pub use pattern::HessianPattern;
+pub(crate) use pattern::dot;
 
 #[cfg(test)]
 mod tests {

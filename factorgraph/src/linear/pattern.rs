@@ -331,7 +331,7 @@ fn scatter_fixed<const M: usize>(entries: &[(u32, u32, usize)], jac: &[f64], h: 
 
 /// `aᵀ b` with four independent partial sums: a single running sum is a chain of dependent additions
 /// (latency-bound), and the normal equations are mostly these short dot products.
-pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     debug_assert_eq!(a.len(), b.len(), "dot of unequal lengths");
     let mut s = [0.0; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));

@@ -9,6 +9,7 @@ use super::{
     check_convergence, check_tolerances, param,
 };
 use crate::jacobian::JacobianCheck;
+use crate::linear::dot;
 use crate::{Error, FactorGraph, Values};
 
 /// Parameters of [`Dogleg`], with GTSAM's names and defaults.
@@ -96,10 +97,6 @@ pub struct Dogleg {
     pub params: DoglegParams,
     workspace: Option<super::Workspace>,
     callback: Option<Callback>,
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// The point of the dogleg path at radius `delta`, into `out` (GTSAM's `ComputeDoglegPoint`).

@@ -1,7 +1,7 @@
 //! Reading and writing pose graphs in the g2o text format: SE(2) ([`PoseGraph2`]: `VERTEX_SE2`,
 //! `EDGE_SE2`) and SE(3) ([`PoseGraph3`]: `VERTEX_SE3:QUAT`, `EDGE_SE3:QUAT`).
 //!
-//! An edge is a [`BetweenFactor`](crate::BetweenFactor) from `x_i` to `x_j` whose noise is the
+//! An edge is a [`BetweenFactor`] from `x_i` to `x_j` whose noise is the
 //! edge's information matrix (upper triangle, row by row, in the file). [`PoseGraph::read`] takes a
 //! file of either kind and tells which it is from its records.
 //!

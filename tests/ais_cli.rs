@@ -11,7 +11,8 @@ fn nmea(lead: char, data: &str) -> String {
     format!("{lead}{data}*{:02X}", data.bytes().fold(0u8, |a, b| a ^ b))
 }
 
-fn log() -> std::path::PathBuf {
+/// The test log, written to a file of its own per `tag` (tests run in parallel and remove theirs).
+fn log(tag: &str) -> std::path::PathBuf {
     let b = |second: u8| sim::ais::Broadcast {
         mmsi: 235_000_001,
         lat_deg: 50.1,
@@ -32,14 +33,14 @@ fn log() -> std::path::PathBuf {
     }
     text.push_str("not nmea at all\n");
     text.push_str("!AIVDM,1,1,,B,15M67FC000G?ufbE`FepT@3n00Sa,0*5D\n"); // bad checksum
-    let path = std::env::temp_dir().join(format!("dgpmp2-ais-{}.nmea", std::process::id()));
+    let path = std::env::temp_dir().join(format!("dgpmp2-ais-{tag}-{}.nmea", std::process::id()));
     std::fs::write(&path, text).unwrap();
     path
 }
 
 #[test]
 fn a_log_is_counted_timed_and_tabled() {
-    let path = log();
+    let path = log("table");
     let out = run(&["ais", path.to_str().unwrap(), "--json", "--datum", "50.1,-4.2"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -69,7 +70,7 @@ fn bad_input_is_named() {
     let missing = run(&["ais", "/no/such/log.nmea"]);
     assert_eq!(missing.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("/no/such/log.nmea"));
-    let path = log();
+    let path = log("bad");
     let bad = run(&["ais", path.to_str().unwrap(), "--datum", "95,0"]);
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("latitude -90..90"));

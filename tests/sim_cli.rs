@@ -123,7 +123,8 @@ fn the_json_has_the_checkers_verdicts_and_the_log_has_velocities() {
     let encounters: Vec<&str> = verdicts.iter().map(|x| x["encounter"].as_str().unwrap()).collect();
     assert_eq!(encounters, ["head_on", "crossing_give_way"]);
     for x in verdicts {
-        for f in ["cpa_m", "tcpa_s", "pass_side", "crossed_ahead", "compliant", "failures"] {
+        for f in ["onset_s", "onset_range_m", "cpa_m", "tcpa_s", "pass_side", "crossed_ahead", "compliant", "failures"]
+        {
             assert!(!x[f].is_null(), "{f} missing: {x}");
         }
         // the verdict's CPA is the run's separation, measured from the track

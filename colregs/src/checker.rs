@@ -1,43 +1,62 @@
 //! A COLREG compliance checker that knows nothing of the planner: it reads a dense own trajectory
-//! `(t, [x, y, vx, vy])` and the targets' constant-velocity tracks, and judges each encounter the way
-//! a navigator reviewing the track would.
+//! `(t, [x, y, vx, vy])` and the targets' constant-velocity tracks, and judges each encounter over
+//! the whole run the way a navigator reviewing the track would.
 //!
-//! Per target it reports the encounter (classified at the start from the own ship's reference
-//! course, [`crate::encounter`]), the closest point of approach and its time (time-aligned: own
+//! **When.** The checker follows each target along the run with an
+//! [`EncounterTracker`]: the encounter is classified when the risk first arises (the classifier's
+//! time and distance windows, [`crate::encounter`]) from the own velocity then, and lasts until the
+//! target is past. A target that never becomes a risk is `no_risk` and is only held to the safe
+//! distance.
+//!
+//! **What is measured.** Per target: the closest point of approach and its time (time-aligned: own
 //! position at `t` against the target's at `t`), the side on which the target passes (its bearing
-//! from our course at the CPA: starboard in `(0, 180)`), whether we crossed its track ahead of it, and
-//! our manoeuvre: the largest course change from the reference course and the largest speed change
-//! before the CPA, and the range at which the manoeuvre began.
+//! from our course at the CPA: starboard in `(0, 180)`), whether we crossed its track ahead of it
+//! during the encounter, our manoeuvre from the onset to the CPA (the largest course change from the
+//! reference course, the largest speed change, and the range at which it began), and the onset.
 //!
-//! The verdict, rule by rule (each check is a fraction of the encounter's score; compliant when all
-//! pass):
-//! - every encounter: the separation never falls below the target's safe radius `R` (rule 8(d): "pass
-//!   at a safe distance");
-//! - head-on (rule 14): the target passes on our port side;
-//! - crossing, giving way (rule 15): we do not cross its track ahead of it while nearer than
-//!   `ahead_range_factor · R` (default 5 R: ahead at close quarters);
-//! - giving way (rules 8(b), 16), unless the range only opened from the start: the action is *apparent* — a course change of at least
+//! **The verdict**, rule by rule (each check a fraction of the encounter's score; compliant when all
+//! pass), every threshold a field of [`CheckerParams`]:
+//! - every target (rule 8(d), "pass at a safe distance"): the separation never falls below its safe
+//!   radius `R`;
+//! - head-on (rule 14): the target passes on our port side, and we do not alter to port;
+//! - crossing, giving way (rule 15): we do not cross its track ahead of it, at any range, while the
+//!   encounter lasts;
+//! - giving way (head-on, crossing, overtaking; rules 8(b), 16), unless the CPA is at the onset (the
+//!   range only opened): the action is *apparent* — a course change of at least
 //!   `min_course_change_deg` (default 30°, the alteration Cockcroft and Lameijer's *Guide to the
 //!   Collision Avoidance Rules* calls readily apparent) or a speed change of at least
 //!   `min_speed_change_frac` (default 0.5) — and *early*: begun (course off the reference by
-//!   `action_onset_deg`, default 5°, or speed off by half the threshold) while the range is still at
-//!   least `early_range_factor · R` (default 3 R), or, when the range at the start is shorter than
-//!   that, within the first fifth of the closing from the start range to the CPA;
-//! - standing on (rule 17(c)): no alteration to port (`port_turn_deg`, default 10°) for a target on
-//!   our port side while it is within twice the early range (a turn to port for another target is
-//!   that target's business).
+//!   `action_onset_deg`, default 5°, or speed off by half the apparent change) while the range is at
+//!   least [`CheckerParams::early_range_m`]: `early_range_factor · R` (default 3 R) or
+//!   `early_onset_fraction` (default ½) of the range at the onset, whichever is longer — the action
+//!   comes before the range has halved since the risk arose — but never more than the range after
+//!   the first fifth of the closing from the onset to the CPA (an encounter that starts close). A
+//!   ship already off its reference course at the onset has begun at the onset;
+//! - standing on (crossing from port, being overtaken; rule 17(a)(i)): course and speed are kept —
+//!   within `hold_course_deg` (default 10°) of the course at the onset and `hold_speed_frac`
+//!   (default 0.2) of the speed — from the onset until the range is down to the give-way vessel's
+//!   early range (by then it is "apparent that the vessel required to keep out of the way is not
+//!   taking appropriate action", 17(a)(ii), and the stand-on vessel may and then must act, 17(b));
+//!   excused in a run where we give way to another target before the hold ends (our course is then
+//!   that manoeuvre's and the return from it; rule 17 does not lift our duty to that target);
+//! - crossing, standing on (rule 17(c)): no alteration to port (`port_turn_deg`, default 10°) while
+//!   the target bears on our port side (of the course held at the onset), the whole encounter.
 //!
 //! A heading to port of the reference while more than R/4 to starboard of the route (the line from
 //! the first to the last point) is a return to the route after a starboard alteration, and is not
 //! counted as an alteration to port.
 //!
 //! The reference course is the initial velocity's, or, for a start from rest, the bearing from the
-//! first to the last point of the trajectory (the route).
+//! first to the last point of the trajectory (the route); its speed the initial speed or the route's
+//! mean speed. While slower than a fifth of it (starting up) the ship is taken to be on the route at
+//! that speed.
 
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::{DynamicModel, Target};
 
-use crate::encounter::{ClassifierParams, Encounter, Geometry, OwnShip, bearing_deg, classify_biased, signed_deg};
+use crate::encounter::{
+    ClassifierParams, Encounter, EncounterTracker, OwnShip, Tracked, bearing_deg, relative_deg, signed_deg, unit,
+};
 
 /// The side of the own ship a target passes on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -61,20 +80,25 @@ impl Side {
 /// The checker's thresholds (defaults and sources in the module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CheckerParams {
-    /// Classification thresholds.
+    /// Classification thresholds (risk windows, sectors).
     pub classifier: ClassifierParams,
-    /// Crossing ahead counts while nearer than this many safe radii.
-    pub ahead_range_factor: f64,
     /// A course change of at least this is apparent, degrees.
     pub min_course_change_deg: f64,
     /// A speed change of at least this fraction of the reference speed is apparent.
     pub min_speed_change_frac: f64,
     /// A course change beyond this marks the start of the manoeuvre, degrees.
     pub action_onset_deg: f64,
-    /// The manoeuvre must begin at a range of at least this many safe radii.
+    /// The manoeuvre must begin at a range of at least this many safe radii, or
+    /// `early_onset_fraction` of the range at the onset, whichever is longer.
     pub early_range_factor: f64,
+    /// See `early_range_factor`.
+    pub early_onset_fraction: f64,
+    /// A stand-on vessel keeps its course within this many degrees of its course at the onset.
+    pub hold_course_deg: f64,
+    /// A stand-on vessel keeps its speed within this fraction of its speed at the onset.
+    pub hold_speed_frac: f64,
     /// A stand-on vessel has altered to port when its course is this far to port of the reference
-    /// while the target is within twice the early range, degrees.
+    /// while the target bears on its port side, degrees.
     pub port_turn_deg: f64,
 }
 
@@ -82,21 +106,45 @@ impl Default for CheckerParams {
     fn default() -> Self {
         CheckerParams {
             classifier: ClassifierParams::default(),
-            ahead_range_factor: 5.0,
             min_course_change_deg: 30.0,
             min_speed_change_frac: 0.5,
             action_onset_deg: 5.0,
             early_range_factor: 3.0,
+            early_onset_fraction: 0.5,
+            hold_course_deg: 10.0,
+            hold_speed_frac: 0.2,
             port_turn_deg: 10.0,
         }
+    }
+}
+
+impl CheckerParams {
+    /// The range by which a give-way vessel has begun to act (module docs), for a target of safe
+    /// radius `r` whose encounter arose at `onset_range_m` and whose CPA is `cpa_m`; also the range
+    /// until which the stand-on vessel holds on.
+    ///
+    /// ```
+    /// let p = colregs::checker::CheckerParams::default();
+    /// assert_eq!(p.early_range_m(20.0, 4000.0, 30.0), 2000.0); // half the range at the onset
+    /// assert_eq!(p.early_range_m(20.0, 150.0, 20.0), 75.0);    // half again
+    /// assert_eq!(p.early_range_m(20.0, 100.0, 20.0), 60.0);    // 3 R
+    /// assert_eq!(p.early_range_m(20.0, 60.0, 20.0), 52.0);     // started close: the first fifth
+    /// ```
+    pub fn early_range_m(&self, r: f64, onset_range_m: f64, cpa_m: f64) -> f64 {
+        let wanted = (self.early_range_factor * r).max(self.early_onset_fraction * onset_range_m);
+        wanted.min(onset_range_m - 0.2 * (onset_range_m - cpa_m).max(0.0))
     }
 }
 
 /// The checker's verdict on one target.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Verdict {
-    /// The situation at the start.
+    /// The situation when the risk first arose (`no_risk`: it never did).
     pub encounter: Encounter,
+    /// When the risk arose, seconds from the start of the trajectory.
+    pub onset_s: Option<f64>,
+    /// The range then, metres.
+    pub onset_range_m: Option<f64>,
     /// The target's safe radius, metres.
     pub safe_radius_m: f64,
     /// Time-aligned closest approach, metres.
@@ -105,11 +153,12 @@ pub struct Verdict {
     pub tcpa_s: f64,
     /// The side the target passes on, at the CPA.
     pub pass_side: Side,
-    /// Whether we crossed the target's track ahead of it at close quarters.
+    /// Whether we crossed the target's track ahead of it during the encounter.
     pub crossed_ahead: bool,
-    /// Largest course change from the reference before the CPA, degrees (positive: to starboard).
+    /// Largest course change from the reference from the onset to the CPA, degrees (positive: to
+    /// starboard).
     pub course_change_deg: f64,
-    /// Largest speed change before the CPA as a fraction of the reference speed.
+    /// Largest speed change from the onset to the CPA, as a fraction of the reference speed.
     pub speed_change_frac: f64,
     /// Range to the target when the manoeuvre began (`None`: no manoeuvre), metres.
     pub action_range_m: Option<f64>,
@@ -161,7 +210,22 @@ pub fn check(
     model: &DynamicModel,
     params: &CheckerParams,
 ) -> Report {
-    let verdicts: Vec<Verdict> = targets.iter().map(|t| check_one(dense, t, model, params)).collect();
+    let reference = reference(dense);
+    let timelines: Vec<Timeline> =
+        targets.iter().map(|t| timeline(dense, t, model.safe_radius(t), reference, params)).collect();
+    let verdicts: Vec<Verdict> = targets
+        .iter()
+        .enumerate()
+        .map(|(k, t)| {
+            let giving_way: Vec<&Timeline> = timelines
+                .iter()
+                .enumerate()
+                .filter(|(j, tl)| *j != k && tl.encounter.gives_way())
+                .map(|(_, tl)| tl)
+                .collect();
+            judge(dense, t, &timelines[k], &giving_way, reference, params)
+        })
+        .collect();
     let score =
         if verdicts.is_empty() { 1.0 } else { verdicts.iter().map(|v| v.score).sum::<f64>() / verdicts.len() as f64 };
     let compliant = verdicts.iter().all(|v| v.compliant);
@@ -181,54 +245,123 @@ pub fn reference(dense: &[(f64, Vector4<f64>)]) -> (f64, f64) {
     (bearing_deg(Vector2::zeros(), route), speed)
 }
 
-fn check_one(dense: &[(f64, Vector4<f64>)], target: &Target, model: &DynamicModel, params: &CheckerParams) -> Verdict {
-    let r = model.safe_radius(target);
-    let (course0, speed0) = reference(dense);
-    let start = dense.first().map_or(Vector4::zeros(), |d| d.1);
-    let own0 = OwnShip { position: position(&start), velocity: crate::encounter::unit(course0) * speed0.max(1e-9) };
-    let encounter = classify_biased(&Geometry::new(&own0, target), r, &params.classifier, None);
+/// When one target's encounter lasts along the trajectory: samples `on ..= end`.
+#[derive(Debug, Clone, Copy)]
+struct Timeline {
+    encounter: Encounter,
+    on: usize,
+    end: usize,
+    onset_range_m: f64,
+    safe_radius_m: f64,
+}
 
-    // time-aligned closest approach
-    let (mut cpa_m, mut k_cpa) = (f64::INFINITY, 0);
+/// The own ship at a sample as the classifier sees it: its velocity, or while starting up (slower
+/// than a fifth of the reference speed), the reference course at the reference speed.
+fn own_at(x: &Vector4<f64>, (course0, speed0): (f64, f64)) -> OwnShip {
+    let v = velocity(x);
+    let velocity = if v.norm() >= 0.2 * speed0 && v.norm() > 1e-6 { v } else { unit(course0) * speed0.max(1e-9) };
+    OwnShip { position: position(x), velocity }
+}
+
+fn timeline(
+    dense: &[(f64, Vector4<f64>)],
+    target: &Target,
+    r: f64,
+    reference: (f64, f64),
+    params: &CheckerParams,
+) -> Timeline {
+    let mut tracker = EncounterTracker::new();
+    let mut first: Option<(usize, Tracked)> = None;
+    let last = dense.len().saturating_sub(1);
     for (k, (t, x)) in dense.iter().enumerate() {
-        let d = (position(x) - target.position_at(*t)).norm();
+        let now = Target { position: target.position_at(*t), ..*target };
+        let tracked = tracker.update(0, *t, &own_at(x, reference), &now, r, &params.classifier);
+        match first {
+            None if tracked.encounter != Encounter::NoRisk => first = Some((k, tracked)),
+            Some((on, f)) if tracked != f => {
+                return Timeline {
+                    encounter: f.encounter,
+                    on,
+                    end: k.saturating_sub(1),
+                    onset_range_m: f.onset_range_m,
+                    safe_radius_m: r,
+                };
+            }
+            _ => {}
+        }
+    }
+    match first {
+        Some((on, f)) => {
+            Timeline { encounter: f.encounter, on, end: last, onset_range_m: f.onset_range_m, safe_radius_m: r }
+        }
+        None => Timeline { encounter: Encounter::NoRisk, on: 0, end: last, onset_range_m: 0.0, safe_radius_m: r },
+    }
+}
+
+fn course_of(v: Vector2<f64>) -> f64 {
+    bearing_deg(Vector2::zeros(), v)
+}
+
+fn judge(
+    dense: &[(f64, Vector4<f64>)],
+    target: &Target,
+    tl: &Timeline,
+    giving_way: &[&Timeline],
+    reference: (f64, f64),
+    params: &CheckerParams,
+) -> Verdict {
+    let (r, encounter) = (tl.safe_radius_m, tl.encounter);
+    let risk = encounter != Encounter::NoRisk;
+    let (course0, speed0) = reference;
+    let start = dense.first().map_or(Vector4::zeros(), |d| d.1);
+    let range_at = |k: usize| (position(&dense[k].1) - target.position_at(dense[k].0)).norm();
+
+    // time-aligned closest approach over the whole run
+    let (mut cpa_m, mut k_cpa) = (f64::INFINITY, 0);
+    for k in 0..dense.len() {
+        let d = range_at(k);
         if d < cpa_m {
             (cpa_m, k_cpa) = (d, k);
         }
     }
     let (tcpa_s, x_cpa) = dense.get(k_cpa).map_or((0.0, start), |d| (d.0, d.1));
-    let own_course_cpa =
-        if velocity(&x_cpa).norm() > 1e-6 { bearing_deg(Vector2::zeros(), velocity(&x_cpa)) } else { course0 };
-    let rel = crate::encounter::relative_deg(bearing_deg(position(&x_cpa), target.position_at(tcpa_s)), own_course_cpa);
+    let own_course_cpa = if velocity(&x_cpa).norm() > 1e-6 { course_of(velocity(&x_cpa)) } else { course0 };
+    let rel = relative_deg(bearing_deg(position(&x_cpa), target.position_at(tcpa_s)), own_course_cpa);
     let pass_side = if rel > 0.0 && rel < 180.0 { Side::Starboard } else { Side::Port };
 
-    // crossing the target's track: the sign of our lateral offset from it changes
-    let u = crate::encounter::unit(target.course_deg);
+    // crossing the target's track ahead of it while the encounter lasts: the sign of our lateral
+    // offset from its track changes where we are ahead of its beam
+    let u = unit(target.course_deg);
     let lateral = |t: f64, x: &Vector4<f64>| {
         let d = position(x) - target.position_at(t);
         u.x * d.y - u.y * d.x
     };
     let mut crossed_ahead = false;
-    if target.speed_mps > 0.0 {
-        for w in dense.windows(2) {
+    if risk && target.speed_mps > 0.0 && !dense.is_empty() {
+        for w in dense[tl.on..=tl.end].windows(2) {
             let (l0, l1) = (lateral(w[0].0, &w[0].1), lateral(w[1].0, &w[1].1));
             if l0 == 0.0 || l0.signum() != l1.signum() {
-                let d = position(&w[1].1) - target.position_at(w[1].0);
-                let along = d.dot(&u);
-                if along > 0.0 && d.norm() < params.ahead_range_factor * r {
-                    crossed_ahead = true;
-                }
+                let along = (position(&w[1].1) - target.position_at(w[1].0)).dot(&u);
+                crossed_ahead |= along > 0.0;
             }
         }
     }
 
-    // the manoeuvre before the CPA: course once moving (a fifth of the reference speed), speed once
-    // under way (a start from rest is not a speed change); the port turn of a stand-on vessel only
-    // where this target is near (another target may need one)
-    let (mut starboard, mut port, mut port_near, mut speed_change, mut action_range) =
-        (0.0f64, 0.0f64, 0.0f64, 0.0f64, None);
-    let mut under_way = speed0 <= 0.0;
-    let near = 2.0 * params.early_range_factor * r;
+    // the manoeuvre from the onset to the CPA (or to the encounter's end when the CPA came first):
+    // course once moving (a fifth of the reference speed), speed once under way (a start from rest
+    // is not a speed change)
+    let (from, to) = if !risk || dense.is_empty() {
+        (0, k_cpa)
+    } else if k_cpa >= tl.on {
+        (tl.on, k_cpa)
+    } else {
+        (tl.on, tl.end)
+    };
+    let under_way_from = if speed0 <= 0.0 {
+        0
+    } else {
+        dense.iter().position(|d| velocity(&d.1).norm() >= 0.8 * speed0).unwrap_or(dense.len())
+    };
     // a heading to port while to starboard of the route is a return to it, not an alteration to port
     let (p0, route) = match (dense.first(), dense.last()) {
         (Some(a), Some(b)) => (position(&a.1), position(&b.1) - position(&a.1)),
@@ -236,20 +369,37 @@ fn check_one(dense: &[(f64, Vector4<f64>)], target: &Target, model: &DynamicMode
     };
     let starboard_normal =
         if route.norm() > 0.0 { Vector2::new(route.y, -route.x) / route.norm() } else { Vector2::zeros() };
-    for (t, x) in &dense[..=k_cpa.min(dense.len().saturating_sub(1))] {
+    // the stand-on vessel's course and speed at the onset, held until the give-way vessel's early range
+    let needed = params.early_range_m(r, tl.onset_range_m, cpa_m);
+    let own_on = dense.get(from).map(|d| own_at(&d.1, reference));
+    let (course_on, speed_on) = own_on.map_or((course0, speed0), |o| {
+        let s = o.velocity.norm();
+        (o.course_deg(), if s >= 0.8 * speed0 { s } else { speed0 })
+    });
+    let (mut starboard, mut port, mut port_near, mut speed_change, mut action_range) =
+        (0.0f64, 0.0f64, 0.0f64, 0.0f64, None);
+    let (mut hold_course, mut hold_speed) = (0.0f64, 0.0f64);
+    // the hold is excused in a run where we give way to another target before it ends: our course
+    // is then that manoeuvre's and the return from it
+    let hold_end = (from..dense.len()).find(|&k| range_at(k) <= needed).unwrap_or(dense.len());
+    let excused = giving_way.iter().any(|o| o.on < hold_end);
+    for (k, (t, x)) in dense.iter().enumerate().take(to + 1).skip(from) {
         let v = velocity(x).norm();
-        under_way |= v >= 0.8 * speed0;
         if v < 0.2 * speed0 || v < 1e-3 {
             continue;
         }
-        let dc = signed_deg(bearing_deg(Vector2::zeros(), velocity(x)), course0);
-        let ds = if under_way && speed0 > 0.0 { (v - speed0).abs() / speed0 } else { 0.0 };
-        let range = (position(x) - target.position_at(*t)).norm();
+        let course = course_of(velocity(x));
+        let dc = signed_deg(course, course0);
+        let under_way = k >= under_way_from && speed0 > 0.0;
+        let ds = if under_way { (v - speed0).abs() / speed0 } else { 0.0 };
+        let range = range_at(k);
         starboard = starboard.max(dc);
         let returning = (position(x) - p0).dot(&starboard_normal) > 0.25 * r;
         if !returning {
             port = port.max(-dc);
-            if range <= near {
+            // on our port side as seen from the course held at the onset
+            let bearing = relative_deg(bearing_deg(position(x), target.position_at(*t)), course_on);
+            if bearing > 180.0 {
                 port_near = port_near.max(-dc);
             }
         }
@@ -257,26 +407,47 @@ fn check_one(dense: &[(f64, Vector4<f64>)], target: &Target, model: &DynamicMode
         if action_range.is_none() && (dc.abs() >= params.action_onset_deg || ds >= 0.5 * params.min_speed_change_frac) {
             action_range = Some(range);
         }
+        if range > needed && !excused {
+            hold_course = hold_course.max(signed_deg(course, course_on).abs());
+            if under_way {
+                hold_speed = hold_speed.max((v - speed_on).abs() / speed_on);
+            }
+        }
     }
     let course_change = if starboard >= port { starboard } else { -port };
 
     let mut checks: Vec<(bool, String)> = vec![(cpa_m >= r, format!("passed at {cpa_m:.1} m, inside R = {r:.1} m"))];
+    let hold = || {
+        (
+            hold_course <= params.hold_course_deg && hold_speed <= params.hold_speed_frac,
+            format!(
+                "standing on: course changed {hold_course:.0}° (allowed {:.0}°) or speed {:.0} % (allowed {:.0} %) before the range was down to {needed:.0} m (rule 17(a))",
+                params.hold_course_deg,
+                100.0 * hold_speed,
+                100.0 * params.hold_speed_frac
+            ),
+        )
+    };
     match encounter {
         Encounter::HeadOn => {
             checks.push((pass_side == Side::Port, "head-on: the target passed on our starboard side".into()));
             checks.push((starboard >= port, format!("head-on: altered {port:.0}° to port")));
         }
         Encounter::CrossingGiveWay => {
-            checks.push((!crossed_ahead, "crossing, giving way: crossed ahead of the target".into()))
+            checks.push((!crossed_ahead, "crossing, giving way: crossed ahead of the target (rule 15)".into()))
         }
-        Encounter::CrossingStandOn => checks.push((
-            port_near < params.port_turn_deg,
-            format!("standing on: turned {port_near:.0}° to port for a target on the port side (rule 17(c))"),
-        )),
-        Encounter::Overtaking | Encounter::BeingOvertaken | Encounter::NoRisk => {}
+        Encounter::CrossingStandOn => {
+            checks.push(hold());
+            checks.push((
+                port_near < params.port_turn_deg,
+                format!("standing on: turned {port_near:.0}° to port for a target on the port side (rule 17(c))"),
+            ));
+        }
+        Encounter::BeingOvertaken => checks.push(hold()),
+        Encounter::Overtaking | Encounter::NoRisk => {}
     }
-    // a CPA at the very start: the range only opened, there was nothing to give way to
-    if encounter.gives_way() && k_cpa > 0 {
+    // a CPA at the onset: the range only opened, there was nothing to give way to
+    if encounter.gives_way() && k_cpa > tl.on {
         let apparent =
             starboard.max(port) >= params.min_course_change_deg || speed_change >= params.min_speed_change_frac;
         checks.push((
@@ -287,16 +458,12 @@ fn check_one(dense: &[(f64, Vector4<f64>)], target: &Target, model: &DynamicMode
                 100.0 * speed_change
             ),
         ));
-        // early: at the early range, or within the first fifth of the closing if the range was
-        // already shorter at the start
-        let range0 = dense.first().map_or(0.0, |(t, x)| (position(x) - target.position_at(*t)).norm());
-        let needed = (params.early_range_factor * r).min(range0 - 0.2 * (range0 - cpa_m));
         let early = action_range.is_some_and(|d| d >= needed);
         checks.push((
             early,
             match action_range {
-                Some(d) => format!("action late: begun at {d:.1} m (needs {needed:.1} m)"),
-                None => "no action".into(),
+                Some(d) => format!("action late: begun at {d:.1} m (needs {needed:.1} m, rule 16)"),
+                None => "no action (rule 16)".into(),
             },
         ));
     }
@@ -304,6 +471,8 @@ fn check_one(dense: &[(f64, Vector4<f64>)], target: &Target, model: &DynamicMode
     let failures: Vec<String> = checks.iter().filter(|c| !c.0).map(|c| c.1.clone()).collect();
     Verdict {
         encounter,
+        onset_s: risk.then(|| dense[tl.on].0),
+        onset_range_m: risk.then_some(tl.onset_range_m),
         safe_radius_m: r,
         cpa_m,
         tcpa_s,

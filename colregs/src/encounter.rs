@@ -4,12 +4,20 @@
 //! the bearing of one vessel from the other measured from the other's course, in `[0, 360)`
 //! (0 dead ahead, 90 abeam to starboard). The thresholds, each a field of [`ClassifierParams`]:
 //!
-//! - **Risk of collision (rule 7)**: only a target whose closest point of approach (constant
-//!   velocities) is nearer than `risk_dcpa_factor · R` and ahead in time by less than `risk_tcpa_s`
-//!   is an encounter; otherwise [`Encounter::NoRisk`]. Default `2 R` and 300 s. The rules give no
-//!   numbers; the literature's "close quarters" distances are multiples of the ship domain, and our
-//!   `R` is already ζ = 2 times the half size (paper eq. 12). 300 s covers USV encounters of a few
-//!   hundred metres at 2–10 m/s.
+//! - **Risk of collision (rule 7)**: a target is an encounter when its closest point of approach
+//!   (constant velocities) is nearer than `risk_dcpa_factor · R` and still ahead (TCPA > 0), and it
+//!   is near in time *or* in distance: TCPA at most `risk_tcpa_s`, or range at most
+//!   `risk_range_factor · R`; otherwise [`Encounter::NoRisk`]. Defaults `2 R`, 300 s and `10 R`. The
+//!   time window scales the detection range with the closing speed, as the DCPA/TCPA tests of the
+//!   literature do (Kuwata et al. 2014, IEEE J. Oceanic Eng. 39(1); Johansen et al. 2016, IEEE
+//!   T-CST 24(6)): a 10 m/s ship meeting a 10 m/s target head-on sees it at 6 km, crossing at 4 km,
+//!   a 2 m/s USV at a few hundred metres. The distance window catches the slow approaches a time
+//!   window misses (overtaking at half a metre a second closes 150 m in 300 s). The rules give no
+//!   numbers; the "close quarters" distances of the literature are multiples of the ship domain, and
+//!   our `R` is already ζ = 2 times the half size (paper eq. 12).
+//! - **Until past and clear (rule 8(d))**: [`EncounterTracker`] keeps an encounter, and its class,
+//!   from when the risk first arises until the target is past (TCPA ≤ 0, the range opening),
+//!   whatever our own alteration does to the CPA meanwhile; it then looks afresh.
 //! - **Overtaking (rule 13)**: "coming up with another vessel from a direction more than 22.5 degrees
 //!   abaft her beam", i.e. our bearing from the target, relative to its course, is in
 //!   `[112.5, 247.5]` (`overtaking_sector_deg = 112.5`, the rule's own number; the stern light's arc).
@@ -24,7 +32,7 @@
 //! then being overtaken, then head-on, then crossing. A geometry exactly on a boundary takes the
 //! class the rules prescribe in doubt: overtaking (13(c)), head-on (14(c)), and giving way for a
 //! target dead ahead or dead astern of the beam line. [`EncounterTracker`] adds hysteresis for a
-//! picture that is re-classified at every replan.
+//! picture that is re-classified at every replan, on top of holding an encounter until it is over.
 
 use nalgebra::Vector2;
 use planning::dynamic::{Target, course_to_unit, velocity_to_course};
@@ -71,8 +79,10 @@ impl Encounter {
 pub struct ClassifierParams {
     /// Risk when the CPA is nearer than this many safe radii of the target.
     pub risk_dcpa_factor: f64,
-    /// Risk only when the CPA is at most this many seconds ahead.
+    /// Risk when the CPA is at most this many seconds ahead (the time window).
     pub risk_tcpa_s: f64,
+    /// Risk, whatever the TCPA, when the range is at most this many safe radii (the distance window).
+    pub risk_range_factor: f64,
     /// Half-width of "ahead or nearly ahead" for head-on, degrees.
     pub head_on_deg: f64,
     /// Relative bearing from which a vessel is abaft the other's beam by more than 22.5°, degrees.
@@ -86,6 +96,7 @@ impl Default for ClassifierParams {
         ClassifierParams {
             risk_dcpa_factor: 2.0,
             risk_tcpa_s: 300.0,
+            risk_range_factor: 10.0,
             head_on_deg: 6.0,
             overtaking_sector_deg: 112.5,
             hysteresis_deg: 2.0,
@@ -155,6 +166,8 @@ pub struct Geometry {
     pub dcpa_m: f64,
     /// Its time, seconds from now (negative: opening).
     pub tcpa_s: f64,
+    /// The range now, metres.
+    pub range_m: f64,
 }
 
 impl Geometry {
@@ -171,7 +184,16 @@ impl Geometry {
             own_relative_bearing_deg: relative_deg(b_own, target_course),
             dcpa_m,
             tcpa_s,
+            range_m: (target.position - own.position).norm(),
         }
+    }
+
+    /// Whether this geometry is a risk of collision with a target of safe radius `safe_radius_m`
+    /// (rule 7, module docs): CPA near and ahead, and near in time or in distance.
+    pub fn at_risk(&self, safe_radius_m: f64, params: &ClassifierParams) -> bool {
+        self.dcpa_m < params.risk_dcpa_factor * safe_radius_m
+            && self.tcpa_s > 0.0
+            && (self.tcpa_s <= params.risk_tcpa_s || self.range_m <= params.risk_range_factor * safe_radius_m)
     }
 }
 
@@ -214,7 +236,7 @@ pub fn classify_biased(
 ) -> Encounter {
     let widen = |e: Encounter| if previous == Some(e) { params.hysteresis_deg } else { 0.0 };
     let narrow = |e: Encounter| if previous.is_some_and(|p| p != e) { params.hysteresis_deg } else { 0.0 };
-    if !(g.dcpa_m < params.risk_dcpa_factor * safe_radius_m && g.tcpa_s > 0.0 && g.tcpa_s <= params.risk_tcpa_s) {
+    if !g.at_risk(safe_radius_m, params) {
         return Encounter::NoRisk;
     }
     let sector = params.overtaking_sector_deg;
@@ -239,11 +261,48 @@ pub fn classify_biased(
     if rel > stand_on_from && rel < stand_on_to { Encounter::CrossingStandOn } else { Encounter::CrossingGiveWay }
 }
 
-/// Classifications that persist across replans: each target (by an id such as its MMSI) keeps its
-/// class until the geometry is past a boundary by `hysteresis_deg`.
+/// An encounter as tracked over time: its class, when the risk arose and the range then.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tracked {
+    /// The class, fixed when the risk arose ([`Encounter::NoRisk`]: none now).
+    pub encounter: Encounter,
+    /// When the risk arose, seconds (the time given to [`EncounterTracker::update`]).
+    pub since_s: f64,
+    /// The range when the risk arose, metres.
+    pub onset_range_m: f64,
+}
+
+impl Tracked {
+    /// No encounter.
+    pub fn none() -> Tracked {
+        Tracked { encounter: Encounter::NoRisk, since_s: 0.0, onset_range_m: 0.0 }
+    }
+}
+
+/// Encounters that persist over time (module docs): each target, by an id such as its MMSI, keeps
+/// its encounter from when the risk arises until the target is past (TCPA ≤ 0); between encounters
+/// each look is classified with every boundary moved `hysteresis_deg` in favour of the last class.
+///
+/// ```
+/// use colregs::encounter::{ClassifierParams, Encounter, EncounterTracker, OwnShip};
+/// use planning::dynamic::{Target, TargetSize};
+/// use nalgebra::Vector2;
+/// let size = TargetSize::LengthWidth { length: 6.0, width: 3.0 };
+/// let target = Target { position: Vector2::new(150.0, 150.0), speed_mps: 3.0, course_deg: 270.0, size };
+/// let mut tracker = EncounterTracker::new();
+/// let p = ClassifierParams::default();
+/// let own = OwnShip { position: Vector2::zeros(), velocity: Vector2::new(0.0, 3.0) };
+/// let first = tracker.update(7, 0.0, &own, &target, 9.0, &p);
+/// assert_eq!(first.encounter, Encounter::CrossingGiveWay);
+/// // we turned 40° to starboard: a fresh look sees no risk, the encounter holds until it is past
+/// let turned = OwnShip { position: Vector2::new(20.0, 40.0), velocity: Vector2::new(1.9, 2.3) };
+/// let later = Target { position: target.position_at(15.0), ..target };
+/// assert_eq!(colregs::encounter::classify(&turned, &later, 9.0, &p), Encounter::NoRisk);
+/// assert_eq!(tracker.update(7, 15.0, &turned, &later, 9.0, &p), first);
+/// ```
 #[derive(Debug, Clone, Default)]
 pub struct EncounterTracker {
-    previous: std::collections::HashMap<u64, Encounter>,
+    previous: std::collections::HashMap<u64, (Tracked, Encounter)>,
 }
 
 impl EncounterTracker {
@@ -252,18 +311,37 @@ impl EncounterTracker {
         Self::default()
     }
 
-    /// Classifies target `id` and remembers the result.
-    pub fn classify(
+    /// Target `id` at time `t_s`: its ongoing encounter, or a fresh classification (remembered).
+    pub fn update(
         &mut self,
         id: u64,
+        t_s: f64,
         own: &OwnShip,
         target: &Target,
         safe_radius_m: f64,
         params: &ClassifierParams,
-    ) -> Encounter {
-        let e = classify_biased(&Geometry::new(own, target), safe_radius_m, params, self.previous.get(&id).copied());
-        self.previous.insert(id, e);
-        e
+    ) -> Tracked {
+        let g = Geometry::new(own, target);
+        let (held, last) = match self.previous.get(&id) {
+            Some((tracked, last)) => (Some(*tracked), Some(*last)),
+            None => (None, None),
+        };
+        if let Some(h) = held.filter(|h| h.encounter != Encounter::NoRisk && g.tcpa_s > 0.0) {
+            return h;
+        }
+        let e = classify_biased(&g, safe_radius_m, params, last);
+        let tracked = if e == Encounter::NoRisk {
+            Tracked::none()
+        } else {
+            Tracked { encounter: e, since_s: t_s, onset_range_m: g.range_m }
+        };
+        self.previous.insert(id, (tracked, e));
+        tracked
+    }
+
+    /// The encounter remembered for `id` (none if never seen or over).
+    pub fn get(&self, id: u64) -> Tracked {
+        self.previous.get(&id).map_or(Tracked::none(), |x| x.0)
     }
 
     /// Forgets targets not in `ids` (dropped from the picture).

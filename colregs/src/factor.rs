@@ -145,3 +145,38 @@ impl Residual1<1, 4> for AlterationResidual {
         Vector1::new(arg.max(0.0))
     }
 }
+
+/// Course and speed held (rule 17(a)): one component of the velocity, `e = a·v − c` (m/s) for a unit
+/// `axis` `a` and the value `c` it should keep; two of them (along and across the course) hold a
+/// velocity. Linear, so its Jacobian is `[0, 0, aₓ, a_y]`.
+///
+/// ```
+/// use colregs::factor::HoldResidual;
+/// use factorgraph::Residual1;
+/// use nalgebra::{Vector2, Vector4};
+/// // hold 3 m/s north: a velocity 0.5 m/s east of it costs 0.5 across
+/// let across = HoldResidual::new(Vector2::new(1.0, 0.0), 0.0);
+/// assert_eq!(across.residual(&Vector4::new(0.0, 0.0, 0.5, 3.0), None)[0], 0.5);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoldResidual {
+    axis: Vector2<f64>,
+    value: f64,
+}
+
+impl HoldResidual {
+    /// The residual `axis · v − value` (`axis` is used as given: a unit vector gives m/s).
+    pub fn new(axis: Vector2<f64>, value: f64) -> HoldResidual {
+        HoldResidual { axis, value }
+    }
+}
+
+impl Residual1<1, 4> for HoldResidual {
+    type V1 = Vector4<f64>;
+    fn residual(&self, x: &Vector4<f64>, j: Option<&mut SMatrix<f64, 1, 4>>) -> Vector1<f64> {
+        if let Some(j) = j {
+            *j = SMatrix::<f64, 1, 4>::new(0.0, 0.0, self.axis.x, self.axis.y);
+        }
+        Vector1::new(self.axis.x * x[2] + self.axis.y * x[3] - self.value)
+    }
+}

@@ -10,17 +10,20 @@
 //! - crossing, giving way: starboard, and the waypoint moved astern of the target if it falls ahead;
 //! - overtaking: either side (the side drawn with the angle); rule 13 names no side, so no side
 //!   factor: the dynamic-obstacle factor keeps us clear;
-//! - standing on (crossing from port, being overtaken): the target is on a collision course (that is
-//!   what makes it an encounter) and at constant velocity it never gives way, so we act as rule 17(b)
-//!   requires, to starboard (17(c): never to port for a target on the port side), with no side factor;
+//! - standing on (crossing from port, being overtaken): rule 17(a) first — course and speed held
+//!   (a soft factor on the velocity) until the range is down to the give-way vessel's early range
+//!   ([`CheckerParams::early_range_m`]), unless we give way to another target; then, since a
+//!   target at constant velocity never gives way, we act as rule 17(b) requires, to starboard
+//!   (17(c): never to port for a target on the port side), with no side factor;
 //! - no risk: no waypoint.
 //!
 //! The waypoint is the straight line's point at the encounter time (the TCPA of the most urgent
 //! target we give way to, kept within 20–80 % of the plan), displaced sideways by `offset_factor · R`
 //! (default 4 R; for crossing, moved astern of the target if it falls ahead). The initial trajectory
 //! follows the route, turns off it at angle `ψ` so as to reach the waypoint (from the start if the
-//! leg is longer than the way to it; no later than when the straight line comes within the checker's
-//! early range plus R of the target), and runs on to the goal, at constant speed. The angle is the
+//! leg is longer than the way to it; giving way, no later than when the straight line comes within
+//! the checker's early range plus R of the target; standing on, no earlier than the end of the hold),
+//! and runs on to the goal, at constant speed. The angle is the
 //! alteration the navigator sees (rule 8: apparent, so 30° to 50° by default); the turning point
 //! makes it early enough for the leg, not from the start of a long approach. `k` seeds are planned
 //! in parallel (rayon); the plan kept is the compliant one (judged by [`crate::checker`]) of least
@@ -37,8 +40,8 @@ use rayon::prelude::*;
 
 use crate::Error;
 use crate::checker::{CheckerParams, Report, check};
-use crate::encounter::{Encounter, Geometry, OwnShip, classify_biased};
-use crate::factor::{AlterationResidual, ColregResidual, Rule};
+use crate::encounter::{Encounter, Geometry, OwnShip, Tracked, classify_biased};
+use crate::factor::{AlterationResidual, ColregResidual, HoldResidual, Rule};
 
 /// Settings of D-GPMP2-COLREGs on top of the planner's.
 #[derive(Debug, Clone, PartialEq)]
@@ -138,7 +141,8 @@ pub struct ColregPlan {
     pub plan: Plan,
     /// The checker's report on it.
     pub report: Report,
-    /// The encounter of each target at the start.
+    /// The encounter of each target (at the start, or as given to
+    /// [`plan_with`](ColregPlanner::plan_with)).
     pub encounters: Vec<Encounter>,
     /// Every seed's attempt, in seed order; `chosen` indexes it.
     pub candidates: Vec<Candidate>,
@@ -200,22 +204,26 @@ impl ColregPlanner {
 
     /// The own ship at the start: its velocity, or for a start from rest, the route at the plan's
     /// mean speed.
-    fn own_at_start(&self, problem: &Problem) -> OwnShip {
+    pub fn own_at_start(&self, problem: &Problem) -> OwnShip {
         let v = Vector2::new(problem.start[2], problem.start[3]);
         let route = position(&problem.goal) - position(&problem.start);
         let velocity = if v.norm() > 0.1 { v } else { route / self.settings.total_time_s };
         OwnShip { position: position(&problem.start), velocity }
     }
 
-    /// The encounter of each target at the start.
-    pub fn classify(&self, problem: &Problem) -> Vec<Encounter> {
+    /// The encounter of each target at the start (arising now, at the present range).
+    pub fn classify(&self, problem: &Problem) -> Vec<Tracked> {
         let own = self.own_at_start(problem);
         problem
             .targets
             .iter()
             .map(|t| {
                 let r = self.settings.dynamic.safe_radius(t);
-                classify_biased(&Geometry::new(&own, t), r, &self.colregs.checker.classifier, None)
+                let g = Geometry::new(&own, t);
+                match classify_biased(&g, r, &self.colregs.checker.classifier, None) {
+                    Encounter::NoRisk => Tracked::none(),
+                    encounter => Tracked { encounter, since_s: 0.0, onset_range_m: g.range_m },
+                }
             })
             .collect()
     }
@@ -226,10 +234,12 @@ impl ColregPlanner {
     }
 
     /// [`plan`](ColregPlanner::plan) with the encounters given (one per target) instead of
-    /// classified from the start: a receding-horizon caller keeps an encounter until it is over,
-    /// where a fresh classification after our own alteration would call it no risk and give the
-    /// alteration up halfway.
-    pub fn plan_with(&self, problem: &Problem, encounters: Vec<Encounter>) -> Result<ColregPlan, Error> {
+    /// classified from the start: a receding-horizon caller keeps an encounter until it is over
+    /// ([`EncounterTracker`](crate::encounter::EncounterTracker)), where a fresh classification
+    /// after our own alteration would call it no risk and give the alteration up halfway; the range
+    /// at its onset sets how early a give-way action must begin and how long a stand-on vessel holds.
+    pub fn plan_with(&self, problem: &Problem, tracked: Vec<Tracked>) -> Result<ColregPlan, Error> {
+        let encounters: Vec<Encounter> = tracked.iter().map(|t| t.encounter).collect();
         if encounters.len() != problem.targets.len() {
             return Err(Error::invalid(
                 "encounters",
@@ -247,19 +257,21 @@ impl ColregPlanner {
                 Encounter::NoRisk => Duty::None,
             })
             .collect();
-        // the most urgent target sets the waypoint (a target that should give way never does at
-        // constant velocity, so a stand-on vessel acts too: rule 17(b), to starboard: 17(c))
-        let gives_way = |d: Duty| matches!(d, Duty::Starboard(_) | Duty::EitherSide | Duty::StandOn);
-        let urgent = (0..problem.targets.len()).filter(|&k| gives_way(duties[k])).min_by(|&a, &b| {
-            let t = |k: usize| Geometry::new(&own, &problem.targets[k]).tcpa_s;
-            t(a).total_cmp(&t(b))
-        });
+        // the most urgent target we give way to sets the waypoint; with none, the most urgent we
+        // stand on for (a target that should give way never does at constant velocity, so a
+        // stand-on vessel acts too once it has held on: rule 17(b), to starboard: 17(c))
+        let tcpa = |k: usize| Geometry::new(&own, &problem.targets[k]).tcpa_s;
+        let most_urgent = |pick: &dyn Fn(Duty) -> bool| {
+            (0..problem.targets.len()).filter(|&k| pick(duties[k])).min_by(|&a, &b| tcpa(a).total_cmp(&tcpa(b)))
+        };
+        let urgent = most_urgent(&|d| matches!(d, Duty::Starboard(_) | Duty::EitherSide))
+            .or_else(|| most_urgent(&|d| d == Duty::StandOn));
         let seeds: Vec<u64> = match urgent {
             Some(_) => (0..self.colregs.seeds as u64).map(|j| self.colregs.seed.wrapping_add(j)).collect(),
             None => vec![self.colregs.seed],
         };
         let attempts: Vec<Result<Attempt, Error>> =
-            seeds.par_iter().map(|&seed| self.attempt(problem, &own, &duties, urgent, seed)).collect();
+            seeds.par_iter().map(|&seed| self.attempt(problem, &own, &duties, &tracked, urgent, seed)).collect();
         let attempts: Vec<_> = attempts.into_iter().collect::<Result<_, _>>()?;
         // compliant first, then the fewest targets passed inside R, then the least cost
         let unsafe_count = |r: &Report| r.verdicts.iter().filter(|v| v.cpa_m < v.safe_radius_m).count();
@@ -283,12 +295,15 @@ impl ColregPlanner {
         problem: &Problem,
         own: &OwnShip,
         duties: &[Duty],
+        tracked: &[Tracked],
         urgent: Option<usize>,
         seed: u64,
     ) -> Result<Attempt, Error> {
         let mut planner = Planner::new(self.settings.clone())?;
         let mut rng = SplitMix64::new(seed);
         let (lo, hi) = self.colregs.psi_range_deg;
+        // a stand-on vessel that gives way to no one holds its course and speed until this time
+        let mut hold_until = None;
         let (init, psi_deg, leg) = match urgent {
             None => (planner.initial_guess(problem), 0.0, None),
             Some(k) => {
@@ -306,21 +321,38 @@ impl ColregPlanner {
                 let r = self.settings.dynamic.safe_radius(target);
                 let astern = matches!(duties[k], Duty::Starboard(Rule::PassAstern));
                 let offset = self.colregs.offset_factor * r;
-                // turn no later than when the straight line comes within the early range (plus R)
+                // the range by which a give-way vessel acts, from the range when the risk arose;
+                // giving way, turn no later than when the straight line comes within it (plus R);
+                // standing on, hold until it does (unless giving way to another target)
                 let total = self.settings.total_time_s;
                 let (a, route) = (position(&problem.start), position(&problem.goal) - position(&problem.start));
-                let early = (self.colregs.checker.early_range_factor + 1.0) * r;
-                let latest = (0..=200)
-                    .map(|j| t_meet * j as f64 / 200.0)
-                    .take_while(|&t| (a + route * (t / total) - target.position_at(t)).norm() >= early)
-                    .last()
-                    .unwrap_or(0.0);
-                let via = legs(problem, total, t_meet, latest, psi, offset, astern.then_some((target, 2.0 * r)));
+                let range_now = (target.position - a).norm();
+                let onset = if tracked[k].onset_range_m > 0.0 { tracked[k].onset_range_m } else { range_now };
+                let early = self.colregs.checker.early_range_m(r, onset, r);
+                let until = |limit: f64| {
+                    (0..=200)
+                        .map(|j| t_meet * j as f64 / 200.0)
+                        .take_while(|&t| (a + route * (t / total) - target.position_at(t)).norm() >= limit)
+                        .last()
+                        .unwrap_or(0.0)
+                };
+                // (the urgent target is one we stand on for only when we give way to none)
+                let (earliest, latest) = if duties[k] == Duty::StandOn {
+                    let hold = until(early);
+                    hold_until = (hold > 0.0).then_some(hold);
+                    (hold, t_meet)
+                } else {
+                    // a margin for the smooth turn to reach the checker's onset angle
+                    (0.0, until(1.15 * early + r))
+                };
+                let via =
+                    legs(problem, total, t_meet, (earliest, latest), psi, offset, astern.then_some((target, 2.0 * r)));
                 let (init, reach) = through(problem, &planner, &via);
                 (init, psi, Some((reach[0], reach[1], psi)))
             }
         };
-        let extra = if self.colregs.use_factor { self.factors(problem, &planner, duties, leg)? } else { vec![] };
+        let extra =
+            if self.colregs.use_factor { self.factors(problem, &planner, duties, leg, hold_until)? } else { vec![] };
         let plan = planner.plan_with_factors(problem, Some(&init), extra)?;
         let report = check(&plan.dense, &problem.targets, &self.settings.dynamic, &self.colregs.checker);
         let candidate = Candidate {
@@ -341,6 +373,7 @@ impl ColregPlanner {
         planner: &Planner,
         duties: &[Duty],
         leg: Option<(f64, f64, f64)>,
+        hold_until: Option<f64>,
     ) -> Result<Vec<Box<dyn Factor>>, Error> {
         let rules: Vec<(usize, Rule)> = duties
             .iter()
@@ -350,9 +383,10 @@ impl ColregPlanner {
                 _ => None,
             })
             .collect();
-        if rules.is_empty() && leg.is_none() {
+        if rules.is_empty() && leg.is_none() && hold_until.is_none() {
             return Ok(vec![]);
         }
+        let v0 = Vector2::new(problem.start[2], problem.start[3]);
         let route = position(&problem.goal) - position(&problem.start);
         let s = &self.settings;
         let times = planner.support_times();
@@ -380,6 +414,15 @@ impl ColregPlanner {
                 let alter = AlterationResidual::new(route, psi.signum(), c.psi_range_deg.0 + 5.0);
                 rows.push((Box::new(alter), c.alteration_sigma_mps));
             }
+            // rule 17(a): course and speed held (the velocity at the start) until the hold ends
+            if let Some(until) = hold_until
+                && t < until
+                && v0.norm() > 0.1
+            {
+                for axis in [v0 / v0.norm(), Vector2::new(-v0.y, v0.x) / v0.norm()] {
+                    rows.push((Box::new(HoldResidual::new(axis, axis.dot(&v0))), c.alteration_sigma_mps));
+                }
+            }
             rows
         };
         let n = s.intervals;
@@ -404,15 +447,15 @@ impl ColregPlanner {
 /// The avoidance legs of the initial trajectory: the straight line's point at `t_meet` displaced
 /// `offset` metres sideways (to the side of `psi_deg`'s sign, positive to starboard) is the waypoint,
 /// reached on a leg at angle `psi_deg` from the route that leaves the route at the turning point (the
-/// start, if the leg would begin before it; never later than the route's point at `latest_turn`
-/// seconds, holding the offset from where it is reached up to the waypoint). With
+/// start, if the leg would begin before it; within the route's points at `turn_window` seconds,
+/// holding the offset from where it is reached up to the waypoint). With
 /// `astern = Some((target, gap))` the waypoint is moved along the target's track until it is at
 /// least `gap` astern of the target at `t_meet`. Returns `[turning point, offset reached, waypoint]`.
 fn legs(
     problem: &Problem,
     total: f64,
     t_meet: f64,
-    latest_turn: f64,
+    turn_window: (f64, f64),
     psi_deg: f64,
     offset: f64,
     astern: Option<(&Target, f64)>,
@@ -423,10 +466,11 @@ fn legs(
     let starboard = Vector2::new(dir.y, -dir.x);
     let tan = psi_deg.abs().max(1.0).to_radians().tan();
     let meet_along = route.norm() * t_meet / total;
-    // turn `offset / tan ψ` before the meeting point, but not later than `latest_turn`; if that
-    // leaves too little way for the offset at angle ψ, take the offset the angle gives (the paper's
-    // angle from the start)
-    let turn = (meet_along - offset / tan).clamp(0.0, route.norm() * latest_turn / total);
+    // turn `offset / tan ψ` before the meeting point, but within the turn window; if that leaves
+    // too little way for the offset at angle ψ, take the offset the angle gives (the paper's angle
+    // from the start)
+    let (earliest, latest) = (route.norm() * turn_window.0 / total, route.norm() * turn_window.1 / total);
+    let turn = (meet_along - offset / tan).min(latest).max(earliest).min(meet_along);
     let lateral = offset.min((meet_along - turn) * tan);
     let mut wp = a + dir * meet_along + starboard * (psi_deg.signum() * lateral);
     if let Some((target, gap)) = astern

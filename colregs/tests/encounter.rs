@@ -93,6 +93,7 @@ fn boundaries_go_to_the_class_the_rules_prescribe_in_doubt() {
         own_relative_bearing_deg: own_rel,
         dcpa_m: 0.0,
         tcpa_s: 10.0,
+        range_m: 50.0,
     };
     // exactly 112.5° abaft: overtaking (13(c)); just inside: not
     assert_eq!(classify_biased(&g(0.0, 112.5), R, &p, None), Encounter::Overtaking);
@@ -113,6 +114,7 @@ fn hysteresis_keeps_the_previous_class_near_a_boundary() {
         own_relative_bearing_deg: 360.0 - rel,
         dcpa_m: 0.0,
         tcpa_s: 10.0,
+        range_m: 50.0,
     };
     // 7° is beyond head-on without memory, head-on with it; 8.5° is beyond even with it
     assert_eq!(classify_biased(&g(7.0), R, &p, None), Encounter::CrossingGiveWay);
@@ -120,13 +122,53 @@ fn hysteresis_keeps_the_previous_class_near_a_boundary() {
     assert_eq!(classify_biased(&g(8.5), R, &p, Some(Encounter::HeadOn)), Encounter::CrossingGiveWay);
     // and a crossing stays a crossing 1° inside head-on
     assert_eq!(classify_biased(&g(5.0), R, &p, Some(Encounter::CrossingGiveWay)), Encounter::CrossingGiveWay);
-    // the tracker carries the class from one call to the next
+    // the tracker holds the encounter (and its class) from one call to the next while it lasts
     let mut tracker = EncounterTracker::new();
     let (own, t) = collision(180.0, 3.0, 50.0);
-    assert_eq!(tracker.classify(7, &own, &t, R, &p), Encounter::HeadOn);
+    let first = tracker.update(7, 0.0, &own, &t, R, &p);
+    assert_eq!((first.encounter, first.since_s), (Encounter::HeadOn, 0.0));
+    assert!((first.onset_range_m - 300.0).abs() < 1e-9);
     let (own, t) = collision(194.0, 3.0, 50.0); // bearings 7°
-    assert_eq!(tracker.classify(7, &own, &t, R, &p), Encounter::HeadOn);
+    assert_eq!(tracker.update(7, 1.0, &own, &t, R, &p), first);
     assert_eq!(classify(&own, &t, R, &p), Encounter::CrossingGiveWay);
     tracker.retain(&[]);
-    assert_eq!(tracker.classify(7, &own, &t, R, &p), Encounter::CrossingGiveWay);
+    assert_eq!(tracker.update(7, 2.0, &own, &t, R, &p).encounter, Encounter::CrossingGiveWay);
+}
+
+#[test]
+fn an_encounter_lasts_until_the_target_is_past() {
+    let p = ClassifierParams::default();
+    let mut tracker = EncounterTracker::new();
+    let (own, t) = collision(270.0, 3.0, 50.0);
+    let first = tracker.update(1, 0.0, &own, &t, R, &p);
+    assert_eq!(first.encounter, Encounter::CrossingGiveWay);
+    // turned 60° to starboard at once, 20 s on: the CPA is 100 m off but the target still closes
+    let own_later = OwnShip { position: Vector2::new(52.0, 30.0), velocity: Vector2::new(2.6, 1.5) };
+    let t_later = Target { position: t.position_at(20.0), ..t };
+    assert_eq!(classify(&own_later, &t_later, R, &p), Encounter::NoRisk);
+    assert_eq!(tracker.update(1, 20.0, &own_later, &t_later, R, &p), first);
+    // past: the range opens, the encounter is over
+    let own_past = OwnShip { position: Vector2::new(0.0, 300.0), velocity: Vector2::new(0.0, 3.0) };
+    let t_past = Target { position: t.position_at(100.0), ..t };
+    assert_eq!(tracker.update(1, 100.0, &own_past, &t_past, R, &p).encounter, Encounter::NoRisk);
+}
+
+#[test]
+fn the_risk_windows_scale_with_speed_and_range() {
+    let p = ClassifierParams::default();
+    let size = TargetSize::LengthWidth { length: 8.45, width: 2.71 };
+    // a 10 m/s ship, a 10 m/s target crossing from starboard 4 km out (TCPA 283 s): risk
+    let own = OwnShip { position: Vector2::zeros(), velocity: Vector2::new(0.0, 10.0) };
+    let meet = Vector2::new(0.0, 2830.0);
+    let t = Target { position: meet + Vector2::new(2830.0, 0.0), speed_mps: 10.0, course_deg: 270.0, size };
+    assert_eq!(classify(&own, &t, 20.0, &p), Encounter::CrossingGiveWay);
+    // the same at 5 km (TCPA 354 s): not yet
+    let far = Target { position: Vector2::new(3540.0, 3540.0), ..t };
+    assert_eq!(classify(&own, &far, 20.0, &p), Encounter::NoRisk);
+    // a slow overtaking (closing at 0.2 m/s): 80 m astern of a target is 400 s away, but within
+    // the distance window of 10 R; at 100 m it is not
+    let own = OwnShip { position: Vector2::zeros(), velocity: Vector2::new(0.0, 2.2) };
+    let ahead = |d: f64| Target { position: Vector2::new(0.0, d), speed_mps: 2.0, course_deg: 0.0, size };
+    assert_eq!(classify(&own, &ahead(80.0), R, &p), Encounter::Overtaking);
+    assert_eq!(classify(&own, &ahead(100.0), R, &p), Encounter::NoRisk);
 }

@@ -326,8 +326,8 @@ pub fn run(
     let n = planner_settings.intervals;
     let mut followed: Option<Followed> = None;
     let mut last_known: Vec<usize> = vec![];
-    let mut colreg_seed: Option<u64> = None;
-    let mut latched: std::collections::HashMap<usize, Option<colregs::encounter::Encounter>> = Default::default();
+    let mut colreg_seed: Option<(Vec<(usize, u64)>, u64)> = None;
+    let mut encounters = colregs::encounter::EncounterTracker::new();
     let (mut latency, mut failed) = (vec![], 0);
     let mut first_seen: Vec<Option<f64>> = vec![None; targets.len()];
     let mut replan_after: Vec<Option<f64>> = vec![None; targets.len()];
@@ -484,39 +484,34 @@ pub fn run(
                     planner.plan(&p, warm.as_deref()).map_err(crate::Error::from)
                 }
                 PlannerKind::Colregs(c) => {
-                    // keep the seed (so the side and the angle) chosen at the first plan: a new
-                    // draw at every replan could change sides halfway through an encounter
-                    let c = match colreg_seed {
-                        Some(seed) => colregs::planner::ColregSettings { seeds: 1, seed, ..c.clone() },
-                        None => c.clone(),
+                    // an encounter holds from when the risk arises until the target is past,
+                    // whatever a fresh look after our alteration says
+                    let own_now = colregs::planner::ColregPlanner::new(ps.clone(), c.clone())?.own_at_start(&p);
+                    let tracked: Vec<_> = picture
+                        .iter()
+                        .map(|(k, tg)| {
+                            encounters.update(*k as u64, t, &own_now, tg, model.safe_radius(tg), &c.checker.classifier)
+                        })
+                        .collect();
+                    // keep the seed (so the side and the angle) chosen when the encounters began: a
+                    // new draw at every replan could change sides halfway through; a new encounter
+                    // draws afresh
+                    let active: Vec<(usize, u64)> = picture
+                        .iter()
+                        .zip(&tracked)
+                        .filter(|(_, tr)| tr.encounter != colregs::encounter::Encounter::NoRisk)
+                        .map(|((k, _), tr)| (*k, tr.since_s.to_bits()))
+                        .collect();
+                    let c = match &colreg_seed {
+                        Some((key, seed)) if *key == active => {
+                            colregs::planner::ColregSettings { seeds: 1, seed: *seed, ..c.clone() }
+                        }
+                        _ => c.clone(),
                     };
                     colregs::planner::ColregPlanner::new(ps.clone(), c)
-                        .and_then(|c| {
-                            // an encounter holds until its CPA is past, whatever a fresh look says
-                            let fresh = c.classify(&p);
-                            let own_now = colregs::encounter::OwnShip {
-                                position: Vector2::new(p.start[0], p.start[1]),
-                                velocity: Vector2::new(p.start[2], p.start[3]),
-                            };
-                            let encounters = picture
-                                .iter()
-                                .zip(fresh)
-                                .map(|((k, tg), now)| {
-                                    let ongoing = colregs::encounter::Geometry::new(&own_now, tg).tcpa_s > 0.0;
-                                    let held = latched.get(k).copied().flatten().filter(|_| ongoing);
-                                    let e = held.unwrap_or(now);
-                                    if e != colregs::encounter::Encounter::NoRisk {
-                                        latched.insert(*k, Some(e));
-                                    } else {
-                                        latched.remove(k);
-                                    }
-                                    e
-                                })
-                                .collect();
-                            c.plan_with(&p, encounters)
-                        })
+                        .and_then(|planner| planner.plan_with(&p, tracked))
                         .map(|out| {
-                            colreg_seed = Some(out.candidates[out.chosen].seed);
+                            colreg_seed = Some((active, out.candidates[out.chosen].seed));
                             out.plan
                         })
                         .map_err(crate::Error::from)

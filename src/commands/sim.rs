@@ -152,6 +152,8 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
                 "score": rep.score,
                 "verdicts": rep.verdicts.iter().map(|v| serde_json::json!({
                     "encounter": v.encounter.name(),
+                    "onset_s": v.onset_s,
+                    "onset_range_m": v.onset_range_m,
                     "safe_radius_m": v.safe_radius_m,
                     "cpa_m": v.cpa_m,
                     "tcpa_s": v.tcpa_s,

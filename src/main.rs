@@ -35,6 +35,12 @@ enum Command {
         /// Seed of the random suite (the same seed gives the same suite).
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// The kind of random suite.
+        #[arg(long, value_enum, default_value_t = RandomKind::UnderWay)]
+        kind: RandomKind,
+        /// Plan D-GPMP2 from the paper's single initial guess, without the homotopy starts.
+        #[arg(long)]
+        single_start: bool,
         /// Print a JSON array, one object per scenario and mode.
         #[arg(long)]
         json: bool,
@@ -179,6 +185,19 @@ enum Command {
     },
 }
 
+/// Which seeded random suite `bench --random` makes (`planning::suite`).
+#[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
+pub enum RandomKind {
+    /// Under way at cruise speed at start and goal, 150 s, targets on true collision courses
+    /// from every bearing (the open loop cruises at 3 m/s, the closed loop at the hull's cruise).
+    UnderWay,
+    /// The same over 400 s at 10 m/s (at most the hull's cruise), targets kilometres away.
+    Long,
+    /// The easier suite of earlier tables: from rest to rest at 2–4 m/s, targets within 8 m of
+    /// a collision course (open loop only).
+    Rest,
+}
+
 #[derive(Copy, Clone, ValueEnum)]
 enum ModelKind {
     /// Follows the plan exactly (the paper's "perfect autopilot").
@@ -239,6 +258,8 @@ fn main() -> ExitCode {
             suite,
             random,
             seed,
+            kind,
+            single_start,
             json,
             closed_loop,
             model,
@@ -252,15 +273,16 @@ fn main() -> ExitCode {
                     commands::Horizon { horizon_s: *horizon_s, interval_s: *interval_s, max_time_s: *max_time };
                 let cases = match (suite, random) {
                     (Some(dir), None) => commands::bench::Cases::Folder(dir),
-                    (None, Some(n)) => commands::bench::Cases::Random { n: *n as usize, seed: *seed },
+                    (None, Some(n)) => commands::bench::Cases::Random { n: *n as usize, seed: *seed, kind: *kind },
                     _ => {
                         let _ = writeln!(std::io::stderr(), "error: give a scenario folder or --random N, not both");
                         return ExitCode::FAILURE;
                     }
                 };
-                commands::bench::run_closed_loop(cases, *model, *replan_hz, horizon, *json)
+                commands::bench::run_closed_loop(cases, *model, *replan_hz, horizon, *single_start, *json)
             } else {
-                commands::bench::run_open_loop(suite.as_ref(), random.map(|n| n as usize), *seed, *json)
+                let random = random.map(|n| (n as usize, *seed, *kind));
+                commands::bench::run_open_loop(suite.as_ref(), random, *single_start, *json)
             }
         }
         Command::Plan { scenario, json, csv, plot, colregs, seeds, seed, allow_infeasible } => {

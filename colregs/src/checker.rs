@@ -38,9 +38,11 @@
 //!   early range (by then it is "apparent that the vessel required to keep out of the way is not
 //!   taking appropriate action", 17(a)(ii), and the stand-on vessel may and then must act, 17(b));
 //!   excused in a run where we give way to another target before the hold ends (our course is then
-//!   that manoeuvre's and the return from it; rule 17 does not lift our duty to that target);
+//!   that manoeuvre's and the return from it; rule 17 does not lift our duty to that target), and
+//!   over where the hold for another target we stand on for ends (we may act for that one);
 //! - crossing, standing on (rule 17(c)): no alteration to port (`port_turn_deg`, default 10°) while
-//!   the target bears on our port side (of the course held at the onset), the whole encounter.
+//!   the target bears on our port side (of the course held at the onset), the whole encounter,
+//!   except while we give way to another target (that turn is that encounter's).
 //!
 //! A heading to port of the reference while more than R/4 to starboard of the route (the line from
 //! the first to the last point) is a return to the route after a starboard alteration, and is not
@@ -213,6 +215,15 @@ pub fn check(
     let reference = reference(dense);
     let timelines: Vec<Timeline> =
         targets.iter().map(|t| timeline(dense, t, model.safe_radius(t), reference, params)).collect();
+    // when each stand-on encounter's hold ends (the vessel may act for that target from then on)
+    let hold_ends: Vec<Option<usize>> = targets
+        .iter()
+        .zip(&timelines)
+        .map(|(t, tl)| {
+            let stand_on = matches!(tl.encounter, Encounter::CrossingStandOn | Encounter::BeingOvertaken);
+            stand_on.then(|| hold_end(dense, t, tl, params))
+        })
+        .collect();
     let verdicts: Vec<Verdict> = targets
         .iter()
         .enumerate()
@@ -223,7 +234,8 @@ pub fn check(
                 .filter(|(j, tl)| *j != k && tl.encounter.gives_way())
                 .map(|(_, tl)| tl)
                 .collect();
-            judge(dense, t, &timelines[k], &giving_way, reference, params)
+            let others_hold_end = hold_ends.iter().enumerate().filter(|(j, _)| *j != k).filter_map(|(_, e)| *e).min();
+            judge(dense, t, &timelines[k], &giving_way, others_hold_end, reference, params)
         })
         .collect();
     let score =
@@ -298,6 +310,27 @@ fn timeline(
     }
 }
 
+/// The time-aligned closest approach to `target` over the run: `(metres, sample)`.
+fn closest(dense: &[(f64, Vector4<f64>)], target: &Target) -> (f64, usize) {
+    let (mut cpa_m, mut k_cpa) = (f64::INFINITY, 0);
+    for (k, (t, x)) in dense.iter().enumerate() {
+        let d = (position(x) - target.position_at(*t)).norm();
+        if d < cpa_m {
+            (cpa_m, k_cpa) = (d, k);
+        }
+    }
+    (cpa_m, k_cpa)
+}
+
+/// The first sample from the onset at which the range is down to the give-way vessel's early range:
+/// the end of a stand-on vessel's hold.
+fn hold_end(dense: &[(f64, Vector4<f64>)], target: &Target, tl: &Timeline, params: &CheckerParams) -> usize {
+    let needed = params.early_range_m(tl.safe_radius_m, tl.onset_range_m, closest(dense, target).0);
+    (tl.on..dense.len())
+        .find(|&k| (position(&dense[k].1) - target.position_at(dense[k].0)).norm() <= needed)
+        .unwrap_or(dense.len())
+}
+
 fn course_of(v: Vector2<f64>) -> f64 {
     bearing_deg(Vector2::zeros(), v)
 }
@@ -307,6 +340,7 @@ fn judge(
     target: &Target,
     tl: &Timeline,
     giving_way: &[&Timeline],
+    others_hold_end: Option<usize>,
     reference: (f64, f64),
     params: &CheckerParams,
 ) -> Verdict {
@@ -317,13 +351,7 @@ fn judge(
     let range_at = |k: usize| (position(&dense[k].1) - target.position_at(dense[k].0)).norm();
 
     // time-aligned closest approach over the whole run
-    let (mut cpa_m, mut k_cpa) = (f64::INFINITY, 0);
-    for k in 0..dense.len() {
-        let d = range_at(k);
-        if d < cpa_m {
-            (cpa_m, k_cpa) = (d, k);
-        }
-    }
+    let (cpa_m, k_cpa) = closest(dense, target);
     let (tcpa_s, x_cpa) = dense.get(k_cpa).map_or((0.0, start), |d| (d.0, d.1));
     let own_course_cpa = if velocity(&x_cpa).norm() > 1e-6 { course_of(velocity(&x_cpa)) } else { course0 };
     let rel = relative_deg(bearing_deg(position(&x_cpa), target.position_at(tcpa_s)), own_course_cpa);
@@ -379,9 +407,10 @@ fn judge(
     let (mut starboard, mut port, mut port_near, mut speed_change, mut action_range) =
         (0.0f64, 0.0f64, 0.0f64, 0.0f64, None);
     let (mut hold_course, mut hold_speed) = (0.0f64, 0.0f64);
-    // the hold is excused in a run where we give way to another target before it ends: our course
-    // is then that manoeuvre's and the return from it
-    let hold_end = (from..dense.len()).find(|&k| range_at(k) <= needed).unwrap_or(dense.len());
+    // the hold is excused in a run where we give way to another target before it ends (our course
+    // is then that manoeuvre's and the return from it), and ends where we may act for another
+    // target we stand on for
+    let hold_end = hold_end(dense, target, tl, params).min(others_hold_end.unwrap_or(usize::MAX));
     let excused = giving_way.iter().any(|o| o.on < hold_end);
     for (k, (t, x)) in dense.iter().enumerate().take(to + 1).skip(from) {
         let v = velocity(x).norm();
@@ -397,9 +426,10 @@ fn judge(
         let returning = (position(x) - p0).dot(&starboard_normal) > 0.25 * r;
         if !returning {
             port = port.max(-dc);
-            // on our port side as seen from the course held at the onset
+            // on our port side as seen from the course held at the onset, and not while giving
+            // way to another target (that turn is that encounter's)
             let bearing = relative_deg(bearing_deg(position(x), target.position_at(*t)), course_on);
-            if bearing > 180.0 {
+            if bearing > 180.0 && !giving_way.iter().any(|o| o.on <= k && k <= o.end) {
                 port_near = port_near.max(-dc);
             }
         }
@@ -407,7 +437,7 @@ fn judge(
         if action_range.is_none() && (dc.abs() >= params.action_onset_deg || ds >= 0.5 * params.min_speed_change_frac) {
             action_range = Some(range);
         }
-        if range > needed && !excused {
+        if k < hold_end && !excused {
             hold_course = hold_course.max(signed_deg(course, course_on).abs());
             if under_way {
                 hold_speed = hold_speed.max((v - speed_on).abs() / speed_on);

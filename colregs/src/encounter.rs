@@ -270,18 +270,28 @@ pub struct Tracked {
     pub since_s: f64,
     /// The range when the risk arose, metres.
     pub onset_range_m: f64,
+    /// For a stand-on encounter: we have given way to another target (since the tracker began),
+    /// so the course it would hold is that manoeuvre's (rule 17(a) is then moot, as in
+    /// [`crate::checker`]).
+    pub hold_excused: bool,
 }
 
 impl Tracked {
     /// No encounter.
     pub fn none() -> Tracked {
-        Tracked { encounter: Encounter::NoRisk, since_s: 0.0, onset_range_m: 0.0 }
+        Tracked { encounter: Encounter::NoRisk, since_s: 0.0, onset_range_m: 0.0, hold_excused: false }
+    }
+
+    /// A new encounter of class `encounter` arising at `since_s` at range `onset_range_m`.
+    pub fn new(encounter: Encounter, since_s: f64, onset_range_m: f64) -> Tracked {
+        Tracked { encounter, since_s, onset_range_m, hold_excused: false }
     }
 }
 
 /// Encounters that persist over time (module docs): each target, by an id such as its MMSI, keeps
 /// its encounter from when the risk arises until the target is past (TCPA ≤ 0); between encounters
 /// each look is classified with every boundary moved `hysteresis_deg` in favour of the last class.
+/// Once any target has been given way to, stand-on encounters are [`Tracked::hold_excused`].
 ///
 /// ```
 /// use colregs::encounter::{ClassifierParams, Encounter, EncounterTracker, OwnShip};
@@ -303,6 +313,7 @@ impl Tracked {
 #[derive(Debug, Clone, Default)]
 pub struct EncounterTracker {
     previous: std::collections::HashMap<u64, (Tracked, Encounter)>,
+    gave_way: bool,
 }
 
 impl EncounterTracker {
@@ -326,16 +337,20 @@ impl EncounterTracker {
             Some((tracked, last)) => (Some(*tracked), Some(*last)),
             None => (None, None),
         };
-        if let Some(h) = held.filter(|h| h.encounter != Encounter::NoRisk && g.tcpa_s > 0.0) {
-            return h;
-        }
-        let e = classify_biased(&g, safe_radius_m, params, last);
-        let tracked = if e == Encounter::NoRisk {
-            Tracked::none()
-        } else {
-            Tracked { encounter: e, since_s: t_s, onset_range_m: g.range_m }
+        let tracked = match held.filter(|h| h.encounter != Encounter::NoRisk && g.tcpa_s > 0.0) {
+            Some(h) => h,
+            None => match classify_biased(&g, safe_radius_m, params, last) {
+                Encounter::NoRisk => Tracked::none(),
+                e => Tracked::new(e, t_s, g.range_m),
+            },
         };
-        self.previous.insert(id, (tracked, e));
+        // once we have given way to a target, every stand-on encounter is excused from holding on
+        self.gave_way |= tracked.encounter.gives_way();
+        let mut tracked = tracked;
+        if tracked.encounter != Encounter::NoRisk && !tracked.encounter.gives_way() {
+            tracked.hold_excused |= self.gave_way;
+        }
+        self.previous.insert(id, (tracked, tracked.encounter));
         tracked
     }
 

@@ -211,10 +211,11 @@ impl ColregPlanner {
         OwnShip { position: position(&problem.start), velocity }
     }
 
-    /// The encounter of each target at the start (arising now, at the present range).
+    /// The encounter of each target at the start (arising now, at the present range; a stand-on
+    /// encounter is excused from holding on when we give way to another target).
     pub fn classify(&self, problem: &Problem) -> Vec<Tracked> {
         let own = self.own_at_start(problem);
-        problem
+        let mut tracked: Vec<Tracked> = problem
             .targets
             .iter()
             .map(|t| {
@@ -222,10 +223,15 @@ impl ColregPlanner {
                 let g = Geometry::new(&own, t);
                 match classify_biased(&g, r, &self.colregs.checker.classifier, None) {
                     Encounter::NoRisk => Tracked::none(),
-                    encounter => Tracked { encounter, since_s: 0.0, onset_range_m: g.range_m },
+                    encounter => Tracked::new(encounter, 0.0, g.range_m),
                 }
             })
-            .collect()
+            .collect();
+        let giving_way = tracked.iter().any(|t| t.encounter.gives_way());
+        for t in tracked.iter_mut().filter(|t| t.encounter != Encounter::NoRisk && !t.encounter.gives_way()) {
+            t.hold_excused = giving_way;
+        }
+        tracked
     }
 
     /// Plans `k` seeds and keeps the best (module docs).
@@ -326,24 +332,45 @@ impl ColregPlanner {
                 // standing on, hold until it does (unless giving way to another target)
                 let total = self.settings.total_time_s;
                 let (a, route) = (position(&problem.start), position(&problem.goal) - position(&problem.start));
-                let range_now = (target.position - a).norm();
-                let onset = if tracked[k].onset_range_m > 0.0 { tracked[k].onset_range_m } else { range_now };
-                let early = self.colregs.checker.early_range_m(r, onset, r);
-                let until = |limit: f64| {
+                // when the straight line first comes within `limit` of target `j` (before `t_meet`)
+                let until = |j: usize, limit: f64| {
+                    let tg = &problem.targets[j];
                     (0..=200)
-                        .map(|j| t_meet * j as f64 / 200.0)
-                        .take_while(|&t| (a + route * (t / total) - target.position_at(t)).norm() >= limit)
+                        .map(|i| t_meet * i as f64 / 200.0)
+                        .take_while(|&t| (a + route * (t / total) - tg.position_at(t)).norm() >= limit)
                         .last()
                         .unwrap_or(0.0)
                 };
+                let early = |j: usize| {
+                    let tg = &problem.targets[j];
+                    let r = self.settings.dynamic.safe_radius(tg);
+                    let onset = if tracked[j].onset_range_m > 0.0 {
+                        tracked[j].onset_range_m
+                    } else {
+                        (tg.position - a).norm()
+                    };
+                    self.colregs.checker.early_range_m(r, onset, r)
+                };
                 // (the urgent target is one we stand on for only when we give way to none)
                 let (earliest, latest) = if duties[k] == Duty::StandOn {
-                    let hold = until(early);
+                    // hold only a course that is the route's, and not after giving way to another
+                    // target: the course is then that manoeuvre's (the checker excuses it too);
+                    // with several targets to stand on for, until the first may be acted for
+                    let v0 = Vector2::new(problem.start[2], problem.start[3]);
+                    let on_route = v0.norm() > 0.1
+                        && route.norm() > 0.0
+                        && v0.angle(&route).to_degrees() <= self.colregs.checker.hold_course_deg;
+                    let hold = (0..problem.targets.len())
+                        .filter(|&j| duties[j] == Duty::StandOn && !tracked[j].hold_excused)
+                        .map(|j| until(j, early(j)))
+                        .reduce(f64::min)
+                        .filter(|_| on_route)
+                        .unwrap_or(0.0);
                     hold_until = (hold > 0.0).then_some(hold);
                     (hold, t_meet)
                 } else {
                     // a margin for the smooth turn to reach the checker's onset angle
-                    (0.0, until(1.15 * early + r))
+                    (0.0, until(k, 1.15 * early(k) + r))
                 };
                 let via =
                     legs(problem, total, t_meet, (earliest, latest), psi, offset, astern.then_some((target, 2.0 * r)));

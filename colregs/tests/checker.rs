@@ -160,3 +160,17 @@ fn an_empty_or_single_point_trajectory_is_judged_without_a_panic() {
     let one = judge(&track(Vector2::zeros(), &[]), &[t]);
     assert!(one.verdicts[0].cpa_m > 100.0, "{one:?}");
 }
+
+#[test]
+fn a_port_turn_while_giving_way_to_another_target_is_that_encounters() {
+    // a crossing target from port far off (stand on), and a head-on one we give way to by a turn
+    // to port (wrong for the head-on, but not a rule 17(c) breach for the other)
+    let head_on = target(Vector2::new(0.0, 300.0), 50.0, 180.0, 3.0);
+    let from_port = target(Vector2::new(0.0, 450.0), 150.0, 90.0, 3.0);
+    let r = judge(
+        &track(Vector2::zeros(), &[(1.0, 0.0, 3.0), (40.0, 320.0, 3.0), (160.0, 0.0, 3.0)]),
+        &[head_on, from_port],
+    );
+    assert!(failed(&r, "head-on: altered"), "{r:?}");
+    assert!(!r.verdicts[1].failures.iter().any(|f| f.contains("17(c)")), "{r:?}");
+}

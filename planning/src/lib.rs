@@ -41,6 +41,7 @@
 #![warn(missing_docs)]
 
 pub mod dynamic;
+pub mod homotopy;
 pub mod interval;
 pub mod limits;
 pub mod map;

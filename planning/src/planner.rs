@@ -47,6 +47,9 @@ pub struct PlannerSettings {
     /// ([`KinematicLimitFactor`](crate::vessel::KinematicLimitFactor)); `None`: a point that can
     /// do anything (the paper, gpmp2).
     pub vessel: Option<crate::vessel::VesselLimits>,
+    /// Plan without a warm start from a homotopy set of initial guesses as well as the planner's
+    /// own, and keep the best ([`crate::homotopy`]); `false`: the paper's single initial guess.
+    pub multi_start: bool,
 }
 
 impl Default for PlannerSettings {
@@ -69,6 +72,7 @@ impl Default for PlannerSettings {
                 ..Default::default()
             },
             vessel: None,
+            multi_start: true,
         }
     }
 }
@@ -536,9 +540,14 @@ impl Planner {
         init
     }
 
-    /// Plans from `problem.start` to `problem.goal`, from [`initial_guess`](Planner::initial_guess) or from `warm_start`
-    /// (support states of an earlier plan with the same number of intervals).
+    /// Plans from `problem.start` to `problem.goal`, from `warm_start` (support states of an earlier
+    /// plan with the same number of intervals), else with `multi_start` and targets from every
+    /// start of [`plan_multi_start`](Planner::plan_multi_start), else from
+    /// [`initial_guess`](Planner::initial_guess).
     pub fn plan(&mut self, problem: &Problem, warm_start: Option<&[Vector4<f64>]>) -> Result<Plan, Error> {
+        if warm_start.is_none() && self.settings.multi_start && !problem.targets.is_empty() {
+            return Ok(self.plan_multi_start(problem)?.plan);
+        }
         self.plan_with_factors(problem, warm_start, Vec::new())
     }
 

@@ -211,6 +211,7 @@ struct PlannerSpec {
     lm_relative_error_tol: Option<f64>,
     lm_max_iterations: Option<usize>,
     dynamic_sigma: Option<f64>,
+    multi_start: Option<bool>,
 }
 
 /// A loaded, validated scenario: the map, its SDF, the problem and the planner settings.
@@ -351,6 +352,7 @@ impl Scenario {
         settings.lm.relative_error_tol = p.lm_relative_error_tol.unwrap_or(settings.lm.relative_error_tol);
         settings.lm.max_iterations = p.lm_max_iterations.unwrap_or(settings.lm.max_iterations);
         settings.dynamic_sigma = p.dynamic_sigma.unwrap_or(settings.dynamic_sigma);
+        settings.multi_start = p.multi_start.unwrap_or(settings.multi_start);
         let dm = &f.dynamic_model;
         let d = &mut settings.dynamic;
         d.zeta = dm.zeta.unwrap_or(d.zeta);

@@ -180,7 +180,7 @@ pub fn random_encounter(seed: u64, base: &PlannerSettings) -> (String, Problem, 
 /// true collision course (it passes within 3 m of where the own ship is at a random time in the
 /// middle half of the run, so from any relative bearing), and starting at least 1.2 `R` away (from
 /// just outside its safe radius to far off). The map is open water holding every track for twice
-/// the run. The same seed gives the same encounter.
+/// the run. The same seed gives the same encounter. 40 intervals of 3.75 s.
 ///
 /// ```
 /// let base = planning::planner::PlannerSettings::default();
@@ -190,8 +190,34 @@ pub fn random_encounter(seed: u64, base: &PlannerSettings) -> (String, Problem, 
 /// assert!((1..=3).contains(&p.targets.len()));
 /// ```
 pub fn under_way_encounter(seed: u64, cruise_mps: f64, base: &PlannerSettings) -> (String, Problem, PlannerSettings) {
-    let mut rng = SplitMix64::new(seed ^ 0x0005_eed0_fa11);
-    let total = 150.0;
+    let (problem, settings) = random_under_way(seed ^ 0x0005_eed0_fa11, cruise_mps, 150.0, 40, base);
+    (format!("under-way-{seed}"), problem, settings)
+}
+
+/// The long-route kind of [`under_way_encounter`]: the same distribution of targets over a run of
+/// 400 s (4 km at 10 m/s, the speed the field flies the Imazu cases at), 80 intervals of 5 s;
+/// targets meet the own ship 100–300 s in, so the fast ones start kilometres away.
+///
+/// ```
+/// let base = planning::planner::PlannerSettings::default();
+/// let (name, p, s) = planning::suite::long_route_encounter(7, 10.0, &base);
+/// assert_eq!(name, "long-route-7");
+/// assert!((s.total_time_s - 400.0).abs() < 1e-9 && s.intervals == 80);
+/// assert!((p.goal - p.start).fixed_rows::<2>(0).norm() > 3999.0);
+/// ```
+pub fn long_route_encounter(seed: u64, cruise_mps: f64, base: &PlannerSettings) -> (String, Problem, PlannerSettings) {
+    let (problem, settings) = random_under_way(seed ^ 0x0010_9a55_a9e5, cruise_mps, 400.0, 80, base);
+    (format!("long-route-{seed}"), problem, settings)
+}
+
+fn random_under_way(
+    seed: u64,
+    cruise_mps: f64,
+    total: f64,
+    intervals: usize,
+    base: &PlannerSettings,
+) -> (Problem, PlannerSettings) {
+    let mut rng = SplitMix64::new(seed);
     let heading = rng.uniform(0.0, std::f64::consts::TAU);
     let dir = Vector2::new(heading.sin(), heading.cos());
     let length = cruise_mps * total;
@@ -240,11 +266,11 @@ pub fn under_way_encounter(seed: u64, cruise_mps: f64, base: &PlannerSettings) -
     };
     let settings = PlannerSettings {
         total_time_s: total,
-        intervals: 40,
+        intervals,
         interpolation_points: 4,
         safety_distance_m: 1.0,
         obstacle_sigma: 0.1,
         ..base.clone()
     };
-    (format!("under-way-{seed}"), problem, settings)
+    (problem, settings)
 }

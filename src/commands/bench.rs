@@ -4,12 +4,34 @@
 use std::path::PathBuf;
 
 use super::{Output, progress};
-use crate::ModelKind;
+use crate::{ModelKind, RandomKind};
 
-/// Runs `dgpmp2 bench` open loop: a folder of scenarios or a seeded random suite.
-pub fn run_open_loop(suite: Option<&PathBuf>, random: Option<usize>, seed: u64, json: bool) -> Result<Output, String> {
+/// Random case `k` of a suite: its name, problem and settings, the own ship cruising at
+/// `cruise_mps` (the under-way kinds; the long kind at most 10 m/s).
+pub fn random_case(
+    kind: RandomKind,
+    seed: u64,
+    k: usize,
+    cruise_mps: f64,
+) -> (String, planning::planner::Problem, planning::planner::PlannerSettings) {
+    let base = planning::planner::PlannerSettings::default();
+    let case = seed.wrapping_mul(1_000_003).wrapping_add(k as u64);
+    match kind {
+        RandomKind::UnderWay => planning::suite::under_way_encounter(case, cruise_mps, &base),
+        RandomKind::Long => planning::suite::long_route_encounter(case, cruise_mps.min(10.0), &base),
+        RandomKind::Rest => planning::suite::random_encounter(case, &base),
+    }
+}
+
+/// Runs `dgpmp2 bench` open loop: a folder of scenarios or a seeded random suite (`random`: how
+/// many, the seed, the kind); `single_start`: D-GPMP2 without the homotopy starts (the paper's).
+pub fn run_open_loop(
+    suite: Option<&PathBuf>,
+    random: Option<(usize, u64, RandomKind)>,
+    single_start: bool,
+    json: bool,
+) -> Result<Output, String> {
     use colregs::suite::{Row, run_all};
-    use planning::suite::random_encounter;
     let mut out = String::new();
     let col = colregs::planner::ColregSettings::default();
     let mut rows: Vec<Row> = Vec::new();
@@ -23,20 +45,22 @@ pub fn run_open_loop(suite: Option<&PathBuf>, random: Option<usize>, seed: u64, 
             let bar = progress(files.len(), "scenarios");
             for f in &files {
                 bar.set_message(f.display().to_string());
-                let s = planning::scenario::Scenario::load(f).map_err(|e| e.to_string())?;
+                let mut s = planning::scenario::Scenario::load(f).map_err(|e| e.to_string())?;
+                s.settings.multi_start &= !single_start;
                 let r = run_all(&s.name, &s.problem, &s.settings, s.grid.cell(), &col);
                 rows.extend(r.map_err(|e| format!("{}: {e}", f.display()))?);
                 bar.inc(1);
             }
             bar.finish_and_clear();
         }
-        (None, Some(n)) => {
-            let base = planning::planner::PlannerSettings::default();
+        (None, Some((n, seed, kind))) => {
             let bar = progress(n, "random encounters");
             for k in 0..n {
-                let (name, problem, settings) =
-                    random_encounter(seed.wrapping_mul(1_000_003).wrapping_add(k as u64), &base);
-                rows.extend(run_all(&name, &problem, &settings, 1.0, &col).map_err(|e| format!("{name}: {e}"))?);
+                let cruise = if kind == RandomKind::Long { 10.0 } else { 3.0 };
+                let (name, problem, mut settings) = random_case(kind, seed, k, cruise);
+                settings.multi_start = !single_start;
+                let cell = problem.sdf.cell();
+                rows.extend(run_all(&name, &problem, &settings, cell, &col).map_err(|e| format!("{name}: {e}"))?);
                 bar.inc(1);
             }
             bar.finish_and_clear();
@@ -56,6 +80,7 @@ pub fn run_open_loop(suite: Option<&PathBuf>, random: Option<usize>, seed: u64, 
                     "pass_sides": row.report.verdicts.iter().map(|v| v.pass_side.name()).collect::<Vec<_>>(),
                     "crossed_ahead": row.report.verdicts.iter().map(|v| v.crossed_ahead).collect::<Vec<_>>(),
                     "min_cpa_over_r": row.min_cpa_over_r(),
+                    "failures": row.report.verdicts.iter().flat_map(|v| v.failures.clone()).collect::<Vec<_>>(),
                 })
             })
             .collect();
@@ -122,8 +147,15 @@ pub fn run_open_loop(suite: Option<&PathBuf>, random: Option<usize>, seed: u64, 
 pub enum Cases<'a> {
     /// Every scenario file of the folder.
     Folder(&'a PathBuf),
-    /// `n` encounters made by `planning::suite::under_way_encounter` from `seed`.
-    Random { n: usize, seed: u64 },
+    /// `n` encounters of a kind (`planning::suite`) from `seed`.
+    Random {
+        /// How many.
+        n: usize,
+        /// The suite's seed.
+        seed: u64,
+        /// Which suite.
+        kind: RandomKind,
+    },
 }
 
 /// Runs `dgpmp2 bench --closed-loop` on a folder of scenarios or a random suite.
@@ -132,6 +164,7 @@ pub fn run_closed_loop(
     model: ModelKind,
     replan_hz: f64,
     horizon: super::Horizon,
+    single_start: bool,
     json: bool,
 ) -> Result<Output, String> {
     let own = model.own_model();
@@ -142,6 +175,7 @@ pub fn run_closed_loop(
                    settings: &mut planning::planner::PlannerSettings,
                    horizon: super::Horizon| {
         horizon.apply(settings)?;
+        settings.multi_start &= !single_start;
         let flight =
             sim::bench::Flight { model: own, replan_hz, horizon_s: horizon.horizon_s, max_time_s: horizon.max_time_s };
         rows.extend(sim::bench::closed_loop(name, problem, settings, flight).map_err(|e| format!("{name}: {e}"))?);
@@ -168,15 +202,17 @@ pub fn run_closed_loop(
             }
             bar
         }
-        Cases::Random { n, seed } => {
+        Cases::Random { kind: RandomKind::Rest, .. } => {
+            return Err("--kind rest starts and ends at rest: open loop only (under-way or long in closed loop)".into());
+        }
+        Cases::Random { n, seed, kind } => {
             // the hull's cruise speed (the perfect tracker: 3 m/s)
             let start = sim::vessel::ShipState::new(Default::default(), Default::default());
-            let cruise = own.hull(start).map_or(3.0, |h| sim::vessel::CRUISE_FRACTION * h.limits().max_speed_mps);
-            let base = planning::planner::PlannerSettings::default();
+            let perfect = if kind == RandomKind::Long { 10.0 } else { 3.0 };
+            let cruise = own.hull(start).map_or(perfect, |h| sim::vessel::CRUISE_FRACTION * h.limits().max_speed_mps);
             let bar = progress(n, "random encounters in closed loop");
             for k in 0..n {
-                let case = seed.wrapping_mul(1_000_003).wrapping_add(k as u64);
-                let (name, problem, mut settings) = planning::suite::under_way_encounter(case, cruise, &base);
+                let (name, problem, mut settings) = random_case(kind, seed, k, cruise);
                 fly(&name, &problem, &mut settings, horizon)?;
                 bar.inc(1);
             }

@@ -1,0 +1,216 @@
+//! Multi-start D-GPMP2: initial guesses that pass each side of every target within reach (a
+//! homotopy set), planned in parallel, the best kept. Beyond the paper, whose D-GPMP2 starts from
+//! one initial guess: the optimiser only descends, so from one start it settles in the local
+//! minimum of that start's homotopy class — often beside the target, barely deviating — and a
+//! better class is never seen. The cost is the paper's; only the starts differ.
+//!
+//! A target is *within reach* when the straight line (where the prediction mode puts the target:
+//! moving, or frozen) comes within `REACH_FACTOR · R` of it; the [`MAX_TARGETS`] nearest count. For
+//! each of the `2^m` choices of side, the straight line is displaced near each target's closest
+//! approach, at time `t_j`, perpendicular to the relative velocity `v_own − v_target` (so a
+//! head-on target is passed to port or starboard, a crossing one ahead or astern) until it passes
+//! `SIDE_FACTOR · R` on the chosen side, by a Gaussian bump in time of width
+//! `w = 2 A / |v_own|` for a displacement `A` (a lateral speed of at most 0.3 `|v_own|`), the
+//! velocities by its derivative.
+//!
+//! The planner's own guess ([`Planner::initial_guess`], bent to starboard) is planned first, and
+//! kept when it passes every target beyond R and stays off land: the paper's answer wherever the
+//! paper's answer is safe (its tables keep their numbers, and a clean first plan costs no more
+//! time). Otherwise the homotopy set is planned and the plan kept has the fewest violations (targets
+//! passed inside R, land touched), then the least final error.
+
+use nalgebra::{Vector2, Vector4};
+
+use crate::Error;
+use crate::dynamic::{Prediction, Target};
+use crate::planner::{Plan, Planner, Problem, closest_approach, position};
+
+/// A target is within reach when the straight line comes within this many safe radii of it.
+pub const REACH_FACTOR: f64 = 3.0;
+/// The guesses pass this many safe radii on the chosen side.
+pub const SIDE_FACTOR: f64 = 2.5;
+/// At most this many targets (the nearest to the straight line) get both sides: `2^3` starts.
+pub const MAX_TARGETS: usize = 3;
+
+/// An initial guess and the side it passes each target within reach on (see [`Start::sides`]).
+pub type Guess = (Vec<(usize, i8)>, Vec<Vector4<f64>>);
+
+/// One start of a multi-start plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Start {
+    /// Per target within reach (by index into the problem's targets), the side the guess passes it
+    /// on, relative to our motion relative to it: `1` we pass to starboard of it (it is on our port
+    /// side), `−1` to port; empty for the planner's own guess.
+    pub sides: Vec<(usize, i8)>,
+    /// Targets the plan passes inside their safe radius.
+    pub inside_r: usize,
+    /// Whether the plan touches land.
+    pub on_land: bool,
+    /// LM's final error.
+    pub final_error: f64,
+}
+
+/// The plan kept and every start.
+#[derive(Debug, Clone)]
+pub struct MultiStart {
+    /// The plan kept.
+    pub plan: Plan,
+    /// Every start, the planner's own guess first; `chosen` indexes it.
+    pub starts: Vec<Start>,
+    /// The start kept.
+    pub chosen: usize,
+}
+
+/// The straight line's time-aligned closest approach to `target` as the planner sees it.
+fn seen(planner: &Planner, target: &Target) -> Target {
+    match planner.settings().dynamic.prediction {
+        Prediction::Frozen => Target { speed_mps: 0.0, ..*target },
+        Prediction::ConstantVelocity { .. } => *target,
+    }
+}
+
+impl Planner {
+    /// The homotopy set of initial guesses (module docs), each with the sides it takes; the
+    /// planner's own guess is not among them.
+    ///
+    /// ```
+    /// use std::sync::Arc;
+    /// use nalgebra::{Vector2, Vector4};
+    /// use planning::dynamic::{Target, TargetSize};
+    /// use planning::map::OccupancyGrid;
+    /// use planning::planner::{Planner, PlannerSettings, Problem};
+    /// use planning::sdf::SignedDistanceField;
+    /// let grid = OccupancyGrid::from_shapes(Vector2::zeros(), 1.0, 100, 100, &[])?;
+    /// let head_on = Target { position: Vector2::new(50.0, 90.0), speed_mps: 1.0, course_deg: 180.0,
+    ///                        size: TargetSize::LengthWidth { length: 4.0, width: 2.0 } };
+    /// let problem = Problem { sdf: Arc::new(SignedDistanceField::from_grid(&grid)), body: Default::default(),
+    ///     start: Vector4::new(50.0, 10.0, 0.0, 0.0), goal: Vector4::new(50.0, 90.0, 0.0, 0.0), targets: vec![head_on] };
+    /// let planner = Planner::new(PlannerSettings { total_time_s: 40.0, ..Default::default() })?;
+    /// let guesses = planner.homotopy_guesses(&problem);
+    /// assert_eq!(guesses.len(), 2); // pass it to port, pass it to starboard
+    /// let x_mid: Vec<f64> = guesses.iter().map(|g| g.1[g.1.len() / 2][0]).collect();
+    /// assert!(x_mid[0] > 55.0 && x_mid[1] < 45.0, "{x_mid:?}");
+    /// # Ok::<(), planning::Error>(())
+    /// ```
+    pub fn homotopy_guesses(&self, problem: &Problem) -> Vec<Guess> {
+        let s = self.settings();
+        let straight = self.straight_line(problem);
+        let times = self.support_times();
+        let total = s.total_time_s;
+        let (a, b) = (position(&problem.start), position(&problem.goal));
+        let v_own = (b - a) / total;
+        let samples: Vec<(f64, Vector4<f64>)> = (0..=400)
+            .map(|k| {
+                let t = total * k as f64 / 400.0;
+                let p = a + (b - a) * (k as f64 / 400.0);
+                (t, Vector4::new(p.x, p.y, v_own.x, v_own.y))
+            })
+            .collect();
+        let mut reach: Vec<(usize, f64, f64)> = problem
+            .targets
+            .iter()
+            .enumerate()
+            .filter_map(|(k, t)| {
+                let (d, at) = closest_approach(&samples, &seen(self, t));
+                (d < REACH_FACTOR * s.dynamic.safe_radius(t)).then_some((k, d, at))
+            })
+            .collect();
+        reach.sort_by(|x, y| x.1.total_cmp(&y.1));
+        reach.truncate(MAX_TARGETS);
+        if reach.is_empty() {
+            return vec![];
+        }
+        let n = straight.len() - 1;
+        (0..1usize << reach.len())
+            .map(|bits| {
+                let mut guess = straight.clone();
+                let mut sides = Vec::with_capacity(reach.len());
+                for (j, &(k, _, at)) in reach.iter().enumerate() {
+                    let side: i8 = if bits >> j & 1 == 0 { 1 } else { -1 };
+                    sides.push((k, side));
+                    let target = seen(self, &problem.targets[k]);
+                    let rel = v_own - target.velocity();
+                    // the starboard normal of the relative motion (the route's if there is none)
+                    let dir = if rel.norm() > 1e-6 { rel / rel.norm() } else { (b - a).normalize() };
+                    let normal = Vector2::new(dir.y, -dir.x);
+                    let offset = (a + v_own * at - target.position_at(at)).dot(&normal);
+                    let want = f64::from(side) * SIDE_FACTOR * s.dynamic.safe_radius(&target);
+                    let d = normal * (want - offset);
+                    let w = (2.0 * d.norm() / v_own.norm().max(1e-6)).max(total / n as f64);
+                    for (i, x) in guess.iter_mut().enumerate().take(n).skip(1) {
+                        let tau = times[i] - at;
+                        let bump = (-0.5 * tau * tau / (w * w)).exp();
+                        let slope = -tau / (w * w) * bump;
+                        *x += Vector4::new(d.x * bump, d.y * bump, d.x * slope, d.y * slope);
+                    }
+                }
+                (sides, guess)
+            })
+            .collect()
+    }
+
+    /// Plans from the planner's own guess; if that plan passes a target inside R or touches land,
+    /// also from every homotopy guess, in parallel, and keeps the plan with the fewest violations,
+    /// then the least final error (module docs).
+    pub fn plan_multi_start(&mut self, problem: &Problem) -> Result<MultiStart, Error> {
+        let own = self.plan_with_factors(problem, Some(&self.initial_guess(problem)), vec![])?;
+        let first = start_of(vec![], &own);
+        if violations(&first) == 0 {
+            return Ok(MultiStart { plan: own, starts: vec![first], chosen: 0 });
+        }
+        let guesses = self.homotopy_guesses(problem);
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, guesses.len().max(1));
+        // this planner takes every `threads`-th guess, a fresh planner per worker the rest
+        let mut results: Vec<Option<Result<Plan, Error>>> = (0..guesses.len()).map(|_| None).collect();
+        let settings = self.settings().clone();
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = (1..threads)
+                .map(|lane| {
+                    let (settings, guesses) = (settings.clone(), &guesses);
+                    scope.spawn(move || {
+                        let mut planner = Planner::new(settings)?;
+                        let mut out = vec![];
+                        for (k, g) in guesses.iter().enumerate().skip(lane).step_by(threads) {
+                            out.push((k, planner.plan_with_factors(problem, Some(&g.1), vec![])));
+                        }
+                        Ok::<_, Error>(out)
+                    })
+                })
+                .collect();
+            for (k, g) in guesses.iter().enumerate().step_by(threads) {
+                results[k] = Some(self.plan_with_factors(problem, Some(&g.1), vec![]));
+            }
+            for h in handles {
+                match h.join() {
+                    Ok(Ok(out)) => out.into_iter().for_each(|(k, r)| results[k] = Some(r)),
+                    Ok(Err(e)) => return Err(e),
+                    Err(_) => return Err(Error::invalid("planner", "a multi-start worker panicked")),
+                }
+            }
+            Ok(())
+        })?;
+        let (mut plans, mut starts) = (vec![own], vec![first]);
+        for ((sides, _), r) in guesses.into_iter().zip(results) {
+            let plan = r.unwrap_or_else(|| Err(Error::invalid("planner", "a start was not planned")))?;
+            starts.push(start_of(sides, &plan));
+            plans.push(plan);
+        }
+        let chosen = (0..starts.len())
+            .min_by(|&x, &y| {
+                let (a, b) = (&starts[x], &starts[y]);
+                violations(a).cmp(&violations(b)).then(a.final_error.total_cmp(&b.final_error))
+            })
+            .unwrap_or(0);
+        let plan = plans.swap_remove(chosen);
+        Ok(MultiStart { plan, starts, chosen })
+    }
+}
+
+fn start_of(sides: Vec<(usize, i8)>, plan: &Plan) -> Start {
+    let inside_r = plan.targets.iter().filter(|t| t.min_separation_m < t.safe_radius_m).count();
+    Start { sides, inside_r, on_land: plan.min_clearance_m < 0.0, final_error: plan.final_error }
+}
+
+fn violations(s: &Start) -> usize {
+    s.inside_r + usize::from(s.on_land)
+}

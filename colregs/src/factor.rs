@@ -12,9 +12,11 @@
 //!   `e = g(s, m) g(l, L) · h(m − σ l)`: while we are abeam of the target (|s| within about `m`) and
 //!   near it (|l| within about `L`), we must be at least `m` on side `σ`. Astern of it, ahead of
 //!   it, or far abeam, nothing is asked (the start of an overtaking is behind the target).
-//! - [`Rule::PassAstern`] (crossing, giving way: rule 15's "avoid crossing ahead"):
-//!   `e = g(l, m) g(s, L) · h(s + m)`: while we are on its track (|l| within about `m`) and near it,
-//!   we must be at least `m` astern.
+//! - [`Rule::PassAstern`] (crossing, giving way: rule 15's "avoid crossing ahead", at any range):
+//!   `e = g(l, m) g₋(s, L) · min(h(s + m), L)` with `g₋(s, L) = g(s, L)` astern of the target
+//!   (`s < 0`) and `1` ahead of it: while we are on its track (|l| within about `m`) we must be at
+//!   least `m` astern; ahead of it, however far, its track is a wall of height `L` (the cost no
+//!   longer grows with the distance ahead, so its gradient there only pushes off the track).
 //!
 //! Gradient in `p` (the velocity part of the state has none):
 //! `∂e/∂p = −w h (s/a_s² u + l/a_l² n) + w h' ∂a/∂p` with the window `w`, its widths `a_s`, `a_l`,
@@ -87,11 +89,17 @@ impl Residual1<1, 4> for ColregResidual {
             Rule::PassOnSide { side } => (m, wl, m - side * l, -side * n),
             Rule::PassAstern => (wl, m, s + m, u),
         };
-        let w = (-0.5 * (s * s / (a_s * a_s) + l * l / (a_l * a_l))).exp();
-        let h = arg.max(0.0);
+        // PassAstern: no window along the track ahead of the target, and a capped hinge
+        let (ahead_unbounded, cap) = match self.rule {
+            Rule::PassOnSide { .. } => (false, f64::INFINITY),
+            Rule::PassAstern => (true, wl),
+        };
+        let s_w = if ahead_unbounded && s >= 0.0 { 0.0 } else { s };
+        let w = (-0.5 * (s_w * s_w / (a_s * a_s) + l * l / (a_l * a_l))).exp();
+        let h = arg.clamp(0.0, cap);
         if let Some(j) = j {
-            let dh = if arg > 0.0 { 1.0 } else { 0.0 };
-            let g = (u * (s / (a_s * a_s)) + n * (l / (a_l * a_l))) * (-w * h) + arg_grad * (w * dh);
+            let dh = if arg > 0.0 && arg < cap { 1.0 } else { 0.0 };
+            let g = (u * (s_w / (a_s * a_s)) + n * (l / (a_l * a_l))) * (-w * h) + arg_grad * (w * dh);
             *j = SMatrix::<f64, 1, 4>::new(g.x, g.y, 0.0, 0.0);
         }
         Vector1::new(w * h)

@@ -362,7 +362,8 @@ impl ColregPlanner {
                         && v0.angle(&route).to_degrees() <= self.colregs.checker.hold_course_deg;
                     let hold = (0..problem.targets.len())
                         .filter(|&j| duties[j] == Duty::StandOn && !tracked[j].hold_excused)
-                        .map(|j| until(j, early(j)))
+                        // a margin: the smoothed turn begins a little before the seed's corner
+                        .map(|j| until(j, 0.85 * early(j)))
                         .reduce(f64::min)
                         .filter(|_| on_route)
                         .unwrap_or(0.0);

@@ -279,7 +279,7 @@ pub struct Tracked {
 impl Tracked {
     /// No encounter.
     pub fn none() -> Tracked {
-        Tracked { encounter: Encounter::NoRisk, since_s: 0.0, onset_range_m: 0.0, hold_excused: false }
+        Tracked::new(Encounter::NoRisk, 0.0, 0.0)
     }
 
     /// A new encounter of class `encounter` arising at `since_s` at range `onset_range_m`.

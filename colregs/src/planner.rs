@@ -315,7 +315,15 @@ impl ColregPlanner {
             Some(k) => {
                 let psi = match duties[k] {
                     Duty::EitherSide => {
-                        let side = if rng.next_u64() & 1 == 0 { 1.0 } else { -1.0 };
+                        // either side (rule 13), but not towards another vessel in an encounter
+                        // on our port side
+                        let port_side_busy = (0..problem.targets.len()).any(|j| {
+                            j != k
+                                && duties[j] != Duty::None
+                                && Geometry::new(own, &problem.targets[j]).target_relative_bearing_deg > 180.0
+                        });
+                        let draw = rng.next_u64() & 1 == 0;
+                        let side = if draw || port_side_busy { 1.0 } else { -1.0 };
                         side * rng.uniform(lo, hi)
                     }
                     _ => rng.uniform(lo, hi),

@@ -88,3 +88,24 @@ fn the_closed_loop_bench_flies_four_planners() {
         }
     }
 }
+
+#[test]
+fn the_random_kinds_and_the_single_start() {
+    let names = |rows: &[serde_json::Value]| -> Vec<String> {
+        rows.iter().map(|r| r["scenario"].as_str().unwrap().to_string()).collect()
+    };
+    let long = json(&["bench", "--random", "2", "--kind", "long", "--json"]);
+    assert!(names(&long).iter().all(|n| n.starts_with("long-route-")), "{:?}", names(&long));
+    let rest = json(&["bench", "--random", "2", "--kind", "rest", "--json"]);
+    assert!(names(&rest).iter().all(|n| n.starts_with("random-")));
+    let under_way = json(&["bench", "--random", "2", "--json"]);
+    assert!(names(&under_way).iter().all(|n| n.starts_with("under-way-")));
+    // the paper's single start answers too, and every row has the checker's failures
+    let single = json(&["bench", "--random", "2", "--single-start", "--json"]);
+    assert_eq!(names(&single), names(&under_way));
+    assert!(single.iter().all(|r| r["failures"].is_array()));
+    // the rest kind starts from rest: not a closed-loop suite
+    let out = run(&["bench", "--random", "2", "--kind", "rest", "--closed-loop"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("open loop only"));
+}

@@ -2,7 +2,8 @@
 //!
 //! Maps ([`map`]), signed distance fields ([`sdf`]), the hull and the static-obstacle factor
 //! ([`obstacle`]), the paper's dynamic-obstacle model and factor ([`dynamic`]), both stacked per GP
-//! interval ([`interval`]), the D-GPMP2 planner ([`planner`]), scenario files (`scenario`, feature
+//! interval ([`interval`]), the D-GPMP2 planner ([`planner`]) with its multi-start ([`homotopy`]),
+//! scenario files (`scenario`, feature
 //! `scenario`), benchmark suites ([`suite`]) and plots (`plot`, feature `plot`) for surface vessels.
 //! Frame: x east, y north, metres, seconds; states `[x, y, vx, vy]`.
 //!

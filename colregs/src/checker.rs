@@ -234,8 +234,9 @@ pub fn check(
                 .filter(|(j, tl)| *j != k && tl.encounter.gives_way())
                 .map(|(_, tl)| tl)
                 .collect();
-            let others_hold_end = hold_ends.iter().enumerate().filter(|(j, _)| *j != k).filter_map(|(_, e)| *e).min();
-            judge(dense, t, &timelines[k], &giving_way, others_hold_end, reference, params)
+            // a stand-on hold ends at its own end or where another stand-on target's hold ends
+            let hold_end = hold_ends.iter().filter_map(|e| *e).min();
+            judge(dense, t, &timelines[k], &giving_way, hold_end, reference, params)
         })
         .collect();
     let score =
@@ -340,7 +341,7 @@ fn judge(
     target: &Target,
     tl: &Timeline,
     giving_way: &[&Timeline],
-    others_hold_end: Option<usize>,
+    hold_end: Option<usize>,
     reference: (f64, f64),
     params: &CheckerParams,
 ) -> Verdict {
@@ -410,7 +411,7 @@ fn judge(
     // the hold is excused in a run where we give way to another target before it ends (our course
     // is then that manoeuvre's and the return from it), and ends where we may act for another
     // target we stand on for
-    let hold_end = hold_end(dense, target, tl, params).min(others_hold_end.unwrap_or(usize::MAX));
+    let hold_end = hold_end.unwrap_or(dense.len());
     let excused = giving_way.iter().any(|o| o.on < hold_end);
     for (k, (t, x)) in dense.iter().enumerate().take(to + 1).skip(from) {
         let v = velocity(x).norm();

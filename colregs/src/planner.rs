@@ -202,13 +202,9 @@ impl ColregPlanner {
         Ok(ColregPlanner { settings, colregs })
     }
 
-    /// The own ship at the start: its velocity, or for a start from rest, the route at the plan's
-    /// mean speed.
+    /// The own ship at the start ([`own_at_start`]).
     pub fn own_at_start(&self, problem: &Problem) -> OwnShip {
-        let v = Vector2::new(problem.start[2], problem.start[3]);
-        let route = position(&problem.goal) - position(&problem.start);
-        let velocity = if v.norm() > 0.1 { v } else { route / self.settings.total_time_s };
-        OwnShip { position: position(&problem.start), velocity }
+        own_at_start(problem, self.settings.total_time_s)
     }
 
     /// The encounter of each target at the start (arising now, at the present range; a stand-on
@@ -478,6 +474,28 @@ impl ColregPlanner {
         }
         Ok(out)
     }
+}
+
+/// The own ship at the start of `problem` as the classifier sees it: its velocity, or for a start
+/// from rest, the route flown in `total_time_s`.
+///
+/// ```
+/// use std::sync::Arc;
+/// use nalgebra::{Vector2, Vector4};
+/// use planning::map::OccupancyGrid;
+/// use planning::planner::Problem;
+/// use planning::sdf::SignedDistanceField;
+/// let grid = OccupancyGrid::from_shapes(Vector2::zeros(), 1.0, 10, 10, &[])?;
+/// let p = Problem { sdf: Arc::new(SignedDistanceField::from_grid(&grid)), body: Default::default(),
+///     start: Vector4::new(0.0, 0.0, 0.0, 0.0), goal: Vector4::new(0.0, 9.0, 0.0, 0.0), targets: vec![] };
+/// assert_eq!(colregs::planner::own_at_start(&p, 3.0).velocity, Vector2::new(0.0, 3.0));
+/// # Ok::<(), planning::Error>(())
+/// ```
+pub fn own_at_start(problem: &Problem, total_time_s: f64) -> OwnShip {
+    let v = Vector2::new(problem.start[2], problem.start[3]);
+    let route = position(&problem.goal) - position(&problem.start);
+    let velocity = if v.norm() > 0.1 { v } else { route / total_time_s };
+    OwnShip { position: position(&problem.start), velocity }
 }
 
 /// The avoidance legs of the initial trajectory: the straight line's point at `t_meet` displaced

@@ -131,7 +131,14 @@ impl Planner {
                     let target = seen(self, &problem.targets[k]);
                     let rel = v_own - target.velocity();
                     // the starboard normal of the relative motion (the route's if there is none)
-                    let dir = if rel.norm() > 1e-6 { rel / rel.norm() } else { (b - a).normalize() };
+                    let route = b - a;
+                    let dir = if rel.norm() > 1e-6 {
+                        rel / rel.norm()
+                    } else if route.norm() > 1e-6 {
+                        route / route.norm()
+                    } else {
+                        Vector2::new(0.0, 1.0)
+                    };
                     let normal = Vector2::new(dir.y, -dir.x);
                     let offset = (a + v_own * at - target.position_at(at)).dot(&normal);
                     let want = f64::from(side) * SIDE_FACTOR * s.dynamic.safe_radius(&target);

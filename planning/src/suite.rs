@@ -184,14 +184,21 @@ pub fn random_encounter(seed: u64, base: &PlannerSettings) -> (String, Problem, 
 ///
 /// ```
 /// let base = planning::planner::PlannerSettings::default();
-/// let (name, p, s) = planning::suite::under_way_encounter(7, 1.95, &base);
+/// let (name, p, s) = planning::suite::under_way_encounter(7, 1.95, &base)?;
 /// assert_eq!(name, "under-way-7");
 /// assert!((p.start.fixed_rows::<2>(2).norm() - 1.95).abs() < 1e-12 && (s.total_time_s - 150.0).abs() < 1e-9);
 /// assert!((1..=3).contains(&p.targets.len()));
+/// // a cruise speed outside [0, 150] m/s is named
+/// assert!(planning::suite::under_way_encounter(7, f64::NAN, &base).unwrap_err().to_string().contains("cruise_mps"));
+/// # Ok::<(), planning::Error>(())
 /// ```
-pub fn under_way_encounter(seed: u64, cruise_mps: f64, base: &PlannerSettings) -> (String, Problem, PlannerSettings) {
-    let (problem, settings) = random_under_way(seed ^ 0x0005_eed0_fa11, cruise_mps, 150.0, 40, base);
-    (format!("under-way-{seed}"), problem, settings)
+pub fn under_way_encounter(
+    seed: u64,
+    cruise_mps: f64,
+    base: &PlannerSettings,
+) -> Result<(String, Problem, PlannerSettings), Error> {
+    let (problem, settings) = random_under_way(seed ^ 0x0005_eed0_fa11, cruise_mps, 150.0, 40, base)?;
+    Ok((format!("under-way-{seed}"), problem, settings))
 }
 
 /// The long-route kind of [`under_way_encounter`]: the same distribution of targets over a run of
@@ -200,14 +207,19 @@ pub fn under_way_encounter(seed: u64, cruise_mps: f64, base: &PlannerSettings) -
 ///
 /// ```
 /// let base = planning::planner::PlannerSettings::default();
-/// let (name, p, s) = planning::suite::long_route_encounter(7, 10.0, &base);
+/// let (name, p, s) = planning::suite::long_route_encounter(7, 10.0, &base)?;
 /// assert_eq!(name, "long-route-7");
 /// assert!((s.total_time_s - 400.0).abs() < 1e-9 && s.intervals == 80);
 /// assert!((p.goal - p.start).fixed_rows::<2>(0).norm() > 3999.0);
+/// # Ok::<(), planning::Error>(())
 /// ```
-pub fn long_route_encounter(seed: u64, cruise_mps: f64, base: &PlannerSettings) -> (String, Problem, PlannerSettings) {
-    let (problem, settings) = random_under_way(seed ^ 0x0010_9a55_a9e5, cruise_mps, 400.0, 80, base);
-    (format!("long-route-{seed}"), problem, settings)
+pub fn long_route_encounter(
+    seed: u64,
+    cruise_mps: f64,
+    base: &PlannerSettings,
+) -> Result<(String, Problem, PlannerSettings), Error> {
+    let (problem, settings) = random_under_way(seed ^ 0x0010_9a55_a9e5, cruise_mps, 400.0, 80, base)?;
+    Ok((format!("long-route-{seed}"), problem, settings))
 }
 
 fn random_under_way(
@@ -216,7 +228,9 @@ fn random_under_way(
     total: f64,
     intervals: usize,
     base: &PlannerSettings,
-) -> (Problem, PlannerSettings) {
+) -> Result<(Problem, PlannerSettings), Error> {
+    crate::limits::check("cruise_mps", cruise_mps, crate::limits::SPEED_MPS, "m/s")?;
+    base.validate()?;
     let mut rng = SplitMix64::new(seed);
     let heading = rng.uniform(0.0, std::f64::consts::TAU);
     let dir = Vector2::new(heading.sin(), heading.cos());
@@ -256,7 +270,8 @@ fn random_under_way(
     let span = (hi - lo).max();
     let cell = (span / 1000.0).max(1.0).ceil();
     let n = (span / cell).ceil() as usize + 1;
-    let grid = OccupancyGrid::from_shapes(lo, cell, n, n, &[]).expect("open water within the limits"); // ok: bounded above
+    // at most 150 m/s for 400 s and targets at 10 m/s: tens of kilometres at most, within the limits
+    let grid = OccupancyGrid::from_shapes(lo, cell, n, n, &[])?;
     let problem = Problem {
         sdf: Arc::new(SignedDistanceField::from_grid(&grid)),
         body: Default::default(),
@@ -272,5 +287,5 @@ fn random_under_way(
         obstacle_sigma: 0.1,
         ..base.clone()
     };
-    (problem, settings)
+    Ok((problem, settings))
 }

@@ -9,7 +9,7 @@ fn the_homotopy_starts_clear_what_the_single_start_does_not() {
     let (mut single, mut multi) = (0, 0);
     let n = 60;
     for k in 0..n {
-        let (name, problem, settings) = under_way_encounter(1_000_003 + k, 3.0, &PlannerSettings::default());
+        let (name, problem, settings) = under_way_encounter(1_000_003 + k, 3.0, &PlannerSettings::default()).unwrap();
         for (multi_start, count) in [(false, &mut single), (true, &mut multi)] {
             let s = PlannerSettings { multi_start, ..settings.clone() };
             let plan = Planner::new(s.clone()).unwrap().plan(&problem, None).unwrap();
@@ -26,7 +26,7 @@ fn a_clean_first_plan_is_the_papers() {
     // the planner's own start is kept when it passes every target beyond R: the same plan as
     // without multi-start
     for k in 0..20 {
-        let (_, problem, settings) = under_way_encounter(1_000_003 + k, 3.0, &PlannerSettings::default());
+        let (_, problem, settings) = under_way_encounter(1_000_003 + k, 3.0, &PlannerSettings::default()).unwrap();
         let single = Planner::new(PlannerSettings { multi_start: false, ..settings.clone() })
             .unwrap()
             .plan(&problem, None)

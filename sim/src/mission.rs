@@ -486,7 +486,7 @@ pub fn run(
                 PlannerKind::Colregs(c) => {
                     // an encounter holds from when the risk arises until the target is past,
                     // whatever a fresh look after our alteration says
-                    let own_now = colregs::planner::ColregPlanner::new(ps.clone(), c.clone())?.own_at_start(&p);
+                    let own_now = colregs::planner::own_at_start(&p, ps.total_time_s);
                     let tracked: Vec<_> = picture
                         .iter()
                         .map(|(k, tg)| {

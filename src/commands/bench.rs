@@ -13,14 +13,15 @@ pub fn random_case(
     seed: u64,
     k: usize,
     cruise_mps: f64,
-) -> (String, planning::planner::Problem, planning::planner::PlannerSettings) {
+) -> Result<(String, planning::planner::Problem, planning::planner::PlannerSettings), String> {
     let base = planning::planner::PlannerSettings::default();
     let case = seed.wrapping_mul(1_000_003).wrapping_add(k as u64);
     match kind {
         RandomKind::UnderWay => planning::suite::under_way_encounter(case, cruise_mps, &base),
         RandomKind::Long => planning::suite::long_route_encounter(case, cruise_mps.min(10.0), &base),
-        RandomKind::Rest => planning::suite::random_encounter(case, &base),
+        RandomKind::Rest => Ok(planning::suite::random_encounter(case, &base)),
     }
+    .map_err(|e| e.to_string())
 }
 
 /// Runs `dgpmp2 bench` open loop: a folder of scenarios or a seeded random suite (`random`: how
@@ -57,7 +58,7 @@ pub fn run_open_loop(
             let bar = progress(n, "random encounters");
             for k in 0..n {
                 let cruise = if kind == RandomKind::Long { 10.0 } else { 3.0 };
-                let (name, problem, mut settings) = random_case(kind, seed, k, cruise);
+                let (name, problem, mut settings) = random_case(kind, seed, k, cruise)?;
                 settings.multi_start = !single_start;
                 let cell = problem.sdf.cell();
                 rows.extend(run_all(&name, &problem, &settings, cell, &col).map_err(|e| format!("{name}: {e}"))?);
@@ -212,7 +213,7 @@ pub fn run_closed_loop(
             let cruise = own.hull(start).map_or(perfect, |h| sim::vessel::CRUISE_FRACTION * h.limits().max_speed_mps);
             let bar = progress(n, "random encounters in closed loop");
             for k in 0..n {
-                let (name, problem, mut settings) = random_case(kind, seed, k, cruise);
+                let (name, problem, mut settings) = random_case(kind, seed, k, cruise)?;
                 fly(&name, &problem, &mut settings, horizon)?;
                 bar.inc(1);
             }

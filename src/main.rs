@@ -65,6 +65,18 @@ enum Command {
         /// duration plus 30 s).
         #[arg(long)]
         max_time: Option<f64>,
+        /// Closed loop: fly only these planners (comma-separated: dgpmp2_frozen, dgpmp2,
+        /// dgpmp2_colregs, dwa; default all).
+        #[arg(long, value_delimiter = ',')]
+        planners: Vec<String>,
+        /// With --random: run only the cases with these numbers (the number in a case's name, as
+        /// `under-way-1000013`, to fly a failure again), instead of the first N.
+        #[arg(long, value_delimiter = ',')]
+        case: Vec<u64>,
+        /// With --random: write the cases as scenario files (NAME.toml) into this folder instead of
+        /// running them (to fly one with `dgpmp2 sim --plot`); the cruise speed is --model's.
+        #[arg(long)]
+        write_scenarios: Option<PathBuf>,
     },
     /// Plan a trajectory for a scenario file (TOML) and report it.
     Plan {
@@ -267,19 +279,30 @@ fn main() -> ExitCode {
             horizon_s,
             interval_s,
             max_time,
+            planners,
+            case,
+            write_scenarios,
         } => {
-            if *closed_loop {
+            if let Some(dir) = write_scenarios {
+                match random {
+                    Some(n) => commands::bench::write_scenarios(dir, *n as usize, *seed, case, *kind, *model),
+                    None => Err("--write-scenarios writes a random suite: give --random N".to_string()),
+                }
+            } else if *closed_loop {
                 let horizon =
                     commands::Horizon { horizon_s: *horizon_s, interval_s: *interval_s, max_time_s: *max_time };
                 let cases = match (suite, random) {
                     (Some(dir), None) => commands::bench::Cases::Folder(dir),
+                    (None, Some(_)) if !case.is_empty() => {
+                        commands::bench::Cases::Numbered { numbers: case, kind: *kind }
+                    }
                     (None, Some(n)) => commands::bench::Cases::Random { n: *n as usize, seed: *seed, kind: *kind },
                     _ => {
                         let _ = writeln!(std::io::stderr(), "error: give a scenario folder or --random N, not both");
                         return ExitCode::FAILURE;
                     }
                 };
-                commands::bench::run_closed_loop(cases, *model, *replan_hz, horizon, *single_start, *json)
+                commands::bench::run_closed_loop(cases, *model, *replan_hz, horizon, *single_start, planners, *json)
             } else {
                 let random = random.map(|n| (n as usize, *seed, *kind));
                 commands::bench::run_open_loop(suite.as_ref(), random, *single_start, *json)

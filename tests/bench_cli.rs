@@ -109,3 +109,38 @@ fn the_random_kinds_and_the_single_start() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("open loop only"));
 }
+
+#[test]
+fn a_failure_of_a_random_suite_can_be_flown_again_alone_and_written_as_a_scenario() {
+    // the case named under-way-1000003 is case 0 of seed 1
+    let rows = json(&[
+        "bench",
+        "--random",
+        "1",
+        "--case",
+        "1000003",
+        "--closed-loop",
+        "--planners",
+        "dgpmp2_colregs",
+        "--json",
+    ]);
+    assert_eq!(rows.len(), 1);
+    assert_eq!(rows[0]["scenario"], "under-way-1000003");
+    assert_eq!(rows[0]["planner"], "dgpmp2_colregs");
+    let first = json(&["bench", "--random", "1", "--closed-loop", "--planners", "dgpmp2_colregs", "--json"]);
+    assert_eq!(first[0]["min_separation_over_r"], rows[0]["min_separation_over_r"], "the same case");
+    // an unknown planner is named
+    let out = run(&["bench", "--random", "1", "--closed-loop", "--planners", "gpmp3"]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("gpmp3"));
+    // written as a scenario, `sim` flies the same encounter
+    let dir = std::env::temp_dir().join(format!("dgpmp2-write-scenarios-{}", std::process::id()));
+    let out = run(&["bench", "--random", "2", "--write-scenarios", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let file = dir.join("under-way-1000003.toml");
+    assert!(file.exists() && dir.join("under-way-1000004.toml").exists());
+    let out = run(&["sim", file.to_str().unwrap(), "--colregs", "--replan-hz", "2", "--json", "--allow-collision"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let sim: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(sim["scenario"], "under-way-1000003");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -36,13 +36,18 @@
 //!   within `hold_course_deg` (default 10°) of the course at the onset and `hold_speed_frac`
 //!   (default 0.2) of the speed — from the onset until the range is down to the give-way vessel's
 //!   early range (by then it is "apparent that the vessel required to keep out of the way is not
-//!   taking appropriate action", 17(a)(ii), and the stand-on vessel may and then must act, 17(b));
+//!   taking appropriate action", 17(a)(ii), and the stand-on vessel may and then must act, 17(b)),
+//!   or, if longer, to the range from which our own action alone can only just keep R
+//!   ([`CheckerParams::hold_range_m`]: `escape_factor · R · v_rel / v_own`, default factor 2 — a
+//!   2 m/s boat meeting a 10 m/s ship cannot wait for 3 R);
 //!   excused in a run where we give way to another target before the hold ends (our course is then
 //!   that manoeuvre's and the return from it; rule 17 does not lift our duty to that target), and
 //!   over where the hold for another target we stand on for ends (we may act for that one);
 //! - crossing, standing on (rule 17(c)): no alteration to port (`port_turn_deg`, default 10°) while
-//!   the target bears on our port side (of the course held at the onset), the whole encounter,
-//!   except while we give way to another target (that turn is that encounter's).
+//!   the target bears on our port side (of the course held at the onset) and we have not crossed
+//!   its track (once it passes astern of us, its give-way turn to starboard, which 17(c) protects,
+//!   opens away from us), the whole encounter, except while we give way to another target (that
+//!   turn is that encounter's).
 //!
 //! A heading to port of the reference while more than R/4 to starboard of the route (the line from
 //! the first to the last point) is a return to the route after a starboard alteration, and is not
@@ -102,6 +107,11 @@ pub struct CheckerParams {
     /// A stand-on vessel has altered to port when its course is this far to port of the reference
     /// while the target bears on its port side, degrees.
     pub port_turn_deg: f64,
+    /// A stand-on vessel's hold also ends where its own action alone can only just keep the safe
+    /// radius: at `escape_factor · R · v_rel / v_own` (turning away at its own speed `v_own` moves
+    /// the CPA by about `range · v_own / v_rel`; the factor allows for the turn), so a slow vessel
+    /// meeting a fast one acts in time (rules 17(a)(ii) and 17(b)).
+    pub escape_factor: f64,
 }
 
 impl Default for CheckerParams {
@@ -116,14 +126,15 @@ impl Default for CheckerParams {
             hold_course_deg: 10.0,
             hold_speed_frac: 0.2,
             port_turn_deg: 10.0,
+            escape_factor: 2.0,
         }
     }
 }
 
 impl CheckerParams {
     /// The range by which a give-way vessel has begun to act (module docs), for a target of safe
-    /// radius `r` whose encounter arose at `onset_range_m` and whose CPA is `cpa_m`; also the range
-    /// until which the stand-on vessel holds on.
+    /// radius `r` whose encounter arose at `onset_range_m` and whose CPA is `cpa_m` (the stand-on vessel holds on at least this long:
+    /// [`hold_range_m`](CheckerParams::hold_range_m)).
     ///
     /// ```
     /// let p = colregs::checker::CheckerParams::default();
@@ -135,6 +146,37 @@ impl CheckerParams {
     pub fn early_range_m(&self, r: f64, onset_range_m: f64, cpa_m: f64) -> f64 {
         let wanted = (self.early_range_factor * r).max(self.early_onset_fraction * onset_range_m);
         wanted.min(onset_range_m - 0.2 * (onset_range_m - cpa_m).max(0.0))
+    }
+
+    /// The range until which a stand-on vessel holds course and speed: the give-way vessel's
+    /// [`early_range_m`](CheckerParams::early_range_m), or the range from which the stand-on vessel's
+    /// own action alone can only just keep `r` ([`escape_factor`](CheckerParams::escape_factor),
+    /// own speed `own_speed_mps`, relative speed `relative_speed_mps`), whichever is longer, at
+    /// most the range at the onset (the hold is then over at once).
+    ///
+    /// ```
+    /// let p = colregs::checker::CheckerParams::default();
+    /// // a 3 m/s ship and a slow target: the give-way vessel's early range (3 R)
+    /// assert_eq!(p.hold_range_m(20.0, 100.0, 20.0, 3.0, 4.0), 60.0);
+    /// // a 2 m/s ship and a 10 m/s target: 2 · 20 · 10 / 2 = 200 m, the whole encounter from 150 m
+    /// assert_eq!(p.hold_range_m(20.0, 1000.0, 20.0, 2.0, 10.0), 500.0);
+    /// assert_eq!(p.hold_range_m(20.0, 150.0, 20.0, 2.0, 10.0), 150.0);
+    /// ```
+    pub fn hold_range_m(
+        &self,
+        r: f64,
+        onset_range_m: f64,
+        cpa_m: f64,
+        own_speed_mps: f64,
+        relative_speed_mps: f64,
+    ) -> f64 {
+        let early = self.early_range_m(r, onset_range_m, cpa_m);
+        let escape = if own_speed_mps > 0.0 {
+            self.escape_factor * r * relative_speed_mps / own_speed_mps
+        } else {
+            onset_range_m
+        };
+        early.max(escape).min(onset_range_m)
     }
 }
 
@@ -221,7 +263,7 @@ pub fn check(
         .zip(&timelines)
         .map(|(t, tl)| {
             let stand_on = matches!(tl.encounter, Encounter::CrossingStandOn | Encounter::BeingOvertaken);
-            stand_on.then(|| hold_end(dense, t, tl, params))
+            stand_on.then(|| hold_end(dense, t, tl, reference, params))
         })
         .collect();
     let verdicts: Vec<Verdict> = targets
@@ -323,10 +365,31 @@ fn closest(dense: &[(f64, Vector4<f64>)], target: &Target) -> (f64, usize) {
     (cpa_m, k_cpa)
 }
 
-/// The first sample from the onset at which the range is down to the give-way vessel's early range:
-/// the end of a stand-on vessel's hold.
-fn hold_end(dense: &[(f64, Vector4<f64>)], target: &Target, tl: &Timeline, params: &CheckerParams) -> usize {
-    let needed = params.early_range_m(tl.safe_radius_m, tl.onset_range_m, closest(dense, target).0);
+/// The range until which the stand-on vessel holds on for `target` ([`CheckerParams::hold_range_m`]),
+/// from the own velocity at the onset.
+fn hold_range(
+    dense: &[(f64, Vector4<f64>)],
+    target: &Target,
+    tl: &Timeline,
+    reference: (f64, f64),
+    params: &CheckerParams,
+) -> f64 {
+    let own = dense.get(tl.on).map_or(Vector2::zeros(), |d| own_at(&d.1, reference).velocity);
+    let relative = unit(target.course_deg) * target.speed_mps - own;
+    let cpa_m = closest(dense, target).0;
+    params.hold_range_m(tl.safe_radius_m, tl.onset_range_m, cpa_m, own.norm(), relative.norm())
+}
+
+/// The first sample from the onset at which the range is down to the hold range: the end of a
+/// stand-on vessel's hold.
+fn hold_end(
+    dense: &[(f64, Vector4<f64>)],
+    target: &Target,
+    tl: &Timeline,
+    reference: (f64, f64),
+    params: &CheckerParams,
+) -> usize {
+    let needed = hold_range(dense, target, tl, reference, params);
     (tl.on..dense.len())
         .find(|&k| (position(&dense[k].1) - target.position_at(dense[k].0)).norm() <= needed)
         .unwrap_or(dense.len())
@@ -398,13 +461,15 @@ fn judge(
     };
     let starboard_normal =
         if route.norm() > 0.0 { Vector2::new(route.y, -route.x) / route.norm() } else { Vector2::zeros() };
-    // the stand-on vessel's course and speed at the onset, held until the give-way vessel's early range
-    let needed = params.early_range_m(r, tl.onset_range_m, cpa_m);
+    // the stand-on vessel's course and speed at the onset, held until the hold range
+    let needed = hold_range(dense, target, tl, reference, params);
     let own_on = dense.get(from).map(|d| own_at(&d.1, reference));
     let (course_on, speed_on) = own_on.map_or((course0, speed0), |o| {
         let s = o.velocity.norm();
         (o.course_deg(), if s >= 0.8 * speed0 { s } else { speed0 })
     });
+    // our side of the target's track at the onset
+    let lateral_on = dense.get(from).map_or(0.0, |d| lateral(d.0, &d.1));
     let (mut starboard, mut port, mut port_near, mut speed_change, mut action_range) =
         (0.0f64, 0.0f64, 0.0f64, 0.0f64, None);
     let (mut hold_course, mut hold_speed) = (0.0f64, 0.0f64);
@@ -431,7 +496,11 @@ fn judge(
             // way to another target (that turn is that encounter's)
             let bearing = relative_deg(bearing_deg(position(x), target.position_at(*t)), course_on);
             if bearing > 180.0 && !giving_way.iter().any(|o| o.on <= k && k <= o.end) {
-                port_near = port_near.max(-dc);
+                // once we are across its track (it passes astern of us), its turn to starboard
+                // (the give-way action 17(c) protects) opens away from us: the turn is navigation
+                if lateral(*t, x).signum() == lateral_on.signum() {
+                    port_near = port_near.max(-dc);
+                }
             }
         }
         speed_change = speed_change.max(ds);

@@ -274,6 +274,9 @@ pub struct Tracked {
     /// so the course it would hold is that manoeuvre's (rule 17(a) is then moot, as in
     /// [`crate::checker`]).
     pub hold_excused: bool,
+    /// Our course when the risk arose, degrees (`None` if not known): the course an alteration for
+    /// it is measured from, as the checker measures it, not the bearing of the goal after it.
+    pub onset_course_deg: Option<f64>,
 }
 
 impl Tracked {
@@ -284,7 +287,7 @@ impl Tracked {
 
     /// A new encounter of class `encounter` arising at `since_s` at range `onset_range_m`.
     pub fn new(encounter: Encounter, since_s: f64, onset_range_m: f64) -> Tracked {
-        Tracked { encounter, since_s, onset_range_m, hold_excused: false }
+        Tracked { encounter, since_s, onset_range_m, hold_excused: false, onset_course_deg: None }
     }
 }
 
@@ -341,7 +344,7 @@ impl EncounterTracker {
             Some(h) => h,
             None => match classify_biased(&g, safe_radius_m, params, last) {
                 Encounter::NoRisk => Tracked::none(),
-                e => Tracked::new(e, t_s, g.range_m),
+                e => Tracked { onset_course_deg: Some(own.course_deg()), ..Tracked::new(e, t_s, g.range_m) },
             },
         };
         // once we have given way to a target, every stand-on encounter is excused from holding on

@@ -11,8 +11,9 @@
 //! - overtaking: either side (the side drawn with the angle); rule 13 names no side, so no side
 //!   factor: the dynamic-obstacle factor keeps us clear;
 //! - standing on (crossing from port, being overtaken): rule 17(a) first — course and speed held
-//!   (a soft factor on the velocity) until the range is down to the give-way vessel's early range
-//!   ([`CheckerParams::early_range_m`]), unless we give way to another target; then, since a
+//!   (a soft factor on the velocity) until the range is down to the checker's hold range (the
+//!   give-way vessel's early range, or the range our own action needs: [`CheckerParams::hold_range_m`]),
+//!   unless we give way to another target; then, since a
 //!   target at constant velocity never gives way, we act as rule 17(b) requires, to starboard
 //!   (17(c): never to port for a target on the port side), with no side factor;
 //! - no risk: no waypoint.
@@ -66,6 +67,11 @@ pub struct ColregSettings {
     pub offset_factor: f64,
     /// Sigma of the apparent-alteration residual along the avoidance leg, m/s.
     pub alteration_sigma_mps: f64,
+    /// When no seed keeps every target outside R (and off land), also plan plain multi-start
+    /// D-GPMP2 and keep it if it has fewer such violations: rule 2(b) (departure from the rules to
+    /// avoid immediate danger) and 17(b) (the stand-on vessel's action that best aids to avoid
+    /// collision), as SB-MPC lets its collision cost outweigh its COLREG cost.
+    pub emergency: bool,
 }
 
 impl Default for ColregSettings {
@@ -81,6 +87,7 @@ impl Default for ColregSettings {
             window_factor: 3.0,
             offset_factor: 4.0,
             alteration_sigma_mps: 0.05,
+            emergency: true,
         }
     }
 }
@@ -150,6 +157,9 @@ pub struct ColregPlan {
     pub chosen: usize,
     /// The initial trajectory of the kept candidate (support states).
     pub initial: Vec<Vector4<f64>>,
+    /// The plan is plain D-GPMP2's, taken because no seed kept clear
+    /// ([`ColregSettings::emergency`]); `initial` is then the kept seed's.
+    pub emergency: bool,
 }
 
 /// The D-GPMP2-COLREGs planner.
@@ -219,7 +229,9 @@ impl ColregPlanner {
                 let g = Geometry::new(&own, t);
                 match classify_biased(&g, r, &self.colregs.checker.classifier, None) {
                     Encounter::NoRisk => Tracked::none(),
-                    encounter => Tracked::new(encounter, 0.0, g.range_m),
+                    encounter => {
+                        Tracked { onset_course_deg: Some(own.course_deg()), ..Tracked::new(encounter, 0.0, g.range_m) }
+                    }
                 }
             })
             .collect();
@@ -241,6 +253,19 @@ impl ColregPlanner {
     /// after our own alteration would call it no risk and give the alteration up halfway; the range
     /// at its onset sets how early a give-way action must begin and how long a stand-on vessel holds.
     pub fn plan_with(&self, problem: &Problem, tracked: Vec<Tracked>) -> Result<ColregPlan, Error> {
+        self.plan_tracked(problem, tracked, None)
+    }
+
+    /// [`plan_with`](ColregPlanner::plan_with), with support states to warm-start the emergency
+    /// plan from ([`ColregSettings::emergency`]; a receding-horizon caller passes its previous plan,
+    /// so an emergency that lasts several replans costs one optimisation each, not the homotopy
+    /// set); a warm plan that does not keep clear falls back to the multi-start.
+    pub fn plan_tracked(
+        &self,
+        problem: &Problem,
+        tracked: Vec<Tracked>,
+        emergency_warm: Option<&[Vector4<f64>]>,
+    ) -> Result<ColregPlan, Error> {
         let encounters: Vec<Encounter> = tracked.iter().map(|t| t.encounter).collect();
         if encounters.len() != problem.targets.len() {
             return Err(Error::invalid(
@@ -287,9 +312,26 @@ impl ColregPlanner {
             })
             .unwrap_or(0);
         let candidates = attempts.iter().map(|a| a.0.clone()).collect();
-        let (_, plan, report, initial) =
+        let (_, mut plan, mut report, initial) =
             attempts.into_iter().nth(chosen).ok_or_else(|| Error::invalid("seeds", "none"))?;
-        Ok(ColregPlan { plan, report, encounters, candidates, chosen, initial })
+        // rule 2(b) / 17(b): no seed keeps clear, so collision avoidance comes before the rules
+        let mut emergency = false;
+        if self.colregs.emergency && violations(&plan) > 0 {
+            let mut planner = Planner::new(PlannerSettings { multi_start: true, ..self.settings.clone() })?;
+            let warm = match emergency_warm {
+                Some(w) => Some(planner.plan(problem, Some(w))?).filter(|p| violations(p) == 0),
+                None => None,
+            };
+            let plain = match warm {
+                Some(p) => p,
+                None => planner.plan_multi_start(problem)?.plan,
+            };
+            if violations(&plain) < violations(&plan) {
+                report = check(&plain.dense, &problem.targets, &self.settings.dynamic, &self.colregs.checker);
+                (plan, emergency) = (plain, true);
+            }
+        }
+        Ok(ColregPlan { plan, report, encounters, candidates, chosen, initial, emergency })
     }
 
     fn attempt(
@@ -345,15 +387,21 @@ impl ColregPlanner {
                         .last()
                         .unwrap_or(0.0)
                 };
-                let early = |j: usize| {
+                let onset_of = |j: usize| {
                     let tg = &problem.targets[j];
-                    let r = self.settings.dynamic.safe_radius(tg);
-                    let onset = if tracked[j].onset_range_m > 0.0 {
-                        tracked[j].onset_range_m
-                    } else {
-                        (tg.position - a).norm()
-                    };
+                    let onset = tracked[j].onset_range_m;
+                    let onset = if onset > 0.0 { onset } else { (tg.position - a).norm() };
+                    (tg, self.settings.dynamic.safe_radius(tg), onset)
+                };
+                let early = |j: usize| {
+                    let (_, r, onset) = onset_of(j);
                     self.colregs.checker.early_range_m(r, onset, r)
+                };
+                // standing on: the checker's hold range, from our velocity and the target's
+                let hold_range = |j: usize| {
+                    let (tg, r, onset) = onset_of(j);
+                    let relative = crate::encounter::unit(tg.course_deg) * tg.speed_mps - own.velocity;
+                    self.colregs.checker.hold_range_m(r, onset, r, own.velocity.norm(), relative.norm())
                 };
                 // (the urgent target is one we stand on for only when we give way to none)
                 let (earliest, latest) = if duties[k] == Duty::StandOn {
@@ -367,11 +415,14 @@ impl ColregPlanner {
                     let hold = (0..problem.targets.len())
                         .filter(|&j| duties[j] == Duty::StandOn && !tracked[j].hold_excused)
                         // a margin: the smoothed turn begins a little before the seed's corner
-                        .map(|j| until(j, 0.85 * early(j)))
+                        .map(|j| until(j, 0.85 * hold_range(j)))
                         .reduce(f64::min)
                         .filter(|_| on_route)
                         .unwrap_or(0.0);
-                    hold_until = (hold > 0.0).then_some(hold);
+                    // the course held is the one we had when the risk arose (as the checker
+                    // judges it), not whatever the last replan started from, at today's speed
+                    let course = tracked[k].onset_course_deg.map_or(v0, |c| crate::encounter::unit(c) * v0.norm());
+                    hold_until = (hold > 0.0).then_some((hold, course));
                     (hold, t_meet)
                 } else {
                     // a margin for the smooth turn to reach the checker's onset angle
@@ -383,8 +434,21 @@ impl ColregPlanner {
                 (init, psi, Some((reach[0], reach[1], psi)))
             }
         };
-        let extra =
-            if self.colregs.use_factor { self.factors(problem, &planner, duties, leg, hold_until)? } else { vec![] };
+        // rule 17(c): no turn to port while a crossing target we stand on for bears to port of
+        // us, until it is past (not while giving way to another: that turn is that encounter's)
+        let no_port = (0..problem.targets.len())
+            .filter(|&j| tracked[j].encounter == Encounter::CrossingStandOn && !tracked[j].hold_excused)
+            .filter_map(|j| {
+                let g = Geometry::new(own, &problem.targets[j]);
+                let reference = tracked[j].onset_course_deg.map_or(own.velocity, crate::encounter::unit);
+                (g.target_relative_bearing_deg > 180.0 && g.tcpa_s > 0.0).then_some((g.tcpa_s, reference))
+            })
+            .max_by(|a, b| a.0.total_cmp(&b.0));
+        let extra = if self.colregs.use_factor {
+            self.factors(problem, &planner, duties, leg, hold_until, no_port)?
+        } else {
+            vec![]
+        };
         let plan = planner.plan_with_factors(problem, Some(&init), extra)?;
         let report = check(&plan.dense, &problem.targets, &self.settings.dynamic, &self.colregs.checker);
         let candidate = Candidate {
@@ -405,7 +469,8 @@ impl ColregPlanner {
         planner: &Planner,
         duties: &[Duty],
         leg: Option<(f64, f64, f64)>,
-        hold_until: Option<f64>,
+        hold_until: Option<(f64, Vector2<f64>)>,
+        no_port: Option<(f64, Vector2<f64>)>,
     ) -> Result<Vec<Box<dyn Factor>>, Error> {
         let rules: Vec<(usize, Rule)> = duties
             .iter()
@@ -415,10 +480,9 @@ impl ColregPlanner {
                 _ => None,
             })
             .collect();
-        if rules.is_empty() && leg.is_none() && hold_until.is_none() {
+        if rules.is_empty() && leg.is_none() && hold_until.is_none() && no_port.is_none() {
             return Ok(vec![]);
         }
-        let v0 = Vector2::new(problem.start[2], problem.start[3]);
         let route = position(&problem.goal) - position(&problem.start);
         let s = &self.settings;
         let times = planner.support_times();
@@ -446,13 +510,19 @@ impl ColregPlanner {
                 let alter = AlterationResidual::new(route, psi.signum(), c.psi_range_deg.0 + 5.0);
                 rows.push((Box::new(alter), c.alteration_sigma_mps));
             }
-            // rule 17(a): course and speed held (the velocity at the start) until the hold ends
-            if let Some(until) = hold_until
+            // rule 17(c): at most 5° to port of our course when the risk arose (the checker: 10°)
+            if let Some((until, reference)) = no_port
                 && t < until
-                && v0.norm() > 0.1
             {
-                for axis in [v0 / v0.norm(), Vector2::new(-v0.y, v0.x) / v0.norm()] {
-                    rows.push((Box::new(HoldResidual::new(axis, axis.dot(&v0))), c.alteration_sigma_mps));
+                rows.push((Box::new(AlterationResidual::new(reference, 1.0, -5.0)), c.alteration_sigma_mps));
+            }
+            // rule 17(a): course and speed held (the velocity at the start) until the hold ends
+            if let Some((until, held)) = hold_until
+                && t < until
+                && held.norm() > 0.1
+            {
+                for axis in [held / held.norm(), Vector2::new(-held.y, held.x) / held.norm()] {
+                    rows.push((Box::new(HoldResidual::new(axis, axis.dot(&held))), c.alteration_sigma_mps));
                 }
             }
             rows
@@ -474,6 +544,12 @@ impl ColregPlanner {
         }
         Ok(out)
     }
+}
+
+/// Targets passed inside R, plus one if the plan touches land.
+fn violations(plan: &Plan) -> usize {
+    plan.targets.iter().filter(|t| t.min_separation_m < t.safe_radius_m).count()
+        + usize::from(plan.min_clearance_m < 0.0)
 }
 
 /// The own ship at the start of `problem` as the classifier sees it: its velocity, or for a start

@@ -128,6 +128,22 @@ fn rule_17c_no_turn_to_port_for_a_target_on_the_port_side() {
 }
 
 #[test]
+fn rule_17c_a_port_turn_after_crossing_ahead_of_the_target_is_not_its_action() {
+    // held on, then to starboard (17(b)) across its track ahead of it, then to port back onto the
+    // route while it still bears to port: it passes astern of us, so the turn is not for it
+    let legs = [(30.0, 0.0, 3.0), (40.0, 60.0, 3.0), (10.0, 330.0, 3.0)];
+    let t = target(Vector2::new(0.0, 150.0), 50.0, 90.0, 2.0);
+    let r = judge(&track(Vector2::zeros(), &legs), &[t]);
+    assert_eq!(r.verdicts[0].encounter, Encounter::CrossingStandOn);
+    assert!(!failed(&r, "17(c)"), "{r:?}");
+    // a target that meets us later is still ahead of us (we have not crossed its track) when we
+    // turn to port: caught
+    let t = target(Vector2::new(0.0, 200.0), 67.0, 90.0, 2.0);
+    let r = judge(&track(Vector2::zeros(), &legs), &[t]);
+    assert!(failed(&r, "17(c)"), "{r:?}");
+}
+
+#[test]
 fn being_overtaken_the_stand_on_vessel_keeps_course() {
     // a 5 m/s target 100 m astern on our course: it overtakes us
     let t = Target { position: Vector2::new(2.0, -100.0), ..target(Vector2::zeros(), 0.0, 0.0, 5.0) };

@@ -212,6 +212,34 @@ impl DynamicModel {
         self.zeta * target.size.length_plus_width() / 2.0
     }
 
+    /// `target` grown so that its safe radius is `margin_m` larger (`margin_m / ζ` added to its
+    /// length and to its width, or a quarter of `2 margin_m / ζ` to each AIS dimension): a planner
+    /// that keeps the grown radius from the own ship's reference point keeps `R` from its hull when
+    /// `margin_m` is the hull's half-diagonal.
+    ///
+    /// ```
+    /// use planning::dynamic::{DynamicModel, Target, TargetSize};
+    /// let m = DynamicModel::default();
+    /// let t = Target { position: Default::default(), speed_mps: 3.0, course_deg: 0.0,
+    ///                  size: TargetSize::LengthWidth { length: 6.0, width: 3.0 } };
+    /// assert!((m.safe_radius(&m.grown(&t, 2.7)) - 11.7).abs() < 1e-12);
+    /// let ais = Target { size: TargetSize::Ais { a: 4.0, b: 2.0, c: 1.0, d: 2.0 }, ..t };
+    /// assert!((m.safe_radius(&m.grown(&ais, 2.7)) - 11.7).abs() < 1e-12);
+    /// ```
+    pub fn grown(&self, target: &Target, margin_m: f64) -> Target {
+        let d = margin_m / self.zeta;
+        let size = match target.size {
+            TargetSize::LengthWidth { length, width } => {
+                TargetSize::LengthWidth { length: length + d, width: width + d }
+            }
+            TargetSize::Ais { a, b, c, d: s } => {
+                let q = d / 2.0;
+                TargetSize::Ais { a: a + q, b: b + q, c: c + q, d: s + q }
+            }
+        };
+        Target { size, ..*target }
+    }
+
     /// Along-track variance factor `(η v + 1) a^(b v)` (eq. 19).
     pub fn stretch(&self, speed_mps: f64) -> f64 {
         (self.eta * speed_mps + 1.0) * self.a.powf(self.b * speed_mps)

@@ -289,3 +289,61 @@ fn random_under_way(
     };
     Ok((problem, settings))
 }
+
+/// A random case as a scenario file (TOML) that [`Scenario::from_toml`] loads back to the same
+/// problem, to fly or plot a case of a suite on its own (`dgpmp2 bench --write-scenarios`). Only
+/// open-water cases (every cell free, as the suites make them) can be written; the planner fields
+/// the suites set are written, the rest keep their defaults.
+///
+/// ```
+/// let base = planning::planner::PlannerSettings::default();
+/// let (name, p, s) = planning::suite::under_way_encounter(7, 3.0, &base)?;
+/// let text = planning::suite::scenario_toml(&name, &p, &s)?;
+/// let back = planning::scenario::Scenario::from_toml(&text, std::path::Path::new("."), "x")?;
+/// assert_eq!(back.name, "under-way-7");
+/// assert_eq!(back.problem.targets.len(), p.targets.len());
+/// assert!((back.problem.start - p.start).norm() < 1e-6 && back.settings.intervals == s.intervals);
+/// # Ok::<(), planning::Error>(())
+/// ```
+pub fn scenario_toml(name: &str, problem: &Problem, settings: &PlannerSettings) -> Result<String, Error> {
+    let sdf = &problem.sdf;
+    if (0..sdf.rows()).any(|r| (0..sdf.cols()).any(|c| sdf.at(r, c) <= 0.0)) {
+        return Err(Error::invalid("map", "only open-water maps (no occupied cell) can be written as a scenario"));
+    }
+    let (o, cell) = (sdf.origin(), sdf.cell());
+    let state = |table: &str, x: &Vector4<f64>| {
+        format!("[{table}]\nx_m = {:?}\ny_m = {:?}\nvx_mps = {:?}\nvy_mps = {:?}\n\n", x[0], x[1], x[2], x[3])
+    };
+    let mut out = format!(
+        "# {name}: a case of dgpmp2's random suites (planning::suite), written by `dgpmp2 bench --write-scenarios`\n\
+         name = {name:?}\n\n[map]\nwidth_m = {:?}\nheight_m = {:?}\ncell_m = {cell:?}\norigin_x_m = {:?}\norigin_y_m = {:?}\n\n",
+        sdf.cols() as f64 * cell,
+        sdf.rows() as f64 * cell,
+        o.x,
+        o.y
+    );
+    out += &state("start", &problem.start);
+    out += &state("goal", &problem.goal);
+    out += &format!(
+        "[planner]\ntotal_time_s = {:?}\nintervals = {}\ninterpolation_points = {}\nsafety_distance_m = {:?}\nobstacle_sigma = {:?}\nmulti_start = {}\n",
+        settings.total_time_s,
+        settings.intervals,
+        settings.interpolation_points,
+        settings.safety_distance_m,
+        settings.obstacle_sigma,
+        settings.multi_start
+    );
+    for t in &problem.targets {
+        out += &format!(
+            "\n[[targets]]\nx_m = {:?}\ny_m = {:?}\nspeed_mps = {:?}\ncourse_deg = {:?}\n",
+            t.position.x, t.position.y, t.speed_mps, t.course_deg
+        );
+        out += &match t.size {
+            TargetSize::LengthWidth { length, width } => format!("length_m = {length:?}\nwidth_m = {width:?}\n"),
+            TargetSize::Ais { a, b, c, d } => {
+                format!("ais_a_m = {a:?}\nais_b_m = {b:?}\nais_c_m = {c:?}\nais_d_m = {d:?}\n")
+            }
+        };
+    }
+    Ok(out)
+}

@@ -68,6 +68,9 @@ pub struct Flight {
     pub max_time_s: Option<f64>,
 }
 
+/// The names of the planners a closed-loop benchmark flies, in the order of its rows.
+pub const PLANNERS: [&str; 4] = ["dgpmp2_frozen", "dgpmp2", "dgpmp2_colregs", "dwa"];
+
 /// The four planners on `problem` (its targets at constant velocity), flown as `flight` says.
 ///
 /// ```no_run
@@ -83,6 +86,29 @@ pub fn closed_loop(
     settings: &PlannerSettings,
     flight: Flight,
 ) -> Result<Vec<ClosedLoopRow>, Error> {
+    closed_loop_with(name, problem, settings, flight, &PLANNERS)
+}
+
+/// [`closed_loop`] with only the planners named in `only` (names from [`PLANNERS`]; an unknown
+/// name is an error).
+///
+/// ```no_run
+/// let s = planning::scenario::Scenario::load("scenarios/missions/ros_mission.toml")?;
+/// let flight = sim::bench::Flight { model: sim::mission::OwnModel::Perfect, replan_hz: 10.0, horizon_s: None, max_time_s: None };
+/// let rows = sim::bench::closed_loop_with(&s.name, &s.problem, &s.settings, flight, &["dgpmp2_colregs"])?;
+/// assert_eq!(rows[0].planner, "dgpmp2_colregs");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn closed_loop_with(
+    name: &str,
+    problem: &Problem,
+    settings: &PlannerSettings,
+    flight: Flight,
+    only: &[&str],
+) -> Result<Vec<ClosedLoopRow>, Error> {
+    if let Some(bad) = only.iter().find(|p| !PLANNERS.contains(p)) {
+        return Err(Error::invalid("planners", format!("unknown planner {bad:?}; the planners are {PLANNERS:?}")));
+    }
     let Flight { model, replan_hz, horizon_s, max_time_s } = flight;
     let route = (problem.goal - problem.start).fixed_rows::<2>(0).norm();
     let cruise = (route / settings.total_time_s).max(0.1);
@@ -94,7 +120,7 @@ pub fn closed_loop(
         ("dgpmp2", Prediction::ConstantVelocity { growth_mps: 0.0 }, PlannerKind::Dgpmp2),
         ("dgpmp2_colregs", Prediction::ConstantVelocity { growth_mps: 0.0 }, PlannerKind::Colregs(Default::default())),
     ];
-    for (label, prediction, planner) in variants {
+    for (label, prediction, planner) in variants.into_iter().filter(|v| only.contains(&v.0)) {
         let mut s = settings.clone();
         s.dynamic.prediction = prediction;
         let mut targets: Vec<Box<dyn TargetModel>> =
@@ -125,6 +151,9 @@ pub fn closed_loop(
             compliant: report.compliant,
             failures: report.verdicts.iter().flat_map(|v| v.failures.clone()).collect(),
         });
+    }
+    if !only.contains(&"dwa") {
+        return Ok(rows);
     }
     let params = crate::dwa::DwaParams { v_max: cruise.max(0.5), max_time_s: max_time, ..Default::default() };
     let (a, b) = (Vector2::new(problem.start[0], problem.start[1]), Vector2::new(problem.goal[0], problem.goal[1]));

@@ -43,6 +43,7 @@ pub mod geodesy;
 pub mod hulls;
 pub mod mission;
 pub mod nmea;
+pub mod picture;
 pub mod replay;
 pub mod target;
 pub mod vessel;

@@ -2,10 +2,9 @@
 //! plan with a vessel model, the targets move, and the planner replans at a fixed rate from the
 //! current own state and the latest target picture, warm-started from its previous plan.
 //!
-//! The target picture is either perfect (the targets' true states) or AIS: every target
-//! broadcasts a type 19 report every `ais_interval_s` once its `appears_s` has passed (a target
-//! can first appear mid-mission), the sentences go through [`crate::ais::AisDecoder`] and a
-//! [`crate::ais::TargetTable`] (dead-reckoned to now), exactly the path a live feed takes.
+//! The target picture ([`crate::picture`]) is either perfect (the targets' true states) or AIS:
+//! simulated type 19 broadcasts every `ais_interval_s` once a target's `appears_s` has passed (a
+//! target can first appear mid-mission), or a recorded stream, decoded exactly as a live feed.
 //!
 //! Every replan's wall-clock latency is recorded. "Collided" is measured at every step from the
 //! true states: the own hull's rectangle (its length and width about its position, turned to its
@@ -18,7 +17,7 @@ use nalgebra::{Vector2, Vector4};
 use planning::dynamic::Target;
 use planning::planner::{Plan, Planner, PlannerSettings, Problem};
 
-use crate::ais::{AisDecoder, Broadcast, LocalFrame, TargetTable};
+use crate::ais::LocalFrame;
 use crate::target::TargetModel;
 use crate::vessel::{Autopilot, ShipState, ThreeDof, ThreeDofParams};
 
@@ -87,6 +86,11 @@ pub struct MissionSettings {
     /// settings have none, and cruise no faster than [`CRUISE_FRACTION`](crate::vessel::CRUISE_FRACTION)
     /// of its top speed (default true).
     pub plan_with_hull_limits: bool,
+    /// With a hull model, plan each target grown by the hull's half-diagonal
+    /// ([`planning::dynamic::DynamicModel::grown`]), so the plan keeps `R` from the hull rather than
+    /// from its reference point: a 4.88 m WAM-V otherwise touches a 1.4 m kayak (R = 1.8 m) at a
+    /// centre distance above R (default true; the perfect tracker plans its point as the paper).
+    pub plan_for_hull_size: bool,
     /// Replan from the previous plan's state for now while the ship is within this distance of
     /// it, metres (else from the ship's measured state).
     pub replan_from_plan_m: f64,
@@ -117,6 +121,7 @@ impl Default for MissionSettings {
             horizon_s: None,
             own_dimensions_m: (4.88, 2.44),
             plan_with_hull_limits: true,
+            plan_for_hull_size: true,
             replan_from_plan_m: 3.0,
             model: OwnModel::Perfect,
             planner: PlannerKind::Dgpmp2,
@@ -295,12 +300,7 @@ pub fn run(
     let start_v = Vector2::new(problem.start[2], problem.start[3]);
     let mut own = ShipState::new(Vector2::new(problem.start[0], problem.start[1]), start_v);
     let mut vessel = s.model.hull(own);
-    let frame = s.ais_replay.as_ref().map_or(LocalFrame::new(50.0, -4.0), |r| r.1); // simulated: any datum
-    let mut ais = (s.ais_interval_s.is_some() || s.ais_replay.is_some())
-        .then(|| (AisDecoder::new(), TargetTable::new(frame, 60.0)));
-    let mut replayed = 0usize;
-    let mut replay_ids: Vec<u32> = vec![];
-    let mut next_broadcast = vec![0.0; targets.len()];
+    let mut look = crate::picture::Picture::new(s, targets.len());
     // the hull's limits in the plan, and a cruise speed the hull has
     let mut with_hull = planner_settings.clone();
     if s.plan_with_hull_limits && with_hull.vessel.is_none() {
@@ -312,6 +312,7 @@ pub fn run(
         None => s.cruise_mps,
     };
     let (own_length, own_width) = vessel.as_ref().map_or(s.own_dimensions_m, |h| h.dimensions());
+    let hull_margin_m = (s.plan_for_hull_size && vessel.is_some()).then(|| 0.5 * own_length.hypot(own_width));
     let goal_tolerance_m = s.goal_tolerance_m.unwrap_or((GOAL_TOLERANCE_HULLS * own_length).max(3.0));
     let mut min_hull = f64::INFINITY;
     let map_size = (problem.sdf.extent() - problem.sdf.origin()).norm();
@@ -342,60 +343,7 @@ pub fn run(
     loop {
         // the picture
         let mut truth: Vec<Target> = targets.iter().map(|m| m.now()).collect();
-        let picture: Vec<(usize, Target)> = match (&mut ais, s.ais_interval_s) {
-            (Some((decoder, table)), _) if s.ais_replay.is_some() => {
-                let lines = &s.ais_replay.as_ref().map_or(&[][..], |r| &r.0[..]);
-                while let Some((at, line)) = lines.get(replayed).filter(|l| l.0 <= t + 1e-9) {
-                    for m in decoder.push_line(line) {
-                        table.update(&m, *at);
-                    }
-                    replayed += 1;
-                }
-                table.drop_stale(t);
-                let seen = table.targets(t);
-                for (mmsi, _) in &seen {
-                    if !replay_ids.contains(mmsi) {
-                        replay_ids.push(*mmsi);
-                    }
-                }
-                truth = seen.iter().map(|x| x.1).collect();
-                seen.into_iter()
-                    .map(|(mmsi, tg)| (replay_ids.iter().position(|m| *m == mmsi).unwrap_or(0), tg))
-                    .collect()
-            }
-            (Some((decoder, table)), Some(every)) => {
-                for (k, tg) in truth.iter().enumerate() {
-                    let appears = s.appears_s.get(k).copied().unwrap_or(0.0);
-                    if t + 1e-9 >= appears && t + 1e-9 >= next_broadcast[k] {
-                        next_broadcast[k] = t + every;
-                        let (lat, lon) = frame.to_geodetic(tg.position);
-                        let dims = match tg.size {
-                            planning::dynamic::TargetSize::Ais { a, b, c, d } => [a, b, c, d].map(|v| v.round() as u16),
-                            planning::dynamic::TargetSize::LengthWidth { length, width } => {
-                                let (l, w) = ((length / 2.0).round() as u16, (width / 2.0).round() as u16);
-                                [l, l, w, w]
-                            }
-                        };
-                        let b = Broadcast {
-                            mmsi: 200_000_000 + k as u32,
-                            lat_deg: lat,
-                            lon_deg: lon,
-                            sog_knots: tg.speed_mps * 3600.0 / 1852.0,
-                            cog_deg: tg.course_deg,
-                            second: (t as u64 % 60) as u8,
-                            name: format!("TARGET {k}"),
-                            dimensions: dims,
-                        };
-                        for m in decoder.push_line(&b.sentence()) {
-                            table.update(&m, t);
-                        }
-                    }
-                }
-                table.drop_stale(t);
-                table.targets(t).into_iter().map(|(mmsi, tg)| ((mmsi - 200_000_000) as usize, tg)).collect()
-            }
-            _ => truth.iter().copied().enumerate().collect(),
-        };
+        let picture = look.at(t, &mut truth);
         for (k, _) in &picture {
             if *k >= first_seen.len() {
                 first_seen.resize(*k + 1, None);
@@ -428,6 +376,9 @@ pub fn run(
                 _ => Vector4::new(own.position.x, own.position.y, v.x, v.y),
             };
             p.targets = picture.iter().map(|x| x.1).collect();
+            if let Some(margin) = hull_margin_m {
+                p.targets = p.targets.iter().map(|tg| model.grown(tg, margin)).collect();
+            }
             // a goal to be reached faster than the hull cruises is reached at its cruise speed
             if let Some(l) = &planner_settings.vessel {
                 let cap = crate::vessel::CRUISE_FRACTION * l.max_speed_mps;
@@ -508,7 +459,7 @@ pub fn run(
                         _ => c.clone(),
                     };
                     colregs::planner::ColregPlanner::new(ps.clone(), c)
-                        .and_then(|planner| planner.plan_with(&p, tracked))
+                        .and_then(|planner| planner.plan_tracked(&p, tracked, warm.as_deref()))
                         .map(|out| {
                             colreg_seed = Some((active, out.candidates[out.chosen].seed));
                             out.plan
@@ -606,6 +557,6 @@ pub fn run(
         first_replan_after_seen_s: replan_after,
         min_clearance_m: min_clear,
         log,
-        ais: ais.map(|a| a.0.stats()),
+        ais: look.ais_stats(),
     })
 }

@@ -14,14 +14,63 @@ pub fn random_case(
     k: usize,
     cruise_mps: f64,
 ) -> Result<(String, planning::planner::Problem, planning::planner::PlannerSettings), String> {
+    numbered_case(kind, case_number(seed, k as u64), cruise_mps)
+}
+
+/// The number (and name suffix) of case `k` of the suite with this seed.
+fn case_number(seed: u64, k: u64) -> u64 {
+    seed.wrapping_mul(1_000_003).wrapping_add(k)
+}
+
+/// The random case of a kind with this number (the one in its name: `under-way-1000013`).
+pub fn numbered_case(
+    kind: RandomKind,
+    case: u64,
+    cruise_mps: f64,
+) -> Result<(String, planning::planner::Problem, planning::planner::PlannerSettings), String> {
     let base = planning::planner::PlannerSettings::default();
-    let case = seed.wrapping_mul(1_000_003).wrapping_add(k as u64);
     match kind {
         RandomKind::UnderWay => planning::suite::under_way_encounter(case, cruise_mps, &base),
         RandomKind::Long => planning::suite::long_route_encounter(case, cruise_mps.min(10.0), &base),
         RandomKind::Rest => Ok(planning::suite::random_encounter(case, &base)),
     }
     .map_err(|e| e.to_string())
+}
+
+/// The cruise speed of the random suites for a model: the hull's, or the perfect tracker's (3 m/s,
+/// 10 m/s on long routes).
+fn suite_cruise(model: ModelKind, kind: RandomKind) -> f64 {
+    let start = sim::vessel::ShipState::new(Default::default(), Default::default());
+    let perfect = if kind == RandomKind::Long { 10.0 } else { 3.0 };
+    model.own_model().hull(start).map_or(perfect, |h| sim::vessel::CRUISE_FRACTION * h.limits().max_speed_mps)
+}
+
+/// The numbers of a random suite's cases: `numbers` if given, else the first `n` of `seed`.
+fn suite_numbers(n: usize, seed: u64, numbers: &[u64]) -> Vec<u64> {
+    if numbers.is_empty() { (0..n as u64).map(|k| case_number(seed, k)).collect() } else { numbers.to_vec() }
+}
+
+/// `dgpmp2 bench --random N --write-scenarios DIR`: writes each case of the suite (or the numbered
+/// ones) as `DIR/NAME.toml`, at `model`'s cruise speed.
+pub fn write_scenarios(
+    dir: &std::path::Path,
+    n: usize,
+    seed: u64,
+    numbers: &[u64],
+    kind: RandomKind,
+    model: ModelKind,
+) -> Result<Output, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let cruise = suite_cruise(model, kind);
+    let mut out = String::new();
+    for number in suite_numbers(n, seed, numbers) {
+        let (name, problem, settings) = numbered_case(kind, number, cruise)?;
+        let text = planning::suite::scenario_toml(&name, &problem, &settings).map_err(|e| e.to_string())?;
+        let path = dir.join(format!("{name}.toml"));
+        super::write_file(&path, &text)?;
+        say!(out, "{}", path.display());
+    }
+    Ok(Output::answer(out))
 }
 
 /// Runs `dgpmp2 bench` open loop: a folder of scenarios or a seeded random suite (`random`: how
@@ -157,6 +206,13 @@ pub enum Cases<'a> {
         /// Which suite.
         kind: RandomKind,
     },
+    /// The random cases of a kind with these numbers (as in their names).
+    Numbered {
+        /// The numbers.
+        numbers: &'a [u64],
+        /// Which suite.
+        kind: RandomKind,
+    },
 }
 
 /// Runs `dgpmp2 bench --closed-loop` on a folder of scenarios or a random suite.
@@ -166,9 +222,12 @@ pub fn run_closed_loop(
     replan_hz: f64,
     horizon: super::Horizon,
     single_start: bool,
+    planners: &[String],
     json: bool,
 ) -> Result<Output, String> {
     let own = model.own_model();
+    let only: Vec<&str> =
+        if planners.is_empty() { sim::bench::PLANNERS.to_vec() } else { planners.iter().map(|p| p.as_str()).collect() };
     let mut out = String::new();
     let mut rows = Vec::new();
     let mut fly = |name: &str,
@@ -179,7 +238,9 @@ pub fn run_closed_loop(
         settings.multi_start &= !single_start;
         let flight =
             sim::bench::Flight { model: own, replan_hz, horizon_s: horizon.horizon_s, max_time_s: horizon.max_time_s };
-        rows.extend(sim::bench::closed_loop(name, problem, settings, flight).map_err(|e| format!("{name}: {e}"))?);
+        rows.extend(
+            sim::bench::closed_loop_with(name, problem, settings, flight, &only).map_err(|e| format!("{name}: {e}"))?,
+        );
         Ok::<(), String>(())
     };
     let bar = match cases {
@@ -203,17 +264,19 @@ pub fn run_closed_loop(
             }
             bar
         }
-        Cases::Random { kind: RandomKind::Rest, .. } => {
+        Cases::Random { kind: RandomKind::Rest, .. } | Cases::Numbered { kind: RandomKind::Rest, .. } => {
             return Err("--kind rest starts and ends at rest: open loop only (under-way or long in closed loop)".into());
         }
-        Cases::Random { n, seed, kind } => {
-            // the hull's cruise speed (the perfect tracker: 3 m/s)
-            let start = sim::vessel::ShipState::new(Default::default(), Default::default());
-            let perfect = if kind == RandomKind::Long { 10.0 } else { 3.0 };
-            let cruise = own.hull(start).map_or(perfect, |h| sim::vessel::CRUISE_FRACTION * h.limits().max_speed_mps);
-            let bar = progress(n, "random encounters in closed loop");
-            for k in 0..n {
-                let (name, problem, mut settings) = random_case(kind, seed, k, cruise)?;
+        Cases::Random { kind, .. } | Cases::Numbered { kind, .. } => {
+            let cruise = suite_cruise(model, kind);
+            let numbers = match cases {
+                Cases::Random { n, seed, .. } => suite_numbers(n, seed, &[]),
+                Cases::Numbered { numbers, .. } => numbers.to_vec(),
+                Cases::Folder(_) => vec![],
+            };
+            let bar = progress(numbers.len(), "random encounters in closed loop");
+            for &number in &numbers {
+                let (name, problem, mut settings) = numbered_case(kind, number, cruise)?;
                 fly(&name, &problem, &mut settings, horizon)?;
                 bar.inc(1);
             }
@@ -273,8 +336,11 @@ pub fn run_closed_loop(
         );
     }
     say!(out);
-    for planner in ["dgpmp2_frozen", "dgpmp2", "dgpmp2_colregs", "dwa"] {
+    for planner in sim::bench::PLANNERS {
         let m: Vec<_> = rows.iter().filter(|r| r.planner == planner).collect();
+        if m.is_empty() {
+            continue;
+        }
         let count = |f: &dyn Fn(&&sim::bench::ClosedLoopRow) -> bool| m.iter().filter(|r| f(r)).count();
         let mut paths: Vec<f64> = m.iter().map(|r| r.path_length_m).collect();
         paths.sort_by(f64::total_cmp);

@@ -26,6 +26,7 @@ pub mod checker;
 pub mod encounter;
 pub mod factor;
 pub mod planner;
+mod seed;
 pub mod suite;
 
 /// Errors of the COLREG layer; each names what is wrong.

@@ -33,7 +33,6 @@
 
 use factorgraph::Factor;
 use nalgebra::{Vector2, Vector4};
-use planning::dynamic::Target;
 use planning::interval::{IntervalFactor, PointResidual};
 use planning::planner::{Plan, Planner, PlannerSettings, Problem, position, state_key};
 use planning::suite::SplitMix64;
@@ -67,11 +66,17 @@ pub struct ColregSettings {
     pub offset_factor: f64,
     /// Sigma of the apparent-alteration residual along the avoidance leg, m/s.
     pub alteration_sigma_mps: f64,
-    /// When no seed keeps every target outside R (and off land), also plan plain multi-start
-    /// D-GPMP2 and keep it if it has fewer such violations: rule 2(b) (departure from the rules to
+    /// When no seed keeps every target outside `emergency_fraction` of R (and off land), also plan
+    /// plain multi-start D-GPMP2 and keep it if it keeps off land, then clearer: rule 2(b) (departure from the rules to
     /// avoid immediate danger) and 17(b) (the stand-on vessel's action that best aids to avoid
     /// collision), as SB-MPC lets its collision cost outweigh its COLREG cost.
     pub emergency: bool,
+    /// The emergency plan is sought when the kept seed passes a target closer than this fraction
+    /// of its R (or touches land), in (0, 1] (default 1: any pass inside R).
+    pub emergency_fraction: f64,
+    /// ... and only for a pass that comes within this many seconds (default: at any time, for a
+    /// plan flown as it is; a receding-horizon caller sets [`REPLANNING_EMERGENCY_WITHIN_S`]).
+    pub emergency_within_s: f64,
 }
 
 impl Default for ColregSettings {
@@ -88,9 +93,17 @@ impl Default for ColregSettings {
             offset_factor: 4.0,
             alteration_sigma_mps: 0.05,
             emergency: true,
+            emergency_fraction: 1.0,
+            emergency_within_s: f64::INFINITY,
         }
     }
 }
+
+/// [`ColregSettings::emergency_within_s`] for a planner that replans (`sim::mission`): only a pass
+/// inside R within 40 s is an immediate danger (rule 2(b)); a later one the next replans can still
+/// mend by the rules. Sought at any time, the emergency took the WAM-V Imazu runs from 12
+/// compliant to 8.
+pub const REPLANNING_EMERGENCY_WITHIN_S: f64 = 40.0;
 
 /// Most seeds one plan tries (each is a whole optimisation; 64 take about a second).
 pub const MAX_SEEDS: usize = 64;
@@ -109,6 +122,18 @@ impl ColregSettings {
             return Err(Error::invalid(
                 "colregs.psi_range_deg",
                 format!("needs 0 <= min <= max < 90, got ({lo}, {hi})"),
+            ));
+        }
+        if !(self.emergency_fraction > 0.0 && self.emergency_fraction <= 1.0) {
+            return Err(Error::invalid(
+                "colregs.emergency_fraction",
+                format!("{} is outside the allowed range (0, 1]", self.emergency_fraction),
+            ));
+        }
+        if self.emergency_within_s.is_nan() || self.emergency_within_s <= 0.0 {
+            return Err(Error::invalid(
+                "colregs.emergency_within_s",
+                format!("must be positive (infinite: any time), got {}", self.emergency_within_s),
             ));
         }
         for (field, v) in [
@@ -316,22 +341,49 @@ impl ColregPlanner {
             attempts.into_iter().nth(chosen).ok_or_else(|| Error::invalid("seeds", "none"))?;
         // rule 2(b) / 17(b): no seed keeps clear, so collision avoidance comes before the rules
         let mut emergency = false;
-        if self.colregs.emergency && violations(&plan) > 0 {
+        let (on_land, ratio) = self.danger(problem, &plan);
+        if self.colregs.emergency && (on_land || ratio < self.colregs.emergency_fraction) {
+            // cheapest first: one optimisation from the caller's warm start, then from the
+            // COLREG plan itself (the rules' factors off), then the homotopy set
             let mut planner = Planner::new(PlannerSettings { multi_start: true, ..self.settings.clone() })?;
-            let warm = match emergency_warm {
-                Some(w) => Some(planner.plan(problem, Some(w))?).filter(|p| violations(p) == 0),
-                None => None,
-            };
-            let plain = match warm {
+            let mut plain = None;
+            for start in [emergency_warm, Some(&plan.support[..])].into_iter().flatten() {
+                let p = planner.plan(problem, Some(start))?;
+                let (land, ratio) = self.danger(problem, &p);
+                if !land && ratio >= 1.0 {
+                    plain = Some(p);
+                    break;
+                }
+            }
+            let plain = match plain {
                 Some(p) => p,
                 None => planner.plan_multi_start(problem)?.plan,
             };
-            if violations(&plain) < violations(&plan) {
+            // off land first, then the closest pass of a target a plan could keep clear of
+            let (plain_land, plain_ratio) = self.danger(problem, &plain);
+            if (plain_land, -plain_ratio.min(1.0)) < (on_land, -ratio.min(1.0)) {
                 report = check(&plain.dense, &problem.targets, &self.settings.dynamic, &self.colregs.checker);
                 (plan, emergency) = (plain, true);
             }
         }
         Ok(ColregPlan { plan, report, encounters, candidates, chosen, initial, emergency })
+    }
+
+    /// How dangerous a plan is: whether it touches land, and its closest pass over R of the
+    /// targets a plan could keep clear of (one already inside R at the start is passed inside R by
+    /// every plan, and is left out; infinite without any).
+    fn danger(&self, problem: &Problem, plan: &Plan) -> (bool, f64) {
+        let start = position(&problem.start);
+        let ratio = problem
+            .targets
+            .iter()
+            .zip(&plan.targets)
+            .filter(|(t, r)| {
+                (t.position - start).norm() >= r.safe_radius_m && r.time_of_min_s <= self.colregs.emergency_within_s
+            })
+            .map(|(_, r)| r.min_separation_m / r.safe_radius_m)
+            .fold(f64::INFINITY, f64::min);
+        (plan.min_clearance_m < 0.0, ratio)
     }
 
     fn attempt(
@@ -428,9 +480,16 @@ impl ColregPlanner {
                     // a margin for the smooth turn to reach the checker's onset angle
                     (0.0, until(k, 1.15 * early(k) + r))
                 };
-                let via =
-                    legs(problem, total, t_meet, (earliest, latest), psi, offset, astern.then_some((target, 2.0 * r)));
-                let (init, reach) = through(problem, &planner, &via);
+                let via = crate::seed::legs(
+                    problem,
+                    total,
+                    t_meet,
+                    (earliest, latest),
+                    psi,
+                    offset,
+                    astern.then_some((target, 2.0 * r)),
+                );
+                let (init, reach) = crate::seed::through(problem, &planner, &via);
                 (init, psi, Some((reach[0], reach[1], psi)))
             }
         };
@@ -546,12 +605,6 @@ impl ColregPlanner {
     }
 }
 
-/// Targets passed inside R, plus one if the plan touches land.
-fn violations(plan: &Plan) -> usize {
-    plan.targets.iter().filter(|t| t.min_separation_m < t.safe_radius_m).count()
-        + usize::from(plan.min_clearance_m < 0.0)
-}
-
 /// The own ship at the start of `problem` as the classifier sees it: its velocity, or for a start
 /// from rest, the route flown in `total_time_s`.
 ///
@@ -572,87 +625,4 @@ pub fn own_at_start(problem: &Problem, total_time_s: f64) -> OwnShip {
     let route = position(&problem.goal) - position(&problem.start);
     let velocity = if v.norm() > 0.1 { v } else { route / total_time_s };
     OwnShip { position: position(&problem.start), velocity }
-}
-
-/// The avoidance legs of the initial trajectory: the straight line's point at `t_meet` displaced
-/// `offset` metres sideways (to the side of `psi_deg`'s sign, positive to starboard) is the waypoint,
-/// reached on a leg at angle `psi_deg` from the route that leaves the route at the turning point (the
-/// start, if the leg would begin before it; within the route's points at `turn_window` seconds,
-/// holding the offset from where it is reached up to the waypoint). With
-/// `astern = Some((target, gap))` the waypoint is moved along the target's track until it is at
-/// least `gap` astern of the target at `t_meet`. Returns `[turning point, offset reached, waypoint]`.
-fn legs(
-    problem: &Problem,
-    total: f64,
-    t_meet: f64,
-    turn_window: (f64, f64),
-    psi_deg: f64,
-    offset: f64,
-    astern: Option<(&Target, f64)>,
-) -> Vec<Vector2<f64>> {
-    let (a, b) = (position(&problem.start), position(&problem.goal));
-    let route = b - a;
-    let dir = if route.norm() > 0.0 { route / route.norm() } else { Vector2::new(0.0, 1.0) };
-    let starboard = Vector2::new(dir.y, -dir.x);
-    let tan = psi_deg.abs().max(1.0).to_radians().tan();
-    let meet_along = route.norm() * t_meet / total;
-    // turn `offset / tan ψ` before the meeting point, but within the turn window; if that leaves
-    // too little way for the offset at angle ψ, take the offset the angle gives (the paper's angle
-    // from the start)
-    let (earliest, latest) = (route.norm() * turn_window.0 / total, route.norm() * turn_window.1 / total);
-    let turn = (meet_along - offset / tan).min(latest).max(earliest).min(meet_along);
-    let lateral = offset.min((meet_along - turn) * tan);
-    let mut wp = a + dir * meet_along + starboard * (psi_deg.signum() * lateral);
-    if let Some((target, gap)) = astern
-        && target.speed_mps > 0.0
-    {
-        let u = crate::encounter::unit(target.course_deg);
-        let s = (wp - target.position_at(t_meet)).dot(&u);
-        if s > -gap {
-            wp += u * (-gap - s);
-        }
-    }
-    // the leg at angle ψ reaches the waypoint's offset, which is then held up to the waypoint
-    let lateral = (wp - a).dot(&starboard);
-    let wp_along = (wp - a).dot(&dir);
-    let reached = a + dir * (turn + lateral.abs() / tan).min(wp_along) + starboard * lateral;
-    vec![a + dir * turn.min(wp_along), reached, wp]
-}
-
-/// Support states at constant speed along the polyline start → `via` → goal, and the times at which
-/// it reaches each point of `via`.
-fn through(problem: &Problem, planner: &Planner, via: &[Vector2<f64>]) -> (Vec<Vector4<f64>>, Vec<f64>) {
-    let mut pts = vec![position(&problem.start)];
-    pts.extend_from_slice(via);
-    pts.push(position(&problem.goal));
-    let lens: Vec<f64> = pts.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
-    let total_len: f64 = lens.iter().sum();
-    let times = planner.support_times();
-    let total_t = times.last().copied().unwrap_or(1.0).max(f64::MIN_POSITIVE);
-    let speed = total_len / total_t;
-    let reach: Vec<f64> = lens
-        .iter()
-        .scan(0.0, |acc, l| {
-            *acc += l;
-            Some(*acc / speed.max(f64::MIN_POSITIVE))
-        })
-        .take(via.len())
-        .collect();
-    let states = times
-        .iter()
-        .map(|&t| {
-            let mut s = speed * t;
-            for (k, &len) in lens.iter().enumerate() {
-                if (s <= len || k + 1 == lens.len()) && len > 0.0 {
-                    let d = (pts[k + 1] - pts[k]) / len;
-                    let p = pts[k] + d * s.min(len);
-                    return Vector4::new(p.x, p.y, d.x * speed, d.y * speed);
-                }
-                s -= len;
-            }
-            let g = position(&problem.goal);
-            Vector4::new(g.x, g.y, 0.0, 0.0)
-        })
-        .collect();
-    (states, reach)
 }

@@ -119,6 +119,9 @@ fn bad_settings_are_named() {
         (ColregSettings { seeds: 0, ..Default::default() }, "colregs.seeds"),
         (ColregSettings { psi_range_deg: (50.0, 30.0), ..Default::default() }, "colregs.psi_range_deg"),
         (ColregSettings { factor_sigma_m: f64::NAN, ..Default::default() }, "colregs.factor_sigma_m"),
+        (ColregSettings { emergency_fraction: 0.0, ..Default::default() }, "colregs.emergency_fraction"),
+        (ColregSettings { emergency_fraction: f64::NAN, ..Default::default() }, "colregs.emergency_fraction"),
+        (ColregSettings { emergency_within_s: -1.0, ..Default::default() }, "colregs.emergency_within_s"),
     ] {
         let e = ColregPlanner::new(s.settings.clone(), settings).err().unwrap().to_string();
         assert!(e.contains(field), "{e}");

@@ -162,7 +162,7 @@ impl Planner {
     pub fn plan_multi_start(&mut self, problem: &Problem) -> Result<MultiStart, Error> {
         let own = self.plan_with_factors(problem, Some(&self.initial_guess(problem)), vec![])?;
         let first = start_of(vec![], &own);
-        if violations(&first) == 0 {
+        if own.violations() == 0 {
             return Ok(MultiStart { plan: own, starts: vec![first], chosen: 0 });
         }
         let guesses = self.homotopy_guesses(problem);

@@ -236,6 +236,14 @@ impl Plan {
     pub fn feasible(&self) -> bool {
         self.infeasibilities.is_empty()
     }
+
+    /// Targets passed inside their safe radius, plus one if the plan touches land: what the
+    /// multi-start ([`plan_multi_start`](Planner::plan_multi_start)) and D-GPMP2-COLREGs minimise
+    /// first.
+    pub fn violations(&self) -> usize {
+        self.targets.iter().filter(|t| t.min_separation_m < t.safe_radius_m).count()
+            + usize::from(self.min_clearance_m < 0.0)
+    }
 }
 
 /// What makes a dense trajectory unsafe: land crossed (a hull circle's edge at negative clearance)

@@ -14,7 +14,7 @@
 use std::time::Instant;
 
 use nalgebra::{Vector2, Vector4};
-use planning::dynamic::Target;
+use planning::dynamic::{DynamicModel, Target, TargetSize};
 use planning::planner::{Plan, Planner, PlannerSettings, Problem};
 
 use crate::ais::LocalFrame;
@@ -86,10 +86,11 @@ pub struct MissionSettings {
     /// settings have none, and cruise no faster than [`CRUISE_FRACTION`](crate::vessel::CRUISE_FRACTION)
     /// of its top speed (default true).
     pub plan_with_hull_limits: bool,
-    /// With a hull model, plan each target grown by the hull's half-diagonal
-    /// ([`planning::dynamic::DynamicModel::grown`]), so the plan keeps `R` from the hull rather than
-    /// from its reference point: a 4.88 m WAM-V otherwise touches a 1.4 m kayak (R = 1.8 m) at a
-    /// centre distance above R (default true; the perfect tracker plans its point as the paper).
+    /// With a hull model, plan each target whose safe radius is smaller than its half-diagonal plus
+    /// the own hull's grown until it covers both ([`planning::dynamic::DynamicModel::grown`]), so
+    /// a plan that keeps R cannot touch: a 4.88 m WAM-V otherwise touches a 1.4 m kayak (R = 1.8 m)
+    /// at a centre distance above R (default true; the perfect tracker plans its point, as the
+    /// paper).
     pub plan_for_hull_size: bool,
     /// Replan from the previous plan's state for now while the ship is within this distance of
     /// it, metres (else from the ship's measured state).
@@ -312,6 +313,7 @@ pub fn run(
         None => s.cruise_mps,
     };
     let (own_length, own_width) = vessel.as_ref().map_or(s.own_dimensions_m, |h| h.dimensions());
+    // the own hull's half-diagonal, to grow small targets by ([`covering_both_hulls`])
     let hull_margin_m = (s.plan_for_hull_size && vessel.is_some()).then(|| 0.5 * own_length.hypot(own_width));
     let goal_tolerance_m = s.goal_tolerance_m.unwrap_or((GOAL_TOLERANCE_HULLS * own_length).max(3.0));
     let mut min_hull = f64::INFINITY;
@@ -376,8 +378,8 @@ pub fn run(
                 _ => Vector4::new(own.position.x, own.position.y, v.x, v.y),
             };
             p.targets = picture.iter().map(|x| x.1).collect();
-            if let Some(margin) = hull_margin_m {
-                p.targets = p.targets.iter().map(|tg| model.grown(tg, margin)).collect();
+            if let Some(own_half_diagonal) = hull_margin_m {
+                p.targets = p.targets.iter().map(|tg| covering_both_hulls(&model, tg, own_half_diagonal)).collect();
             }
             // a goal to be reached faster than the hull cruises is reached at its cruise speed
             if let Some(l) = &planner_settings.vessel {
@@ -404,7 +406,7 @@ pub fn run(
             let known: Vec<usize> = picture.iter().map(|x| x.0).collect();
             let fresh = known != last_known;
             last_known = known;
-            let mut warm: Option<Vec<Vector4<f64>>> = followed.as_ref().filter(|_| !fresh).map(|f| {
+            let previous: Option<Vec<Vector4<f64>>> = followed.as_ref().map(|f| {
                 (0..=n)
                     .map(|i| {
                         let ti = t + horizon * i as f64 / n as f64;
@@ -416,6 +418,7 @@ pub fn run(
                     })
                     .collect()
             });
+            let mut warm = previous.clone().filter(|_| !fresh);
             // a warm start that runs within R of a target would hold the optimiser at the risk's
             // stationary point: start afresh from the planner's own guess (bent to starboard)
             if let Some(w) = &warm {
@@ -454,12 +457,17 @@ pub fn run(
                         .filter(|(_, tr)| tr.encounter != colregs::encounter::Encounter::NoRisk)
                         .map(|((k, _), tr)| (*k, tr.since_s.to_bits()))
                         .collect();
-                    let c = match &colreg_seed {
+                    let mut c = match &colreg_seed {
                         Some((_, seed)) => colregs::planner::ColregSettings { seeds: 1, seed: *seed, ..c.clone() },
                         _ => c.clone(),
                     };
+                    if c.emergency_within_s.is_infinite() {
+                        c.emergency_within_s = colregs::planner::REPLANNING_EMERGENCY_WITHIN_S;
+                    }
                     colregs::planner::ColregPlanner::new(ps.clone(), c)
-                        .and_then(|planner| planner.plan_tracked(&p, tracked, warm.as_deref()))
+                        // an emergency starts from the plan being flown, wherever it runs (the
+                        // emergency plan is checked before it is taken)
+                        .and_then(|planner| planner.plan_tracked(&p, tracked, previous.as_deref()))
                         .map(|out| {
                             colreg_seed = Some((active, out.candidates[out.chosen].seed));
                             out.plan
@@ -559,4 +567,16 @@ pub fn run(
         log,
         ais: look.ais_stats(),
     })
+}
+
+/// `target` as planned for an own hull of half-diagonal `own_half_diagonal_m`: grown just enough that
+/// its safe radius covers both hulls' half-diagonals (no two rectangles touch while their centres are
+/// farther apart than that), else unchanged.
+fn covering_both_hulls(model: &DynamicModel, target: &Target, own_half_diagonal_m: f64) -> Target {
+    let (length, width) = match target.size {
+        TargetSize::Ais { a, b, c, d } => (a + b, c + d),
+        TargetSize::LengthWidth { length, width } => (length, width),
+    };
+    let needed = 0.5 * length.hypot(width) + own_half_diagonal_m - model.safe_radius(target);
+    if needed > 0.0 { model.grown(target, needed) } else { *target }
 }

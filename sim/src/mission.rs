@@ -49,6 +49,8 @@ impl OwnModel {
 }
 
 /// Which planner replans.
+// one per mission, never in a collection: the size of the COLREG settings costs nothing
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum PlannerKind {
     /// D-GPMP2.

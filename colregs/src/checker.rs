@@ -371,12 +371,12 @@ fn hold_range(
     dense: &[(f64, Vector4<f64>)],
     target: &Target,
     tl: &Timeline,
+    cpa_m: f64,
     reference: (f64, f64),
     params: &CheckerParams,
 ) -> f64 {
     let own = dense.get(tl.on).map_or(Vector2::zeros(), |d| own_at(&d.1, reference).velocity);
     let relative = unit(target.course_deg) * target.speed_mps - own;
-    let cpa_m = closest(dense, target).0;
     params.hold_range_m(tl.safe_radius_m, tl.onset_range_m, cpa_m, own.norm(), relative.norm())
 }
 
@@ -389,7 +389,7 @@ fn hold_end(
     reference: (f64, f64),
     params: &CheckerParams,
 ) -> usize {
-    let needed = hold_range(dense, target, tl, reference, params);
+    let needed = hold_range(dense, target, tl, closest(dense, target).0, reference, params);
     (tl.on..dense.len())
         .find(|&k| (position(&dense[k].1) - target.position_at(dense[k].0)).norm() <= needed)
         .unwrap_or(dense.len())
@@ -462,7 +462,7 @@ fn judge(
     let starboard_normal =
         if route.norm() > 0.0 { Vector2::new(route.y, -route.x) / route.norm() } else { Vector2::zeros() };
     // the stand-on vessel's course and speed at the onset, held until the hold range
-    let needed = hold_range(dense, target, tl, reference, params);
+    let needed = hold_range(dense, target, tl, cpa_m, reference, params);
     let own_on = dense.get(from).map(|d| own_at(&d.1, reference));
     let (course_on, speed_on) = own_on.map_or((course0, speed0), |o| {
         let s = o.velocity.norm();

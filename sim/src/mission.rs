@@ -14,7 +14,7 @@
 use std::time::Instant;
 
 use nalgebra::{Vector2, Vector4};
-use planning::dynamic::{DynamicModel, Target, TargetSize};
+use planning::dynamic::{DynamicModel, Target};
 use planning::planner::{Plan, Planner, PlannerSettings, Problem};
 
 use crate::ais::LocalFrame;
@@ -575,10 +575,8 @@ pub fn run(
 /// its safe radius covers both hulls' half-diagonals (no two rectangles touch while their centres are
 /// farther apart than that), else unchanged.
 fn covering_both_hulls(model: &DynamicModel, target: &Target, own_half_diagonal_m: f64) -> Target {
-    let (length, width) = match target.size {
-        TargetSize::Ais { a, b, c, d } => (a + b, c + d),
-        TargetSize::LengthWidth { length, width } => (length, width),
-    };
+    let length = target.size.length();
+    let width = target.size.length_plus_width() - length;
     let needed = 0.5 * length.hypot(width) + own_half_diagonal_m - model.safe_radius(target);
     if needed > 0.0 { model.grown(target, needed) } else { *target }
 }

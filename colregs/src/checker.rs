@@ -310,6 +310,13 @@ struct Timeline {
     safe_radius_m: f64,
 }
 
+/// A target's constant-velocity position at a time (its course's sine and cosine taken once, not
+/// at every sample as [`Target::position_at`] would).
+fn track(target: &Target) -> impl Fn(f64) -> Vector2<f64> + '_ {
+    let v = target.velocity();
+    move |t| target.position + v * t
+}
+
 /// The own ship at a sample as the classifier sees it: its velocity, or while starting up (slower
 /// than a fifth of the reference speed), the reference course at the reference speed.
 fn own_at(x: &Vector4<f64>, (course0, speed0): (f64, f64)) -> OwnShip {
@@ -325,11 +332,12 @@ fn timeline(
     reference: (f64, f64),
     params: &CheckerParams,
 ) -> Timeline {
+    let at = track(target);
     let mut tracker = EncounterTracker::new();
     let mut first: Option<(usize, Tracked)> = None;
     let last = dense.len().saturating_sub(1);
     for (k, (t, x)) in dense.iter().enumerate() {
-        let now = Target { position: target.position_at(*t), ..*target };
+        let now = Target { position: at(*t), ..*target };
         let tracked = tracker.update(0, *t, &own_at(x, reference), &now, r, &params.classifier);
         match first {
             None if tracked.encounter != Encounter::NoRisk => first = Some((k, tracked)),
@@ -355,9 +363,10 @@ fn timeline(
 
 /// The time-aligned closest approach to `target` over the run: `(metres, sample)`.
 fn closest(dense: &[(f64, Vector4<f64>)], target: &Target) -> (f64, usize) {
+    let at = track(target);
     let (mut cpa_m, mut k_cpa) = (f64::INFINITY, 0);
     for (k, (t, x)) in dense.iter().enumerate() {
-        let d = (position(x) - target.position_at(*t)).norm();
+        let d = (position(x) - at(*t)).norm();
         if d < cpa_m {
             (cpa_m, k_cpa) = (d, k);
         }
@@ -389,10 +398,9 @@ fn hold_end(
     reference: (f64, f64),
     params: &CheckerParams,
 ) -> usize {
+    let at = track(target);
     let needed = hold_range(dense, target, tl, closest(dense, target).0, reference, params);
-    (tl.on..dense.len())
-        .find(|&k| (position(&dense[k].1) - target.position_at(dense[k].0)).norm() <= needed)
-        .unwrap_or(dense.len())
+    (tl.on..dense.len()).find(|&k| (position(&dense[k].1) - at(dense[k].0)).norm() <= needed).unwrap_or(dense.len())
 }
 
 fn course_of(v: Vector2<f64>) -> f64 {
@@ -408,24 +416,25 @@ fn judge(
     reference: (f64, f64),
     params: &CheckerParams,
 ) -> Verdict {
+    let at = track(target);
     let (r, encounter) = (tl.safe_radius_m, tl.encounter);
     let risk = encounter != Encounter::NoRisk;
     let (course0, speed0) = reference;
     let start = dense.first().map_or(Vector4::zeros(), |d| d.1);
-    let range_at = |k: usize| (position(&dense[k].1) - target.position_at(dense[k].0)).norm();
+    let range_at = |k: usize| (position(&dense[k].1) - at(dense[k].0)).norm();
 
     // time-aligned closest approach over the whole run
     let (cpa_m, k_cpa) = closest(dense, target);
     let (tcpa_s, x_cpa) = dense.get(k_cpa).map_or((0.0, start), |d| (d.0, d.1));
     let own_course_cpa = if velocity(&x_cpa).norm() > 1e-6 { course_of(velocity(&x_cpa)) } else { course0 };
-    let rel = relative_deg(bearing_deg(position(&x_cpa), target.position_at(tcpa_s)), own_course_cpa);
+    let rel = relative_deg(bearing_deg(position(&x_cpa), at(tcpa_s)), own_course_cpa);
     let pass_side = if rel > 0.0 && rel < 180.0 { Side::Starboard } else { Side::Port };
 
     // crossing the target's track ahead of it while the encounter lasts: the sign of our lateral
     // offset from its track changes where we are ahead of its beam
     let u = unit(target.course_deg);
     let lateral = |t: f64, x: &Vector4<f64>| {
-        let d = position(x) - target.position_at(t);
+        let d = position(x) - at(t);
         u.x * d.y - u.y * d.x
     };
     let mut crossed_ahead = false;
@@ -433,7 +442,7 @@ fn judge(
         for w in dense[tl.on..=tl.end].windows(2) {
             let (l0, l1) = (lateral(w[0].0, &w[0].1), lateral(w[1].0, &w[1].1));
             if l0 == 0.0 || l0.signum() != l1.signum() {
-                let along = (position(&w[1].1) - target.position_at(w[1].0)).dot(&u);
+                let along = (position(&w[1].1) - at(w[1].0)).dot(&u);
                 crossed_ahead |= along > 0.0;
             }
         }
@@ -494,7 +503,7 @@ fn judge(
             port = port.max(-dc);
             // on our port side as seen from the course held at the onset, and not while giving
             // way to another target (that turn is that encounter's)
-            let bearing = relative_deg(bearing_deg(position(x), target.position_at(*t)), course_on);
+            let bearing = relative_deg(bearing_deg(position(x), at(*t)), course_on);
             if bearing > 180.0 && !giving_way.iter().any(|o| o.on <= k && k <= o.end) {
                 // once we are across its track (it passes astern of us), its turn to starboard
                 // (the give-way action 17(c) protects) opens away from us: the turn is navigation

@@ -31,17 +31,18 @@
 //! final error, or if none complies, the one with the fewest targets passed inside R, then of least
 //! final error.
 
-use factorgraph::Factor;
 use nalgebra::{Vector2, Vector4};
-use planning::interval::{IntervalFactor, PointResidual};
-use planning::planner::{Plan, Planner, PlannerSettings, Problem, position, state_key};
+use planning::planner::{Plan, Planner, PlannerSettings, Problem, position};
 use planning::suite::SplitMix64;
 use rayon::prelude::*;
 
 use crate::Error;
 use crate::checker::{CheckerParams, Report, check};
 use crate::encounter::{Encounter, Geometry, OwnShip, Tracked, classify_biased};
-use crate::factor::{AlterationResidual, ColregResidual, HoldResidual, Rule};
+use crate::factor::Rule;
+
+mod emergency;
+mod rules;
 
 /// Settings of D-GPMP2-COLREGs on top of the planner's.
 #[derive(Debug, Clone, PartialEq)]
@@ -104,6 +105,11 @@ impl Default for ColregSettings {
 /// mend by the rules. Sought at any time, the emergency took the WAM-V Imazu runs from 12
 /// compliant to 8.
 pub const REPLANNING_EMERGENCY_WITHIN_S: f64 = 40.0;
+
+/// While an emergency is held ([`WarmStart::hold_emergency`]), the rules' plan must keep this
+/// many R from every target to be flown again (entering needs a pass inside
+/// [`ColregSettings::emergency_fraction`] R).
+pub const EMERGENCY_RELEASE_RATIO: f64 = 1.2;
 
 /// Most seeds one plan tries (each is a whole optimisation; 64 take about a second).
 pub const MAX_SEEDS: usize = 64;
@@ -185,6 +191,30 @@ pub struct ColregPlan {
     /// The plan is plain D-GPMP2's, taken because no seed kept clear
     /// ([`ColregSettings::emergency`]); `initial` is then the kept seed's.
     pub emergency: bool,
+    /// The kept seed's optimised support states (those of `plan` unless it is an emergency plan):
+    /// the next replan's [`WarmStart::seed`].
+    pub seed_support: Vec<Vector4<f64>>,
+    /// With `emergency`, the targets (indices into the problem's) the rules' plan passed
+    /// dangerously close: a receding-horizon caller holds the emergency until they are past
+    /// ([`WarmStart::hold_emergency`]).
+    pub endangering: Vec<usize>,
+}
+
+/// Support states from a receding-horizon caller's previous plans, resampled at this plan's support
+/// times (one per interval end; others are ignored).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct WarmStart<'a> {
+    /// The kept seed's own last plan ([`ColregPlan::seed_support`]): its optimisation starts there
+    /// instead of at the seed trajectory (used only when one seed is planned).
+    pub seed: Option<&'a [Vector4<f64>]>,
+    /// The plan being flown: the emergency plan's first start.
+    pub flown: Option<&'a [Vector4<f64>]>,
+    /// An emergency taken earlier is not over (its targets not yet past): the rules' plan is
+    /// flown again only if it keeps every target [`EMERGENCY_RELEASE_RATIO`] R clear, as a
+    /// manoeuvre to avoid collision (rule 17(b)) is not given up halfway for a rules' plan that
+    /// only just keeps R (flipping between the two at every replan ran the WAM-V into a vessel
+    /// overtaking it).
+    pub hold_emergency: bool,
 }
 
 /// The D-GPMP2-COLREGs planner.
@@ -278,18 +308,20 @@ impl ColregPlanner {
     /// after our own alteration would call it no risk and give the alteration up halfway; the range
     /// at its onset sets how early a give-way action must begin and how long a stand-on vessel holds.
     pub fn plan_with(&self, problem: &Problem, tracked: Vec<Tracked>) -> Result<ColregPlan, Error> {
-        self.plan_tracked(problem, tracked, None)
+        self.plan_tracked(problem, tracked, WarmStart::default())
     }
 
-    /// [`plan_with`](ColregPlanner::plan_with), with support states to warm-start the emergency
-    /// plan from ([`ColregSettings::emergency`]; a receding-horizon caller passes its previous plan,
-    /// so an emergency that lasts several replans costs one optimisation each, not the homotopy
-    /// set); a warm plan that does not keep clear falls back to the multi-start.
+    /// [`plan_with`](ColregPlanner::plan_with), warm-started by a receding-horizon caller
+    /// ([`WarmStart`]): the kept seed from its own last plan, so that a replan costs a few
+    /// iterations rather than a whole optimisation from the seed trajectory, and the emergency plan
+    /// ([`ColregSettings::emergency`]) from the plan being flown, so that an emergency lasting
+    /// several replans costs one optimisation each, not the homotopy set; a warm emergency plan
+    /// that does not keep clear falls back to the multi-start.
     pub fn plan_tracked(
         &self,
         problem: &Problem,
         tracked: Vec<Tracked>,
-        emergency_warm: Option<&[Vector4<f64>]>,
+        warm: WarmStart<'_>,
     ) -> Result<ColregPlan, Error> {
         let encounters: Vec<Encounter> = tracked.iter().map(|t| t.encounter).collect();
         if encounters.len() != problem.targets.len() {
@@ -322,8 +354,12 @@ impl ColregPlanner {
             Some(_) => (0..self.colregs.seeds as u64).map(|j| self.colregs.seed.wrapping_add(j)).collect(),
             None => vec![self.colregs.seed],
         };
-        let attempts: Vec<Result<Attempt, Error>> =
-            seeds.par_iter().map(|&seed| self.attempt(problem, &own, &duties, &tracked, urgent, seed)).collect();
+        // the kept seed's last plan starts its optimisation when it is the only seed planned
+        let seed_warm = warm.seed.filter(|w| seeds.len() == 1 && w.len() == self.settings.intervals + 1);
+        let attempts: Vec<Result<Attempt, Error>> = seeds
+            .par_iter()
+            .map(|&seed| self.attempt(problem, &own, &duties, &tracked, urgent, (seed, seed_warm)))
+            .collect();
         let attempts: Vec<_> = attempts.into_iter().collect::<Result<_, _>>()?;
         // compliant first, then the fewest targets passed inside R, then the least cost
         let unsafe_count = |r: &Report| r.verdicts.iter().filter(|v| v.cpa_m < v.safe_radius_m).count();
@@ -341,49 +377,27 @@ impl ColregPlanner {
             attempts.into_iter().nth(chosen).ok_or_else(|| Error::invalid("seeds", "none"))?;
         // rule 2(b) / 17(b): no seed keeps clear, so collision avoidance comes before the rules
         let mut emergency = false;
+        let seed_support = plan.support.clone();
         let (on_land, ratio) = self.danger(problem, &plan);
-        if self.colregs.emergency && (on_land || ratio < self.colregs.emergency_fraction) {
+        let mut endangering = vec![];
+        // an emergency held on is left only for a rules' plan clear by a margin (hysteresis)
+        let (bar, enough) = match warm.hold_emergency {
+            true => (EMERGENCY_RELEASE_RATIO, EMERGENCY_RELEASE_RATIO),
+            false => (self.colregs.emergency_fraction, 1.0),
+        };
+        if self.colregs.emergency && (on_land || ratio < bar) {
             // cheapest first: one optimisation from the caller's warm start, then from the
             // COLREG plan itself (the rules' factors off), then the homotopy set
-            let mut planner = Planner::new(PlannerSettings { multi_start: true, ..self.settings.clone() })?;
-            let mut plain = None;
-            for start in [emergency_warm, Some(&plan.support[..])].into_iter().flatten() {
-                let p = planner.plan(problem, Some(start))?;
-                let (land, ratio) = self.danger(problem, &p);
-                if !land && ratio >= 1.0 {
-                    plain = Some(p);
-                    break;
-                }
-            }
-            let plain = match plain {
-                Some(p) => p,
-                None => planner.plan_multi_start(problem)?.plan,
-            };
+            let plain = self.emergency_plan(problem, &[warm.flown, Some(&plan.support[..])])?;
             // off land first, then the closest pass of a target a plan could keep clear of
             let (plain_land, plain_ratio) = self.danger(problem, &plain);
-            if (plain_land, -plain_ratio.min(1.0)) < (on_land, -ratio.min(1.0)) {
+            if (plain_land, -plain_ratio.min(enough)) < (on_land, -ratio.min(enough)) {
+                endangering = self.endangered(problem, &plan);
                 report = check(&plain.dense, &problem.targets, &self.settings.dynamic, &self.colregs.checker);
                 (plan, emergency) = (plain, true);
             }
         }
-        Ok(ColregPlan { plan, report, encounters, candidates, chosen, initial, emergency })
-    }
-
-    /// How dangerous a plan is: whether it touches land, and its closest pass over R of the
-    /// targets a plan could keep clear of (one already inside R at the start is passed inside R by
-    /// every plan, and is left out; infinite without any).
-    fn danger(&self, problem: &Problem, plan: &Plan) -> (bool, f64) {
-        let start = position(&problem.start);
-        let ratio = problem
-            .targets
-            .iter()
-            .zip(&plan.targets)
-            .filter(|(t, r)| {
-                (t.position - start).norm() >= r.safe_radius_m && r.time_of_min_s <= self.colregs.emergency_within_s
-            })
-            .map(|(_, r)| r.min_separation_m / r.safe_radius_m)
-            .fold(f64::INFINITY, f64::min);
-        (plan.min_clearance_m < 0.0, ratio)
+        Ok(ColregPlan { plan, report, encounters, candidates, chosen, initial, emergency, seed_support, endangering })
     }
 
     fn attempt(
@@ -393,7 +407,8 @@ impl ColregPlanner {
         duties: &[Duty],
         tracked: &[Tracked],
         urgent: Option<usize>,
-        seed: u64,
+        // the seed, and where its optimisation starts instead of the seed trajectory
+        (seed, warm): (u64, Option<&[Vector4<f64>]>),
     ) -> Result<Attempt, Error> {
         let mut planner = Planner::new(self.settings.clone())?;
         let mut rng = SplitMix64::new(seed);
@@ -508,7 +523,9 @@ impl ColregPlanner {
         } else {
             vec![]
         };
-        let plan = planner.plan_with_factors(problem, Some(&init), extra)?;
+        // the seed trajectory sets the factors (the side, the leg, the hold); the optimisation
+        // starts from the caller's warm start where there is one
+        let plan = planner.plan_with_factors(problem, Some(warm.unwrap_or(&init)), extra)?;
         let report = check(&plan.dense, &problem.targets, &self.settings.dynamic, &self.colregs.checker);
         let candidate = Candidate {
             seed,
@@ -518,90 +535,6 @@ impl ColregPlanner {
             final_error: plan.final_error,
         };
         Ok((candidate, plan, report, init))
-    }
-
-    /// One stacked factor per interval with a COLREG row per constrained target (head-on: pass on its
-    /// port side; crossing, giving way: pass astern) at every support and interpolated time.
-    fn factors(
-        &self,
-        problem: &Problem,
-        planner: &Planner,
-        duties: &[Duty],
-        leg: Option<(f64, f64, f64)>,
-        hold_until: Option<(f64, Vector2<f64>)>,
-        no_port: Option<(f64, Vector2<f64>)>,
-    ) -> Result<Vec<Box<dyn Factor>>, Error> {
-        let rules: Vec<(usize, Rule)> = duties
-            .iter()
-            .enumerate()
-            .filter_map(|(k, d)| match d {
-                Duty::Starboard(rule) => Some((k, *rule)),
-                _ => None,
-            })
-            .collect();
-        if rules.is_empty() && leg.is_none() && hold_until.is_none() && no_port.is_none() {
-            return Ok(vec![]);
-        }
-        let route = position(&problem.goal) - position(&problem.start);
-        let s = &self.settings;
-        let times = planner.support_times();
-        let dt = times.get(1).copied().unwrap_or(s.total_time_s);
-        let taus: Vec<f64> =
-            (1..=s.interpolation_points).map(|j| j as f64 * dt / (s.interpolation_points + 1) as f64).collect();
-        let interps = taus.iter().map(|&tau| planner.interpolator(tau)).collect::<Result<Vec<_>, _>>()?;
-        let c = &self.colregs;
-        let rows_at = |t: f64| -> Vec<(PointResidual, f64)> {
-            let mut rows: Vec<(PointResidual, f64)> = rules
-                .iter()
-                .map(|&(k, rule)| {
-                    let target = &problem.targets[k];
-                    let r = s.dynamic.safe_radius(target);
-                    let res = ColregResidual::new(target, t, rule, c.margin_factor * r, c.window_factor * r);
-                    (Box::new(res) as PointResidual, c.factor_sigma_m)
-                })
-                .collect();
-            // the apparent alteration along the avoidance leg
-            if let Some((from, to, psi)) = leg
-                && t >= from
-                && t <= to
-            {
-                // aim 5° beyond the apparent minimum: the soft cost settles a little short of its aim
-                let alter = AlterationResidual::new(route, psi.signum(), c.psi_range_deg.0 + 5.0);
-                rows.push((Box::new(alter), c.alteration_sigma_mps));
-            }
-            // rule 17(c): at most 5° to port of our course when the risk arose (the checker: 10°)
-            if let Some((until, reference)) = no_port
-                && t < until
-            {
-                rows.push((Box::new(AlterationResidual::new(reference, 1.0, -5.0)), c.alteration_sigma_mps));
-            }
-            // rule 17(a): course and speed held (the velocity at the start) until the hold ends
-            if let Some((until, held)) = hold_until
-                && t < until
-                && held.norm() > 0.1
-            {
-                for axis in [held / held.norm(), Vector2::new(-held.y, held.x) / held.norm()] {
-                    rows.push((Box::new(HoldResidual::new(axis, axis.dot(&held))), c.alteration_sigma_mps));
-                }
-            }
-            rows
-        };
-        let n = s.intervals;
-        let mut out: Vec<Box<dyn Factor>> = Vec::with_capacity(n + 1);
-        for (i, &ti) in times.iter().enumerate() {
-            let mut points = vec![(None, rows_at(ti))];
-            let keys = if i < n {
-                points.extend(interps.iter().zip(&taus).map(|(it, tau)| (Some(*it), rows_at(ti + tau))));
-                vec![state_key(i), state_key(i + 1)]
-            } else {
-                vec![state_key(i)]
-            };
-            let f = IntervalFactor::new(keys, points)?;
-            if f.residual_dim() > 0 {
-                out.push(Box::new(f));
-            }
-        }
-        Ok(out)
     }
 }
 

@@ -195,10 +195,10 @@ pub(crate) fn check_loss(index: usize, f: &dyn Factor, loss: f64) -> Result<f64,
 
 /// An error naming the factor if its error or Jacobian holds NaN or infinity.
 pub(crate) fn check_finite(index: usize, f: &dyn Factor, e: &[f64], j: &[f64]) -> Result<(), Error> {
-    // x · 0 is 0 for every finite x and NaN for ±∞ and NaN: one sum without an early exit (which
-    // vectorises) tells whether all are finite
-    let zeros = |v: &[f64]| v.iter().fold(0.0, |acc, x| acc + x * 0.0);
-    if zeros(e) + zeros(j) == 0.0 {
+    // one pass without an early exit over a boolean `and` (associative, so it vectorises, where
+    // a floating-point sum must keep its order)
+    let finite = |v: &[f64]| v.iter().fold(true, |acc, x| acc & x.is_finite());
+    if finite(e) & finite(j) {
         return Ok(());
     }
     let keys: Vec<String> = f.keys().iter().map(|k| k.to_string()).collect();

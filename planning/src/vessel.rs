@@ -335,11 +335,6 @@ impl KinematicLimitFactor {
     }
 }
 
-/// `max(g, 0)` with its gradient row `dg` where active (zero otherwise).
-fn hinge(g: f64, dg: SMatrix<f64, 1, 8>) -> (f64, SMatrix<f64, 1, 8>) {
-    if g > 0.0 { (g, dg) } else { (0.0, SMatrix::zeros()) }
-}
-
 /// The unit vector of `v` as a row (zero for a zero vector).
 fn unit_row(v: &Vector2<f64>) -> SMatrix<f64, 1, 2> {
     let n = v.norm();
@@ -367,55 +362,74 @@ impl Factor for KinematicLimitFactor {
         z.fixed_rows_mut::<4>(4).copy_from(b);
         let m = self.residual_dim();
         let l = &self.limits;
+        // each row is the hinge max(g, 0); the error alone (LM's trial steps) skips every
+        // gradient: `grad` is called only for an active hinge when a Jacobian is wanted
         let mut row = 0;
-        let mut put = |(e, j): (f64, SMatrix<f64, 1, 8>), error: &mut [f64], jacobian: &mut Option<&mut [f64]>| {
-            error[row] = e;
+        let mut put = |g: f64, grad: &dyn Fn() -> SMatrix<f64, 1, 8>, error: &mut [f64]| {
+            error[row] = g.max(0.0);
             if let Some(jac) = jacobian.as_deref_mut() {
+                let j = if g > 0.0 { grad() } else { SMatrix::zeros() };
                 for c in 0..8 {
                     jac[c * m + row] = j[c];
                 }
             }
             row += 1;
         };
-        let vel: Vec<Vector2<f64>> = self.samples.iter().map(|s| s * z).collect();
-        for (v, s) in vel.iter().zip(&self.samples).take(self.speed_samples) {
-            let (speed, du) = (v.norm(), unit_row(v) * s);
-            put(hinge(speed - l.max_speed_mps, du), error, &mut jacobian);
+        let vel = |k: usize| self.samples[k] * z;
+        for k in 0..self.speed_samples {
+            let (v, s) = (vel(k), &self.samples[k]);
+            let speed = v.norm();
+            put(speed - l.max_speed_mps, &|| unit_row(&v) * s, error);
             if l.min_speed_mps > 0.0 {
-                put(hinge(l.min_speed_mps - speed, -du), error, &mut jacobian);
+                put(l.min_speed_mps - speed, &|| -(unit_row(&v) * s), error);
             }
         }
         // the acceleration along the track at both ends: a_t = v·a / |v| (|v| held at the floor
         // when slower); across the track the hull is limited by its yaw rate instead
         let floor = l.min_speed_mps.max(TURN_SPEED_FLOOR_MPS);
         let last = self.samples.len() - 1;
-        for (da, (v, dv)) in self.accel.iter().zip([(&vel[0], &self.samples[0]), (&vel[last], &self.samples[last])]) {
+        for (da, k) in self.accel.iter().zip([0, last]) {
+            let (v, dv) = (vel(k), &self.samples[k]);
             let acc = da * z;
             let speed = v.norm();
-            let (s_eff, ds) = if speed >= floor { (speed, unit_row(v) * dv) } else { (floor, SMatrix::zeros()) };
+            let s_eff = speed.max(floor);
             let along = v.dot(&acc) / s_eff;
-            let dalong = (acc.transpose() * dv + v.transpose() * da) / s_eff - ds * (v.dot(&acc) / (s_eff * s_eff));
-            put(hinge(along.abs() - l.max_accel_mps2, dalong * along.signum()), error, &mut jacobian);
+            put(
+                along.abs() - l.max_accel_mps2,
+                &|| {
+                    let ds = if speed >= floor { unit_row(&v) * dv } else { SMatrix::zeros() };
+                    let dalong =
+                        (acc.transpose() * dv + v.transpose() * da) / s_eff - ds * (v.dot(&acc) / (s_eff * s_eff));
+                    dalong * along.signum()
+                },
+                error,
+            );
         }
         let r = l.max_yaw_rate_dps.to_radians();
-        for ((v, dv), s) in vel.iter().zip(&self.samples).zip(&self.fractions) {
+        for (k, s) in self.fractions.iter().enumerate() {
+            let (v, dv) = (vel(k), &self.samples[k]);
             let da = self.accel[0] * (1.0 - s) + self.accel[1] * *s;
             let acc = da * z;
             // ω = |v × a| / max(|v|², floor²)
             let cross = v.x * acc.y - v.y * acc.x;
-            let dcross = SMatrix::<f64, 1, 2>::new(acc.y, -acc.x) * dv + SMatrix::<f64, 1, 2>::new(-v.y, v.x) * da;
             let s2 = v.norm_squared();
-            let (s_eff, ds) =
-                if s2 >= floor * floor { (s2, v.transpose() * dv * 2.0) } else { (floor * floor, SMatrix::zeros()) };
+            let s_eff = s2.max(floor * floor);
             let omega = cross.abs() / s_eff;
-            let domega = dcross * (cross.signum() / s_eff) - ds * (cross.abs() / (s_eff * s_eff));
             let speed = v.norm();
-            let (limit, dlimit) = if l.min_turn_radius_m > 0.0 && speed / l.min_turn_radius_m < r {
-                (speed / l.min_turn_radius_m, unit_row(v) * dv / l.min_turn_radius_m)
-            } else {
-                (r, SMatrix::zeros())
-            };
-            put(hinge(omega - limit, domega - dlimit), error, &mut jacobian);
+            let turn_limited = l.min_turn_radius_m > 0.0 && speed / l.min_turn_radius_m < r;
+            let limit = if turn_limited { speed / l.min_turn_radius_m } else { r };
+            put(
+                omega - limit,
+                &|| {
+                    let dcross =
+                        SMatrix::<f64, 1, 2>::new(acc.y, -acc.x) * dv + SMatrix::<f64, 1, 2>::new(-v.y, v.x) * da;
+                    let ds = if s2 >= floor * floor { v.transpose() * dv * 2.0 } else { SMatrix::zeros() };
+                    let domega = dcross * (cross.signum() / s_eff) - ds * (cross.abs() / (s_eff * s_eff));
+                    let dlimit = if turn_limited { unit_row(&v) * dv / l.min_turn_radius_m } else { SMatrix::zeros() };
+                    domega - dlimit
+                },
+                error,
+            );
         }
         Ok(())
     }

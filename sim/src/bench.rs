@@ -31,6 +31,9 @@ pub struct ClosedLoopRow {
     pub mission_time_s: f64,
     /// Median and 99th-percentile time per replan (DWA: per window), milliseconds.
     pub latency_ms: (f64, f64),
+    /// Every replan's time, milliseconds (DWA: the mean per window, once), to pool a suite's
+    /// percentiles over all its replans.
+    pub replan_ms: Vec<f64>,
     /// The COLREG checker's verdict on the sailed track.
     pub compliant: bool,
     /// The checks that failed, per target.
@@ -148,6 +151,7 @@ pub fn closed_loop_with(
             path_length_m: r.path_length_m,
             mission_time_s: r.mission_time_s,
             latency_ms: (p50, p99),
+            replan_ms: r.replan_latency_ms.clone(),
             compliant: report.compliant,
             failures: report.verdicts.iter().flat_map(|v| v.failures.clone()).collect(),
         });
@@ -203,6 +207,7 @@ pub fn closed_loop_with(
         path_length_m: d.path_length_m,
         mission_time_s: d.track.last().map_or(0.0, |x| x.0),
         latency_ms: (per_window, per_window),
+        replan_ms: vec![per_window],
         compliant: report.compliant,
         failures: report.verdicts.iter().flat_map(|v| v.failures.clone()).collect(),
     });

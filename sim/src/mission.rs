@@ -15,11 +15,14 @@ use std::time::Instant;
 
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::{DynamicModel, Target};
-use planning::planner::{Plan, Planner, PlannerSettings, Problem};
+use planning::planner::{Planner, PlannerSettings, Problem};
 
 use crate::ais::LocalFrame;
 use crate::target::TargetModel;
 use crate::vessel::{Autopilot, ShipState, ThreeDof, ThreeDofParams};
+
+mod warm;
+use warm::{Followed, SEED_WARM_UNLESS, SeedPlan, within_r};
 
 /// How the own ship moves.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -255,39 +258,6 @@ impl MissionResult {
     }
 }
 
-/// The plan being followed, with absolute times.
-struct Followed {
-    t0: f64,
-    plan: Plan,
-}
-
-impl Followed {
-    /// The plan's state at absolute time `t` (linear between dense samples; held at the end).
-    fn at(&self, t: f64) -> Vector4<f64> {
-        let d = &self.plan.dense;
-        let s = t - self.t0;
-        let k = d.partition_point(|q| q.0 <= s);
-        match (k.checked_sub(1).and_then(|i| d.get(i)), d.get(k)) {
-            (Some(a), Some(b)) if b.0 > a.0 => a.1 + (b.1 - a.1) * ((s - a.0) / (b.0 - a.0)),
-            (Some(a), _) => {
-                let mut x = a.1;
-                if k == d.len() {
-                    x[2] = 0.0;
-                    x[3] = 0.0;
-                }
-                x
-            }
-            (None, Some(b)) => b.1,
-            (None, None) => Vector4::zeros(),
-        }
-    }
-
-    /// `(t, position, velocity)` samples in absolute time, for the autopilot.
-    fn path(&self) -> Vec<(f64, Vector2<f64>, Vector2<f64>)> {
-        self.plan.dense.iter().map(|(t, x)| (self.t0 + t, Vector2::new(x[0], x[1]), Vector2::new(x[2], x[3]))).collect()
-    }
-}
-
 /// Runs a mission: the own ship from `problem.start` to `problem.goal` among `targets` (their
 /// states at time 0 are theirs; `problem.targets` is ignored), planning with `planner_settings`.
 pub fn run(
@@ -332,6 +302,9 @@ pub fn run(
     let mut followed: Option<Followed> = None;
     let mut last_known: Vec<usize> = vec![];
     let mut colreg_seed: Option<(Vec<(usize, u64)>, u64)> = None;
+    let mut seed_plan: Option<SeedPlan> = None;
+    // the targets (picture ids) an emergency plan was taken for, held until they are past
+    let mut emergency_for: Vec<usize> = vec![];
     let mut encounters = colregs::encounter::EncounterTracker::new();
     let (mut latency, mut failed) = (vec![], 0);
     let mut first_seen: Vec<Option<f64>> = vec![None; targets.len()];
@@ -423,15 +396,8 @@ pub fn run(
             let mut warm = previous.clone().filter(|_| !fresh);
             // a warm start that runs within R of a target would hold the optimiser at the risk's
             // stationary point: start afresh from the planner's own guess (bent to starboard)
-            if let Some(w) = &warm {
-                let samples: Vec<(f64, Vector4<f64>)> =
-                    w.iter().enumerate().map(|(i, x)| (horizon * i as f64 / n as f64, *x)).collect();
-                if p.targets
-                    .iter()
-                    .any(|tg| planning::planner::closest_approach(&samples, tg).0 < model.safe_radius(tg))
-                {
-                    warm = None;
-                }
+            if warm.as_ref().is_some_and(|w| within_r(w, horizon, &p.targets, &model, (1.0, false))) {
+                warm = None;
             }
             let clock = Instant::now();
             let result = match &s.planner {
@@ -466,12 +432,45 @@ pub fn run(
                     if c.emergency_within_s.is_infinite() {
                         c.emergency_within_s = colregs::planner::REPLANNING_EMERGENCY_WITHIN_S;
                     }
+                    // the kept seed starts from its own last plan (not after a new target: that
+                    // plan may run straight at it), unless that runs into a target's R
+                    let seed_warm = seed_plan
+                        .as_ref()
+                        .filter(|_| !fresh)
+                        .map(|sp| sp.resample(t, horizon, n, &p))
+                        .filter(|w| !within_r(w, horizon, &p.targets, &model, SEED_WARM_UNLESS));
+                    emergency_for.retain(|k| {
+                        picture
+                            .iter()
+                            .find(|x| x.0 == *k)
+                            .is_some_and(|(_, tg)| colregs::encounter::Geometry::new(&own_now, tg).tcpa_s > 0.0)
+                    });
+                    let warm = colregs::planner::WarmStart {
+                        seed: seed_warm.as_deref(),
+                        flown: previous.as_deref(),
+                        hold_emergency: !emergency_for.is_empty(),
+                    };
                     colregs::planner::ColregPlanner::new(ps.clone(), c)
                         // an emergency starts from the plan being flown, wherever it runs (the
                         // emergency plan is checked before it is taken)
-                        .and_then(|planner| planner.plan_tracked(&p, tracked, previous.as_deref()))
+                        .and_then(|planner| planner.plan_tracked(&p, tracked, warm))
                         .map(|out| {
                             colreg_seed = Some((active, out.candidates[out.chosen].seed));
+                            // (a held emergency planned no seed)
+                            seed_plan = (!out.seed_support.is_empty()).then_some(SeedPlan {
+                                t0: t,
+                                horizon,
+                                support: out.seed_support,
+                            });
+                            if !out.emergency {
+                                emergency_for.clear();
+                            }
+                            for j in out.endangering {
+                                let k = picture[j].0;
+                                if !emergency_for.contains(&k) {
+                                    emergency_for.push(k);
+                                }
+                            }
                             out.plan
                         })
                         .map_err(crate::Error::from)

@@ -346,9 +346,14 @@ pub fn run_closed_loop(
         paths.sort_by(f64::total_cmp);
         let mut p99: Vec<f64> = m.iter().map(|r| r.latency_ms.1).collect();
         p99.sort_by(f64::total_cmp);
+        let mut pooled: Vec<f64> = m.iter().flat_map(|r| r.replan_ms.iter().copied()).collect();
+        pooled.sort_by(f64::total_cmp);
+        // nearest rank, as each mission's own p99 (`MissionResult::latency_summary`)
+        let rank = ((0.99 * pooled.len() as f64).ceil() as usize).clamp(1, pooled.len().max(1)) - 1;
+        let pooled_p99 = pooled.get(rank).copied().unwrap_or(f64::NAN);
         say!(
             out,
-            "{planner:<15} goal {}/{}, no collision {}, separation >= R {}, compliant {}, min hull gap {}, median path {:.1} m, worst p99 {:.2} ms",
+            "{planner:<15} goal {}/{}, no collision {}, separation >= R {}, compliant {}, min hull gap {}, median path {:.1} m, worst p99 {:.2} ms, p99 over all replans {:.2} ms",
             count(&|r| r.reached_goal),
             m.len(),
             count(&|r| !r.collided),
@@ -357,6 +362,7 @@ pub fn run_closed_loop(
             m.iter().filter_map(|r| r.min_hull_gap_m).reduce(f64::min).map_or("-".into(), |g| format!("{g:.1} m")),
             paths.get(paths.len() / 2).copied().unwrap_or(f64::NAN),
             p99.last().copied().unwrap_or(f64::NAN),
+            pooled_p99,
         );
     }
     Ok(Output::answer(out))

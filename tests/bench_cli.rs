@@ -79,13 +79,10 @@ fn the_closed_loop_bench_flies_four_planners() {
         assert!(r["latency_ms"]["p99"].as_f64().unwrap() >= r["latency_ms"]["p50"].as_f64().unwrap());
     }
     // the COLREG planner in closed loop reaches every goal without collision, and keeps R and the
-    // rules on the head-on and crossing scenarios (the 17 m/s overtaking, replanned every 8.5 m at
-    // 2 Hz, comes within 0.7 R)
+    // rules on all four (the 17 m/s overtaking is replanned every 8.5 m at 2 Hz)
     for r in rows.iter().filter(|r| r["planner"] == "dgpmp2_colregs") {
         assert!(r["reached_goal"] == true && r["collided"] == false, "{r}");
-        if r["scenario"] != "colregs-overtaking" {
-            assert!(r["min_separation_over_r"].as_f64().unwrap() >= 1.0 && r["compliant"] == true, "{r}");
-        }
+        assert!(r["min_separation_over_r"].as_f64().unwrap() >= 1.0 && r["compliant"] == true, "{r}");
     }
 }
 

@@ -456,12 +456,7 @@ pub fn run(
                         .and_then(|planner| planner.plan_tracked(&p, tracked, warm))
                         .map(|out| {
                             colreg_seed = Some((active, out.candidates[out.chosen].seed));
-                            // (a held emergency planned no seed)
-                            seed_plan = (!out.seed_support.is_empty()).then_some(SeedPlan {
-                                t0: t,
-                                horizon,
-                                support: out.seed_support,
-                            });
+                            seed_plan = Some(SeedPlan { t0: t, horizon, support: out.seed_support });
                             if !out.emergency {
                                 emergency_for.clear();
                             }

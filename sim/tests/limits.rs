@@ -87,7 +87,7 @@ fn fly_hull(hull: &mut dyn Hull, plan: &Plan) -> f64 {
 }
 
 /// The largest distance the WAM-V may keep from a plan made with its limits (flown open loop).
-const TRACKING_BOUND_M: f64 = 4.0;
+const TRACKING_BOUND_M: f64 = 2.0;
 
 #[test]
 fn plans_within_the_wamv_limits_are_flown_by_the_wamv() {

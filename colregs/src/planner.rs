@@ -30,6 +30,14 @@
 //! in parallel (rayon); the plan kept is the compliant one (judged by [`crate::checker`]) of least
 //! final error, or if none complies, the one with the fewest targets passed inside R, then of least
 //! final error.
+//!
+//! A receding-horizon caller warm-starts the kept seed from its own last plan ([`WarmStart`]),
+//! with the vessel's limits at their stiffest from the start
+//! ([`Planner::plan_continuing`]): from soft, each replan left the limits and the stiffer rounds
+//! pulled it back (some 25 iterations for a plan that hardly moved). On 400 random WAM-V
+//! encounters the median of the missions' 99th-percentile replan went 12.3 → 3.3 ms, with 382
+//! against 386 passes outside R and 337 against 348 compliant; continuing at the stiffness the
+//! last plan ended with instead lost 25 of 200 compliant runs to alterations no longer apparent.
 
 use nalgebra::{Vector2, Vector4};
 use planning::planner::{Plan, Planner, PlannerSettings, Problem, position};
@@ -205,7 +213,8 @@ pub struct ColregPlan {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct WarmStart<'a> {
     /// The kept seed's own last plan ([`ColregPlan::seed_support`]): its optimisation starts there
-    /// instead of at the seed trajectory (used only when one seed is planned).
+    /// instead of at the seed trajectory, with the vessel's limits at their stiffest (module docs;
+    /// used only when one seed is planned).
     pub seed: Option<&'a [Vector4<f64>]>,
     /// The plan being flown: the emergency plan's first start.
     pub flown: Option<&'a [Vector4<f64>]>,
@@ -524,8 +533,12 @@ impl ColregPlanner {
             vec![]
         };
         // the seed trajectory sets the factors (the side, the leg, the hold); the optimisation
-        // starts from the caller's warm start where there is one
-        let plan = planner.plan_with_factors(problem, Some(warm.unwrap_or(&init)), extra)?;
+        // starts from the caller's warm start where there is one, with the limits at their
+        // stiffest (module docs)
+        let plan = match warm {
+            Some(w) => planner.plan_continuing(problem, w, planning::planner::LIMIT_ROUNDS, extra)?,
+            None => planner.plan_with_factors(problem, Some(&init), extra)?,
+        };
         let report = check(&plan.dense, &problem.targets, &self.settings.dynamic, &self.colregs.checker);
         let candidate = Candidate {
             seed,

@@ -227,6 +227,10 @@ pub struct Plan {
     /// for more than its limits (by more than [`LIMIT_TOLERANCE`](crate::vessel::LIMIT_TOLERANCE)).
     /// See [`Plan::feasible`].
     pub infeasibilities: Vec<String>,
+    /// How many stiffer rounds the vessel's limits took (0: the soft hinges held the plan, or no
+    /// limits; [`LIMIT_ROUNDS`] at most): where [`Planner::plan_continuing`] from this plan
+    /// starts them.
+    pub limit_rounds: usize,
     /// Time per phase.
     pub timings: Timings,
 }
@@ -580,6 +584,35 @@ impl Planner {
         warm_start: Option<&[Vector4<f64>]>,
         extra: Vec<Box<dyn Factor>>,
     ) -> Result<Plan, Error> {
+        self.plan_from_round(problem, warm_start, extra, 0)
+    }
+
+    /// [`plan_with_factors`](Planner::plan_with_factors) from a warm start that is itself a plan
+    /// whose vessel limits took `limit_rounds` stiffer rounds ([`Plan::limit_rounds`]; a
+    /// receding-horizon caller's last plan): the limits start at that stiffness instead of soft.
+    /// From soft, the optimiser would first leave the limits towards the soft optimum and the
+    /// stiffer rounds pull the plan back: traced on a WAM-V mission, some 10 soft and 15 stiff
+    /// iterations at every replan of a plan that hardly moved. Without vessel limits, the same as
+    /// [`plan_with_factors`](Planner::plan_with_factors).
+    pub fn plan_continuing(
+        &mut self,
+        problem: &Problem,
+        warm_start: &[Vector4<f64>],
+        limit_rounds: usize,
+        extra: Vec<Box<dyn Factor>>,
+    ) -> Result<Plan, Error> {
+        self.plan_from_round(problem, Some(warm_start), extra, limit_rounds)
+    }
+
+    /// The plan with the limits' stiffer rounds from `first_round` on (module docs of
+    /// [`crate::vessel`]; round `k` has the hinges' sigmas times `0.1ᵏ`).
+    fn plan_from_round(
+        &mut self,
+        problem: &Problem,
+        warm_start: Option<&[Vector4<f64>]>,
+        extra: Vec<Box<dyn Factor>>,
+        first_round: usize,
+    ) -> Result<Plan, Error> {
         let t0 = Instant::now(); // build_graph_timed validates the problem
         let n = self.settings.intervals;
         let (mut graph, dynamic_model_ms) = self.build_graph_timed(problem)?;
@@ -601,7 +634,9 @@ impl Planner {
             values.insert(state_key(i), *x)?;
         }
         let limits_from = graph.len();
-        self.add_limit_factors(&mut graph, 1.0)?;
+        let mut limit_rounds = first_round.min(LIMIT_ROUNDS);
+        let mut stiffness = 0.1f64.powi(limit_rounds as i32);
+        self.add_limit_factors(&mut graph, stiffness)?;
         let graph_ms = t0.elapsed().as_secs_f64() * 1e3;
         let t1 = Instant::now();
         let mut solution = self.lm.optimize(&graph, &values)?;
@@ -616,9 +651,8 @@ impl Planner {
         // (a stiffer round that leaves the plan further beyond the limits is not kept)
         let mut iterations = solution.report.iterations;
         if let Some(limits) = &self.settings.vessel {
-            let mut stiffness = 1.0;
             let mut excess = crate::vessel::excess(&dense, limits);
-            for _ in 0..LIMIT_ROUNDS {
+            for round in first_round.min(LIMIT_ROUNDS)..LIMIT_ROUNDS {
                 if excess == 0.0 {
                     break;
                 }
@@ -634,6 +668,7 @@ impl Planner {
                     break;
                 }
                 (solution, support, dense, excess) = (stiffer, s, d, e);
+                limit_rounds = round + 1;
             }
         }
         let optimize_ms = t1.elapsed().as_secs_f64() * 1e3;
@@ -671,6 +706,7 @@ impl Planner {
             reused_structure: r.symbolic_reused,
             targets,
             infeasibilities,
+            limit_rounds,
             timings: Timings {
                 sdf_ms: 0.0,
                 dynamic_model_ms,

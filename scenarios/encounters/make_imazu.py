@@ -11,7 +11,9 @@ the start and the goal (velocity (0, 3)). Open water, 800 x 800 m at 2 m cells a
 `--speed 1.95 --out scenarios/encounters_wamv` writes the same geometry at the WAM-V's cruise speed
 (85 % of its 2.30 m/s top speed: `sim::vessel::CRUISE_FRACTION`), every speed scaled with U;
 `--speed 8.2 --distance 1500 --out scenarios/encounters_telemetron` the Telemetron's (85 % of
-9.67 m/s) on a 3 km route.
+9.67 m/s) on a 3 km route; `--speed 8.2 --distance 7500 --out scenarios/encounters_long` the long
+routes (15 km, targets starting kilometres away), `--speed 1.95 --distance 7500 --out
+scenarios/encounters_long_wamv` the same at the WAM-V's cruise (about two hours each).
 """
 import argparse
 import json

@@ -10,7 +10,7 @@ use planning::map::OccupancyGrid;
 use planning::planner::{Plan, Planner, PlannerSettings, Problem};
 use planning::sdf::SignedDistanceField;
 use planning::vessel::violations;
-use sim::hulls::{Hull, Telemetron, TelemetronParams, WamV};
+use sim::hulls::{Hull, Kinematic, Telemetron, TelemetronParams, WamV};
 use sim::vessel::{Autopilot, ShipState, ThreeDof, ThreeDofParams};
 
 /// Under way north at 1.6 m/s from (150, 20) to (150, 280); a 6 × 3 m target crosses from the
@@ -86,12 +86,10 @@ fn fly_hull(hull: &mut dyn Hull, plan: &Plan) -> f64 {
     worst
 }
 
-/// The largest distance the WAM-V may keep from a plan made with its limits (flown open loop).
-const TRACKING_BOUND_M: f64 = 2.0;
-
 #[test]
 fn plans_within_the_wamv_limits_are_flown_by_the_wamv() {
     let hull = ThreeDofParams::default().vessel_limits();
+    let bound = WAMV_BOUND_M;
     // (target speed m/s, course °, when it meets the straight line s)
     for (speed, course, meet) in
         [(2.0, 270.0, 50.0), (5.0, 90.0, 30.0), (3.0, 180.0, 40.0), (5.0, 225.0, 30.0), (7.7, 135.0, 25.0)]
@@ -107,7 +105,7 @@ fn plans_within_the_wamv_limits_are_flown_by_the_wamv() {
             violations(&limited.dense, &hull, 0.0)
         );
         let (e_free, e_limited) = (fly(&free), fly(&limited));
-        assert!(e_limited <= TRACKING_BOUND_M, "{case}: the WAM-V strays {e_limited:.2} m from its own plan");
+        assert!(e_limited <= bound, "{case}: the WAM-V strays {e_limited:.2} m from its own plan (bound {bound} m)");
         // where the free plan asks for more speed than the hull has, the hull falls behind it
         if !violations(&free.dense, &hull, 0.0).is_empty() {
             assert!(e_free > 2.0 * e_limited, "{case}: free plan flown within {e_free:.2} m, limited {e_limited:.2} m");
@@ -136,28 +134,75 @@ fn limits_that_do_not_bind_leave_the_plan_unchanged() {
 }
 
 #[test]
-fn plans_within_the_telemetron_limits_are_flown_by_the_telemetron() {
+fn plans_within_the_telemetron_limits_are_flown_by_the_telemetron_and_the_kinematic_model() {
     // the same encounters five times larger and faster: 8 m/s under way, targets up to 38 m/s
     // (the five-times speeds keep the geometry; the planner only sees kinematics)
-    let p0 = Telemetron::new(TelemetronParams::default(), ShipState::new(Vector2::zeros(), Vector2::zeros()));
-    let hull = p0.limits();
-    let mut settings = settings(Some(hull));
-    settings.safety_distance_m = 5.0;
-    for (speed, course, meet) in [(2.0, 270.0, 50.0), (3.0, 180.0, 40.0), (5.0, 225.0, 30.0)] {
-        let p = scaled(5.0, speed, course, meet);
-        let plan = Planner::new(settings.clone()).unwrap().plan(&p, None).unwrap();
-        let case = format!("target {} m/s on {course}°", 5.0 * speed);
-        assert!(violations(&plan.dense, &hull, 0.0).is_empty(), "{case}: {:?}", violations(&plan.dense, &hull, 0.0));
-        let x0 = plan.dense[0].1;
-        let mut t = Telemetron::new(
-            TelemetronParams::default(),
-            ShipState::new(Vector2::new(x0[0], x0[1]), Vector2::new(x0[2], x0[3])),
-        );
-        let e = fly_hull(&mut t, &plan);
-        eprintln!("{case}: flown within {e:.2} m");
-        assert!(e <= TELEMETRON_BOUND_M, "{case}: the Telemetron strays {e:.2} m from its own plan");
+    let at_rest = ShipState::new(Vector2::zeros(), Vector2::zeros());
+    type MakeHull = fn(ShipState) -> Box<dyn Hull>;
+    let hulls: [(&str, MakeHull, f64); 2] = [
+        ("Telemetron", |s| Box::new(Telemetron::new(TelemetronParams::default(), s)), TELEMETRON_BOUND_M),
+        ("kinematic model", |s| Box::new(Kinematic::new(s)), KINEMATIC_BOUND_M),
+    ];
+    for (name, make, bound) in hulls {
+        let limits = make(at_rest).limits();
+        let mut settings = settings(Some(limits));
+        settings.safety_distance_m = 5.0;
+        for (speed, course, meet) in [(2.0, 270.0, 50.0), (3.0, 180.0, 40.0), (5.0, 225.0, 30.0)] {
+            let p = scaled(5.0, speed, course, meet);
+            let plan = Planner::new(settings.clone()).unwrap().plan(&p, None).unwrap();
+            let case = format!("{name}, target {} m/s on {course}°", 5.0 * speed);
+            let broken = violations(&plan.dense, &limits, 0.0);
+            assert!(broken.is_empty(), "{case}: {broken:?}");
+            let x0 = plan.dense[0].1;
+            let mut flown = make(ShipState::new(Vector2::new(x0[0], x0[1]), Vector2::new(x0[2], x0[3])));
+            let e = fly_hull(flown.as_mut(), &plan);
+            eprintln!("{case}: flown within {e:.2} m");
+            assert!(e <= bound, "{case}: strays {e:.2} m from its own plan (bound {bound} m)");
+        }
     }
 }
 
-/// The largest distance the Telemetron may keep from a plan made with its limits (half its length).
-const TELEMETRON_BOUND_M: f64 = 4.0;
+/// The largest distance each hull may keep from a plan made with its limits, flown open loop (the
+/// worst measured with the default autopilots: WAM-V 1.8 m, Telemetron 1.8 m, kinematic 0.9 m).
+const WAMV_BOUND_M: f64 = 2.0;
+const TELEMETRON_BOUND_M: f64 = 2.0;
+const KINEMATIC_BOUND_M: f64 = 1.0;
+
+#[test]
+fn a_replan_from_its_own_plan_starts_the_limits_as_stiff_as_they_ended() {
+    // a hull turning at 4 °/s: the soft hinges do not hold some of these crossings alone
+    let hull = planning::vessel::VesselLimits { max_yaw_rate_dps: 4.0, ..ThreeDofParams::default().vessel_limits() };
+    let mut stiffened = 0;
+    for (speed, course, meet) in
+        [(2.0, 270.0, 50.0), (5.0, 90.0, 30.0), (3.0, 180.0, 40.0), (5.0, 225.0, 30.0), (7.7, 135.0, 25.0)]
+    {
+        let p = problem_with(speed, course, meet);
+        let case = format!("target {speed} m/s on {course}°");
+        let mut planner = Planner::new(settings(Some(hull))).unwrap();
+        let first = planner.plan(&p, None).unwrap();
+        // replanned from its own result: soft first, the plan leaves the limits and comes back
+        let soft = planner.plan_with_factors(&p, Some(&first.support), vec![]).unwrap();
+        let again = planner.plan_continuing(&p, &first.support, first.limit_rounds, vec![]).unwrap();
+        assert!(
+            again.iterations <= soft.iterations,
+            "{case}: {} iterations, soft first {}",
+            again.iterations,
+            soft.iterations
+        );
+        if first.limit_rounds > 0 {
+            stiffened += 1;
+            assert!(
+                again.iterations * 2 <= soft.iterations,
+                "{case}: {} vs soft first {}",
+                again.iterations,
+                soft.iterations
+            );
+        }
+        // it stays where it was: the same plan, as far beyond the limits as it was
+        let moved = again.dense.iter().zip(&first.dense).map(|(a, b)| (a.1.xy() - b.1.xy()).norm()).fold(0.0, f64::max);
+        assert!(moved < 0.1, "{case}: moved {moved:.3} m");
+        let excess = |plan: &Plan| planning::vessel::excess(&plan.dense, &hull);
+        assert!(excess(&again) <= excess(&first) + 1e-3, "{case}: {} vs {}", excess(&again), excess(&first));
+    }
+    assert!(stiffened > 0, "no case needed the stiffer rounds");
+}

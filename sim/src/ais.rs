@@ -394,7 +394,8 @@ fn decode(bits: &[bool]) -> Vec<AisMessage> {
             let mut s = statics(blank(b.text(112, 20)), blank(b.text(70, 7)), Some(b.u(232, 8) as u8), dims(240));
             s.imo = Some(b.u(40, 30));
             s.draught_m = Some(b.u(294, 8) as f64 / 10.0);
-            s.destination = blank(b.text(302, 20));
+            // the destination ends at bit 422: a message cut at 420 (its `need`) has none
+            s.destination = (bits.len() >= 422).then(|| b.text(302, 20)).and_then(blank);
             vec![AisMessage::Static(s)]
         }
         24 => match b.u(38, 2) {

@@ -230,6 +230,19 @@ proptest! {
 }
 
 #[test]
+fn a_type_5_message_cut_before_its_destination_decodes_without_it() {
+    // 70 characters, no fill: 420 bits, two short of the destination's end (found by the
+    // random-payload property: it read past the message)
+    let data = format!("AIVDM,1,1,,A,5{},0", "1".repeat(69));
+    let cs = data.bytes().fold(0u8, |a, b| a ^ b);
+    let out = AisDecoder::new().push_line(&format!("!{data}*{cs:02X}"));
+    assert_eq!(out.len(), 1, "{out:?}");
+    let AisMessage::Static(s) = &out[0] else { panic!("{out:?}") };
+    assert_eq!(s.destination, None);
+    assert!(s.name.is_some());
+}
+
+#[test]
 fn broadcasts_round_trip_through_the_decoder() {
     use sim::ais::Broadcast;
     let frame = LocalFrame::new(50.3, -4.1);

@@ -589,7 +589,8 @@ impl Planner {
 
     /// [`plan_with_factors`](Planner::plan_with_factors) from a warm start that is itself a plan
     /// whose vessel limits took `limit_rounds` stiffer rounds ([`Plan::limit_rounds`]; a
-    /// receding-horizon caller's last plan): the limits start at that stiffness instead of soft.
+    /// receding-horizon caller's last plan; at most [`LIMIT_ROUNDS`] count): the limits start at
+    /// that stiffness instead of soft.
     /// From soft, the optimiser would first leave the limits towards the soft optimum and the
     /// stiffer rounds pull the plan back: traced on a WAM-V mission, some 10 soft and 15 stiff
     /// iterations at every replan of a plan that hardly moved. Without vessel limits, the same as
@@ -634,7 +635,7 @@ impl Planner {
             values.insert(state_key(i), *x)?;
         }
         let limits_from = graph.len();
-        let mut limit_rounds = first_round.min(LIMIT_ROUNDS);
+        let mut limit_rounds = if self.settings.vessel.is_some() { first_round.min(LIMIT_ROUNDS) } else { 0 };
         let mut stiffness = 0.1f64.powi(limit_rounds as i32);
         self.add_limit_factors(&mut graph, stiffness)?;
         let graph_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -652,7 +653,7 @@ impl Planner {
         let mut iterations = solution.report.iterations;
         if let Some(limits) = &self.settings.vessel {
             let mut excess = crate::vessel::excess(&dense, limits);
-            for round in first_round.min(LIMIT_ROUNDS)..LIMIT_ROUNDS {
+            for round in limit_rounds..LIMIT_ROUNDS {
                 if excess == 0.0 {
                     break;
                 }

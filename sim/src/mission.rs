@@ -433,10 +433,14 @@ pub fn run(
                         c.emergency_within_s = colregs::planner::REPLANNING_EMERGENCY_WITHIN_S;
                     }
                     // the kept seed starts from its own last plan (not after a new target: that
-                    // plan may run straight at it), unless that runs into a target's R
+                    // plan may run straight at it; with vessel limits, nor when an encounter has
+                    // begun or ended: that plan was made for others, and its limits, started
+                    // stiff, hold it from the alteration the new one needs), unless that runs
+                    // into a target's R
+                    let same_encounters = colreg_seed.as_ref().is_some_and(|(was, _)| *was == active);
                     let seed_warm = seed_plan
                         .as_ref()
-                        .filter(|_| !fresh)
+                        .filter(|_| !fresh && (same_encounters || ps.vessel.is_none()))
                         .map(|sp| sp.resample(t, horizon, n, &p))
                         .filter(|w| !within_r(w, horizon, &p.targets, &model, SEED_WARM_UNLESS));
                     emergency_for.retain(|k| {

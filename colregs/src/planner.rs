@@ -38,6 +38,8 @@
 //! encounters the median of the missions' 99th-percentile replan went 12.3 → 3.3 ms, with 382
 //! against 386 passes outside R and 337 against 348 compliant; continuing at the stiffness the
 //! last plan ended with instead lost 25 of 200 compliant runs to alterations no longer apparent.
+//! (`sim::mission` plans the seed afresh when an encounter begins or ends, which such a start
+//! would hold from its new alteration.)
 
 use nalgebra::{Vector2, Vector4};
 use planning::planner::{Plan, Planner, PlannerSettings, Problem, position};

@@ -653,7 +653,8 @@ impl Planner {
         let mut iterations = solution.report.iterations;
         if let Some(limits) = &self.settings.vessel {
             let mut excess = crate::vessel::excess(&dense, limits);
-            for round in limit_rounds..LIMIT_ROUNDS {
+            let first = limit_rounds;
+            for round in first..LIMIT_ROUNDS {
                 if excess == 0.0 {
                     break;
                 }

@@ -1,4 +1,4 @@
-//! `dgpmp2 sim` as a user runs it: the paper's mission under both models, an AIS replay, errors.
+//! `dgpmp2 sim` as a user runs it: the paper's mission under both models, an AIS replay, the Telemetron on long routes, errors.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -140,4 +140,34 @@ fn the_json_has_the_checkers_verdicts_and_the_log_has_velocities() {
         assert!((f[3].hypot(f[4]) - f[6]).abs() < 1e-9, "{l}");
     }
     let _ = std::fs::remove_file(&log);
+}
+
+#[test]
+fn the_telemetron_gives_way_by_the_rules_to_crossings_that_arise_kilometres_ahead() {
+    // long-route Imazu 2 and 9 (15 km at 8.2 m/s, targets starting kilometres away), the way the
+    // README's table flies them: the risk of a crossing arises mid-route, and a replan that kept
+    // warm-starting the plan made before it (its limits stiff) began the alteration late (case 2)
+    // or altered 9° where the rules ask 30° (case 9)
+    for case in ["imazu_02", "imazu_09"] {
+        let scenario = root().join(format!("scenarios/encounters_long/{case}.toml"));
+        let v = json(&[
+            "sim",
+            scenario.to_str().unwrap(),
+            "--model",
+            "telemetron",
+            "--colregs",
+            "--replan-hz",
+            "2",
+            "--horizon-s",
+            "120",
+            "--interval-s",
+            "3",
+            "--max-time",
+            "2000",
+            "--json",
+        ]);
+        assert_eq!(v["reached_goal"], true, "{case}");
+        assert!(v["min_separation_over_r"].as_f64().unwrap() >= 1.0, "{case}: {}", v["min_separation_over_r"]);
+        assert_eq!(v["colregs"]["compliant"], true, "{case}: {}", v["colregs"]["verdicts"]);
+    }
 }

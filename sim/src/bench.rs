@@ -38,6 +38,10 @@ pub struct ClosedLoopRow {
     pub compliant: bool,
     /// The checks that failed, per target.
     pub failures: Vec<String>,
+    /// The best separation over `R` an escape of the hull keeps ([`crate::escape::best_escape`]:
+    /// whether the case can be kept at `R` at all; `None` for the perfect tracker or without
+    /// targets), the same for every planner of a scenario.
+    pub escape_over_r: Option<f64>,
 }
 
 /// The sailed track as a dense trajectory `(t, [x, y, vx, vy])` for the checker, velocities by
@@ -117,6 +121,7 @@ pub fn closed_loop_with(
     let cruise = (route / settings.total_time_s).max(0.1);
     let max_time = max_time_s.unwrap_or(3.0 * settings.total_time_s + 30.0);
     let checker = colregs::checker::CheckerParams::default();
+    let escape = crate::escape::best_escape(problem, &settings.dynamic, &model).map(|e| e.min_separation_over_r);
     let mut rows = Vec::with_capacity(4);
     let variants: [(&'static str, Prediction, PlannerKind); 3] = [
         ("dgpmp2_frozen", Prediction::Frozen, PlannerKind::Dgpmp2),
@@ -154,6 +159,7 @@ pub fn closed_loop_with(
             replan_ms: r.replan_latency_ms.clone(),
             compliant: report.compliant,
             failures: report.verdicts.iter().flat_map(|v| v.failures.clone()).collect(),
+            escape_over_r: escape,
         });
     }
     if !only.contains(&"dwa") {
@@ -210,6 +216,7 @@ pub fn closed_loop_with(
         replan_ms: vec![per_window],
         compliant: report.compliant,
         failures: report.verdicts.iter().flat_map(|v| v.failures.clone()).collect(),
+        escape_over_r: escape,
     });
     Ok(rows)
 }

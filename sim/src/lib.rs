@@ -39,6 +39,7 @@ pub mod ais;
 pub mod bench;
 pub mod contact;
 pub mod dwa;
+pub mod escape;
 pub mod geodesy;
 pub mod hulls;
 pub mod mission;

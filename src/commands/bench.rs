@@ -294,7 +294,7 @@ pub fn run_closed_loop(
                     "min_hull_gap_m": r.min_hull_gap_m,
                     "path_length_m": r.path_length_m, "mission_time_s": r.mission_time_s,
                     "latency_ms": { "p50": r.latency_ms.0, "p99": r.latency_ms.1 }, "compliant": r.compliant,
-                    "failures": r.failures,
+                    "failures": r.failures, "escape_over_r": r.escape_over_r,
                 })
             })
             .collect();
@@ -351,13 +351,24 @@ pub fn run_closed_loop(
         // nearest rank, as each mission's own p99 (`MissionResult::latency_summary`)
         let rank = ((0.99 * pooled.len() as f64).ceil() as usize).clamp(1, pooled.len().max(1)) - 1;
         let pooled_p99 = pooled.get(rank).copied().unwrap_or(f64::NAN);
+        // how many cases the hull could keep at R at all (`sim::escape`), where it was measured
+        let escapes: Vec<f64> = m.iter().filter_map(|r| r.escape_over_r).collect();
+        let escapable = match escapes.iter().copied().reduce(f64::min) {
+            Some(worst) => format!(
+                " (an escape keeps R in {} of {}, the hardest at {worst:.2} R)",
+                escapes.iter().filter(|e| **e >= 1.0).count(),
+                escapes.len()
+            ),
+            None => String::new(),
+        };
         say!(
             out,
-            "{planner:<15} goal {}/{}, no collision {}, separation >= R {}, compliant {}, min hull gap {}, median path {:.1} m, worst p99 {:.2} ms, p99 over all replans {:.2} ms",
+            "{planner:<15} goal {}/{}, no collision {}, separation >= R {}{}, compliant {}, min hull gap {}, median path {:.1} m, worst p99 {:.2} ms, p99 over all replans {:.2} ms",
             count(&|r| r.reached_goal),
             m.len(),
             count(&|r| !r.collided),
             count(&|r| r.min_separation_over_r.is_none_or(|v| v >= 1.0)),
+            escapable,
             count(&|r| r.compliant),
             m.iter().filter_map(|r| r.min_hull_gap_m).reduce(f64::min).map_or("-".into(), |g| format!("{g:.1} m")),
             paths.get(paths.len() / 2).copied().unwrap_or(f64::NAN),

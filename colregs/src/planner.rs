@@ -121,6 +121,11 @@ pub const REPLANNING_EMERGENCY_WITHIN_S: f64 = 40.0;
 /// [`ColregSettings::emergency_fraction`] R).
 pub const EMERGENCY_RELEASE_RATIO: f64 = 1.2;
 
+/// While an emergency is held and a target passes within this many seconds closer than twice its
+/// R, the emergency plan is flown on unless the rules' plan does strictly better: a manoeuvre is
+/// not changed for another one as the ships close (rule 8(d)).
+pub const EMERGENCY_COMMIT_S: f64 = 15.0;
+
 /// Most seeds one plan tries (each is a whole optimisation; 64 take about a second).
 pub const MAX_SEEDS: usize = 64;
 
@@ -224,7 +229,7 @@ pub struct WarmStart<'a> {
     /// flown again only if it keeps every target [`EMERGENCY_RELEASE_RATIO`] R clear, as a
     /// manoeuvre to avoid collision (rule 17(b)) is not given up halfway for a rules' plan that
     /// only just keeps R (flipping between the two at every replan ran the WAM-V into a vessel
-    /// overtaking it).
+    /// overtaking it), and not at all near a pass ([`EMERGENCY_COMMIT_S`]).
     pub hold_emergency: bool,
 }
 
@@ -396,13 +401,19 @@ impl ColregPlanner {
             true => (EMERGENCY_RELEASE_RATIO, EMERGENCY_RELEASE_RATIO),
             false => (self.colregs.emergency_fraction, 1.0),
         };
-        if self.colregs.emergency && (on_land || ratio < bar) {
+        let committed = warm.hold_emergency
+            && plan
+                .targets
+                .iter()
+                .any(|r| r.time_of_min_s < EMERGENCY_COMMIT_S && r.min_separation_m < 2.0 * r.safe_radius_m);
+        if self.colregs.emergency && (on_land || ratio < bar || committed) {
             // cheapest first: one optimisation from the caller's warm start, then from the
             // COLREG plan itself (the rules' factors off), then the homotopy set
             let plain = self.emergency_plan(problem, &[warm.flown, Some(&plan.support[..])])?;
             // off land first, then the closest pass of a target a plan could keep clear of
             let (plain_land, plain_ratio) = self.danger(problem, &plain);
-            if (plain_land, -plain_ratio.min(enough)) < (on_land, -ratio.min(enough)) {
+            let (plain_danger, rules_danger) = ((plain_land, -plain_ratio.min(enough)), (on_land, -ratio.min(enough)));
+            if plain_danger < rules_danger || (committed && plain_danger <= rules_danger) {
                 endangering = self.endangered(problem, &plan);
                 report = check(&plain.dense, &problem.targets, &self.settings.dynamic, &self.colregs.checker);
                 (plan, emergency) = (plain, true);

@@ -1,0 +1,31 @@
+//! Random encounters (`planning::suite`, as `dgpmp2 bench --random --closed-loop --model wamv`
+//! flies them) that once went wrong in closed loop, flown again with D-GPMP2-COLREGs and the WAM-V.
+
+use planning::planner::PlannerSettings;
+use sim::bench::{ClosedLoopRow, Flight, closed_loop_with};
+use sim::mission::OwnModel;
+
+/// Flies under-way case `number` at the WAM-V's cruise speed, replanning at 2 Hz.
+fn fly(number: u64) -> ClosedLoopRow {
+    let wamv = OwnModel::ThreeDof(Default::default(), Default::default());
+    let start = sim::vessel::ShipState::new(Default::default(), Default::default());
+    let top = wamv.hull(start).map(|h| h.limits().max_speed_mps).unwrap();
+    let cruise = sim::vessel::CRUISE_FRACTION * top;
+    let (name, problem, settings) =
+        planning::suite::under_way_encounter(number, cruise, &PlannerSettings::default()).unwrap();
+    let flight = Flight { model: wamv, replan_hz: 2.0, horizon_s: None, max_time_s: None };
+    closed_loop_with(&name, &problem, &settings, flight, &["dgpmp2_colregs"]).unwrap().remove(0)
+}
+
+#[test]
+fn a_held_emergency_is_flown_on_while_a_converging_ship_closes() {
+    // a 13 m ship at 1.7 m/s converging from the port quarter, 27° off our course, behind two
+    // crossing targets: the emergency taken for it was dropped for a rules' plan 1.2 R clear a few
+    // seconds before the pass, the WAM-V lost speed in the change of turn and the ship crossed
+    // 4.5 m astern, touching (with the emergency flown on near the pass: 1.30 R)
+    let r = fly(1_000_192);
+    assert!(r.reached_goal && !r.collided, "{r:?}");
+    assert!(r.min_separation_over_r.is_some_and(|s| s >= 1.0), "{r:?}");
+    // the oracle agrees it could be kept at R
+    assert!(r.escape_over_r.is_some_and(|e| e >= 1.0), "{r:?}");
+}

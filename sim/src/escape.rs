@@ -1,7 +1,7 @@
 //! Whether an encounter can be escaped at all by a given hull: an oracle that knows every target's
 //! whole motion flies a family of escape manoeuvres from the start and keeps the best.
 //!
-//! A random suite that starts targets just outside their safe radius `R` at up to 10 m/s holds
+//! A random suite that starts targets just outside their safe radius `R` at up to 10 m/s may hold
 //! encounters no planner can keep at `R` with a 2 m/s hull. To tell a planner's miss from an
 //! impossible case, each case gets the best separation an *escape* achieves: from the first
 //! instant, the hull's own guidance and control steer it along a straight line on a fixed course
@@ -108,8 +108,7 @@ fn fly(
 ) -> Option<Escape> {
     let mut hull = model.hull(start)?;
     let (length, width) = hull.dimensions();
-    let c = course_deg.to_radians();
-    let v = Vector2::new(c.sin(), c.cos()) * speed_mps;
+    let v = planning::dynamic::course_to_unit(course_deg) * speed_mps;
     // the line as a tracker's path: a sample a second, rebuilt as the flight outruns it
     let line = |from: f64| -> Vec<(f64, Vector2<f64>, Vector2<f64>)> {
         (0..=120).map(|k| from + k as f64).map(|t| (t, start.position + v * t, v)).collect()

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use factorgraph::{
-    Factor, FactorGraph, Key, LevenbergMarquardt, LevenbergMarquardtParams, NoiseModel, PriorFactor, Values, X,
+    Factor, Factor1, FactorGraph, Key, LevenbergMarquardt, LevenbergMarquardtParams, NoiseModel, PriorFactor, Values, X,
 };
 use gp::Cv2;
 use nalgebra::{Vector2, Vector4};
@@ -50,6 +50,12 @@ pub struct PlannerSettings {
     /// Plan without a warm start from a homotopy set of initial guesses as well as the planner's
     /// own, and keep the best ([`crate::homotopy`]); `false`: the paper's single initial guess.
     pub multi_start: bool,
+    /// The goal's time is free ([`GoalLine`]): the plan ends on the line through the goal along
+    /// the goal's velocity, at that velocity, at or before the goal, wherever the horizon's time
+    /// takes it (a receding horizon's terminal state, so that a detour is flown within the
+    /// vessel's speed instead of faster to arrive on time); a goal at rest is always held.
+    /// `false`: the goal state is held exactly at the end time (the paper).
+    pub free_arrival: bool,
 }
 
 impl Default for PlannerSettings {
@@ -73,6 +79,7 @@ impl Default for PlannerSettings {
             },
             vessel: None,
             multi_start: true,
+            free_arrival: false,
         }
     }
 }
@@ -125,6 +132,7 @@ impl PlannerSettings {
         if let Some(v) = &self.vessel {
             v.validate("vessel")?;
         }
+
         Ok(())
     }
 }
@@ -358,6 +366,51 @@ pub struct Planner {
     lm: LevenbergMarquardt,
 }
 
+/// The goal of a plan with a free arrival time ([`PlannerSettings::free_arrival`]) as a residual of
+/// the last state: its offset across the goal's velocity from the goal (`n · (p − g)`, `n` the unit
+/// normal of the goal's velocity, `u` its direction), how far it ends beyond the goal
+/// (`max(0, u · (p − g))`) and its velocity error (`v − v_g`). Short of the goal along the velocity
+/// the position is free: the plan ends on the goal's line at or before the goal.
+///
+/// ```
+/// use factorgraph::Residual1;
+/// use nalgebra::Vector4;
+/// use planning::planner::GoalLine;
+/// let line = GoalLine::new(Vector4::new(0.0, 100.0, 0.0, 2.0)); // north through (0, 100) at 2 m/s
+/// let short = line.residual(&Vector4::new(1.0, 80.0, 0.0, 2.0), None);
+/// assert!((short[0].abs() - 1.0).abs() < 1e-12 && short[1] == 0.0); // 20 m short: free
+/// let beyond = line.residual(&Vector4::new(0.0, 105.0, 0.0, 2.0), None);
+/// assert!((beyond[1] - 5.0).abs() < 1e-12); // 5 m beyond the goal: not
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GoalLine {
+    goal: Vector4<f64>,
+    along: Vector2<f64>,
+    normal: Vector2<f64>,
+}
+
+impl GoalLine {
+    /// The line through `goal` along its velocity (which must not be zero).
+    pub fn new(goal: Vector4<f64>) -> GoalLine {
+        let v = Vector2::new(goal[2], goal[3]);
+        let u = v / v.norm();
+        GoalLine { goal, along: u, normal: Vector2::new(-u.y, u.x) }
+    }
+}
+
+impl factorgraph::Residual1<4, 4> for GoalLine {
+    type V1 = Vector4<f64>;
+    fn residual(&self, x: &Vector4<f64>, j: Option<&mut nalgebra::Matrix4<f64>>) -> Vector4<f64> {
+        let d = x - self.goal;
+        let beyond = self.along.x * d[0] + self.along.y * d[1];
+        let (n, u) = (self.normal, if beyond > 0.0 { self.along } else { Vector2::zeros() });
+        if let Some(j) = j {
+            *j = nalgebra::Matrix4::new(n.x, n.y, 0.0, 0.0, u.x, u.y, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+        }
+        Vector4::new(n.x * d[0] + n.y * d[1], beyond.max(0.0), d[2], d[3])
+    }
+}
+
 /// How many times a plan that still breaks the vessel's limits is solved again with them ten times
 /// stiffer.
 pub const LIMIT_ROUNDS: usize = 2;
@@ -441,7 +494,13 @@ impl Planner {
         let mut g = FactorGraph::new();
         let boundary = NoiseModel::isotropic(4, s.boundary_sigma)?;
         g.add(PriorFactor::new(state_key(0), problem.start, boundary.clone())?)?;
-        g.add(PriorFactor::new(state_key(n), problem.goal, boundary)?)?;
+        let goal_velocity = Vector2::new(problem.goal[2], problem.goal[3]);
+        if s.free_arrival && goal_velocity.norm() > 1e-6 {
+            let line = GoalLine::new(problem.goal);
+            g.add(Factor1::new([state_key(n)], NoiseModel::isotropic(4, s.boundary_sigma)?, line)?)?;
+        } else {
+            g.add(PriorFactor::new(state_key(n), problem.goal, boundary)?)?;
+        }
         let taus: Vec<f64> =
             (1..=s.interpolation_points).map(|j| j as f64 * dt / (s.interpolation_points + 1) as f64).collect();
         let interps = taus.iter().map(|&tau| self.prior.interpolator(dt, tau)).collect::<Result<Vec<_>, _>>()?;

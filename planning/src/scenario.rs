@@ -212,6 +212,7 @@ struct PlannerSpec {
     lm_max_iterations: Option<usize>,
     dynamic_sigma: Option<f64>,
     multi_start: Option<bool>,
+    free_arrival: Option<bool>,
 }
 
 /// A loaded, validated scenario: the map, its SDF, the problem and the planner settings.
@@ -353,6 +354,7 @@ impl Scenario {
         settings.lm.max_iterations = p.lm_max_iterations.unwrap_or(settings.lm.max_iterations);
         settings.dynamic_sigma = p.dynamic_sigma.unwrap_or(settings.dynamic_sigma);
         settings.multi_start = p.multi_start.unwrap_or(settings.multi_start);
+        settings.free_arrival = p.free_arrival.unwrap_or(settings.free_arrival);
         let dm = &f.dynamic_model;
         let d = &mut settings.dynamic;
         d.zeta = dm.zeta.unwrap_or(d.zeta);

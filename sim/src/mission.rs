@@ -91,6 +91,15 @@ pub struct MissionSettings {
     /// settings have none, and cruise no faster than [`CRUISE_FRACTION`](crate::vessel::CRUISE_FRACTION)
     /// of its top speed (default true).
     pub plan_with_hull_limits: bool,
+    /// With the hull's limits in the plan, leave each plan's arrival time free
+    /// ([`PlannerSettings::free_arrival`](planning::planner::PlannerSettings::free_arrival): it
+    /// ends on the goal's line at or before the goal), so that a detour is flown within the hull's
+    /// speed (default true). Held to arrive when the remaining distance at the cruise speed
+    /// takes it, every detour asked for more than the cruise, and a WAM-V cruising at 85 % of its
+    /// top speed was planned at up to 3.5 m/s of its 2.3 in emergencies: it fell behind its plan
+    /// half a metre a second (on 400 random encounters, 398 / 381 / 335 clear of contact /
+    /// outside R / compliant held, 400 / 396 / 360 free).
+    pub free_arrival: bool,
     /// With a hull model, plan each target whose safe radius is smaller than its half-diagonal plus
     /// the own hull's grown until it covers both ([`planning::dynamic::DynamicModel::grown`]), so
     /// a plan that keeps R cannot touch: a 4.88 m WAM-V otherwise touches a 1.4 m kayak (R = 1.8 m)
@@ -127,6 +136,7 @@ impl Default for MissionSettings {
             horizon_s: None,
             own_dimensions_m: (4.88, 2.44),
             plan_with_hull_limits: true,
+            free_arrival: true,
             plan_for_hull_size: true,
             replan_from_plan_m: 3.0,
             model: OwnModel::Perfect,
@@ -279,6 +289,9 @@ pub fn run(
     if s.plan_with_hull_limits && with_hull.vessel.is_none() {
         with_hull.vessel = vessel.as_ref().map(|h| h.limits());
     }
+    if s.free_arrival && with_hull.vessel.is_some() {
+        with_hull.free_arrival = true;
+    }
     let planner_settings = &with_hull;
     let cruise_mps = match &planner_settings.vessel {
         Some(l) => s.cruise_mps.min(crate::vessel::CRUISE_FRACTION * l.max_speed_mps),
@@ -385,11 +398,11 @@ pub fn run(
                 (0..=n)
                     .map(|i| {
                         let ti = t + horizon * i as f64 / n as f64;
-                        let mut x = f.at(ti);
-                        if i == n {
-                            x = p.goal;
+                        match planner_settings.free_arrival {
+                            true => f.continued(ti),
+                            false if i == n => p.goal,
+                            false => f.at(ti),
                         }
-                        x
                     })
                     .collect()
             });
@@ -441,7 +454,7 @@ pub fn run(
                     let seed_warm = seed_plan
                         .as_ref()
                         .filter(|_| !fresh && (same_encounters || ps.vessel.is_none()))
-                        .map(|sp| sp.resample(t, horizon, n, &p))
+                        .map(|sp| sp.resample(t, horizon, n, &p, planner_settings.free_arrival))
                         .filter(|w| !within_r(w, horizon, &p.targets, &model, SEED_WARM_UNLESS));
                     emergency_for.retain(|k| {
                         picture

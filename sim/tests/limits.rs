@@ -105,6 +105,7 @@ fn plans_within_the_wamv_limits_are_flown_by_the_wamv() {
             violations(&limited.dense, &hull, 0.0)
         );
         let (e_free, e_limited) = (fly(&free), fly(&limited));
+        eprintln!("WAM-V, {case}: flown within {e_limited:.2} m (a plan without the limits {e_free:.2} m)");
         assert!(e_limited <= bound, "{case}: the WAM-V strays {e_limited:.2} m from its own plan (bound {bound} m)");
         // where the free plan asks for more speed than the hull has, the hull falls behind it
         if !violations(&free.dense, &hull, 0.0).is_empty() {

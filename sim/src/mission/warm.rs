@@ -32,6 +32,20 @@ impl Followed {
         }
     }
 
+    /// The plan's state at absolute time `t`, continued beyond its end at its last velocity (a warm
+    /// start for a plan whose arrival time is free: its end lies on the goal's line, and the
+    /// continuation stays on it).
+    pub(super) fn continued(&self, t: f64) -> Vector4<f64> {
+        match self.plan.dense.last() {
+            Some(&(end, last)) if t - self.t0 > end => {
+                let v = Vector2::new(last[2], last[3]);
+                let p = last.xy() + v * (t - self.t0 - end);
+                Vector4::new(p.x, p.y, v.x, v.y)
+            }
+            _ => self.at(t),
+        }
+    }
+
     /// `(t, position, velocity)` samples in absolute time, for the autopilot.
     pub(super) fn path(&self) -> Vec<(f64, Vector2<f64>, Vector2<f64>)> {
         self.plan.dense.iter().map(|(t, x)| (self.t0 + t, Vector2::new(x[0], x[1]), Vector2::new(x[2], x[3]))).collect()
@@ -71,8 +85,17 @@ pub(super) struct SeedPlan {
 impl SeedPlan {
     /// Its states at the `n + 1` support times of a plan from `t` over `horizon` seconds: cubic
     /// Hermite between its support states (the constant-velocity GP's mean between two states),
-    /// held at its end; the first is the new start and the last the new goal.
-    pub(super) fn resample(&self, t: f64, horizon: f64, n: usize, p: &Problem) -> Vec<Vector4<f64>> {
+    /// held at its end; the first is the new start and the last the new goal. With `free_arrival`
+    /// (the plans' arrival time is free, `PlannerSettings::free_arrival`), continued beyond its
+    /// end at its last velocity instead, and the last state is its own.
+    pub(super) fn resample(
+        &self,
+        t: f64,
+        horizon: f64,
+        n: usize,
+        p: &Problem,
+        free_arrival: bool,
+    ) -> Vec<Vector4<f64>> {
         let m = self.support.len().saturating_sub(1).max(1);
         let dt = self.horizon / m as f64;
         (0..=n)
@@ -80,10 +103,16 @@ impl SeedPlan {
                 if i == 0 {
                     return p.start;
                 }
-                if i == n {
+                if i == n && !free_arrival {
                     return p.goal;
                 }
                 let s = (t + horizon * i as f64 / n as f64 - self.t0) / dt;
+                if free_arrival && s > m as f64 {
+                    let last = self.support[m.min(self.support.len() - 1)];
+                    let v = Vector2::new(last[2], last[3]);
+                    let q = last.xy() + v * ((s - m as f64) * dt);
+                    return Vector4::new(q.x, q.y, v.x, v.y);
+                }
                 let k = (s.floor().max(0.0) as usize).min(m - 1);
                 let (a, b) = (self.support[k], self.support[(k + 1).min(self.support.len() - 1)]);
                 let u = (s - k as f64).clamp(0.0, 1.0);
@@ -127,7 +156,7 @@ mod tests {
             goal: Vector4::new(9.0, 9.0, 0.0, 0.0),
             targets: vec![],
         };
-        let out = seed.resample(5.0, 30.0, 6, &p);
+        let out = seed.resample(5.0, 30.0, 6, &p, false);
         assert_eq!(out.len(), 7);
         assert_eq!((out[0], out[6]), (p.start, p.goal));
         for (i, x) in out.iter().enumerate().take(6).skip(1) {
@@ -136,7 +165,14 @@ mod tests {
             assert!((x - want).norm() < 1e-9, "{i}: {x:?} vs {want:?}");
         }
         // past the plan's end: held at its last state
-        let late = seed.resample(100.0, 30.0, 2, &p);
+        let late = seed.resample(100.0, 30.0, 2, &p, false);
         assert!((late[1].xy() - Vector2::new(40.0, 80.0)).norm() < 1e-9, "{:?}", late[1]);
+        // with a free arrival: continued along the line beyond its end, the last state its own
+        let free = seed.resample(5.0, 60.0, 6, &p, true);
+        for (i, x) in free.iter().enumerate().skip(1) {
+            let s = 3.0 + 10.0 * i as f64;
+            let want = Vector4::new(v.x * s, v.y * s, v.x, v.y);
+            assert!((x - want).norm() < 1e-9, "{i}: {x:?} vs {want:?}");
+        }
     }
 }

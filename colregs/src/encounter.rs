@@ -292,7 +292,8 @@ impl Tracked {
 }
 
 /// Encounters that persist over time (module docs): each target, by an id such as its MMSI, keeps
-/// its encounter from when the risk arises until the target is past (TCPA ≤ 0); between encounters
+/// its encounter from when the risk arises until the target is past (TCPA ≤ 0; with
+/// [`until_clear`](EncounterTracker::until_clear), past and clear); between encounters
 /// each look is classified with every boundary moved `hysteresis_deg` in favour of the last class.
 /// Once any target has been given way to, stand-on encounters are [`Tracked::hold_excused`].
 ///
@@ -317,12 +318,21 @@ impl Tracked {
 pub struct EncounterTracker {
     previous: std::collections::HashMap<u64, (Tracked, Encounter)>,
     gave_way: bool,
+    clear_r: f64,
 }
 
 impl EncounterTracker {
-    /// An empty tracker.
+    /// An empty tracker: an encounter is over when its target is past (TCPA ≤ 0).
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// An empty tracker whose encounters last until the target is past and clear: TCPA ≤ 0 and
+    /// at least `clear_r` of its safe radii away (rule 13(d)'s "finally past and clear"). A
+    /// planner's tracker: past but alongside at a constant range, a fresh look at each replan
+    /// judged a ship crossing and no risk by turns as its TCPA crossed zero.
+    pub fn until_clear(clear_r: f64) -> Self {
+        EncounterTracker { clear_r, ..Self::default() }
     }
 
     /// Target `id` at time `t_s`: its ongoing encounter, or a fresh classification (remembered).
@@ -340,7 +350,8 @@ impl EncounterTracker {
             Some((tracked, last)) => (Some(*tracked), Some(*last)),
             None => (None, None),
         };
-        let tracked = match held.filter(|h| h.encounter != Encounter::NoRisk && g.tcpa_s > 0.0) {
+        let over = g.tcpa_s <= 0.0 && g.range_m >= self.clear_r * safe_radius_m;
+        let tracked = match held.filter(|h| h.encounter != Encounter::NoRisk && !over) {
             Some(h) => h,
             None => match classify_biased(&g, safe_radius_m, params, last) {
                 Encounter::NoRisk => Tracked::none(),

@@ -362,7 +362,9 @@ impl ColregPlanner {
         // stand-on vessel acts too once it has held on: rule 17(b), to starboard: 17(c))
         let tcpa = |k: usize| Geometry::new(&own, &problem.targets[k]).tcpa_s;
         let most_urgent = |pick: &dyn Fn(Duty) -> bool| {
-            (0..problem.targets.len()).filter(|&k| pick(duties[k])).min_by(|&a, &b| tcpa(a).total_cmp(&tcpa(b)))
+            (0..problem.targets.len())
+                .filter(|&k| pick(duties[k]) && tcpa(k) > 0.0)
+                .min_by(|&a, &b| tcpa(a).total_cmp(&tcpa(b)))
         };
         let urgent = most_urgent(&|d| matches!(d, Duty::Starboard(_) | Duty::EitherSide))
             .or_else(|| most_urgent(&|d| d == Duty::StandOn));

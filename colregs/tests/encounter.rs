@@ -154,6 +154,28 @@ fn an_encounter_lasts_until_the_target_is_past() {
 }
 
 #[test]
+fn a_planners_encounter_lasts_until_the_target_is_past_and_clear() {
+    // a ship crossing from port on a collision course (we stand on), which then draws alongside:
+    // TCPA crosses zero while it is 1.5 R off our beam, and it stays there
+    let p = ClassifierParams::default();
+    let (own, t) = collision(60.0, 3.0, 40.0);
+    let (mut passing, mut clearing) = (EncounterTracker::new(), EncounterTracker::until_clear(2.0));
+    let first = clearing.update(1, 0.0, &own, &t, R, &p);
+    assert_ne!(first.encounter, Encounter::NoRisk);
+    assert_eq!(passing.update(1, 0.0, &own, &t, R, &p), first);
+    // alongside, 1.5 R to port, just past its closest approach, opening slowly
+    let own_now = OwnShip { position: Vector2::new(0.0, 120.0), velocity: Vector2::new(0.0, 3.0) };
+    let alongside = Target { position: Vector2::new(-1.5 * R, 120.0), speed_mps: 3.0, course_deg: 358.0, ..t };
+    let g = Geometry::new(&own_now, &alongside);
+    assert!(g.tcpa_s <= 0.0 && g.range_m < 2.0 * R, "{g:?}");
+    assert_eq!(clearing.update(1, 30.0, &own_now, &alongside, R, &p), first, "held while alongside");
+    assert_eq!(passing.update(1, 30.0, &own_now, &alongside, R, &p).encounter, classify(&own_now, &alongside, R, &p));
+    // past and clear: over
+    let clear = Target { position: Vector2::new(-2.5 * R, 120.0), ..alongside };
+    assert_eq!(clearing.update(1, 60.0, &own_now, &clear, R, &p).encounter, classify(&own_now, &clear, R, &p));
+}
+
+#[test]
 fn the_risk_windows_scale_with_speed_and_range() {
     let p = ClassifierParams::default();
     let size = TargetSize::LengthWidth { length: 8.45, width: 2.71 };

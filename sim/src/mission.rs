@@ -149,6 +149,10 @@ impl Default for MissionSettings {
     }
 }
 
+/// A mission's encounters last until the target is past and this many safe radii away
+/// ([`EncounterTracker::until_clear`](colregs::encounter::EncounterTracker::until_clear)).
+pub const ENCOUNTER_CLEAR_R: f64 = 2.0;
+
 /// The default goal tolerance in hull lengths ([`MissionSettings::goal_tolerance_m`]).
 pub const GOAL_TOLERANCE_HULLS: f64 = 2.0;
 
@@ -318,7 +322,7 @@ pub fn run(
     let mut seed_plan: Option<SeedPlan> = None;
     // the targets (picture ids) an emergency plan was taken for, held until they are past
     let mut emergency_for: Vec<usize> = vec![];
-    let mut encounters = colregs::encounter::EncounterTracker::new();
+    let mut encounters = colregs::encounter::EncounterTracker::until_clear(ENCOUNTER_CLEAR_R);
     let (mut latency, mut failed) = (vec![], 0);
     let mut first_seen: Vec<Option<f64>> = vec![None; targets.len()];
     let mut replan_after: Vec<Option<f64>> = vec![None; targets.len()];

@@ -23,11 +23,12 @@ fn a_held_emergency_is_flown_on_while_a_converging_ship_closes() {
     // crossing targets: the emergency taken for it was dropped for a rules' plan 1.2 R clear a few
     // seconds before the pass, the WAM-V lost speed in the change of turn and the ship crossed
     // 4.5 m astern, touching (with the emergency flown on near the pass: 1.30 R; with plans whose
-    // arrival is free, 0.96 R: a second ship, alongside at a constant range, is judged crossing
-    // and no risk by turns)
+    // arrival is free, 0.96 R while a second ship, alongside at a constant range, was judged
+    // crossing and no risk by turns as its TCPA crossed zero; with encounters held until past
+    // and clear, 1.28 R)
     let r = fly(1_000_192);
     assert!(r.reached_goal && !r.collided, "{r:?}");
-    assert!(r.min_separation_over_r.is_some_and(|s| s >= 0.9), "{r:?}");
+    assert!(r.min_separation_over_r.is_some_and(|s| s >= 1.0), "{r:?}");
     // the oracle agrees it could be kept at R
     assert!(r.escape_over_r.is_some_and(|e| e >= 1.0), "{r:?}");
 }

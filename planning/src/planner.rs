@@ -132,7 +132,6 @@ impl PlannerSettings {
         if let Some(v) = &self.vessel {
             v.validate("vessel")?;
         }
-
         Ok(())
     }
 }
@@ -376,11 +375,12 @@ pub struct Planner {
 /// use factorgraph::Residual1;
 /// use nalgebra::Vector4;
 /// use planning::planner::GoalLine;
-/// let line = GoalLine::new(Vector4::new(0.0, 100.0, 0.0, 2.0)); // north through (0, 100) at 2 m/s
+/// let line = GoalLine::new(Vector4::new(0.0, 100.0, 0.0, 2.0)).unwrap(); // north through (0, 100) at 2 m/s
 /// let short = line.residual(&Vector4::new(1.0, 80.0, 0.0, 2.0), None);
 /// assert!((short[0].abs() - 1.0).abs() < 1e-12 && short[1] == 0.0); // 20 m short: free
 /// let beyond = line.residual(&Vector4::new(0.0, 105.0, 0.0, 2.0), None);
 /// assert!((beyond[1] - 5.0).abs() < 1e-12); // 5 m beyond the goal: not
+/// assert!(GoalLine::new(Vector4::new(0.0, 100.0, 0.0, 0.0)).is_none()); // at rest: no line
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GoalLine {
@@ -390,11 +390,15 @@ pub struct GoalLine {
 }
 
 impl GoalLine {
-    /// The line through `goal` along its velocity (which must not be zero).
-    pub fn new(goal: Vector4<f64>) -> GoalLine {
+    /// The line through `goal` along its velocity; `None` for a goal at rest (or a velocity that
+    /// is not finite), which has no line.
+    pub fn new(goal: Vector4<f64>) -> Option<GoalLine> {
         let v = Vector2::new(goal[2], goal[3]);
-        let u = v / v.norm();
-        GoalLine { goal, along: u, normal: Vector2::new(-u.y, u.x) }
+        let speed = v.norm();
+        (speed > 1e-6 && speed.is_finite()).then(|| {
+            let u = v / speed;
+            GoalLine { goal, along: u, normal: Vector2::new(-u.y, u.x) }
+        })
     }
 }
 
@@ -494,13 +498,10 @@ impl Planner {
         let mut g = FactorGraph::new();
         let boundary = NoiseModel::isotropic(4, s.boundary_sigma)?;
         g.add(PriorFactor::new(state_key(0), problem.start, boundary.clone())?)?;
-        let goal_velocity = Vector2::new(problem.goal[2], problem.goal[3]);
-        if s.free_arrival && goal_velocity.norm() > 1e-6 {
-            let line = GoalLine::new(problem.goal);
-            g.add(Factor1::new([state_key(n)], NoiseModel::isotropic(4, s.boundary_sigma)?, line)?)?;
-        } else {
-            g.add(PriorFactor::new(state_key(n), problem.goal, boundary)?)?;
-        }
+        match GoalLine::new(problem.goal).filter(|_| s.free_arrival) {
+            Some(line) => g.add(Factor1::new([state_key(n)], NoiseModel::isotropic(4, s.boundary_sigma)?, line)?)?,
+            None => g.add(PriorFactor::new(state_key(n), problem.goal, boundary)?)?,
+        };
         let taus: Vec<f64> =
             (1..=s.interpolation_points).map(|j| j as f64 * dt / (s.interpolation_points + 1) as f64).collect();
         let interps = taus.iter().map(|&tau| self.prior.interpolator(dt, tau)).collect::<Result<Vec<_>, _>>()?;

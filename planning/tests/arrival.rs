@@ -106,7 +106,7 @@ proptest! {
         let goal = Vector4::new(5.0, -3.0, gvx, gvy);
         // off the kink at the goal's normal, where the hinge's derivative jumps
         prop_assume!(((x - 5.0) * gvx + (y + 3.0) * gvy).abs() / gvx.hypot(gvy) > 0.01);
-        let f = Factor1::new([X(0)], NoiseModel::unit(4), GoalLine::new(goal)).unwrap();
+        let f = Factor1::new([X(0)], NoiseModel::unit(4), GoalLine::new(goal).unwrap()).unwrap();
         let mut v = Values::new();
         v.insert(X(0), Vector4::new(x, y, vx, vy)).unwrap();
         assert_jacobians(&f, &v)?;

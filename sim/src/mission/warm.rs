@@ -37,11 +37,7 @@ impl Followed {
     /// continuation stays on it).
     pub(super) fn continued(&self, t: f64) -> Vector4<f64> {
         match self.plan.dense.last() {
-            Some(&(end, last)) if t - self.t0 > end => {
-                let v = Vector2::new(last[2], last[3]);
-                let p = last.xy() + v * (t - self.t0 - end);
-                Vector4::new(p.x, p.y, v.x, v.y)
-            }
+            Some(&(end, last)) if t - self.t0 > end => coast(last, t - self.t0 - end),
             _ => self.at(t),
         }
     }
@@ -50,6 +46,13 @@ impl Followed {
     pub(super) fn path(&self) -> Vec<(f64, Vector2<f64>, Vector2<f64>)> {
         self.plan.dense.iter().map(|(t, x)| (self.t0 + t, Vector2::new(x[0], x[1]), Vector2::new(x[2], x[3]))).collect()
     }
+}
+
+/// State `x` carried on `dt` seconds at its own velocity (a plan continued beyond its end).
+fn coast(x: Vector4<f64>, dt: f64) -> Vector4<f64> {
+    let v = Vector2::new(x[2], x[3]);
+    let p = x.xy() + v * dt;
+    Vector4::new(p.x, p.y, v.x, v.y)
 }
 
 /// Whether support states spread evenly over `horizon` seconds pass within `fraction` of a target's
@@ -107,11 +110,8 @@ impl SeedPlan {
                     return p.goal;
                 }
                 let s = (t + horizon * i as f64 / n as f64 - self.t0) / dt;
-                if free_arrival && s > m as f64 {
-                    let last = self.support[m.min(self.support.len() - 1)];
-                    let v = Vector2::new(last[2], last[3]);
-                    let q = last.xy() + v * ((s - m as f64) * dt);
-                    return Vector4::new(q.x, q.y, v.x, v.y);
+                if let Some(last) = self.support.last().filter(|_| free_arrival && s > m as f64) {
+                    return coast(*last, (s - m as f64) * dt);
                 }
                 let k = (s.floor().max(0.0) as usize).min(m - 1);
                 let (a, b) = (self.support[k], self.support[(k + 1).min(self.support.len() - 1)]);

@@ -79,7 +79,7 @@ fn a_full_standard_output_is_an_error_not_a_panic() {
 
 #[test]
 fn what_used_to_hang_ends_with_a_named_error() {
-    named_error(&["plan", "data/robustness/hang_lm_lambda0_p2.toml"], &["planner.lm_lambda_initial", "(0, 100000]"]);
+    named_error(&["plan", "data/robustness/hang_lm_lambda0_p2.toml"], &["planner.lm_lambda_initial", "(0, 1e12]"]);
     named_error(&["plan", "data/robustness/hang_lm_lambda0_lake.toml"], &["planner.lm_lambda_initial"]);
     for t in ["nan", "inf", "-1", "1e300"] {
         named_error(

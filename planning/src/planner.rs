@@ -72,9 +72,13 @@ impl Default for PlannerSettings {
             dynamic_sigma: 0.5,
             dynamic: DynamicModel::default(),
             lm: LevenbergMarquardtParams {
-                lambda_initial: 100.0,
                 relative_error_tol: 1e-2,
                 max_iterations: 50,
+                // ten decades above the start (GTSAM: 1e-5 to 1e5): the vessel limits' stiff
+                // rounds need a damped step far shorter than Gauss-Newton's; with 1e5, three
+                // rejections ended most WAM-V replans at the warm start, plans at 5 m/s
+                lambda_upper_bound: 1e12,
+                lambda_initial: 100.0,
                 ..Default::default()
             },
             vessel: None,
@@ -419,6 +423,29 @@ impl factorgraph::Residual1<4, 4> for GoalLine {
 /// stiffer.
 pub const LIMIT_ROUNDS: usize = 2;
 
+/// Most Levenberg-Marquardt iterations of each stiffer round ([`LIMIT_ROUNDS`]), and of a plan begun
+/// stiff from a receding-horizon caller's last plan ([`Planner::plan_continuing`]): such a round
+/// corrects the plan it starts from, it does not solve the plan again (as a real-time iteration
+/// scheme does a few iterations per sample). Uncapped (the planner's 50), a WAM-V replan took up to
+/// 70 iterations (20 ms) for plans that hardly moved: on 400 random WAM-V encounters in closed loop,
+/// 398 passes outside R and a p99 of 9.8 ms over every replan uncapped, 400 and 6.7 ms with the
+/// stiffer rounds capped; the WAM-V Imazu cases' worst mission p99 12.1 ms uncapped, 8.7 ms with
+/// the warm replans capped as well.
+pub const LIMIT_ROUND_ITERATIONS: usize = 10;
+
+/// One stiffer round's optimisation ([`LIMIT_ROUND_ITERATIONS`] at most).
+fn optimize_capped(
+    lm: &mut LevenbergMarquardt,
+    graph: &FactorGraph,
+    values: &Values,
+) -> Result<factorgraph::Solution, Error> {
+    let all = lm.params.max_iterations;
+    lm.params.max_iterations = all.min(LIMIT_ROUND_ITERATIONS);
+    let solution = lm.optimize(graph, values);
+    lm.params.max_iterations = all;
+    Ok(solution?)
+}
+
 /// The key of support state `i` in the planner's graph (`X(i)`), for factors added to a plan with
 /// [`Planner::plan_with_factors`].
 pub fn state_key(i: usize) -> Key {
@@ -653,7 +680,8 @@ impl Planner {
     /// that stiffness instead of soft.
     /// From soft, the optimiser would first leave the limits towards the soft optimum and the
     /// stiffer rounds pull the plan back: traced on a WAM-V mission, some 10 soft and 15 stiff
-    /// iterations at every replan of a plan that hardly moved. Without vessel limits, the same as
+    /// iterations at every replan of a plan that hardly moved. Begun stiff, the plan takes at most
+    /// [`LIMIT_ROUND_ITERATIONS`]. Without vessel limits, the same as
     /// [`plan_with_factors`](Planner::plan_with_factors).
     pub fn plan_continuing(
         &mut self,
@@ -700,7 +728,11 @@ impl Planner {
         self.add_limit_factors(&mut graph, stiffness)?;
         let graph_ms = t0.elapsed().as_secs_f64() * 1e3;
         let t1 = Instant::now();
-        let mut solution = self.lm.optimize(&graph, &values)?;
+        // begun stiff, the solve is a stiffer round of the plan it starts from: a correction
+        let mut solution = match limit_rounds {
+            0 => self.lm.optimize(&graph, &values)?,
+            _ => optimize_capped(&mut self.lm, &graph, &values)?,
+        };
         let dt = self.settings.total_time_s / n as f64;
         let support_of = |values: &Values| -> Result<Vec<Vector4<f64>>, Error> {
             Ok((0..=n).map(|i| values.get::<Vector4<f64>>(state_key(i)).copied()).collect::<Result<_, _>>()?)
@@ -721,7 +753,7 @@ impl Planner {
                 stiffness *= 0.1;
                 graph.truncate(limits_from);
                 self.add_limit_factors(&mut graph, stiffness)?;
-                let stiffer = self.lm.optimize(&graph, &solution.values)?;
+                let stiffer = optimize_capped(&mut self.lm, &graph, &solution.values)?;
                 iterations += stiffer.report.iterations;
                 let s = support_of(&stiffer.values)?;
                 let d = self.densify(&s, dt)?;

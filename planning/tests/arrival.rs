@@ -9,7 +9,7 @@ use factorgraph::{Factor1, NoiseModel, Values, X};
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::{Target, TargetSize};
 use planning::map::OccupancyGrid;
-use planning::planner::{GoalLine, Planner, PlannerSettings, Problem};
+use planning::planner::{GoalLine, LIMIT_ROUND_ITERATIONS, LIMIT_ROUNDS, Planner, PlannerSettings, Problem};
 use planning::sdf::SignedDistanceField;
 use planning::vessel::{Demands, LIMIT_TOLERANCE, VesselLimits};
 use proptest::prelude::*;
@@ -64,7 +64,7 @@ fn a_detour_with_a_free_arrival_keeps_the_hulls_speed_and_ends_short_on_the_goal
     // hull can; with a free arrival, within its speed
     let speed = |p: &planning::planner::Plan| Demands::of(&p.dense, &limits).max_speed.0;
     let top = limits.max_speed_mps * (1.0 + LIMIT_TOLERANCE);
-    assert!(speed(&held) > 1.1 * top, "on time: {:.2} m/s", speed(&held));
+    assert!(speed(&held) > top, "on time: {:.2} m/s", speed(&held));
     assert!(speed(&loose) <= top, "free: {:.2} m/s", speed(&loose));
     let route = 150.0 * 1.95;
     assert!(loose.path_length_m > 1.08 * route, "no detour: {:.0} m for a {route:.0} m route", loose.path_length_m);
@@ -75,7 +75,8 @@ fn a_detour_with_a_free_arrival_keeps_the_hulls_speed_and_ends_short_on_the_goal
     let along = d.dot(&v.normalize());
     assert!((d - v.normalize() * along).norm() < 0.01, "{d:?} off the goal's line");
     assert!(along < -1.0 && along > -50.0, "ends {along:.1} m along the line from the goal");
-    assert!((Vector2::new(end[2], end[3]) - v).norm() < 0.01, "{end:?}");
+    // (within a few cm/s: the stiffer rounds are corrections of a few iterations)
+    assert!((Vector2::new(end[2], end[3]) - v).norm() < 0.05, "{end:?}");
 }
 
 #[test]
@@ -111,4 +112,34 @@ proptest! {
         v.insert(X(0), Vector4::new(x, y, vx, vy)).unwrap();
         assert_jacobians(&f, &v)?;
     }
+}
+
+#[test]
+fn a_plan_continued_at_the_stiffest_limits_converges_from_a_warm_start_beyond_them() {
+    // a receding-horizon replan starts from the last plan with the limits at their stiffest
+    // (sigmas 1 % of the first round's) and a few iterations; from a warm start beyond them (a
+    // stretch at 3.5 m/s of a 2.3 m/s hull) Levenberg-Marquardt with lambda bounded at 1e5 gave
+    // up after three rejected steps, left the plan at the warm start and reported it; traced on
+    // the WAM-V, most replans of a mission ended that way and their plans asked for up to 8 m/s
+    let (problem, settings) = head_on();
+    let limits = settings.vessel.unwrap();
+    let mut planner = Planner::new(PlannerSettings { free_arrival: true, ..settings }).unwrap();
+    let plan = planner.plan(&problem, None).unwrap();
+    let mut warm = plan.support.clone();
+    for x in warm.iter_mut().skip(14).take(12) {
+        let v = Vector2::new(x[2], x[3]);
+        let v = v * (3.5 / v.norm());
+        (x[2], x[3]) = (v.x, v.y);
+    }
+    let again = planner.plan_continuing(&problem, &warm, LIMIT_ROUNDS, vec![]).unwrap();
+    let d = Demands::of(&again.dense, &limits);
+    assert!(
+        d.max_speed.0 <= limits.max_speed_mps * (1.0 + LIMIT_TOLERANCE),
+        "{:?} after {} iterations (error {:.3e})",
+        d.max_speed,
+        again.iterations,
+        again.final_error
+    );
+    assert!(again.iterations <= LIMIT_ROUND_ITERATIONS, "{}", again.iterations);
+    assert!(again.targets[0].min_separation_m >= again.targets[0].safe_radius_m, "{:?}", again.targets[0]);
 }

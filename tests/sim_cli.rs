@@ -86,7 +86,9 @@ fn a_mission_table_sets_the_horizon_the_tolerance_and_the_hull() {
         std::fs::write(&file, format!("{base}\n[mission]\n{table}\n")).unwrap();
         run(&["sim", file.to_str().unwrap(), "--json"])
     };
-    let out = with("horizon_s = 10.0\ninterval_s = 0.5\ngoal_tolerance_m = 4.0\nlength_m = 2.0\nwidth_m = 1.0");
+    let out = with(
+        "horizon_s = 10.0\ninterval_s = 0.5\ngoal_tolerance_m = 4.0\ntracking_margin_m = 0.5\nlength_m = 2.0\nwidth_m = 1.0",
+    );
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(v["max_plan_horizon_s"].as_f64().unwrap() <= 10.0 + 1e-9, "{v}");
@@ -99,6 +101,7 @@ fn a_mission_table_sets_the_horizon_the_tolerance_and_the_hull() {
     for (table, field) in [
         ("horizon_s = -1.0", "mission.horizon_s"),
         ("goal_tolerance_m = nan", "mission.goal_tolerance_m"),
+        ("tracking_margin_m = -1.0", "mission.tracking_margin_m"),
         ("length_m = 3.0", "mission.length_m"),
         ("speed = 3.0", "unknown field"),
     ] {

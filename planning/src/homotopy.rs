@@ -202,10 +202,16 @@ impl Planner {
             starts.push(start_of(sides, &plan));
             plans.push(plan);
         }
+        // the fewest violations, then one the vessel can fly, then the least error
+        let limits = self.settings().vessel;
+        let unflyable: Vec<bool> = plans.iter().map(|p| !crate::vessel::flyable(&p.dense, limits.as_ref())).collect();
         let chosen = (0..starts.len())
             .min_by(|&x, &y| {
                 let (a, b) = (&starts[x], &starts[y]);
-                violations(a).cmp(&violations(b)).then(a.final_error.total_cmp(&b.final_error))
+                violations(a)
+                    .cmp(&violations(b))
+                    .then(unflyable[x].cmp(&unflyable[y]))
+                    .then(a.final_error.total_cmp(&b.final_error))
             })
             .unwrap_or(0);
         let plan = plans.swap_remove(chosen);

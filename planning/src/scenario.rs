@@ -68,6 +68,7 @@ struct ScenarioFile {
 /// horizon_s = 120.0        # the longest look-ahead; beyond it an intermediate goal on the route
 /// interval_s = 3.0         # time per plan interval
 /// goal_tolerance_m = 20.0  # the goal is reached within this distance
+/// tracking_margin_m = 1.0  # a hull model plans every R this much larger
 /// length_m = 8.0           # the own hull (the perfect tracker's; a hull model has its own)
 /// width_m = 3.0
 /// ```
@@ -80,6 +81,9 @@ pub struct MissionSpec {
     pub interval_s: Option<f64>,
     /// Goal tolerance, metres.
     pub goal_tolerance_m: Option<f64>,
+    /// With a hull model, how much larger every target's R is planned, metres (the hull's
+    /// tracking error; `sim::mission::MissionSettings::tracking_margin_m`).
+    pub tracking_margin_m: Option<f64>,
     /// The own hull's length, metres (for the perfect tracker's collision test and goal
     /// tolerance; a hull model has its own).
     pub length_m: Option<f64>,
@@ -483,6 +487,7 @@ impl Scenario {
             ("mission.horizon_s", ms.horizon_s, limits::TOTAL_TIME_S),
             ("mission.interval_s", ms.interval_s, (0.01, 1e4)),
             ("mission.goal_tolerance_m", ms.goal_tolerance_m, (1e-3, 1e4)),
+            ("mission.tracking_margin_m", ms.tracking_margin_m, (0.0, 1e3)),
             ("mission.length_m", ms.length_m, (0.1, 1e3)),
             ("mission.width_m", ms.width_m, (0.1, 1e3)),
         ] {

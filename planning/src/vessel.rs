@@ -193,6 +193,28 @@ pub fn excess(dense: &[(f64, Vector4<f64>)], limits: &VesselLimits) -> f64 {
         + over(d.worst_turn.0 / limits.max_yaw_rate_dps.to_radians())
 }
 
+/// How far beyond its limits ([`excess`]) a plan may go and still count as one the vessel can fly:
+/// the hinges are soft and a tracker has some margin, but a plan at three times the top speed is
+/// not a manoeuvre (traced: an emergency plan at 7.7 m/s for a 2.3 m/s WAM-V, chosen because it
+/// kept clear on paper).
+pub const FLYABLE_EXCESS: f64 = 0.25;
+
+/// Whether a dense trajectory is one a vessel with `limits` can fly: [`excess`] at most
+/// [`FLYABLE_EXCESS`]; always with no limits.
+///
+/// ```
+/// use nalgebra::Vector4;
+/// use planning::vessel::{VesselLimits, flyable};
+/// let at = |v: f64| -> Vec<_> { (0..=10).map(|k| (k as f64, Vector4::new(0.0, v * k as f64, 0.0, v))).collect() };
+/// let limits = VesselLimits { max_speed_mps: 2.0, ..Default::default() };
+/// assert!(flyable(&at(2.1), Some(&limits)));
+/// assert!(!flyable(&at(3.0), Some(&limits)));
+/// assert!(flyable(&at(3.0), None));
+/// ```
+pub fn flyable(dense: &[(f64, Vector4<f64>)], limits: Option<&VesselLimits>) -> bool {
+    limits.is_none_or(|l| excess(dense, l) <= FLYABLE_EXCESS)
+}
+
 /// What a dense trajectory `(t, [x, y, vx, vy])` asks of the vessel beyond `limits`, measured from
 /// it ([`Demands`]): one line per limit it exceeds by more than `tolerance` (a fraction: the
 /// hinges are soft).

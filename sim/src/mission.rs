@@ -106,6 +106,11 @@ pub struct MissionSettings {
     /// at a centre distance above R (default true; the perfect tracker plans its point, as the
     /// paper).
     pub plan_for_hull_size: bool,
+    /// With a hull model, plan every target's safe radius this much larger, metres (default 1):
+    /// the hull flies its plan within a metre or two, not on it, and a plan that passes at R
+    /// exactly is flown inside it (on 400 random WAM-V encounters, 394 outside R without it, 398
+    /// with it; the perfect tracker plans R itself, as the paper).
+    pub tracking_margin_m: f64,
     /// Replan from the previous plan's state for now while the ship is within this distance of
     /// it, metres (else from the ship's measured state).
     pub replan_from_plan_m: f64,
@@ -138,6 +143,7 @@ impl Default for MissionSettings {
             plan_with_hull_limits: true,
             free_arrival: true,
             plan_for_hull_size: true,
+            tracking_margin_m: 1.0,
             replan_from_plan_m: 3.0,
             model: OwnModel::Perfect,
             planner: PlannerKind::Dgpmp2,
@@ -185,6 +191,7 @@ impl MissionSettings {
         check("mission.own_dimensions_m (length)", self.own_dimensions_m.0, (0.0, 1e3), "m")?;
         check("mission.own_dimensions_m (width)", self.own_dimensions_m.1, (0.0, 1e3), "m")?;
         check("mission.replan_from_plan_m", self.replan_from_plan_m, (0.0, 1e4), "m")?;
+        check("mission.tracking_margin_m", self.tracking_margin_m, (0.0, 1e3), "m")?;
         if let Some(every) = self.ais_interval_s {
             check("mission.ais_interval_s (--ais-interval)", every, (self.dt_s, 3600.0), "s")?;
         }
@@ -304,6 +311,7 @@ pub fn run(
     let (own_length, own_width) = vessel.as_ref().map_or(s.own_dimensions_m, |h| h.dimensions());
     // the own hull's half-diagonal, to grow small targets by ([`covering_both_hulls`])
     let hull_margin_m = (s.plan_for_hull_size && vessel.is_some()).then(|| 0.5 * own_length.hypot(own_width));
+    let tracking_margin_m = if vessel.is_some() { s.tracking_margin_m } else { 0.0 };
     let goal_tolerance_m = s.goal_tolerance_m.unwrap_or((GOAL_TOLERANCE_HULLS * own_length).max(3.0));
     let mut min_hull = f64::INFINITY;
     let map_size = (problem.sdf.extent() - problem.sdf.origin()).norm();
@@ -363,13 +371,26 @@ pub fn run(
             let mut p = problem.clone();
             // plan on from where the plan has the ship now while it tracks it (the tracking error
             // is the autopilot's to remove, not the planner's), else from where the ship is
+            // (and while the plan's state is one the hull can have: a plan that broke the speed
+            // limit would otherwise pin every later plan's start to that speed)
+            let flyable = |x: &Vector4<f64>| {
+                planner_settings.vessel.as_ref().is_none_or(|l| {
+                    x.fixed_rows::<2>(2).norm() <= l.max_speed_mps * (1.0 + planning::vessel::LIMIT_TOLERANCE)
+                })
+            };
             p.start = match &followed {
-                Some(f) if (Vector2::new(f.at(t)[0], f.at(t)[1]) - own.position).norm() <= s.replan_from_plan_m => {
+                Some(f)
+                    if (Vector2::new(f.at(t)[0], f.at(t)[1]) - own.position).norm() <= s.replan_from_plan_m
+                        && flyable(&f.at(t)) =>
+                {
                     f.at(t)
                 }
                 _ => Vector4::new(own.position.x, own.position.y, v.x, v.y),
             };
             p.targets = picture.iter().map(|x| x.1).collect();
+            if tracking_margin_m > 0.0 {
+                p.targets = p.targets.iter().map(|tg| model.grown(tg, tracking_margin_m)).collect();
+            }
             if let Some(own_half_diagonal) = hull_margin_m {
                 p.targets = p.targets.iter().map(|tg| covering_both_hulls(&model, tg, own_half_diagonal)).collect();
             }

@@ -52,3 +52,25 @@ fn a_free_arrival_does_not_fly_past_the_goal() {
     assert!(r.reached_goal && !r.collided, "{r:?}");
     assert!(r.mission_time_s < 250.0, "{r:?}");
 }
+
+#[test]
+fn replans_converge_with_the_limits_at_their_stiffest() {
+    // a ship crossing from the port bow at 7.4 m/s while another closes from the south: most
+    // replans stopped after one or two Levenberg-Marquardt steps (lambda past 1e5 with the limits'
+    // hinges at their stiffest), each flew the last plan on, the plans' speed grew to 8 m/s of the
+    // WAM-V's 2.3 and it passed at 0.79 R; converged, 1.48 R
+    let r = fly(2_000_056);
+    assert!(r.reached_goal && !r.collided, "{r:?}");
+    assert!(r.min_separation_over_r.is_some_and(|s| s >= 1.0), "{r:?}");
+}
+
+#[test]
+fn an_emergency_is_a_plan_the_hull_can_fly() {
+    // we stand on for a 14 m ship converging from the port beam; the emergency plan kept clear on
+    // paper at 5.9 m/s, each replan then began from its speed, and the WAM-V, at 2.3 m/s at most,
+    // touched (0.35 R once the replans converged); with the emergency held to plans the hull can
+    // fly and replans begun from the ship when the plan is beyond its speed, 1.06 R
+    let r = fly(2_000_098);
+    assert!(r.reached_goal && !r.collided, "{r:?}");
+    assert!(r.min_separation_over_r.is_some_and(|s| s >= 1.0), "{r:?}");
+}

@@ -71,6 +71,7 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
         replan_hz: a.replan_hz,
         max_time_s: a.max_time,
         goal_tolerance_m: a.goal_tolerance.or(ms.goal_tolerance_m),
+        tracking_margin_m: ms.tracking_margin_m.unwrap_or(MissionSettings::default().tracking_margin_m),
         horizon_s: horizon.horizon_s,
         own_dimensions_m: ms.length_m.zip(ms.width_m).unwrap_or(MissionSettings::default().own_dimensions_m),
         cruise_mps: (route / scenario.settings.total_time_s).max(0.1),

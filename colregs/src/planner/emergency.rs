@@ -10,13 +10,16 @@ use crate::Error;
 
 impl ColregPlanner {
     /// Plain multi-start D-GPMP2: the first plan from `starts` (in order) that keeps off land and
-    /// outside every R ([`danger`](Self::danger)), else the homotopy set's best.
+    /// outside every R ([`danger`](Self::danger)) and that the vessel can fly
+    /// ([`planning::vessel::flyable`]), else the homotopy set's best.
     pub(super) fn emergency_plan(&self, problem: &Problem, starts: &[Option<&[Vector4<f64>]>]) -> Result<Plan, Error> {
         let mut planner = Planner::new(PlannerSettings { multi_start: true, ..self.settings.clone() })?;
+        let limits = self.settings.vessel.as_ref();
         for start in starts.iter().flatten() {
             let p = planner.plan(problem, Some(start))?;
             let (land, ratio) = self.danger(problem, &p);
-            if !land && ratio >= 1.0 {
+            // (clear on paper is not enough: the hull must be able to fly it)
+            if !land && ratio >= 1.0 && planning::vessel::flyable(&p.dense, limits) {
                 return Ok(p);
             }
         }

@@ -108,8 +108,9 @@ pub struct MissionSettings {
     pub plan_for_hull_size: bool,
     /// With a hull model, plan every target's safe radius this much larger, metres (default 1):
     /// the hull flies its plan within a metre or two, not on it, and a plan that passes at R
-    /// exactly is flown inside it (on 400 random WAM-V encounters, 394 outside R without it, 398
-    /// with it; the perfect tracker plans R itself, as the paper).
+    /// exactly is flown inside it (on 400 random WAM-V encounters, with the limits' stiffer rounds
+    /// uncapped, 394 outside R without it and 398 with it; the perfect tracker plans R itself, as
+    /// the paper).
     pub tracking_margin_m: f64,
     /// Replan from the previous plan's state for now while the ship is within this distance of
     /// it, metres (else from the ship's measured state).

@@ -374,27 +374,24 @@ pub fn run(
             // is the autopilot's to remove, not the planner's), else from where the ship is
             // (and while the plan's state is one the hull can have: a plan that broke the speed
             // limit would otherwise pin every later plan's start to that speed)
-            let flyable = |x: &Vector4<f64>| {
+            let within_speed = |x: &Vector4<f64>| {
                 planner_settings.vessel.as_ref().is_none_or(|l| {
                     x.fixed_rows::<2>(2).norm() <= l.max_speed_mps * (1.0 + planning::vessel::LIMIT_TOLERANCE)
                 })
             };
-            p.start = match &followed {
-                Some(f)
-                    if (Vector2::new(f.at(t)[0], f.at(t)[1]) - own.position).norm() <= s.replan_from_plan_m
-                        && flyable(&f.at(t)) =>
-                {
-                    f.at(t)
-                }
-                _ => Vector4::new(own.position.x, own.position.y, v.x, v.y),
-            };
-            p.targets = picture.iter().map(|x| x.1).collect();
-            if tracking_margin_m > 0.0 {
-                p.targets = p.targets.iter().map(|tg| model.grown(tg, tracking_margin_m)).collect();
-            }
-            if let Some(own_half_diagonal) = hull_margin_m {
-                p.targets = p.targets.iter().map(|tg| covering_both_hulls(&model, tg, own_half_diagonal)).collect();
-            }
+            p.start = followed
+                .as_ref()
+                .map(|f| f.at(t))
+                .filter(|x| (Vector2::new(x[0], x[1]) - own.position).norm() <= s.replan_from_plan_m && within_speed(x))
+                .unwrap_or(Vector4::new(own.position.x, own.position.y, v.x, v.y));
+            // every R grown by the hull's tracking margin, then small ones to cover both hulls
+            p.targets = picture
+                .iter()
+                .map(|(_, tg)| {
+                    let tg = if tracking_margin_m > 0.0 { model.grown(tg, tracking_margin_m) } else { *tg };
+                    hull_margin_m.map_or(tg, |own_half_diagonal| covering_both_hulls(&model, &tg, own_half_diagonal))
+                })
+                .collect();
             // a goal to be reached faster than the hull cruises is reached at its cruise speed
             if let Some(l) = &planner_settings.vessel {
                 let cap = crate::vessel::CRUISE_FRACTION * l.max_speed_mps;

@@ -17,6 +17,12 @@ fn fly(number: u64) -> ClosedLoopRow {
     closed_loop_with(&name, &problem, &settings, flight, &["dgpmp2_colregs"]).unwrap().remove(0)
 }
 
+/// Reached its goal without contact and kept every target outside R.
+fn assert_clear_of_r(r: &ClosedLoopRow) {
+    assert!(r.reached_goal && !r.collided, "{r:?}");
+    assert!(r.min_separation_over_r.is_some_and(|s| s >= 1.0), "{r:?}");
+}
+
 #[test]
 fn a_held_emergency_is_flown_on_while_a_converging_ship_closes() {
     // a 13 m ship at 1.7 m/s converging from the port quarter, 27° off our course, behind two
@@ -27,8 +33,7 @@ fn a_held_emergency_is_flown_on_while_a_converging_ship_closes() {
     // crossing and no risk by turns as its TCPA crossed zero; with encounters held until past
     // and clear, 1.28 R)
     let r = fly(1_000_192);
-    assert!(r.reached_goal && !r.collided, "{r:?}");
-    assert!(r.min_separation_over_r.is_some_and(|s| s >= 1.0), "{r:?}");
+    assert_clear_of_r(&r);
     // the oracle agrees it could be kept at R
     assert!(r.escape_over_r.is_some_and(|e| e >= 1.0), "{r:?}");
 }
@@ -39,8 +44,7 @@ fn a_detour_is_planned_within_the_hulls_speed() {
     // speed would, the emergency's detours were planned faster than the WAM-V's top speed, it fell
     // behind them and touched a target; with the arrival time free, 2.2 R
     let r = fly(2_000_017);
-    assert!(r.reached_goal && !r.collided, "{r:?}");
-    assert!(r.min_separation_over_r.is_some_and(|s| s >= 1.0), "{r:?}");
+    assert_clear_of_r(&r);
 }
 
 #[test]
@@ -60,8 +64,7 @@ fn replans_converge_with_the_limits_at_their_stiffest() {
     // hinges at their stiffest), each flew the last plan on, the plans' speed grew to 8 m/s of the
     // WAM-V's 2.3 and it passed at 0.79 R; converged, 1.48 R
     let r = fly(2_000_056);
-    assert!(r.reached_goal && !r.collided, "{r:?}");
-    assert!(r.min_separation_over_r.is_some_and(|s| s >= 1.0), "{r:?}");
+    assert_clear_of_r(&r);
 }
 
 #[test]
@@ -71,6 +74,5 @@ fn an_emergency_is_a_plan_the_hull_can_fly() {
     // touched (0.35 R once the replans converged); with the emergency held to plans the hull can
     // fly and replans begun from the ship when the plan is beyond its speed, 1.06 R
     let r = fly(2_000_098);
-    assert!(r.reached_goal && !r.collided, "{r:?}");
-    assert!(r.min_separation_over_r.is_some_and(|s| s >= 1.0), "{r:?}");
+    assert_clear_of_r(&r);
 }

@@ -316,7 +316,9 @@ impl Tracked {
 /// ```
 #[derive(Debug, Clone, Default)]
 pub struct EncounterTracker {
-    previous: std::collections::HashMap<u64, (Tracked, Encounter)>,
+    /// Each target's last look, by id (a few targets: a linear search beats hashing, and the
+    /// checker updates a tracker at every sample of a plan).
+    previous: Vec<(u64, Tracked)>,
     gave_way: bool,
     clear_r: f64,
 }
@@ -346,10 +348,9 @@ impl EncounterTracker {
         params: &ClassifierParams,
     ) -> Tracked {
         let g = Geometry::new(own, target);
-        let (held, last) = match self.previous.get(&id) {
-            Some((tracked, last)) => (Some(*tracked), Some(*last)),
-            None => (None, None),
-        };
+        let slot = self.previous.iter().position(|x| x.0 == id);
+        let held = slot.map(|k| self.previous[k].1);
+        let last = held.map(|h| h.encounter);
         let over = g.tcpa_s <= 0.0 && g.range_m >= self.clear_r * safe_radius_m;
         let tracked = match held.filter(|h| h.encounter != Encounter::NoRisk && !over) {
             Some(h) => h,
@@ -364,18 +365,21 @@ impl EncounterTracker {
         if tracked.encounter != Encounter::NoRisk && !tracked.encounter.gives_way() {
             tracked.hold_excused |= self.gave_way;
         }
-        self.previous.insert(id, (tracked, tracked.encounter));
+        match slot {
+            Some(k) => self.previous[k].1 = tracked,
+            None => self.previous.push((id, tracked)),
+        }
         tracked
     }
 
     /// The encounter remembered for `id` (none if never seen or over).
     pub fn get(&self, id: u64) -> Tracked {
-        self.previous.get(&id).map_or(Tracked::none(), |x| x.0)
+        self.previous.iter().find(|x| x.0 == id).map_or(Tracked::none(), |x| x.1)
     }
 
     /// Forgets targets not in `ids` (dropped from the picture).
     pub fn retain(&mut self, ids: &[u64]) {
-        self.previous.retain(|k, _| ids.contains(k));
+        self.previous.retain(|(k, _)| ids.contains(k));
     }
 }
 

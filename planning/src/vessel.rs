@@ -386,8 +386,7 @@ impl Factor for KinematicLimitFactor {
         let l = &self.limits;
         // each row is the hinge max(g, 0); the error alone (LM's trial steps) skips every
         // gradient: `grad` is called only for an active hinge when a Jacobian is wanted
-        let mut row = 0;
-        let mut put = |g: f64, grad: &dyn Fn() -> SMatrix<f64, 1, 8>, error: &mut [f64]| {
+        let mut put = |row: usize, g: f64, grad: &dyn Fn() -> SMatrix<f64, 1, 8>, error: &mut [f64]| {
             error[row] = g.max(0.0);
             if let Some(jac) = jacobian.as_deref_mut() {
                 let j = if g > 0.0 { grad() } else { SMatrix::zeros() };
@@ -395,54 +394,59 @@ impl Factor for KinematicLimitFactor {
                     jac[c * m + row] = j[c];
                 }
             }
-            row += 1;
         };
-        let vel = |k: usize| self.samples[k] * z;
-        for k in 0..self.speed_samples {
-            let (v, s) = (vel(k), &self.samples[k]);
-            let speed = v.norm();
-            put(speed - l.max_speed_mps, &|| unit_row(&v) * s, error);
-            if l.min_speed_mps > 0.0 {
-                put(l.min_speed_mps - speed, &|| -(unit_row(&v) * s), error);
-            }
-        }
-        // the acceleration along the track at both ends: a_t = v·a / |v| (|v| held at the floor
-        // when slower); across the track the hull is limited by its yaw rate instead
+        // rows: the speed at each of the first `speed_samples` samples (two with a minimum speed),
+        // the acceleration along the track at both ends, the yaw rate at every sample; one pass
+        // over the samples computes each velocity once, the acceleration there by linear
+        // interpolation of its end values
+        let per_speed = if l.min_speed_mps > 0.0 { 2 } else { 1 };
+        let accel_row = self.speed_samples * per_speed;
+        let (acc0, acc1) = (self.accel[0] * z, self.accel[1] * z);
         let floor = l.min_speed_mps.max(TURN_SPEED_FLOOR_MPS);
-        let last = self.samples.len() - 1;
-        for (da, k) in self.accel.iter().zip([0, last]) {
-            let (v, dv) = (vel(k), &self.samples[k]);
-            let acc = da * z;
-            let speed = v.norm();
-            let s_eff = speed.max(floor);
-            let along = v.dot(&acc) / s_eff;
-            put(
-                along.abs() - l.max_accel_mps2,
-                &|| {
-                    let ds = if speed >= floor { unit_row(&v) * dv } else { SMatrix::zeros() };
-                    let dalong =
-                        (acc.transpose() * dv + v.transpose() * da) / s_eff - ds * (v.dot(&acc) / (s_eff * s_eff));
-                    dalong * along.signum()
-                },
-                error,
-            );
-        }
         let r = l.max_yaw_rate_dps.to_radians();
-        for (k, s) in self.fractions.iter().enumerate() {
-            let (v, dv) = (vel(k), &self.samples[k]);
-            let da = self.accel[0] * (1.0 - s) + self.accel[1] * *s;
-            let acc = da * z;
+        let last = self.samples.len() - 1;
+        for (k, (dv, s)) in self.samples.iter().zip(&self.fractions).enumerate() {
+            let v = dv * z;
+            let speed = v.norm();
+            if k < self.speed_samples {
+                put(k * per_speed, speed - l.max_speed_mps, &|| unit_row(&v) * dv, error);
+                if l.min_speed_mps > 0.0 {
+                    put(k * per_speed + 1, l.min_speed_mps - speed, &|| -(unit_row(&v) * dv), error);
+                }
+            }
+            // the acceleration along the track at both ends: a_t = v·a / |v| (|v| held at the
+            // floor when slower); across the track the hull is limited by its yaw rate instead
+            for (end, acc, da) in [(0, &acc0, &self.accel[0]), (last, &acc1, &self.accel[1])] {
+                if k != end {
+                    continue;
+                }
+                let s_eff = speed.max(floor);
+                let along = v.dot(acc) / s_eff;
+                put(
+                    accel_row + usize::from(end != 0),
+                    along.abs() - l.max_accel_mps2,
+                    &|| {
+                        let ds = if speed >= floor { unit_row(&v) * dv } else { SMatrix::zeros() };
+                        let dalong = (acc.transpose() * dv + v.transpose() * da) / s_eff
+                            - ds * (v.dot(acc) / (s_eff * s_eff));
+                        dalong * along.signum()
+                    },
+                    error,
+                );
+            }
             // ω = |v × a| / max(|v|², floor²)
+            let acc = acc0 * (1.0 - s) + acc1 * *s;
             let cross = v.x * acc.y - v.y * acc.x;
             let s2 = v.norm_squared();
             let s_eff = s2.max(floor * floor);
             let omega = cross.abs() / s_eff;
-            let speed = v.norm();
             let turn_limited = l.min_turn_radius_m > 0.0 && speed / l.min_turn_radius_m < r;
             let limit = if turn_limited { speed / l.min_turn_radius_m } else { r };
             put(
+                accel_row + 2 + k,
                 omega - limit,
                 &|| {
+                    let da = self.accel[0] * (1.0 - s) + self.accel[1] * *s;
                     let dcross =
                         SMatrix::<f64, 1, 2>::new(acc.y, -acc.x) * dv + SMatrix::<f64, 1, 2>::new(-v.y, v.x) * da;
                     let ds = if s2 >= floor * floor { v.transpose() * dv * 2.0 } else { SMatrix::zeros() };

@@ -397,8 +397,8 @@ impl Factor for KinematicLimitFactor {
         };
         // rows: the speed at each of the first `speed_samples` samples (two with a minimum speed),
         // the acceleration along the track at both ends, the yaw rate at every sample; one pass
-        // over the samples computes each velocity once, the acceleration there by linear
-        // interpolation of its end values
+        // over the samples computes each velocity once (the acceleration at a sample is its map,
+        // interpolated between the ends, times z)
         let per_speed = if l.min_speed_mps > 0.0 { 2 } else { 1 };
         let accel_row = self.speed_samples * per_speed;
         let (acc0, acc1) = (self.accel[0] * z, self.accel[1] * z);
@@ -435,7 +435,8 @@ impl Factor for KinematicLimitFactor {
                 );
             }
             // ω = |v × a| / max(|v|², floor²)
-            let acc = acc0 * (1.0 - s) + acc1 * *s;
+            let da = self.accel[0] * (1.0 - s) + self.accel[1] * *s;
+            let acc = da * z;
             let cross = v.x * acc.y - v.y * acc.x;
             let s2 = v.norm_squared();
             let s_eff = s2.max(floor * floor);
@@ -446,7 +447,6 @@ impl Factor for KinematicLimitFactor {
                 accel_row + 2 + k,
                 omega - limit,
                 &|| {
-                    let da = self.accel[0] * (1.0 - s) + self.accel[1] * *s;
                     let dcross =
                         SMatrix::<f64, 1, 2>::new(acc.y, -acc.x) * dv + SMatrix::<f64, 1, 2>::new(-v.y, v.x) * da;
                     let ds = if s2 >= floor * floor { v.transpose() * dv * 2.0 } else { SMatrix::zeros() };

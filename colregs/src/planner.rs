@@ -223,7 +223,8 @@ pub struct WarmStart<'a> {
     /// instead of at the seed trajectory, with the vessel's limits at their stiffest (module docs;
     /// used only when one seed is planned).
     pub seed: Option<&'a [Vector4<f64>]>,
-    /// The plan being flown: the emergency plan's first start.
+    /// The plan being flown: the emergency plan's first start (planned beside the seeds while
+    /// [`hold_emergency`](Self::hold_emergency)).
     pub flown: Option<&'a [Vector4<f64>]>,
     /// An emergency taken earlier is not over (its targets not yet past): the rules' plan is
     /// flown again only if it keeps every target [`EMERGENCY_RELEASE_RATIO`] R clear, as a
@@ -332,7 +333,9 @@ impl ColregPlanner {
     /// iterations rather than a whole optimisation from the seed trajectory, and the emergency plan
     /// ([`ColregSettings::emergency`]) from the plan being flown, so that an emergency lasting
     /// several replans costs one optimisation each, not the homotopy set; a warm emergency plan
-    /// that does not keep clear falls back to the multi-start.
+    /// that does not keep clear falls back to the multi-start. While an emergency is held, that
+    /// optimisation runs beside the seed's (rayon), as it is most likely wanted again: a held
+    /// replan costs the longer of the two, not their sum.
     pub fn plan_tracked(
         &self,
         problem: &Problem,
@@ -374,10 +377,18 @@ impl ColregPlanner {
         };
         // the kept seed's last plan starts its optimisation when it is the only seed planned
         let seed_warm = warm.seed.filter(|w| seeds.len() == 1 && w.len() == self.settings.intervals + 1);
-        let attempts: Vec<Result<Attempt, Error>> = seeds
-            .par_iter()
-            .map(|&seed| self.attempt(problem, &own, &duties, &tracked, urgent, (seed, seed_warm)))
-            .collect();
+        // while an emergency is held, its plan is most likely wanted again: it is continued from the
+        // plan being flown on the other core as the seeds are planned, not after them
+        let speculate = self.colregs.emergency && warm.hold_emergency;
+        let (attempts, mut flown) = rayon::join(
+            || -> Vec<Result<Attempt, Error>> {
+                seeds
+                    .par_iter()
+                    .map(|&seed| self.attempt(problem, &own, &duties, &tracked, urgent, (seed, seed_warm)))
+                    .collect()
+            },
+            || warm.flown.filter(|_| speculate).map(|f| self.continue_flown(problem, f)),
+        );
         let attempts: Vec<_> = attempts.into_iter().collect::<Result<_, _>>()?;
         // compliant first, then the fewest targets passed inside R, then the least cost
         let unsafe_count = |r: &Report| r.verdicts.iter().filter(|v| v.cpa_m < v.safe_radius_m).count();
@@ -409,9 +420,13 @@ impl ColregPlanner {
                 .iter()
                 .any(|r| r.time_of_min_s < EMERGENCY_COMMIT_S && r.min_separation_m < 2.0 * r.safe_radius_m);
         if self.colregs.emergency && (on_land || ratio < bar || committed) {
-            // cheapest first: one optimisation from the caller's warm start, then from the
-            // COLREG plan itself (the rules' factors off), then the homotopy set
-            let plain = self.emergency_plan(problem, &[warm.flown, Some(&plan.support[..])])?;
+            // cheapest first: the plan being flown continued, then a plan from the COLREG plan
+            // itself (the rules' factors off), then the homotopy set
+            let continued = match flown.take() {
+                Some(done) => Some(done?),
+                None => warm.flown.map(|f| self.continue_flown(problem, f)).transpose()?,
+            };
+            let plain = self.emergency_plan(problem, continued, &plan.support)?;
             // off land first, then the closest pass of a target a plan could keep clear of
             let (plain_land, plain_ratio) = self.danger(problem, &plain);
             let (plain_danger, rules_danger) = ((plain_land, -plain_ratio.min(enough)), (on_land, -ratio.min(enough)));

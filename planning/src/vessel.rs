@@ -427,8 +427,8 @@ impl Factor for KinematicLimitFactor {
                     along.abs() - l.max_accel_mps2,
                     &|| {
                         let ds = if speed >= floor { unit_row(&v) * dv } else { SMatrix::zeros() };
-                        let dalong = (acc.transpose() * dv + v.transpose() * da) / s_eff
-                            - ds * (v.dot(acc) / (s_eff * s_eff));
+                        let dalong =
+                            (acc.transpose() * dv + v.transpose() * da) / s_eff - ds * (v.dot(acc) / (s_eff * s_eff));
                         dalong * along.signum()
                     },
                     error,

@@ -9,19 +9,44 @@ use super::ColregPlanner;
 use crate::Error;
 
 impl ColregPlanner {
-    /// Plain multi-start D-GPMP2: the first plan from `starts` (in order) that keeps off land and
-    /// outside every R ([`danger`](Self::danger)) and that the vessel can fly
-    /// ([`planning::vessel::flyable`]), else the homotopy set's best.
-    pub(super) fn emergency_plan(&self, problem: &Problem, starts: &[Option<&[Vector4<f64>]>]) -> Result<Plan, Error> {
-        let mut planner = Planner::new(PlannerSettings { multi_start: true, ..self.settings.clone() })?;
-        let limits = self.settings.vessel.as_ref();
-        for start in starts.iter().flatten() {
-            let p = planner.plan(problem, Some(start))?;
-            let (land, ratio) = self.danger(problem, &p);
-            // (clear on paper is not enough: the hull must be able to fly it)
-            if !land && ratio >= 1.0 && planning::vessel::flyable(&p.dense, limits) {
-                return Ok(p);
-            }
+    /// The plain planner of the emergency plan (multi-start D-GPMP2 with this planner's settings).
+    fn plain_planner(&self) -> Result<Planner, Error> {
+        Ok(Planner::new(PlannerSettings { multi_start: true, ..self.settings.clone() })?)
+    }
+
+    /// Plain D-GPMP2 from the plan being flown (a receding-horizon caller's warm start). (Begun
+    /// with the limits at their stiffest, as the kept seed is, it was a correction too small for
+    /// the emergencies: on 200 random WAM-V encounters one pass fell to 0.94 R and 4 fewer runs
+    /// complied.)
+    pub(super) fn continue_flown(&self, problem: &Problem, flown: &[Vector4<f64>]) -> Result<Plan, Error> {
+        Ok(self.plain_planner()?.plan(problem, Some(flown))?)
+    }
+
+    /// Whether `plan` is a plan to take: off land, every target passed outside R
+    /// ([`danger`](Self::danger)), and one the vessel can fly ([`planning::vessel::flyable`]).
+    fn acceptable(&self, problem: &Problem, plan: &Plan) -> bool {
+        let (land, ratio) = self.danger(problem, plan);
+        // (clear on paper is not enough: the hull must be able to fly it)
+        !land && ratio >= 1.0 && planning::vessel::flyable(&plan.dense, self.settings.vessel.as_ref())
+    }
+
+    /// Plain multi-start D-GPMP2: the plan from the one being flown (`flown`, planned by the
+    /// caller with [`continue_flown`](Self::continue_flown)) if acceptable
+    /// ([`acceptable`](Self::acceptable)), else the plan from `rules` (the rules' plan, its factors
+    /// off) if acceptable, else the homotopy set's best.
+    pub(super) fn emergency_plan(
+        &self,
+        problem: &Problem,
+        flown: Option<Plan>,
+        rules: &[Vector4<f64>],
+    ) -> Result<Plan, Error> {
+        if let Some(p) = flown.filter(|p| self.acceptable(problem, p)) {
+            return Ok(p);
+        }
+        let mut planner = self.plain_planner()?;
+        let p = planner.plan(problem, Some(rules))?;
+        if self.acceptable(problem, &p) {
+            return Ok(p);
         }
         Ok(planner.plan_multi_start(problem)?.plan)
     }

@@ -1,0 +1,107 @@
+//! What one closed-loop replan of a hull costs: a WAM-V under way among three targets
+//! (`scenarios/vessel/wamv_under_way_1000031.toml`: 40 intervals, the hull's limits in the plan, a
+//! free arrival, as `sim::mission` plans it), planned afresh (the kept seed's warm start dropped),
+//! continued from its own plan with the limits at their stiffest (the common warm replan), through
+//! the homotopy set (an emergency no warm start keeps clear) and as D-GPMP2-COLREGs' four seeds
+//! (a mission's first plan). Prints the medians, the LM iterations and the time per iteration, and
+//! the reference workload's time (`benches/planning.rs`): this machine's speed drifts up to 2x, so
+//! two runs compare by their ratio to it.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use planning::planner::{LIMIT_ROUNDS, Planner};
+use planning::scenario::Scenario;
+
+fn load() -> Scenario {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/vessel/wamv_under_way_1000031.toml");
+    Scenario::load(path).expect("scenario")
+}
+
+/// The reference workload of `benches/planning.rs` (about 1.1 ms on this VM).
+fn reference_workload() {
+    let (mut x, mut acc) = (0x9e37_79b9_7f4a_7c15u64, 0.0f64);
+    for _ in 0..400_000 {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        acc = acc * 0.999_999 + (x >> 11) as f64 * 1e-16;
+    }
+    std::hint::black_box(acc);
+}
+
+fn median_ms(mut f: impl FnMut(), runs: usize) -> f64 {
+    let mut v: Vec<f64> = (0..runs)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    v.sort_by(f64::total_cmp);
+    v[runs / 2]
+}
+
+fn bench(c: &mut Criterion) {
+    let s = load();
+    assert!(s.settings.vessel.is_some(), "the bench scenario plans with the WAM-V's limits");
+    let fresh = || Planner::new(s.settings.clone()).expect("settings").plan_with_factors(&s.problem, None, vec![]);
+    let first = fresh().expect("plan");
+    let mut replanner = Planner::new(s.settings.clone()).expect("settings");
+    let mut warm = || replanner.plan_continuing(&s.problem, &first.support, LIMIT_ROUNDS, vec![]).expect("plan");
+    let continued = warm();
+    // every start of the homotopy set in turn (an emergency plans them two at a time)
+    let guesses = Planner::new(s.settings.clone()).expect("settings").homotopy_guesses(&s.problem);
+    let mut set_planner = Planner::new(s.settings.clone()).expect("settings");
+    let mut homotopy = || -> usize {
+        guesses
+            .iter()
+            .map(|g| set_planner.plan_with_factors(&s.problem, Some(&g.1), vec![]).expect("plan").iterations)
+            .sum()
+    };
+    let homotopy_iterations = homotopy();
+    let colregs = || {
+        colregs::planner::ColregPlanner::new(s.settings.clone(), Default::default())
+            .expect("settings")
+            .plan(&s.problem)
+            .expect("plan")
+    };
+    let mut group = c.benchmark_group("replan");
+    group.measurement_time(Duration::from_secs(4));
+    group.bench_function("wamv_fresh", |b| b.iter(fresh));
+    group.bench_function("wamv_continued_stiff", |b| b.iter(&mut warm));
+    group.bench_function("wamv_homotopy_set_in_turn", |b| b.iter(&mut homotopy));
+    group.bench_function("wamv_colregs_4_seeds", |b| b.iter(colregs));
+    group.finish();
+
+    let fresh_ms = median_ms(|| drop(fresh()), 31);
+    let warm_ms = median_ms(|| drop(warm()), 31);
+    let multi_ms = median_ms(|| _ = std::hint::black_box(homotopy()), 11);
+    let colregs_ms = median_ms(|| drop(colregs()), 11);
+    println!("\na WAM-V replan, 40 intervals, three targets (median, ms):");
+    println!("{:<40} {:>9} {:>11} {:>14}", "", "ms", "iterations", "ms/iteration");
+    let per = |ms: f64, it: usize| ms / it.max(1) as f64;
+    println!(
+        "{:<40} {fresh_ms:>9.3} {:>11} {:>14.3}",
+        "afresh (soft, then stiffer rounds)",
+        first.iterations,
+        per(fresh_ms, first.iterations)
+    );
+    println!(
+        "{:<40} {warm_ms:>9.3} {:>11} {:>14.3}",
+        "continued, limits at their stiffest",
+        continued.iterations,
+        per(warm_ms, continued.iterations)
+    );
+    println!(
+        "{:<40} {multi_ms:>9.3} {homotopy_iterations:>11} {:>14.3}",
+        format!("homotopy set, {} starts in turn", guesses.len()),
+        per(multi_ms, homotopy_iterations)
+    );
+    println!("{:<40} {colregs_ms:>9.3} {:>11} {:>14}", "D-GPMP2-COLREGs, 4 seeds", "-", "-");
+    println!("(the reference workload took {:.3} ms in this run)", median_ms(reference_workload, 51));
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -5,13 +5,16 @@
 //! medians and the ratios against the anchor's numbers; then the paper's Table 8 / 100 × 100 timings
 //! and D-GPMP2-COLREGs.
 
+mod timing;
+
 use std::path::PathBuf;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use planning::planner::Planner;
 use planning::scenario::Scenario;
 use planning::sdf::SignedDistanceField;
+use timing::{median_ms, reference_workload};
 
 /// The paper's Table 9 (lake with a target, ms): static likelihood (SDF), dynamic model, factor
 /// graph, MAP estimation; and its DWA comparison's D-GPMP2 time (§6.8).
@@ -40,33 +43,6 @@ fn end_to_end(s: &Scenario) -> planning::planner::Plan {
     let sdf = std::sync::Arc::new(SignedDistanceField::from_grid(&s.grid));
     let problem = planning::planner::Problem { sdf, ..s.problem.clone() };
     Planner::new(s.settings.clone()).expect("settings").plan(&problem, None).expect("plan")
-}
-
-/// A fixed scalar workload (a dependent chain of integer and floating-point steps, about 1.1 ms on
-/// this VM) to tell how fast the machine runs during this benchmark: the VM has slow spells of up to
-/// 1.6× from one minute to the next, and every other number here moves with them, so runs are
-/// compared by their ratio to this one.
-fn reference_workload() {
-    let (mut x, mut acc) = (0x9e37_79b9_7f4a_7c15u64, 0.0f64);
-    for _ in 0..400_000 {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        acc = acc * 0.999_999 + (x >> 11) as f64 * 1e-16;
-    }
-    std::hint::black_box(acc);
-}
-
-fn median_ms(mut f: impl FnMut(), runs: usize) -> f64 {
-    let mut t: Vec<f64> = (0..runs)
-        .map(|_| {
-            let s = Instant::now();
-            f();
-            s.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    t[runs / 2]
 }
 
 fn bench(c: &mut Criterion) {

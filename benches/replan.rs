@@ -4,43 +4,22 @@
 //! continued from its own plan with the limits at their stiffest (the common warm replan), through
 //! the homotopy set (an emergency no warm start keeps clear) and as D-GPMP2-COLREGs' four seeds
 //! (a mission's first plan). Prints the medians, the LM iterations and the time per iteration, and
-//! the reference workload's time (`benches/planning.rs`): this machine's speed drifts up to 2x, so
+//! the reference workload's time (`benches/timing`): this machine's speed drifts up to 2x, so
 //! two runs compare by their ratio to it.
 
+mod timing;
+
 use std::path::PathBuf;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use planning::planner::{LIMIT_ROUNDS, Planner};
 use planning::scenario::Scenario;
+use timing::{median_ms, reference_workload};
 
 fn load() -> Scenario {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenarios/vessel/wamv_under_way_1000031.toml");
     Scenario::load(path).expect("scenario")
-}
-
-/// The reference workload of `benches/planning.rs` (about 1.1 ms on this VM).
-fn reference_workload() {
-    let (mut x, mut acc) = (0x9e37_79b9_7f4a_7c15u64, 0.0f64);
-    for _ in 0..400_000 {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        acc = acc * 0.999_999 + (x >> 11) as f64 * 1e-16;
-    }
-    std::hint::black_box(acc);
-}
-
-fn median_ms(mut f: impl FnMut(), runs: usize) -> f64 {
-    let mut v: Vec<f64> = (0..runs)
-        .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    v.sort_by(f64::total_cmp);
-    v[runs / 2]
 }
 
 fn bench(c: &mut Criterion) {

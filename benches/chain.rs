@@ -14,12 +14,13 @@ static GLOBAL: factorgraph::testing::CountingAllocator = factorgraph::testing::C
 
 fn params() -> LevenbergMarquardtParams {
     // fixed work per call: five iterations, never converged early
-    LevenbergMarquardtParams {
-        relative_error_tol: -1.0,
-        absolute_error_tol: -1.0,
+    let common = factorgraph::OptimizerParams {
+        relative_error_tol: 0.0,
+        absolute_error_tol: 0.0,
         max_iterations: 5,
         ..Default::default()
-    }
+    };
+    LevenbergMarquardtParams { common, ..Default::default() }
 }
 
 fn bench(c: &mut Criterion) {

@@ -23,7 +23,7 @@ fn city10000_matches_gtsam_iteration_by_iteration() {
     let trace = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
     let sink = trace.clone();
     let s = Dogleg::default()
-        .with_callback(move |i| sink.lock().unwrap().push((i.error, i.lambda)))
+        .with_callback(move |i| sink.lock().unwrap().push((i.error, i.trust_radius.unwrap_or(f64::NAN))))
         .optimize(&graph, &initial)
         .unwrap();
     let reference = gtsam();

@@ -69,7 +69,7 @@ pub use nalgebra;
 pub use noise::NoiseModel;
 pub use optimizer::{
     Dogleg, DoglegParams, GaussNewton, GaussNewtonParams, IterationInfo, LevenbergMarquardt, LevenbergMarquardtParams,
-    Marginals, OptimizationReport, PhaseTimes, Solution, StopReason, Workspace,
+    Marginals, OptimizationReport, OptimizerParams, PhaseTimes, Solution, StopReason, Workspace,
 };
 pub use robust::{Cauchy, GemanMcClure, Huber, RobustKernel, Tukey};
 pub use values::Values;

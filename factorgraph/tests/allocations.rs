@@ -24,12 +24,13 @@ fn no_allocation_inside_the_iteration_loop() {
     let (g, v) = chain_problem(200);
     // LM with tight tolerances so it runs several iterations
     let (lm_diffs, lm_iters) = allocations_between_callbacks(|counts| {
-        let params = factorgraph::LevenbergMarquardtParams {
+        let common = factorgraph::OptimizerParams {
             relative_error_tol: 1e-14,
             absolute_error_tol: 1e-14,
             max_iterations: 8,
             ..Default::default()
         };
+        let params = factorgraph::LevenbergMarquardtParams { common, ..Default::default() };
         let mut lm = LevenbergMarquardt::new(params)
             .with_callback(move |_| counts.lock().unwrap().push(factorgraph::testing::allocations()));
         lm.optimize(&g, &v).unwrap().report.iterations
@@ -38,12 +39,13 @@ fn no_allocation_inside_the_iteration_loop() {
     assert!(lm_diffs.iter().all(|&d| d == 0), "LM allocations per iteration: {lm_diffs:?}");
     let (gn_diffs, gn_iters) = allocations_between_callbacks(|counts| {
         // zero tolerances: converged only when the error stops changing
-        let params = factorgraph::GaussNewtonParams {
+        let common = factorgraph::OptimizerParams {
             relative_error_tol: 0.0,
             absolute_error_tol: 0.0,
             max_iterations: 6,
             ..Default::default()
         };
+        let params = factorgraph::GaussNewtonParams { common };
         let mut gn = GaussNewton::new(params)
             .with_callback(move |_| counts.lock().unwrap().push(factorgraph::testing::allocations()));
         gn.optimize(&g, &v).unwrap().report.iterations

@@ -53,7 +53,14 @@ fn without_an_anchor_it_descends_through_the_cauchy_point() {
     let (g, v) = ring(8, false);
     let gn = factorgraph::GaussNewton::default().optimize(&g, &v);
     assert!(gn.is_err(), "Gauss-Newton should find the system indefinite");
-    let (_, s) = errors(DoglegParams { max_iterations: 500, ..Default::default() }, &g, &v);
+    let (_, s) = errors(
+        DoglegParams {
+            common: factorgraph::OptimizerParams { max_iterations: 500, ..Default::default() },
+            ..Default::default()
+        },
+        &g,
+        &v,
+    );
     assert!(s.report.final_error < 1e-3 * s.report.initial_error, "{:?}", s.report);
 }
 
@@ -63,7 +70,13 @@ fn bad_parameters_are_named() {
     for (p, name) in [
         (DoglegParams { delta_initial: f64::NAN, ..Default::default() }, "delta_initial"),
         (DoglegParams { delta_min: 0.0, ..Default::default() }, "delta_min"),
-        (DoglegParams { relative_error_tol: -1.0, ..Default::default() }, "relative_error_tol"),
+        (
+            DoglegParams {
+                common: factorgraph::OptimizerParams { relative_error_tol: -1.0, ..Default::default() },
+                ..Default::default()
+            },
+            "relative_error_tol",
+        ),
     ] {
         let e = Dogleg::new(p).optimize(&g, &v).expect_err("refused").to_string();
         assert!(e.contains(name) && e.contains("allowed range"), "{e}");

@@ -149,7 +149,10 @@ fn lm_checks_jacobians_at_the_first_linearisation_when_asked() {
     g.add(Factor1::new([X(2)], NoiseModel::unit(1), Wrong).unwrap()).unwrap();
     let mut v = Values::new();
     v.insert(X(2), Vector1::new(3.0)).unwrap();
-    let params = LevenbergMarquardtParams { check_jacobians: Some(JacobianCheck::default()), ..Default::default() };
+    let params = LevenbergMarquardtParams {
+        common: factorgraph::OptimizerParams { check_jacobians: Some(JacobianCheck::default()), ..Default::default() },
+        ..Default::default()
+    };
     match LevenbergMarquardt::new(params).optimize(&g, &v).unwrap_err() {
         Error::Jacobian(m) => {
             assert_eq!(m.key, X(2));

@@ -7,7 +7,8 @@ use std::time::Duration;
 use factorgraph::g2o::PoseGraph2;
 use factorgraph::{
     BetweenFactor, Cauchy, Error, Factor1, FactorGraph, GaussNewton, GaussNewtonParams, GemanMcClure, Huber,
-    LevenbergMarquardt, LevenbergMarquardtParams, NoiseModel, PriorFactor, Residual1, Solution, Tukey, Values, X,
+    LevenbergMarquardt, LevenbergMarquardtParams, NoiseModel, OptimizerParams, PriorFactor, Residual1, Solution, Tukey,
+    Values, X,
 };
 use nalgebra::{DMatrix, SMatrix, Vector1, Vector2};
 
@@ -72,7 +73,13 @@ fn lambda_parameters_that_used_to_hang_are_named_errors() {
         ("lambda_initial", LevenbergMarquardtParams { lambda_initial: f64::NAN, ..Default::default() }),
         ("lambda_initial", LevenbergMarquardtParams { lambda_initial: 1e308, ..Default::default() }),
         ("lambda_upper_bound", LevenbergMarquardtParams { lambda_upper_bound: f64::INFINITY, ..Default::default() }),
-        ("relative_error_tol", LevenbergMarquardtParams { relative_error_tol: -1.0, ..Default::default() }),
+        (
+            "relative_error_tol",
+            LevenbergMarquardtParams {
+                common: OptimizerParams { relative_error_tol: -1.0, ..Default::default() },
+                ..Default::default()
+            },
+        ),
         ("min_model_fidelity", LevenbergMarquardtParams { min_model_fidelity: f64::NAN, ..Default::default() }),
         ("min_diagonal", LevenbergMarquardtParams { min_diagonal: 0.0, ..Default::default() }),
     ];
@@ -88,7 +95,7 @@ fn lambda_parameters_that_used_to_hang_are_named_errors() {
             }
         }
     }
-    let bad = GaussNewtonParams { absolute_error_tol: f64::NAN, ..Default::default() };
+    let bad = GaussNewtonParams { common: OptimizerParams { absolute_error_tol: f64::NAN, ..Default::default() } };
     let (g, v) = gauge_free();
     assert!(matches!(GaussNewton::new(bad).optimize(&g, &v), Err(Error::OutOfRange { .. })));
 }
@@ -123,16 +130,16 @@ fn many_accepted_steps_never_drive_lambda_to_zero() {
     g.add(Factor1::new([X(0)], NoiseModel::unit(1), Slow).unwrap()).unwrap();
     let mut v = Values::new();
     v.insert(X(0), Vector1::new(1.0)).unwrap();
-    let p = LevenbergMarquardtParams {
+    let common = OptimizerParams {
         max_iterations: 2000,
         relative_error_tol: 0.0,
         absolute_error_tol: 0.0,
-        lambda_initial: 1e-5,
         ..Default::default()
     };
+    let p = LevenbergMarquardtParams { common, lambda_initial: 1e-5, ..Default::default() };
     let r = within_time("lambda underflow", move || LevenbergMarquardt::new(p).optimize(&g, &v));
     honest("lambda underflow", &r);
-    assert!(r.unwrap().report.lambda > 0.0);
+    assert!(r.unwrap().report.lambda.is_some_and(|l| l > 0.0));
 }
 
 #[test]

@@ -43,7 +43,11 @@ fn the_exported_system_is_the_one_gauss_newton_solves() {
     assert!((&gvec - a.transpose() * DVector::from_vec(lin.rhs.clone())).abs().max() < 1e-9);
     // one Gauss-Newton step from the library equals −H⁻¹g solved here
     let step = h.clone().cholesky().unwrap().solve(&(-&gvec));
-    let one = GaussNewton::new(GaussNewtonParams { max_iterations: 1, ..Default::default() }).optimize(&g, &v).unwrap();
+    let one = GaussNewton::new(GaussNewtonParams {
+        common: factorgraph::OptimizerParams { max_iterations: 1, ..Default::default() },
+    })
+    .optimize(&g, &v)
+    .unwrap();
     for i in 0..6 {
         let k = X(i);
         let off = lin.ordering.offset(k).unwrap();

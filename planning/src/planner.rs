@@ -72,8 +72,11 @@ impl Default for PlannerSettings {
             dynamic_sigma: 0.5,
             dynamic: DynamicModel::default(),
             lm: LevenbergMarquardtParams {
-                relative_error_tol: 1e-2,
-                max_iterations: 50,
+                common: factorgraph::OptimizerParams {
+                    relative_error_tol: 1e-2,
+                    max_iterations: 50,
+                    ..Default::default()
+                },
                 // ten decades above the start (GTSAM: 1e-5 to 1e5): the vessel limits' stiff
                 // rounds need a damped step far shorter than Gauss-Newton's; with 1e5, three
                 // rejections ended most WAM-V replans at the warm start, plans at 5 m/s
@@ -116,7 +119,7 @@ impl PlannerSettings {
         )?;
         check_product("planner.intervals × (interpolation_points + 1)", n, k + 1, limits::MAX_PLAN_STATES)?;
         check_product("planner.intervals × dense_points_per_interval", n, dense, limits::MAX_PLAN_STATES)?;
-        check_count("planner.lm_max_iterations", self.lm.max_iterations, limits::LM_ITERATIONS)?;
+        check_count("planner.lm_max_iterations", self.lm.common.max_iterations, limits::LM_ITERATIONS)?;
         // the optimiser's own checks, under the scenario file's names
         self.lm.validate().map_err(|e| match e {
             factorgraph::Error::OutOfRange { what, value, allowed } => Error::invalid(
@@ -439,10 +442,10 @@ fn optimize_capped(
     graph: &FactorGraph,
     values: &Values,
 ) -> Result<factorgraph::Solution, Error> {
-    let all = lm.params.max_iterations;
-    lm.params.max_iterations = all.min(LIMIT_ROUND_ITERATIONS);
+    let all = lm.params.common.max_iterations;
+    lm.params.common.max_iterations = all.min(LIMIT_ROUND_ITERATIONS);
     let solution = lm.optimize(graph, values);
-    lm.params.max_iterations = all;
+    lm.params.common.max_iterations = all;
     Ok(solution?)
 }
 

@@ -354,8 +354,9 @@ impl Scenario {
         settings.safety_distance_m = p.safety_distance_m.unwrap_or(settings.safety_distance_m);
         settings.dense_points_per_interval = p.dense_points_per_interval.unwrap_or(settings.dense_points_per_interval);
         settings.lm.lambda_initial = p.lm_lambda_initial.unwrap_or(settings.lm.lambda_initial);
-        settings.lm.relative_error_tol = p.lm_relative_error_tol.unwrap_or(settings.lm.relative_error_tol);
-        settings.lm.max_iterations = p.lm_max_iterations.unwrap_or(settings.lm.max_iterations);
+        settings.lm.common.relative_error_tol =
+            p.lm_relative_error_tol.unwrap_or(settings.lm.common.relative_error_tol);
+        settings.lm.common.max_iterations = p.lm_max_iterations.unwrap_or(settings.lm.common.max_iterations);
         settings.dynamic_sigma = p.dynamic_sigma.unwrap_or(settings.dynamic_sigma);
         settings.multi_start = p.multi_start.unwrap_or(settings.multi_start);
         settings.free_arrival = p.free_arrival.unwrap_or(settings.free_arrival);

@@ -153,7 +153,8 @@ impl PoseGraph2 {
         }
         let solve = |graph: &FactorGraph, initial: &Values| -> Result<Values, Error> {
             // linear problems: one Gauss-Newton step is exact
-            let params = crate::GaussNewtonParams { max_iterations: 2, ..Default::default() };
+            let params =
+                crate::GaussNewtonParams { common: crate::OptimizerParams { max_iterations: 2, ..Default::default() } };
             Ok(crate::GaussNewton::new(params).optimize(graph, initial)?.values)
         };
         let key = |id: u64| Key::symbol('o', id);

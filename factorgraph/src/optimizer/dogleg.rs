@@ -3,46 +3,26 @@
 
 use std::time::Instant;
 
-use super::workspace::prepare;
-use super::{
-    Callback, IterationInfo, MAX_TRIALS_PER_ITERATION, OptimizationReport, PhaseTimes, Solution, StopReason,
-    check_convergence, check_tolerances, param,
-};
-use crate::jacobian::JacobianCheck;
+use super::driver::{self, Iterate, Method, Step};
+use super::{Callback, IterationInfo, MAX_TRIALS_PER_ITERATION, OptimizerParams, Solution, StopReason, param};
 use crate::linear::dot;
 use crate::{Error, FactorGraph, Values};
 
 /// Parameters of [`Dogleg`], with GTSAM's names and defaults.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DoglegParams {
-    /// Most outer iterations (linearisations).
-    pub max_iterations: usize,
-    /// Stop when the error decreases by less than this fraction of itself.
-    pub relative_error_tol: f64,
-    /// Stop when the error decreases by less than this.
-    pub absolute_error_tol: f64,
-    /// Stop when the error is below this.
-    pub error_tol: f64,
+    /// Outer iterations (linearisations), tolerances, Jacobian check and time budget.
+    pub common: OptimizerParams,
     /// The initial trust-region radius Δ, in the (unscaled) tangent coordinates.
     pub delta_initial: f64,
     /// Δ is not halved below this (GTSAM's fixed 1e-5): a step that increases the error at this
     /// radius ends the optimisation with [`StopReason::TrustRegionCollapsed`].
     pub delta_min: f64,
-    /// Check every factor's Jacobian numerically at the first linearisation.
-    pub check_jacobians: Option<JacobianCheck>,
 }
 
 impl Default for DoglegParams {
     fn default() -> Self {
-        DoglegParams {
-            max_iterations: 100,
-            relative_error_tol: 1e-5,
-            absolute_error_tol: 1e-5,
-            error_tol: 0.0,
-            delta_initial: 1.0,
-            delta_min: 1e-5,
-            check_jacobians: None,
-        }
+        DoglegParams { common: OptimizerParams::default(), delta_initial: 1.0, delta_min: 1e-5 }
     }
 }
 
@@ -57,7 +37,7 @@ impl DoglegParams {
     /// ```
     pub fn validate(&self) -> Result<(), Error> {
         let o = "DoglegParams";
-        check_tolerances(o, self.relative_error_tol, self.absolute_error_tol, self.error_tol)?;
+        self.common.validate(o)?;
         param(o, "delta_min", self.delta_min, (1e-300, 1e300))?;
         param(o, "delta_initial", self.delta_initial, (self.delta_min, 1e300))?;
         Ok(())
@@ -134,7 +114,7 @@ impl Dogleg {
         Dogleg { params, workspace: None, callback: None }
     }
 
-    /// Calls `f` after every outer iteration (its `lambda` field carries the radius Δ).
+    /// Calls `f` after every outer iteration (its `trust_radius` is Δ after it).
     pub fn with_callback(mut self, f: impl FnMut(&IterationInfo) + Send + 'static) -> Self {
         self.callback = Some(Box::new(f));
         self
@@ -142,138 +122,114 @@ impl Dogleg {
 
     /// Optimises `graph` from `initial`.
     pub fn optimize(&mut self, graph: &FactorGraph, initial: &Values) -> Result<Solution, Error> {
-        let start = Instant::now();
         let p = self.params;
         p.validate()?;
-        let (ws, symbolic, symbolic_reused) = prepare(&mut self.workspace, graph, initial)?;
-        let mut times = PhaseTimes { symbolic, ..Default::default() };
-        let offsets = initial.offsets(|k| ws.ordering.offset(k));
-        let mut values = initial.clone();
-        let mut candidate = initial.clone();
-        if let Some(check) = p.check_jacobians {
-            ws.check_all_jacobians(graph, &values, check)?;
-        }
+        let mut method = TrustRegion { p, delta: p.delta_initial, dx_u: vec![], dx_d: vec![], hx: vec![] };
+        driver::optimize(&mut self.workspace, &mut self.callback, &p.common, &mut method, graph, initial)
+    }
+}
+
+/// Dogleg's state between iterations: the radius and the step buffers.
+struct TrustRegion {
+    p: DoglegParams,
+    delta: f64,
+    /// The Cauchy point, the dogleg step and `H x` scratch.
+    dx_u: Vec<f64>,
+    dx_d: Vec<f64>,
+    hx: Vec<f64>,
+}
+
+impl Method for TrustRegion {
+    fn start(&mut self, ws: &super::Workspace) {
         let n = ws.g.len();
-        let (mut dx_u, mut dx_d, mut hx) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        (self.dx_u, self.dx_d, self.hx) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    }
+
+    fn iterate(&mut self, it: Iterate<'_>) -> Result<Step, Error> {
+        let Iterate { ws, graph, values, candidate, offsets, times, error, .. } = it;
+        let TrustRegion { p, delta, dx_u, dx_d, hx } = self;
+        // Gauss-Newton step (into ws.delta) and Cauchy point
         let t = Instant::now();
-        let initial_error = ws.relinearize(graph, &values)?;
-        times.linearize += t.elapsed();
-        let mut linearized = true;
-        let mut error = initial_error;
-        let mut delta = p.delta_initial;
-        let (mut iterations, mut solves) = (0, 0);
-        let stop_reason = loop {
-            if error <= p.error_tol {
-                break StopReason::ErrorThreshold;
-            }
-            if iterations >= p.max_iterations {
-                break StopReason::MaxIterations;
-            }
-            if !linearized {
-                let t = Instant::now();
-                ws.relinearize(graph, &values)?;
-                times.linearize += t.elapsed();
-            }
-            // Gauss-Newton step (into ws.delta) and Cauchy point
+        let newton = ws.solve_damped(0.0, None).is_ok() && ws.delta.iter().all(|d| d.is_finite());
+        ws.pattern.symmetric_product(&ws.h, &ws.g, hx);
+        let (gg, ghg) = (dot(&ws.g, &ws.g), dot(&ws.g, hx));
+        let scale = if ghg > 0.0 {
+            gg / ghg
+        } else if gg > 0.0 {
+            // negative curvature along g: go to the radius
+            *delta / gg.sqrt()
+        } else {
+            0.0
+        };
+        for (u, g) in dx_u.iter_mut().zip(&ws.g) {
+            *u = -scale * g;
+        }
+        times.solve += t.elapsed();
+        let mut accepted = None;
+        let mut collapsed = false;
+        for _ in 0..MAX_TRIALS_PER_ITERATION {
+            dogleg_point(*delta, dx_u, newton.then_some(&ws.delta[..]), dx_d);
+            // model decrease −gᵀδ − ½δᵀHδ
+            ws.pattern.symmetric_product(&ws.h, dx_d, hx);
+            let predicted = -dot(&ws.g, dx_d) - 0.5 * dot(dx_d, hx);
+            candidate.retract_from(values, dx_d, offsets);
             let t = Instant::now();
-            let newton = ws.solve_damped(0.0, None).is_ok() && ws.delta.iter().all(|d| d.is_finite());
-            solves += 1;
-            ws.pattern.symmetric_product(&ws.h, &ws.g, &mut hx);
-            let (gg, ghg) = (dot(&ws.g, &ws.g), dot(&ws.g, &hx));
-            let scale = if ghg > 0.0 {
-                gg / ghg
-            } else if gg > 0.0 {
-                // negative curvature along g: go to the radius
-                delta / gg.sqrt()
-            } else {
-                0.0
+            let new_error = match ws.error(graph, candidate) {
+                Ok(e) => e,
+                Err(Error::NonFinite(_)) => f64::INFINITY,
+                Err(e) => return Err(e),
             };
-            for (u, g) in dx_u.iter_mut().zip(&ws.g) {
-                *u = -scale * g;
-            }
-            times.solve += t.elapsed();
-            let previous = error;
-            let mut accepted = None;
-            let mut collapsed = false;
-            for _ in 0..MAX_TRIALS_PER_ITERATION {
-                dogleg_point(delta, &dx_u, newton.then_some(&ws.delta[..]), &mut dx_d);
-                // model decrease −gᵀδ − ½δᵀHδ
-                ws.pattern.symmetric_product(&ws.h, &dx_d, &mut hx);
-                let predicted = -dot(&ws.g, &dx_d) - 0.5 * dot(&dx_d, &hx);
-                candidate.retract_from(&values, &dx_d, &offsets);
-                let t = Instant::now();
-                let new_error = match ws.error(graph, &candidate) {
-                    Ok(e) => e,
-                    Err(Error::NonFinite(_)) => f64::INFINITY,
-                    Err(e) => return Err(e),
-                };
-                times.error += t.elapsed();
-                let actual = error - new_error;
-                if predicted <= f64::EPSILON * error.abs() {
-                    // the model sees no decrease left: converged, keep the step if it did not hurt
-                    if actual >= 0.0 {
-                        accepted = Some(new_error);
-                    }
-                    break;
-                }
-                let rho = actual / predicted;
-                let step_norm = dot(&dx_d, &dx_d).sqrt();
-                if rho >= 0.25 {
-                    if rho >= 0.75 {
-                        delta = delta.max(3.0 * step_norm);
-                    }
+            times.error += t.elapsed();
+            let actual = error - new_error;
+            if predicted <= f64::EPSILON * error.abs() {
+                // the model sees no decrease left: converged, keep the step if it did not hurt
+                if actual >= 0.0 {
                     accepted = Some(new_error);
-                    break;
                 }
-                if rho >= 0.0 {
-                    // a poor model but a decrease: take the step, trust less
-                    delta = (0.5 * delta).max(p.delta_min);
-                    accepted = Some(new_error);
-                    break;
+                break;
+            }
+            let rho = actual / predicted;
+            let step_norm = dot(dx_d, dx_d).sqrt();
+            if rho >= 0.25 {
+                if rho >= 0.75 {
+                    *delta = delta.max(3.0 * step_norm);
                 }
-                // the error grew (or is not finite): shrink until it does not
-                if delta <= p.delta_min {
-                    collapsed = true;
-                    break;
-                }
-                delta = (0.5 * delta).max(p.delta_min);
+                accepted = Some(new_error);
+                break;
             }
-            iterations += 1;
-            match accepted {
-                Some(e) => {
-                    std::mem::swap(&mut values, &mut candidate);
-                    error = e;
-                    linearized = false;
-                }
-                None => linearized = true, // values unchanged: the linearisation still holds
+            if rho >= 0.0 {
+                // a poor model but a decrease: take the step, trust less
+                *delta = (0.5 * *delta).max(p.delta_min);
+                accepted = Some(new_error);
+                break;
             }
-            if let Some(cb) = self.callback.as_mut() {
-                cb(&IterationInfo { iteration: iterations, error, lambda: delta, linear_solves: solves });
+            // the error grew (or is not finite): shrink until it does not
+            if *delta <= p.delta_min {
+                collapsed = true;
+                break;
             }
-            if collapsed {
-                break StopReason::TrustRegionCollapsed;
+            *delta = (0.5 * *delta).max(p.delta_min);
+        }
+        let (new_error, linearized) = match accepted {
+            Some(e) => {
+                std::mem::swap(values, candidate);
+                (e, false)
             }
-            if accepted.is_none() {
-                // the model predicts no decrease and the step did not give one: a stationary point
-                break StopReason::AbsoluteDecrease;
-            }
-            if let Some(r) = check_convergence(p.relative_error_tol, p.absolute_error_tol, p.error_tol, previous, error)
-            {
-                break r;
-            }
+            None => (error, true), // values unchanged: the linearisation still holds
         };
-        times.total = start.elapsed();
-        let report = OptimizationReport {
-            iterations,
-            linear_solves: solves,
-            initial_error,
-            final_error: error,
-            stop_reason,
-            lambda: delta,
-            times,
-            symbolic_reused,
+        let stop = if collapsed {
+            Some(StopReason::TrustRegionCollapsed)
+        } else if accepted.is_none() {
+            // the model predicts no decrease and the step did not give one: a stationary point
+            Some(StopReason::AbsoluteDecrease)
+        } else {
+            None
         };
-        Ok(Solution { values, report })
+        Ok(Step { error: new_error, linearized, solves: 1, stop, compare: (error, new_error) })
+    }
+
+    fn trust_radius(&self) -> Option<f64> {
+        Some(self.delta)
     }
 }
 

@@ -2,25 +2,16 @@
 
 use std::time::Instant;
 
-use super::workspace::{Workspace, prepare};
-use super::{
-    Callback, IterationInfo, MAX_TRIALS_PER_ITERATION, OptimizationReport, PhaseTimes, Solution, StopReason,
-    check_convergence, check_tolerances, param,
-};
-use crate::jacobian::JacobianCheck;
+use super::driver::{self, Iterate, Method, Step};
+use super::workspace::Workspace;
+use super::{Callback, IterationInfo, MAX_TRIALS_PER_ITERATION, OptimizerParams, Solution, StopReason, param};
 use crate::{Error, FactorGraph, Values};
 
 /// Parameters of [`LevenbergMarquardt`], with GTSAM's names and defaults.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LevenbergMarquardtParams {
-    /// Most outer iterations.
-    pub max_iterations: usize,
-    /// Stop when the error decreases by less than this fraction of itself.
-    pub relative_error_tol: f64,
-    /// Stop when the error decreases by less than this.
-    pub absolute_error_tol: f64,
-    /// Stop when the error is below this.
-    pub error_tol: f64,
+    /// Outer iterations (linearisations), tolerances, Jacobian check and time budget.
+    pub common: OptimizerParams,
     /// Initial damping.
     pub lambda_initial: f64,
     /// Factor by which lambda grows on a rejected step and shrinks on an accepted one.
@@ -40,8 +31,6 @@ pub struct LevenbergMarquardtParams {
     /// `true`: multiply/divide lambda by `lambda_factor`; `false`: Nielsen's update from the
     /// model fidelity.
     pub use_fixed_lambda_factor: bool,
-    /// Check every factor's Jacobian numerically at the first linearisation.
-    pub check_jacobians: Option<JacobianCheck>,
     /// While every step has been accepted, linearise each trial point instead of only evaluating
     /// its error: an accepted trial's linearisation serves the next iteration (one evaluation of
     /// the graph per step instead of two); the first rejected step, whose Jacobians are wasted,
@@ -64,7 +53,7 @@ impl LevenbergMarquardtParams {
     /// ```
     pub fn validate(&self) -> Result<(), Error> {
         let o = "LevenbergMarquardtParams";
-        check_tolerances(o, self.relative_error_tol, self.absolute_error_tol, self.error_tol)?;
+        self.common.validate(o)?;
         let positive_up_to = |name: &str, v: f64, hi: f64| {
             if v > 0.0 && v <= hi {
                 Ok(())
@@ -102,10 +91,7 @@ impl LevenbergMarquardtParams {
 impl Default for LevenbergMarquardtParams {
     fn default() -> Self {
         LevenbergMarquardtParams {
-            max_iterations: 100,
-            relative_error_tol: 1e-5,
-            absolute_error_tol: 1e-5,
-            error_tol: 0.0,
+            common: OptimizerParams::default(),
             lambda_initial: 1e-5,
             lambda_factor: 10.0,
             lambda_upper_bound: 1e5,
@@ -115,7 +101,6 @@ impl Default for LevenbergMarquardtParams {
             min_diagonal: 1e-6,
             max_diagonal: 1e32,
             use_fixed_lambda_factor: true,
-            check_jacobians: None,
             linearize_trials: true,
         }
     }
@@ -128,7 +113,9 @@ impl Default for LevenbergMarquardtParams {
 ///
 /// ```
 /// use factorgraph::{LevenbergMarquardt, LevenbergMarquardtParams};
-/// let lm = LevenbergMarquardt::new(LevenbergMarquardtParams { max_iterations: 20, ..Default::default() });
+/// use factorgraph::OptimizerParams;
+/// let common = OptimizerParams { max_iterations: 20, ..Default::default() };
+/// let lm = LevenbergMarquardt::new(LevenbergMarquardtParams { common, ..Default::default() });
 /// ```
 #[derive(Default)]
 pub struct LevenbergMarquardt {
@@ -157,158 +144,148 @@ impl LevenbergMarquardt {
 
     /// Optimises `graph` from `initial`.
     pub fn optimize(&mut self, graph: &FactorGraph, initial: &Values) -> Result<Solution, Error> {
-        let start = Instant::now();
         let p = self.params;
         p.validate()?;
-        let (ws, symbolic, symbolic_reused) = prepare(&mut self.workspace, graph, initial)?;
-        let mut times = PhaseTimes { symbolic, ..Default::default() };
-        let offsets = initial.offsets(|k| ws.ordering.offset(k));
-        let mut values = initial.clone();
-        let mut candidate = initial.clone();
-        // see `linearize_trials`: while `speculate`, trial points are linearised
-        let mut speculate = p.linearize_trials;
-        if let Some(check) = p.check_jacobians {
-            ws.check_all_jacobians(graph, &values, check)?;
-        }
+        let mut method = Damped {
+            p,
+            lambda: p.lambda_initial,
+            nielsen_factor: 2.0,
+            speculate: p.linearize_trials,
+            diagonal: p.diagonal_damping.then_some((p.min_diagonal, p.max_diagonal)),
+        };
+        driver::optimize(&mut self.workspace, &mut self.callback, &p.common, &mut method, graph, initial)
+    }
+}
+
+/// Levenberg-Marquardt's state between iterations.
+struct Damped {
+    p: LevenbergMarquardtParams,
+    lambda: f64,
+    /// Nielsen's growth factor of lambda (`use_fixed_lambda_factor = false`).
+    nielsen_factor: f64,
+    /// See [`LevenbergMarquardtParams::linearize_trials`]: while set, trial points are linearised.
+    speculate: bool,
+    /// Diagonal damping's clamp.
+    diagonal: Option<(f64, f64)>,
+}
+
+/// One damped trial at the current lambda.
+struct Trial {
+    /// The step was accepted (the new point is in `candidate`).
+    accepted: bool,
+    /// The trial point was evaluated.
+    tried: bool,
+    /// The error at the trial point (the current error if it was not evaluated).
+    error: f64,
+    /// The decrease is below the relative tolerance: no smaller lambda will do better.
+    stop_searching: bool,
+}
+
+impl Damped {
+    /// Solves the damped system `(H + λD) δ = −g` at the current lambda and evaluates the trial
+    /// point (GTSAM's `tryLambda`).
+    fn try_lambda(&mut self, it: &mut Iterate<'_>) -> Result<Trial, Error> {
+        let (p, error) = (&self.p, it.error);
+        let ws = &mut *it.ws;
         let t = Instant::now();
-        let initial_error = ws.relinearize(graph, &values)?;
-        let mut linearized = true; // ws.h, ws.g hold the linearisation at `values`
-        times.linearize += t.elapsed();
-        let mut error = initial_error;
-        let mut lambda = p.lambda_initial;
-        let mut nielsen_factor = 2.0;
-        let diagonal = p.diagonal_damping.then_some((p.min_diagonal, p.max_diagonal));
-        let (mut iterations, mut solves) = (0, 0);
-        let stop_reason = loop {
-            if error <= p.error_tol {
-                break StopReason::ErrorThreshold;
-            }
-            if iterations >= p.max_iterations {
-                break StopReason::MaxIterations;
-            }
-            if !linearized {
-                let t = Instant::now();
-                ws.relinearize(graph, &values)?;
-                times.linearize += t.elapsed();
-            }
-            linearized = false;
-            let mut gave_up = false;
-            let previous = error;
-            let mut trials = 0;
-            loop {
-                trials += 1;
-                let t = Instant::now();
-                let solved = ws.solve_damped(lambda, diagonal).is_ok();
-                times.solve += t.elapsed();
-                solves += 1;
-                let (mut step_ok, mut stop_searching) = (false, false);
-                let mut tried = false; // whether the trial point was evaluated
-                let mut new_error = error;
-                if solved {
-                    // Predicted decrease of the undamped model: −gᵀδ − ½δᵀHδ, and since
-                    // (H + λD)δ = −g this is ½(−gᵀδ + λ δᵀDδ).
-                    let gd: f64 = ws.g.iter().zip(&ws.delta).map(|(g, d)| g * d).sum();
-                    let cp = ws.pattern.col_ptr();
-                    let dd: f64 = ws
-                        .delta
-                        .iter()
-                        .enumerate()
-                        .map(|(c, d)| d * d * diagonal.map_or(1.0, |(lo, hi)| ws.h[cp[c]].clamp(lo, hi)))
-                        .sum();
-                    let predicted = 0.5 * (-gd + lambda * dd);
-                    if predicted >= 0.0 {
-                        tried = true;
-                        candidate.retract_from(&values, &ws.delta, &offsets);
-                        let t = Instant::now();
-                        let trial = if speculate {
-                            ws.swap_trial();
-                            let trial = ws.relinearize(graph, &candidate);
-                            times.linearize += t.elapsed();
-                            trial
-                        } else {
-                            let trial = ws.error(graph, &candidate);
-                            times.error += t.elapsed();
-                            trial
-                        };
-                        match trial {
-                            Ok(e) => {
-                                new_error = e;
-                                let actual = error - e;
-                                step_ok = if predicted > f64::EPSILON * error {
-                                    actual / predicted > p.min_model_fidelity
-                                } else {
-                                    true
-                                };
-                                if step_ok && p.use_fixed_lambda_factor {
-                                    // accepted below
-                                } else if step_ok {
-                                    let rho = actual / predicted;
-                                    lambda *= (1.0f64 / 3.0).max(1.0 - (2.0 * rho - 1.0).powi(3));
-                                    nielsen_factor = 2.0;
-                                }
-                                if actual.abs() < p.relative_error_tol * error {
-                                    stop_searching = true;
-                                }
-                            }
-                            // A trial point where a factor is not finite is a rejected step.
-                            Err(Error::NonFinite(_)) => {}
-                            Err(e) => return Err(e),
-                        }
-                    }
-                }
-                if speculate && tried && !step_ok {
-                    // the trial linearisation is wasted: back to the one at `values`, and no more
-                    ws.swap_trial();
-                    speculate = false;
-                }
-                if step_ok {
-                    linearized = speculate;
-                    std::mem::swap(&mut values, &mut candidate);
-                    error = new_error;
-                    if p.use_fixed_lambda_factor {
-                        lambda /= p.lambda_factor;
-                    }
-                    // never 0 (a zero lambda cannot grow again): at least the smallest normal f64
-                    lambda = lambda.max(p.lambda_lower_bound).max(f64::MIN_POSITIVE);
-                    break;
-                }
-                if stop_searching {
-                    break;
-                }
-                if p.use_fixed_lambda_factor {
-                    lambda *= p.lambda_factor;
-                } else {
-                    lambda *= nielsen_factor;
-                    nielsen_factor *= 2.0;
-                }
-                if lambda >= p.lambda_upper_bound || trials >= MAX_TRIALS_PER_ITERATION {
-                    gave_up = true;
-                    break;
-                }
-            }
-            iterations += 1;
-            if let Some(cb) = self.callback.as_mut() {
-                cb(&IterationInfo { iteration: iterations, error, lambda, linear_solves: solves });
-            }
-            if gave_up {
-                break StopReason::LambdaUpperBound;
-            }
-            if let Some(r) = check_convergence(p.relative_error_tol, p.absolute_error_tol, p.error_tol, previous, error)
-            {
-                break r;
-            }
+        let solved = ws.solve_damped(self.lambda, self.diagonal).is_ok();
+        it.times.solve += t.elapsed();
+        let mut trial = Trial { accepted: false, tried: false, error, stop_searching: false };
+        if !solved {
+            return Ok(trial);
+        }
+        // Predicted decrease of the undamped model: −gᵀδ − ½δᵀHδ, and since (H + λD)δ = −g this
+        // is ½(−gᵀδ + λ δᵀDδ).
+        let gd: f64 = ws.g.iter().zip(&ws.delta).map(|(g, d)| g * d).sum();
+        let cp = ws.pattern.col_ptr();
+        let diagonal = self.diagonal;
+        let dd: f64 = ws
+            .delta
+            .iter()
+            .enumerate()
+            .map(|(c, d)| d * d * diagonal.map_or(1.0, |(lo, hi)| ws.h[cp[c]].clamp(lo, hi)))
+            .sum();
+        let predicted = 0.5 * (-gd + self.lambda * dd);
+        if predicted.is_nan() || predicted < 0.0 {
+            return Ok(trial);
+        }
+        trial.tried = true;
+        it.candidate.retract_from(it.values, &ws.delta, it.offsets);
+        let t = Instant::now();
+        let evaluated = if self.speculate {
+            ws.swap_trial();
+            let e = ws.relinearize(it.graph, it.candidate);
+            it.times.linearize += t.elapsed();
+            e
+        } else {
+            let e = ws.error(it.graph, it.candidate);
+            it.times.error += t.elapsed();
+            e
         };
-        times.total = start.elapsed();
-        let report = OptimizationReport {
-            iterations,
-            linear_solves: solves,
-            initial_error,
-            final_error: error,
-            stop_reason,
-            lambda,
-            times,
-            symbolic_reused,
-        };
-        Ok(Solution { values, report })
+        match evaluated {
+            Ok(e) => {
+                trial.error = e;
+                let actual = error - e;
+                trial.accepted =
+                    if predicted > f64::EPSILON * error { actual / predicted > p.min_model_fidelity } else { true };
+                if trial.accepted && !p.use_fixed_lambda_factor {
+                    let rho = actual / predicted;
+                    self.lambda *= (1.0f64 / 3.0).max(1.0 - (2.0 * rho - 1.0).powi(3));
+                    self.nielsen_factor = 2.0;
+                }
+                trial.stop_searching = actual.abs() < p.common.relative_error_tol * error;
+            }
+            // A trial point where a factor is not finite is a rejected step.
+            Err(Error::NonFinite(_)) => {}
+            Err(e) => return Err(e),
+        }
+        Ok(trial)
+    }
+}
+
+impl Method for Damped {
+    fn iterate(&mut self, mut it: Iterate<'_>) -> Result<Step, Error> {
+        let previous = it.error;
+        let (mut solves, mut gave_up, mut linearized) = (0, false, false);
+        let mut error = previous;
+        loop {
+            solves += 1;
+            let trial = self.try_lambda(&mut it)?;
+            if self.speculate && trial.tried && !trial.accepted {
+                // the trial linearisation is wasted: back to the one at `values`, and no more
+                it.ws.swap_trial();
+                self.speculate = false;
+            }
+            if trial.accepted {
+                linearized = self.speculate;
+                std::mem::swap(it.values, it.candidate);
+                error = trial.error;
+                if self.p.use_fixed_lambda_factor {
+                    self.lambda /= self.p.lambda_factor;
+                }
+                // never 0 (a zero lambda cannot grow again): at least the smallest normal f64
+                self.lambda = self.lambda.max(self.p.lambda_lower_bound).max(f64::MIN_POSITIVE);
+                break;
+            }
+            if trial.stop_searching {
+                break;
+            }
+            if self.p.use_fixed_lambda_factor {
+                self.lambda *= self.p.lambda_factor;
+            } else {
+                self.lambda *= self.nielsen_factor;
+                self.nielsen_factor *= 2.0;
+            }
+            if self.lambda >= self.p.lambda_upper_bound || solves >= MAX_TRIALS_PER_ITERATION {
+                gave_up = true;
+                break;
+            }
+        }
+        let stop = gave_up.then_some(StopReason::LambdaUpperBound);
+        Ok(Step { error, linearized, solves, stop, compare: (previous, error) })
+    }
+
+    fn lambda(&self) -> Option<f64> {
+        Some(self.lambda)
     }
 }

@@ -152,7 +152,7 @@ fn bench(c: &mut Criterion) {
     let dwa_case = load("paper/dwa_comparison.toml");
     let (a, b) = (dwa_case.problem.start, dwa_case.problem.goal);
     let dwa = || {
-        sim::dwa::run(
+        sim::baselines::dwa::run(
             nalgebra::Vector2::new(a[0], a[1]),
             nalgebra::Vector2::new(b[0], b[1]),
             &dwa_case.problem.targets,

@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use planning::planner::{LIMIT_ROUNDS, Planner};
+use planning::planner::{LIMIT_ROUNDS, PlanRequest, Planner};
 use planning::scenario::Scenario;
 use timing::{median_ms, reference_workload};
 
@@ -25,10 +25,17 @@ fn load() -> Scenario {
 fn bench(c: &mut Criterion) {
     let s = load();
     assert!(s.settings.vessel.is_some(), "the bench scenario plans with the WAM-V's limits");
-    let fresh = || Planner::new(s.settings.clone()).expect("settings").plan_with_factors(&s.problem, None, vec![]);
+    let fresh = || Planner::new(s.settings.clone()).expect("settings").solve(&s.problem, PlanRequest::default());
     let first = fresh().expect("plan");
     let mut replanner = Planner::new(s.settings.clone()).expect("settings");
-    let mut warm = || replanner.plan_continuing(&s.problem, &first.support, LIMIT_ROUNDS, vec![]).expect("plan");
+    let mut warm = || {
+        replanner
+            .solve(
+                &s.problem,
+                PlanRequest { warm_start: Some(&first.support), limit_round: LIMIT_ROUNDS, ..Default::default() },
+            )
+            .expect("plan")
+    };
     let continued = warm();
     // every start of the homotopy set in turn (an emergency plans them two at a time)
     let guesses = Planner::new(s.settings.clone()).expect("settings").homotopy_guesses(&s.problem);
@@ -36,7 +43,12 @@ fn bench(c: &mut Criterion) {
     let mut homotopy = || -> usize {
         guesses
             .iter()
-            .map(|g| set_planner.plan_with_factors(&s.problem, Some(&g.1), vec![]).expect("plan").iterations)
+            .map(|g| {
+                set_planner
+                    .solve(&s.problem, PlanRequest { warm_start: Some(&g.1), ..Default::default() })
+                    .expect("plan")
+                    .iterations
+            })
             .sum()
     };
     let homotopy_iterations = homotopy();
@@ -46,6 +58,16 @@ fn bench(c: &mut Criterion) {
             .plan(&s.problem)
             .expect("plan")
     };
+    // one seed (a receding horizon's kept seed), from a new planner each time or from the one kept
+    let one_seed = colregs::planner::ColregSettings { seeds: 1, ..Default::default() };
+    let colregs_new = || {
+        colregs::planner::ColregPlanner::new(s.settings.clone(), one_seed.clone())
+            .expect("settings")
+            .plan(&s.problem)
+            .expect("plan")
+    };
+    let kept = colregs::planner::ColregPlanner::new(s.settings.clone(), one_seed.clone()).expect("settings");
+    let colregs_kept = || kept.plan(&s.problem).expect("plan");
     let mut group = c.benchmark_group("replan");
     group.measurement_time(Duration::from_secs(4));
     group.bench_function("wamv_fresh", |b| b.iter(fresh));
@@ -79,6 +101,23 @@ fn bench(c: &mut Criterion) {
         per(multi_ms, homotopy_iterations)
     );
     println!("{:<40} {colregs_ms:>9.3} {:>11} {:>14}", "D-GPMP2-COLREGs, 4 seeds", "-", "-");
+    // interleaved, so that the machine's drift falls on both alike
+    let (mut new_ms, mut kept_ms) = (vec![], vec![]);
+    for _ in 0..31 {
+        new_ms.push(median_ms(|| drop(colregs_new()), 1));
+        kept_ms.push(median_ms(|| drop(colregs_kept()), 1));
+    }
+    let ratios: Vec<f64> = new_ms.iter().zip(&kept_ms).map(|(a, b)| a / b).collect();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    println!(
+        "D-GPMP2-COLREGs, 1 seed: a new planner {:.3} ms, the planner kept {:.3} ms (new / kept {:.3})",
+        median(new_ms),
+        median(kept_ms),
+        median(ratios)
+    );
     println!("(the reference workload took {:.3} ms in this run)", median_ms(reference_workload, 51));
 }
 

@@ -33,7 +33,7 @@
 //!
 //! A receding-horizon caller warm-starts the kept seed from its own last plan ([`WarmStart`]),
 //! with the vessel's limits at their stiffest from the start
-//! ([`Planner::plan_continuing`]): from soft, each replan left the limits and the stiffer rounds
+//! ([`PlanRequest::limit_round`]): from soft, each replan left the limits and the stiffer rounds
 //! pulled it back (some 25 iterations for a plan that hardly moved). `sim::mission` plans the
 //! seed afresh instead when an encounter begins or ends, which such a start would hold from its
 //! new alteration. Together, on 400 random WAM-V encounters, the median of the missions'
@@ -41,10 +41,11 @@
 //! outside R and 337 against 348 compliant; continuing at the stiffness the last plan ended with
 //! instead lost 25 of 200 compliant runs to alterations no longer apparent.
 
+use std::sync::Mutex;
+
 use nalgebra::{Vector2, Vector4};
-use planning::planner::{Plan, Planner, PlannerSettings, Problem, position};
+use planning::planner::{Plan, PlanRequest, Planner, PlannerSettings, Problem, position};
 use planning::suite::SplitMix64;
-use rayon::prelude::*;
 
 use crate::Error;
 use crate::checker::{CheckerParams, Report, check};
@@ -262,6 +263,9 @@ pub struct WarmStart<'a> {
 pub struct ColregPlanner {
     settings: PlannerSettings,
     colregs: ColregSettings,
+    /// The planner of the seeds planned on the calling thread: kept between plans, so a
+    /// receding-horizon caller's replans reuse its symbolic factorisation.
+    planner: Mutex<Planner>,
 }
 
 /// One seed's candidate, its plan, the checker's report and the initial trajectory.
@@ -279,9 +283,40 @@ enum Duty {
 impl ColregPlanner {
     /// A planner with validated settings.
     pub fn new(settings: PlannerSettings, colregs: ColregSettings) -> Result<ColregPlanner, Error> {
-        settings.validate()?;
         colregs.validate()?;
-        Ok(ColregPlanner { settings, colregs })
+        let planner = Mutex::new(Planner::new(settings.clone())?);
+        Ok(ColregPlanner { settings, colregs, planner })
+    }
+
+    /// Plans next with `settings` and `colregs` (checked): a receding-horizon caller's next
+    /// replan. The planner is kept (and with it its symbolic factorisation) when only the
+    /// horizon changes.
+    ///
+    /// ```
+    /// use colregs::planner::{ColregPlanner, ColregSettings};
+    /// use planning::planner::PlannerSettings;
+    /// let mut planner = ColregPlanner::new(PlannerSettings::default(), ColregSettings::default())?;
+    /// planner.reconfigure(PlannerSettings { total_time_s: 60.0, ..Default::default() }, ColregSettings { seeds: 1, ..Default::default() })?;
+    /// assert_eq!(planner.settings().total_time_s, 60.0);
+    /// assert!(planner.reconfigure(PlannerSettings { total_time_s: -1.0, ..Default::default() }, ColregSettings::default()).is_err());
+    /// # Ok::<(), colregs::Error>(())
+    /// ```
+    pub fn reconfigure(&mut self, settings: PlannerSettings, colregs: ColregSettings) -> Result<(), Error> {
+        colregs.validate()?;
+        let planner = self.planner.get_mut().map_err(|_| Error::invalid("planner", "poisoned by a panic"))?;
+        let same_but_horizon = PlannerSettings { total_time_s: settings.total_time_s, ..planner.settings().clone() };
+        if same_but_horizon == settings {
+            planner.set_total_time_s(settings.total_time_s)?;
+        } else {
+            *planner = Planner::new(settings.clone())?;
+        }
+        (self.settings, self.colregs) = (settings, colregs);
+        Ok(())
+    }
+
+    /// The planner's settings.
+    pub fn settings(&self) -> &PlannerSettings {
+        &self.settings
     }
 
     /// The own ship at the start ([`own_at_start`]).
@@ -381,15 +416,15 @@ impl ColregPlanner {
         // plan being flown on the other core as the seeds are planned, not after them
         let speculate = self.colregs.emergency && warm.hold_emergency;
         let (attempts, mut flown) = rayon::join(
-            || -> Vec<Result<Attempt, Error>> {
-                seeds
-                    .par_iter()
-                    .map(|&seed| self.attempt(problem, &own, &duties, &tracked, urgent, (seed, seed_warm)))
-                    .collect()
+            || -> Result<Vec<Result<Attempt, Error>>, Error> {
+                let mut planner = self.planner.lock().map_err(|_| Error::invalid("planner", "poisoned by a panic"))?;
+                Ok(planning::planner::plan_in_parallel(&mut planner, &seeds, |planner, _, &seed| {
+                    self.attempt(planner, problem, &own, &duties, &tracked, urgent, (seed, seed_warm))
+                })?)
             },
             || warm.flown.filter(|_| speculate).map(|f| self.continue_flown(problem, f)),
         );
-        let attempts: Vec<_> = attempts.into_iter().collect::<Result<_, _>>()?;
+        let attempts: Vec<_> = attempts?.into_iter().collect::<Result<_, _>>()?;
         // compliant first, then the fewest targets passed inside R, then the least cost
         let unsafe_count = |r: &Report| r.verdicts.iter().filter(|v| v.cpa_m < v.safe_radius_m).count();
         let chosen = (0..attempts.len())
@@ -439,8 +474,10 @@ impl ColregPlanner {
         Ok(ColregPlan { plan, report, encounters, candidates, chosen, initial, emergency, seed_support, endangering })
     }
 
+    #[allow(clippy::too_many_arguments)] // the seed's context, read-only
     fn attempt(
         &self,
+        planner: &mut Planner,
         problem: &Problem,
         own: &OwnShip,
         duties: &[Duty],
@@ -449,7 +486,6 @@ impl ColregPlanner {
         // the seed, and where its optimisation starts instead of the seed trajectory
         (seed, warm): (u64, Option<&[Vector4<f64>]>),
     ) -> Result<Attempt, Error> {
-        let mut planner = Planner::new(self.settings.clone())?;
         let mut rng = SplitMix64::new(seed);
         let (lo, hi) = self.colregs.psi_range_deg;
         // a stand-on vessel that gives way to no one holds its course and speed until this time
@@ -543,7 +579,7 @@ impl ColregPlanner {
                     offset,
                     astern.then_some((target, 2.0 * r)),
                 );
-                let (init, reach) = crate::seed::through(problem, &planner, &via);
+                let (init, reach) = crate::seed::through(problem, planner, &via);
                 (init, psi, Some((reach[0], reach[1], psi)))
             }
         };
@@ -558,7 +594,7 @@ impl ColregPlanner {
             })
             .max_by(|a, b| a.0.total_cmp(&b.0));
         let extra = if self.colregs.use_factor {
-            self.factors(problem, &planner, duties, leg, hold_until, no_port)?
+            self.factors(problem, planner, duties, leg, hold_until, no_port)?
         } else {
             vec![]
         };
@@ -566,8 +602,13 @@ impl ColregPlanner {
         // starts from the caller's warm start where there is one, with the limits at their
         // stiffest (module docs)
         let plan = match warm {
-            Some(w) => planner.plan_continuing(problem, w, planning::planner::LIMIT_ROUNDS, extra)?,
-            None => planner.plan_with_factors(problem, Some(&init), extra)?,
+            Some(w) => planner.solve(
+                problem,
+                PlanRequest { warm_start: Some(w), extra_factors: extra, limit_round: planning::planner::LIMIT_ROUNDS },
+            )?,
+            None => {
+                planner.solve(problem, PlanRequest { warm_start: Some(&init), extra_factors: extra, limit_round: 0 })?
+            }
         };
         let report = check(&plan.dense, &problem.targets, &self.settings.dynamic, &self.colregs.checker);
         let candidate = Candidate {

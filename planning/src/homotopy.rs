@@ -23,7 +23,7 @@ use nalgebra::{Vector2, Vector4};
 
 use crate::Error;
 use crate::dynamic::{Prediction, Target};
-use crate::planner::{Plan, Planner, Problem, closest_approach, position};
+use crate::planner::{Plan, PlanRequest, Planner, Problem, closest_approach, position};
 
 /// A target is within reach when the straight line comes within this many safe radii of it.
 pub const REACH_FACTOR: f64 = 3.0;
@@ -160,45 +160,19 @@ impl Planner {
     /// also from every homotopy guess, in parallel, and keeps the plan with the fewest violations,
     /// then the least final error (module docs).
     pub fn plan_multi_start(&mut self, problem: &Problem) -> Result<MultiStart, Error> {
-        let own = self.plan_with_factors(problem, Some(&self.initial_guess(problem)), vec![])?;
+        let own =
+            self.solve(problem, PlanRequest { warm_start: Some(&self.initial_guess(problem)), ..Default::default() })?;
         let first = start_of(vec![], &own);
         if own.violations() == 0 {
             return Ok(MultiStart { plan: own, starts: vec![first], chosen: 0 });
         }
         let guesses = self.homotopy_guesses(problem);
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, guesses.len().max(1));
-        // this planner takes every `threads`-th guess, a fresh planner per worker the rest
-        let mut results: Vec<Option<Result<Plan, Error>>> = (0..guesses.len()).map(|_| None).collect();
-        let settings = self.settings().clone();
-        std::thread::scope(|scope| {
-            let handles: Vec<_> = (1..threads)
-                .map(|lane| {
-                    let (settings, guesses) = (settings.clone(), &guesses);
-                    scope.spawn(move || {
-                        let mut planner = Planner::new(settings)?;
-                        let mut out = vec![];
-                        for (k, g) in guesses.iter().enumerate().skip(lane).step_by(threads) {
-                            out.push((k, planner.plan_with_factors(problem, Some(&g.1), vec![])));
-                        }
-                        Ok::<_, Error>(out)
-                    })
-                })
-                .collect();
-            for (k, g) in guesses.iter().enumerate().step_by(threads) {
-                results[k] = Some(self.plan_with_factors(problem, Some(&g.1), vec![]));
-            }
-            for h in handles {
-                match h.join() {
-                    Ok(Ok(out)) => out.into_iter().for_each(|(k, r)| results[k] = Some(r)),
-                    Ok(Err(e)) => return Err(e),
-                    Err(_) => return Err(Error::invalid("planner", "a multi-start worker panicked")),
-                }
-            }
-            Ok(())
+        let results = crate::planner::plan_in_parallel(self, &guesses, |planner, _, g| {
+            planner.solve(problem, PlanRequest { warm_start: Some(&g.1), ..Default::default() })
         })?;
         let (mut plans, mut starts) = (vec![own], vec![first]);
         for ((sides, _), r) in guesses.into_iter().zip(results) {
-            let plan = r.unwrap_or_else(|| Err(Error::invalid("planner", "a start was not planned")))?;
+            let plan = r?;
             starts.push(start_of(sides, &plan));
             plans.push(plan);
         }

@@ -9,7 +9,9 @@ use factorgraph::{Factor1, NoiseModel, Values, X};
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::{Target, TargetSize};
 use planning::map::OccupancyGrid;
-use planning::planner::{GoalLine, LIMIT_ROUND_ITERATIONS, LIMIT_ROUNDS, Planner, PlannerSettings, Problem};
+use planning::planner::{
+    GoalLine, LIMIT_ROUND_ITERATIONS, LIMIT_ROUNDS, PlanRequest, Planner, PlannerSettings, Problem,
+};
 use planning::sdf::SignedDistanceField;
 use planning::vessel::{Demands, LIMIT_TOLERANCE, VesselLimits};
 use proptest::prelude::*;
@@ -131,7 +133,9 @@ fn a_plan_continued_at_the_stiffest_limits_converges_from_a_warm_start_beyond_th
         let v = v * (3.5 / v.norm());
         (x[2], x[3]) = (v.x, v.y);
     }
-    let again = planner.plan_continuing(&problem, &warm, LIMIT_ROUNDS, vec![]).unwrap();
+    let again = planner
+        .solve(&problem, PlanRequest { warm_start: Some(&warm), limit_round: LIMIT_ROUNDS, ..Default::default() })
+        .unwrap();
     let d = Demands::of(&again.dense, &limits);
     assert!(
         d.max_speed.0 <= limits.max_speed_mps * (1.0 + LIMIT_TOLERANCE),

@@ -38,7 +38,7 @@ pub struct ClosedLoopRow {
     pub compliant: bool,
     /// The checks that failed, per target.
     pub failures: Vec<String>,
-    /// The best separation over `R` an escape of the hull keeps ([`crate::escape::best_escape`]:
+    /// The best separation over `R` an escape of the hull keeps ([`crate::baselines::escape::best_escape`]:
     /// whether the case can be kept at `R` at all; `None` for the perfect tracker or without
     /// targets), the same for every planner of a scenario.
     pub escape_over_r: Option<f64>,
@@ -121,7 +121,8 @@ pub fn closed_loop_with(
     let cruise = (route / settings.total_time_s).max(0.1);
     let max_time = max_time_s.unwrap_or(3.0 * settings.total_time_s + 30.0);
     let checker = colregs::checker::CheckerParams::default();
-    let escape = crate::escape::best_escape(problem, &settings.dynamic, &model).map(|e| e.min_separation_over_r);
+    let escape =
+        crate::baselines::escape::best_escape(problem, &settings.dynamic, &model).map(|e| e.min_separation_over_r);
     let mut rows = Vec::with_capacity(4);
     let variants: [(&'static str, Prediction, PlannerKind); 3] = [
         ("dgpmp2_frozen", Prediction::Frozen, PlannerKind::Dgpmp2),
@@ -165,9 +166,10 @@ pub fn closed_loop_with(
     if !only.contains(&"dwa") {
         return Ok(rows);
     }
-    let params = crate::dwa::DwaParams { v_max: cruise.max(0.5), max_time_s: max_time, ..Default::default() };
+    let params =
+        crate::baselines::dwa::DwaParams { v_max: cruise.max(0.5), max_time_s: max_time, ..Default::default() };
     let (a, b) = (Vector2::new(problem.start[0], problem.start[1]), Vector2::new(problem.goal[0], problem.goal[1]));
-    let d = crate::dwa::run(a, b, &problem.targets, &params);
+    let d = crate::baselines::dwa::run(a, b, &problem.targets, &params);
     let report = colregs::checker::check(&dense(&d.track), &problem.targets, &settings.dynamic, &checker);
     let sep = problem
         .targets

@@ -1,8 +1,19 @@
 //! # sim
 //!
-//! Closed-loop missions for D-GPMP2 without ROS: AIS ingestion ([`ais`]), own-ship models
-//! ([`vessel`]: a perfect tracker and a 3-DOF WAM-V model with line-of-sight guidance), target
-//! motion ([`target`]) and receding-horizon replanning ([`mission`]).
+//! Closed-loop missions for D-GPMP2 without ROS (the paper's §7):
+//! - [`mission`]: a [`Mission`](mission::Mission) of four steps (observe the picture, replan,
+//!   measure, advance) and the [`Replanner`](mission::Replanner) trait with D-GPMP2's and
+//!   D-GPMP2-COLREGs' replanners; its settings, log and result; the target picture
+//!   ([`mission::picture`]: the truth, simulated AIS or a recorded stream);
+//! - [`own_ship`]: the hull models a mission flies (the WAM-V, the Telemetron, a kinematic model)
+//!   behind the [`Hull`](own_ship::Hull) trait, with line-of-sight guidance;
+//! - [`target`]: how the targets move (scripted course and speed changes);
+//! - [`ais`]: AIS decoding (NMEA 0183, [`ais::nmea`]), the target table, the local frame
+//!   ([`ais::geodesy`]) and the timing of recorded logs ([`ais::replay`]);
+//! - [`contact`]: hull contact between rectangles, what "collided" means;
+//! - [`baselines`]: the paper's DWA ([`baselines::dwa`]) and the escape oracle
+//!   ([`baselines::escape`]);
+//! - [`bench`](mod@bench): one scenario flown by every planner, measured from the tracks.
 //!
 //! A 200 m mission in open water past a ship crossing from starboard, replanned at 2 Hz:
 //!
@@ -36,18 +47,12 @@
 #![warn(missing_docs)]
 
 pub mod ais;
+pub mod baselines;
 pub mod bench;
 pub mod contact;
-pub mod dwa;
-pub mod escape;
-pub mod geodesy;
-pub mod hulls;
 pub mod mission;
-pub mod nmea;
-pub mod picture;
-pub mod replay;
+pub mod own_ship;
 pub mod target;
-pub mod vessel;
 
 /// Errors of a simulation; each names what is wrong.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

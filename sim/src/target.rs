@@ -4,7 +4,7 @@
 
 use planning::dynamic::Target;
 
-use crate::vessel::ShipState;
+use crate::own_ship::ShipState;
 
 /// A simulated target vessel.
 pub trait TargetModel: Send {
@@ -34,7 +34,7 @@ pub struct Change {
 /// let t = Target { position: Vector2::zeros(), speed_mps: 2.0, course_deg: 0.0,
 ///                  size: TargetSize::LengthWidth { length: 6.0, width: 3.0 } };
 /// let mut s = Scripted::new(t, vec![Change { at_s: 5.0, speed_mps: 1.0, course_deg: 90.0 }]);
-/// let own = sim::vessel::ShipState::new(Vector2::new(100.0, 0.0), Vector2::zeros());
+/// let own = sim::own_ship::ShipState::new(Vector2::new(100.0, 0.0), Vector2::zeros());
 /// for k in 0..100 { s.step(k as f64 * 0.1, 0.1, &own); }
 /// let p = s.now().position;
 /// assert!((p.y - 10.0).abs() < 1e-9 && (p.x - 5.0).abs() < 1e-9);

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use nalgebra::Vector2;
 use planning::planner::{Planner, closest_approach};
 use planning::scenario::Scenario;
-use sim::dwa::{DwaParams, run};
+use sim::baselines::dwa::{DwaParams, run};
 
 #[test]
 fn dwa_and_d_gpmp2_on_the_papers_comparison() {

@@ -8,9 +8,9 @@ use sim::mission::OwnModel;
 /// Flies under-way case `number` at the WAM-V's cruise speed, replanning at 2 Hz.
 fn fly(number: u64) -> ClosedLoopRow {
     let wamv = OwnModel::ThreeDof(Default::default(), Default::default());
-    let start = sim::vessel::ShipState::new(Default::default(), Default::default());
+    let start = sim::own_ship::ShipState::new(Default::default(), Default::default());
     let top = wamv.hull(start).map(|h| h.limits().max_speed_mps).unwrap();
-    let cruise = sim::vessel::CRUISE_FRACTION * top;
+    let cruise = sim::own_ship::CRUISE_FRACTION * top;
     let (name, problem, settings) =
         planning::suite::under_way_encounter(number, cruise, &PlannerSettings::default()).unwrap();
     let flight = Flight { model: wamv, replan_hz: 2.0, horizon_s: None, max_time_s: None };

@@ -2,8 +2,8 @@
 //! guidance on a path.
 
 use nalgebra::Vector2;
-use sim::hulls::{Hull, Kinematic, Telemetron, TelemetronParams};
-use sim::vessel::ShipState;
+use sim::own_ship::ShipState;
+use sim::own_ship::{Hull, Kinematic, Telemetron, TelemetronParams};
 
 /// A path east along y = 50 at `speed`.
 fn east(speed: f64) -> Vec<(f64, Vector2<f64>, Vector2<f64>)> {

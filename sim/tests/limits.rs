@@ -7,11 +7,11 @@ use std::sync::Arc;
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::{Target, TargetSize};
 use planning::map::OccupancyGrid;
-use planning::planner::{Plan, Planner, PlannerSettings, Problem};
+use planning::planner::{Plan, PlanRequest, Planner, PlannerSettings, Problem};
 use planning::sdf::SignedDistanceField;
 use planning::vessel::violations;
-use sim::hulls::{Hull, Kinematic, Telemetron, TelemetronParams, WamV};
-use sim::vessel::{Autopilot, ShipState, ThreeDof, ThreeDofParams};
+use sim::own_ship::{Autopilot, ShipState, ThreeDof, ThreeDofParams};
+use sim::own_ship::{Hull, Kinematic, Telemetron, TelemetronParams, WamV};
 
 /// Under way north at 1.6 m/s from (150, 20) to (150, 280); a 6 × 3 m target crosses from the
 /// starboard bow at 2 m/s, timed to meet us.
@@ -182,8 +182,13 @@ fn a_replan_from_its_own_plan_starts_the_limits_as_stiff_as_they_ended() {
         let mut planner = Planner::new(settings(Some(hull))).unwrap();
         let first = planner.plan(&p, None).unwrap();
         // replanned from its own result: soft first, the plan leaves the limits and comes back
-        let soft = planner.plan_with_factors(&p, Some(&first.support), vec![]).unwrap();
-        let again = planner.plan_continuing(&p, &first.support, first.limit_rounds, vec![]).unwrap();
+        let soft = planner.solve(&p, PlanRequest { warm_start: Some(&first.support), ..Default::default() }).unwrap();
+        let again = planner
+            .solve(
+                &p,
+                PlanRequest { warm_start: Some(&first.support), limit_round: first.limit_rounds, ..Default::default() },
+            )
+            .unwrap();
         assert!(
             again.iterations <= soft.iterations,
             "{case}: {} iterations, soft first {}",

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use planning::scenario::Scenario;
 use sim::mission::{MissionSettings, OwnModel, run};
+use sim::own_ship::{Autopilot, ThreeDofParams};
 use sim::target::{Scripted, TargetModel};
-use sim::vessel::{Autopilot, ThreeDofParams};
 
 fn load(name: &str) -> Scenario {
     Scenario::load(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios/missions").join(name)).unwrap()

@@ -3,8 +3,8 @@
 //! without GNSS sentences the AIS reports' UTC seconds time it, across a minute boundary and with
 //! late reports; and the decoder counts the GNSS sentences as other NMEA, not as malformed.
 
+use sim::ais::replay::{TimeSource, timed_lines};
 use sim::ais::{AisDecoder, Broadcast};
-use sim::replay::{TimeSource, timed_lines};
 
 fn nmea(data: &str) -> String {
     format!("${data}*{:02X}", data.bytes().fold(0u8, |a, b| a ^ b))

@@ -1,7 +1,7 @@
 //! The 3-DOF model against what its damping predicts, and the autopilot on a path.
 
 use nalgebra::{Vector2, Vector3};
-use sim::vessel::{Autopilot, ShipState, ThreeDof, ThreeDofParams, wrap_pi};
+use sim::own_ship::{Autopilot, ShipState, ThreeDof, ThreeDofParams, wrap_pi};
 
 #[test]
 fn a_straight_run_at_constant_thrust_reaches_the_damping_speed() {

@@ -4,8 +4,8 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+use sim::ais::replay::timed_lines;
 use sim::ais::{AisDecoder, AisMessage, LocalFrame};
-use sim::replay::timed_lines;
 
 use super::Output;
 

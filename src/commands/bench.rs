@@ -40,9 +40,9 @@ pub fn numbered_case(
 /// The cruise speed of the random suites for a model: the hull's, or the perfect tracker's (3 m/s,
 /// 10 m/s on long routes).
 fn suite_cruise(model: ModelKind, kind: RandomKind) -> f64 {
-    let start = sim::vessel::ShipState::new(Default::default(), Default::default());
+    let start = sim::own_ship::ShipState::new(Default::default(), Default::default());
     let perfect = if kind == RandomKind::Long { 10.0 } else { 3.0 };
-    model.own_model().hull(start).map_or(perfect, |h| sim::vessel::CRUISE_FRACTION * h.limits().max_speed_mps)
+    model.own_model().hull(start).map_or(perfect, |h| sim::own_ship::CRUISE_FRACTION * h.limits().max_speed_mps)
 }
 
 /// The numbers of a random suite's cases: `numbers` if given, else the first `n` of `seed`.
@@ -351,7 +351,7 @@ pub fn run_closed_loop(
         // nearest rank, as each mission's own p99 (`MissionResult::latency_summary`)
         let rank = ((0.99 * pooled.len() as f64).ceil() as usize).clamp(1, pooled.len().max(1)) - 1;
         let pooled_p99 = pooled.get(rank).copied().unwrap_or(f64::NAN);
-        // how many cases the hull could keep at R at all (`sim::escape`), where it was measured
+        // how many cases the hull could keep at R at all (`sim::baselines::escape`), where it was measured
         let escapes: Vec<f64> = m.iter().filter_map(|r| r.escape_over_r).collect();
         let escapable = match escapes.iter().copied().reduce(f64::min) {
             Some(worst) => format!(

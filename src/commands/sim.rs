@@ -44,7 +44,7 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
         (Some(file), Some(datum)) => {
             let (lat, lon) = super::parse_datum(datum)?;
             let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
-            let (lines, stats) = sim::replay::timed_lines(&text);
+            let (lines, stats) = sim::ais::replay::timed_lines(&text);
             if stats.bad_time > 0 {
                 super::warn(&format!(
                     "{}: {} of {} lines left out: their tag block time (c:) is not a time in 1970-2100",

@@ -7,7 +7,7 @@
 //! D-GPMP2-COLREGs or your own), [`measure`](Mission::measure) the true separations, and
 //! [`advance`](Mission::advance) the own ship and the targets by one step; [`run`] is that loop.
 //!
-//! The target picture ([`crate::picture`]) is either perfect (the targets' true states) or AIS:
+//! The target picture ([`crate::mission::picture`]) is either perfect (the targets' true states) or AIS:
 //! simulated type 19 broadcasts every `ais_interval_s` once a target's `appears_s` has passed (a
 //! target can first appear mid-mission), or a recorded stream, decoded exactly as a live feed.
 //!
@@ -22,11 +22,12 @@ use nalgebra::{Vector2, Vector4};
 use planning::dynamic::{DynamicModel, Target};
 use planning::planner::{PlannerSettings, Problem};
 
-use crate::hulls::Hull;
-use crate::picture::Picture;
+use crate::mission::picture::Picture;
+use crate::own_ship::Hull;
+use crate::own_ship::{CRUISE_FRACTION, ShipState};
 use crate::target::TargetModel;
-use crate::vessel::{CRUISE_FRACTION, ShipState};
 
+pub mod picture;
 mod replanner;
 mod result;
 mod settings;

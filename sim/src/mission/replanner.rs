@@ -114,6 +114,8 @@ pub struct ColregReplanner {
     seed_plan: Option<SeedPlan>,
     /// The targets (picture ids) an emergency plan was taken for, held until they are past.
     emergency_for: Vec<usize>,
+    /// Kept between replans (its planner's symbolic factorisation with it).
+    planner: Option<ColregPlanner>,
 }
 
 impl ColregReplanner {
@@ -132,6 +134,7 @@ impl ColregReplanner {
             seed: None,
             seed_plan: None,
             emergency_for: vec![],
+            planner: None,
         })
     }
 }
@@ -175,7 +178,14 @@ impl Replanner for ColregReplanner {
         // checked before it is taken)
         let warm =
             WarmStart { seed: seed_warm.as_deref(), flown: s.flown, hold_emergency: !self.emergency_for.is_empty() };
-        let out = ColregPlanner::new(s.settings.clone(), c)?.plan_tracked(p, tracked, warm)?;
+        let planner = match self.planner.take() {
+            Some(mut planner) => {
+                planner.reconfigure(s.settings.clone(), c)?;
+                planner
+            }
+            None => ColregPlanner::new(s.settings.clone(), c)?,
+        };
+        let out = self.planner.insert(planner).plan_tracked(p, tracked, warm)?;
         self.seed = Some((active, out.candidates[out.chosen].seed));
         self.seed_plan = Some(SeedPlan { t0: s.t_s, horizon, support: out.seed_support });
         if !out.emergency {

@@ -42,7 +42,7 @@ pub struct MissionResult {
     pub mission_time_s: f64,
     /// Wall-clock latency of every replan, milliseconds.
     pub replan_latency_ms: Vec<f64>,
-    /// The longest plan's duration, seconds (at most [`MissionSettings::horizon_s`]).
+    /// The longest plan's duration, seconds (at most [`MissionSettings::horizon_s`](super::MissionSettings::horizon_s)).
     pub max_plan_horizon_s: f64,
     /// Replans that failed (the ship kept the previous plan).
     pub failed_replans: usize,

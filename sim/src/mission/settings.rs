@@ -2,7 +2,7 @@
 //! the picture, each checked by [`MissionSettings::validate`].
 
 use crate::ais::LocalFrame;
-use crate::vessel::{Autopilot, ShipState, ThreeDof, ThreeDofParams};
+use crate::own_ship::{Autopilot, ShipState, ThreeDof, ThreeDofParams};
 
 /// How the own ship moves.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -12,21 +12,21 @@ pub enum OwnModel {
     /// The WAM-V's 3-DOF model with its autopilot.
     ThreeDof(ThreeDofParams, Autopilot),
     /// The Telemetron's 3-DOF model with its course and speed autopilot.
-    Telemetron(crate::hulls::TelemetronParams),
+    Telemetron(crate::own_ship::TelemetronParams),
     /// The kinematic first-order course/speed model.
     Kinematic,
 }
 
 impl OwnModel {
     /// The model at `state` (`None` for the perfect tracker).
-    pub fn hull(&self, state: ShipState) -> Option<Box<dyn crate::hulls::Hull>> {
+    pub fn hull(&self, state: ShipState) -> Option<Box<dyn crate::own_ship::Hull>> {
         match *self {
             OwnModel::Perfect => None,
             OwnModel::ThreeDof(p, ap) => {
-                Some(Box::new(crate::hulls::WamV { model: ThreeDof::new(p, state), autopilot: ap }))
+                Some(Box::new(crate::own_ship::WamV { model: ThreeDof::new(p, state), autopilot: ap }))
             }
-            OwnModel::Telemetron(p) => Some(Box::new(crate::hulls::Telemetron::new(p, state))),
-            OwnModel::Kinematic => Some(Box::new(crate::hulls::Kinematic::new(state))),
+            OwnModel::Telemetron(p) => Some(Box::new(crate::own_ship::Telemetron::new(p, state))),
+            OwnModel::Kinematic => Some(Box::new(crate::own_ship::Kinematic::new(state))),
         }
     }
 }
@@ -67,8 +67,8 @@ pub struct MissionSettings {
     /// The own ship's length and width for the collision test, metres (the WAM-V 16's,
     /// 4.88 × 2.44 m); a hull model uses its own instead.
     pub own_dimensions_m: (f64, f64),
-    /// Plan with the own-ship model's limits ([`crate::hulls::Hull::limits`]) when the planner
-    /// settings have none, and cruise no faster than [`CRUISE_FRACTION`](crate::vessel::CRUISE_FRACTION)
+    /// Plan with the own-ship model's limits ([`crate::own_ship::Hull::limits`]) when the planner
+    /// settings have none, and cruise no faster than [`CRUISE_FRACTION`](crate::own_ship::CRUISE_FRACTION)
     /// of its top speed (default true).
     pub plan_with_hull_limits: bool,
     /// With the hull's limits in the plan, leave each plan's arrival time free

@@ -1,6 +1,6 @@
 //! The NMEA 0183 sentence frame shared by AIS and other instruments: the checksum, the sentence
 //! name, and the UTC time of day carried by the GNSS sentences (`RMC`, `GGA`, `GLL`, `ZDA`), which
-//! times a recorded log that has no tag blocks ([`crate::replay`]).
+//! times a recorded log that has no tag blocks ([`crate::ais::replay`]).
 
 /// Why a line is not a sentence.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -23,7 +23,7 @@ pub fn without_tag_block(line: &str) -> Option<&str> {
 /// The data between `$`/`!` and `*` of a sentence whose checksum (the XOR of that data) matches.
 ///
 /// ```
-/// use sim::nmea::{checked_body, Bad};
+/// use sim::ais::nmea::{checked_body, Bad};
 /// let rmc = "$GPRMC,123519,A,4807.038,N,01131.000,E,022.4,084.4,230394,003.1,W*6A";
 /// assert!(checked_body(rmc)?.starts_with("GPRMC,123519"));
 /// assert_eq!(checked_body("$GPRMC,123519*00"), Err(Bad::Checksum));
@@ -62,7 +62,7 @@ fn time_of_day(field: &str) -> Option<f64> {
 /// talker), or `None`.
 ///
 /// ```
-/// let t = sim::nmea::utc_time_of_day("$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47");
+/// let t = sim::ais::nmea::utc_time_of_day("$GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,*47");
 /// assert_eq!(t, Some(12.0 * 3600.0 + 35.0 * 60.0 + 19.0));
 /// ```
 pub fn utc_time_of_day(line: &str) -> Option<f64> {

@@ -1,10 +1,5 @@
-//! Own-ship models: a perfect tracker (the paper's "perfect autopilot") and a 3-DOF manoeuvring model
-//! of a WAM-V-class catamaran with line-of-sight guidance and speed/heading control.
-//!
-//! Frames: world x east, y north (metres); heading `ψ` clockwise from north (radians inside this
-//! module, degrees at its edges as elsewhere); body `u` forward, `v` to starboard, yaw rate `r`
-//! positive turning to starboard. Kinematics: `ẋ = u sin ψ + v cos ψ`, `ẏ = u cos ψ − v sin ψ`,
-//! `ψ̇ = r` (Fossen's NED equations with north and east swapped into our x, y).
+//! The WAM-V 16: a 3-DOF manoeuvring model of a catamaran with two fixed thrusters, and its
+//! line-of-sight autopilot.
 //!
 //! Dynamics (Fossen 2011, *Handbook of Marine Craft Hydrodynamics and Motion Control*, eq. 6.2 in
 //! 3 DOF with a diagonal inertia): `M ν̇ + C(ν) ν + D(ν) ν = τ` with `M = diag(m − X_u̇, m − Y_v̇,
@@ -14,32 +9,9 @@
 //! harder turns the bow to starboard), each limited in force and in rate of change.
 
 use nalgebra::{Vector2, Vector3};
+use planning::vessel::VesselLimits;
 
-/// The own ship's state.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ShipState {
-    /// Position east/north, metres.
-    pub position: Vector2<f64>,
-    /// Heading, radians clockwise from north.
-    pub heading: f64,
-    /// Body velocities `(u, v, r)`: surge m/s, sway m/s (to starboard), yaw rate rad/s.
-    pub nu: Vector3<f64>,
-}
-
-impl ShipState {
-    /// At rest or moving along `velocity` (east/north, m/s), heading along it (north if at rest).
-    pub fn new(position: Vector2<f64>, velocity: Vector2<f64>) -> ShipState {
-        let heading = if velocity.norm() > 0.0 { velocity.x.atan2(velocity.y) } else { 0.0 };
-        ShipState { position, heading, nu: Vector3::new(velocity.norm(), 0.0, 0.0) }
-    }
-
-    /// Velocity over ground, east/north.
-    pub fn velocity(&self) -> Vector2<f64> {
-        let (s, c) = self.heading.sin_cos();
-        let (u, v) = (self.nu.x, self.nu.y);
-        Vector2::new(u * s + v * c, u * c - v * s)
-    }
-}
+use super::{CRUISE_FRACTION, Hull, Path, ShipState, wrap_pi};
 
 /// The 3-DOF model's parameters. The defaults are the WAM-V 16 of the Virtual RobotX simulator
 /// (VRX, `wamv_gazebo` dynamics and thruster plugins; Bingham et al. 2019, "Toward maritime robotic
@@ -84,7 +56,7 @@ impl ThreeDofParams {
     /// The steady surge speed at a total forward thrust `t_n` (N): `X_u u + X_uu u² = T`.
     ///
     /// ```
-    /// let p = sim::vessel::ThreeDofParams::default();
+    /// let p = sim::own_ship::ThreeDofParams::default();
     /// let u = p.steady_speed(500.0);
     /// assert!((p.linear[0] * u + p.quadratic[0] * u * u - 500.0).abs() < 1e-9);
     /// ```
@@ -105,7 +77,7 @@ impl ThreeDofParams {
     /// D/2 + T_rev)`, `N_r r + N_rr r² = N`).
     ///
     /// ```
-    /// let l = sim::vessel::ThreeDofParams::default().vessel_limits();
+    /// let l = sim::own_ship::ThreeDofParams::default().vessel_limits();
     /// assert!((l.max_speed_mps - 2.30).abs() < 0.01);
     /// assert!(l.max_accel_mps2 > 0.5 && l.max_accel_mps2 < 1.0, "{}", l.max_accel_mps2);
     /// assert!(l.max_yaw_rate_dps > 10.0 && l.max_yaw_rate_dps < 30.0, "{}", l.max_yaw_rate_dps);
@@ -128,10 +100,6 @@ impl ThreeDofParams {
         }
     }
 }
-
-/// The fraction of its top speed a vessel cruises at, where [`ThreeDofParams::vessel_limits`]
-/// measures its spare acceleration and turn rate.
-pub const CRUISE_FRACTION: f64 = 0.85;
 
 /// The 3-DOF model with its thrusters' current forces `(port, starboard)`.
 #[derive(Debug, Clone, PartialEq)]
@@ -194,12 +162,6 @@ impl ThreeDof {
     }
 }
 
-/// An angle folded into `(−π, π]`.
-pub fn wrap_pi(a: f64) -> f64 {
-    let t = (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-    if t == -std::f64::consts::PI { std::f64::consts::PI } else { t }
-}
-
 /// Line-of-sight guidance and the speed and heading controllers of the 3-DOF model.
 ///
 /// Guidance (Fossen 2011, §10.3.2, lookahead-based LOS): the path is the planned trajectory's
@@ -249,7 +211,7 @@ impl Autopilot {
         if path.len() < 2 {
             return (0.0, 0.0);
         }
-        let (psi_d, u_d) = crate::hulls::guidance(
+        let (psi_d, u_d) = crate::own_ship::guidance(
             s.position,
             s.heading,
             path,
@@ -268,5 +230,34 @@ impl Autopilot {
         let diff = (yaw / (2.0 * p.thruster_offset_m)).clamp(-(fwd + rev) / 2.0, (fwd + rev) / 2.0);
         let common = (0.5 * surge).clamp(-rev + diff.abs(), fwd - diff.abs());
         (common + diff, common - diff)
+    }
+}
+
+/// The WAM-V: [`ThreeDof`](crate::own_ship::ThreeDof) with its [`Autopilot`](crate::own_ship::Autopilot).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WamV {
+    /// The 3-DOF model.
+    pub model: crate::own_ship::ThreeDof,
+    /// Its autopilot.
+    pub autopilot: crate::own_ship::Autopilot,
+}
+
+impl Hull for WamV {
+    fn state(&self) -> ShipState {
+        self.model.state
+    }
+
+    fn step(&mut self, path: Option<&Path>, t: f64, dt: f64) {
+        let cmd = path.map_or((0.0, 0.0), |p| self.autopilot.command(&self.model, p, t));
+        self.model.step(cmd, dt);
+    }
+
+    fn limits(&self) -> VesselLimits {
+        self.model.params.vessel_limits()
+    }
+
+    /// The WAM-V 16: 4.88 × 2.44 m.
+    fn dimensions(&self) -> (f64, f64) {
+        (4.88, 2.44)
     }
 }

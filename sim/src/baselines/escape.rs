@@ -21,7 +21,7 @@ use rayon::prelude::*;
 
 use crate::contact::{distance, rectangle, target_rectangle};
 use crate::mission::OwnModel;
-use crate::vessel::ShipState;
+use crate::own_ship::ShipState;
 
 /// Courses are tried this many degrees apart, all round.
 pub const COURSE_STEP_DEG: f64 = 5.0;
@@ -67,11 +67,11 @@ pub struct Escape {
 /// let wamv = sim::mission::OwnModel::ThreeDof(Default::default(), Default::default());
 /// // a ship 150 m off dead ahead at 2 m/s, head-on: a turn away keeps it beyond R
 /// let far = Target { position: Vector2::new(0.0, 150.0), speed_mps: 2.0, course_deg: 180.0, size };
-/// let e = sim::escape::best_escape(&problem(far), &Default::default(), &wamv).unwrap();
+/// let e = sim::baselines::escape::best_escape(&problem(far), &Default::default(), &wamv).unwrap();
 /// assert!(e.min_separation_over_r > 1.0, "{e:?}");
 /// // a 10 m/s ship 15 m off on the beam, closing: nothing the WAM-V does keeps R
 /// let near = Target { position: Vector2::new(15.0, 3.0), speed_mps: 10.0, course_deg: 270.0, size };
-/// let e = sim::escape::best_escape(&problem(near), &Default::default(), &wamv).unwrap();
+/// let e = sim::baselines::escape::best_escape(&problem(near), &Default::default(), &wamv).unwrap();
 /// assert!(e.min_separation_over_r < 1.0, "{e:?}");
 /// # Ok::<(), planning::Error>(())
 /// ```

@@ -26,7 +26,7 @@ impl Picture {
     /// ```
     /// use planning::dynamic::{Target, TargetSize};
     /// let settings = sim::mission::MissionSettings::default();
-    /// let mut picture = sim::picture::Picture::new(&settings, 1);
+    /// let mut picture = sim::mission::picture::Picture::new(&settings, 1);
     /// let size = TargetSize::LengthWidth { length: 6.0, width: 3.0 };
     /// let mut truth = vec![Target { position: Default::default(), speed_mps: 1.0, course_deg: 0.0, size }];
     /// assert_eq!(picture.at(0.0, &mut truth).len(), 1); // perfect: the truth itself

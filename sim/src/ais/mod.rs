@@ -20,7 +20,11 @@ use std::collections::HashMap;
 use nalgebra::Vector2;
 use planning::dynamic::{Target, TargetSize};
 
-pub use crate::geodesy::LocalFrame;
+pub mod geodesy;
+pub mod nmea;
+pub mod replay;
+
+pub use crate::ais::geodesy::LocalFrame;
 
 /// One decoded AIS message (the parts the planner uses).
 #[derive(Debug, Clone, PartialEq)]
@@ -252,14 +256,18 @@ impl Sentence {
             Some(rest) => rest.split_once('\\').map(|(_, s)| s).ok_or(LineError::Malformed)?,
             None => line,
         };
-        let data = crate::nmea::checked_body(line).map_err(|bad| match bad {
-            crate::nmea::Bad::Checksum => LineError::Checksum,
-            crate::nmea::Bad::Malformed => LineError::Malformed,
+        let data = crate::ais::nmea::checked_body(line).map_err(|bad| match bad {
+            crate::ais::nmea::Bad::Checksum => LineError::Checksum,
+            crate::ais::nmea::Bad::Malformed => LineError::Malformed,
         })?;
         let f: Vec<&str> = data.split(',').collect();
         let ais = f[0].len() == 5 && (f[0].ends_with("VDM") || f[0].ends_with("VDO"));
         if !ais {
-            return Err(if crate::nmea::is_sentence_name(f[0]) { LineError::OtherNmea } else { LineError::Malformed });
+            return Err(if crate::ais::nmea::is_sentence_name(f[0]) {
+                LineError::OtherNmea
+            } else {
+                LineError::Malformed
+            });
         }
         if f.len() != 7 || !line.starts_with('!') {
             return Err(LineError::Malformed);

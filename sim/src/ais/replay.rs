@@ -105,7 +105,7 @@ impl Unwrap {
 /// found (module docs for the time sources).
 ///
 /// ```
-/// use sim::replay::{timed_lines, TimeSource};
+/// use sim::ais::replay::{timed_lines, TimeSource};
 /// // tagged: the untagged line is replayed with the mark before it; c:inf is left out
 /// let text = "\\c:1700000000*5C\\!AIVDM,1,1,,B,A,0*00\n\\c:inf*00\\!AIVDM,1,1,,B,B,0*00\n\\c:1700000003*5C\\X\nY\n";
 /// let (lines, stats) = timed_lines(text);
@@ -133,7 +133,7 @@ pub fn timed_lines(text: &str) -> (Vec<(f64, String)>, ReplayStats) {
         stats.source = TimeSource::Tags;
         tags.iter().map(|t| if let Tag::Valid(c) = t { Some(*c) } else { None }).collect()
     } else {
-        let nmea: Vec<Option<f64>> = lines.iter().map(|l| crate::nmea::utc_time_of_day(l)).collect();
+        let nmea: Vec<Option<f64>> = lines.iter().map(|l| crate::ais::nmea::utc_time_of_day(l)).collect();
         if nmea.iter().any(Option::is_some) {
             stats.source = TimeSource::NmeaTime;
             let mut u = Unwrap { period: 86_400.0, clock: None };

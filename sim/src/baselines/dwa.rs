@@ -108,7 +108,7 @@ fn stretched_distance(p: Vector2<f64>, c: Vector2<f64>, u: Vector2<f64>, speed: 
 ///
 /// ```
 /// use nalgebra::Vector2;
-/// let r = sim::dwa::run(Vector2::new(0.0, 0.0), Vector2::new(20.0, 0.0), &[], &Default::default());
+/// let r = sim::baselines::dwa::run(Vector2::new(0.0, 0.0), Vector2::new(20.0, 0.0), &[], &Default::default());
 /// assert!(r.reached_goal && (r.path_length_m - 20.0).abs() < 1.5);
 /// ```
 pub fn run(start: Vector2<f64>, goal: Vector2<f64>, targets: &[Target], params: &DwaParams) -> DwaResult {

@@ -1,0 +1,132 @@
+//! The planner's settings ([`PlannerSettings`]), with gpmp2's defaults and their checked ranges.
+
+use factorgraph::LevenbergMarquardtParams;
+
+use crate::Error;
+use crate::dynamic::DynamicModel;
+
+/// Planner settings. The defaults are gpmp2's batch planner with its LM setting (`λ₀ = 100`, relative
+/// tolerance `1e-2`, at most 50 iterations) and the paper's lake problem (T = 100 s, N = 20).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerSettings {
+    /// Duration of the trajectory, seconds.
+    pub total_time_s: f64,
+    /// Number of intervals between support states (`N`; there are `N + 1` states).
+    pub intervals: usize,
+    /// GP-interpolated obstacle factors per interval, at `τ_j = j Δt / (n + 1)`.
+    pub interpolation_points: usize,
+    /// Power-spectral density of the white-noise acceleration, `Qc = qc I` (m²/s³).
+    pub qc: f64,
+    /// Standard deviation of the start and goal priors (position m, velocity m/s).
+    pub boundary_sigma: f64,
+    /// Standard deviation of the static-obstacle likelihood (the paper's σ_obs), metres.
+    pub obstacle_sigma: f64,
+    /// Safety distance `ε` to land, metres.
+    pub safety_distance_m: f64,
+    /// Points per interval in the dense trajectory (the plan's output and its clearance checks).
+    pub dense_points_per_interval: usize,
+    /// Standard deviation of the dynamic-obstacle likelihood (the paper's "likelihood weight").
+    pub dynamic_sigma: f64,
+    /// The dynamic-obstacle model.
+    pub dynamic: DynamicModel,
+    /// The optimiser's parameters.
+    pub lm: LevenbergMarquardtParams,
+    /// The own vessel's limits, as hinge factors on every interval
+    /// ([`KinematicLimitFactor`](crate::vessel::KinematicLimitFactor)); `None`: a point that can
+    /// do anything (the paper, gpmp2).
+    pub vessel: Option<crate::vessel::VesselLimits>,
+    /// Plan without a warm start from a homotopy set of initial guesses as well as the planner's
+    /// own, and keep the best ([`crate::homotopy`]); `false`: the paper's single initial guess.
+    pub multi_start: bool,
+    /// The goal's time is free ([`GoalLine`](super::GoalLine)): the plan ends on the line through the goal along
+    /// the goal's velocity, at that velocity, at or before the goal, wherever the horizon's time
+    /// takes it (a receding horizon's terminal state, so that a detour is flown within the
+    /// vessel's speed instead of faster to arrive on time); a goal at rest is always held.
+    /// `false`: the goal state is held exactly at the end time (the paper).
+    pub free_arrival: bool,
+}
+
+impl Default for PlannerSettings {
+    fn default() -> Self {
+        PlannerSettings {
+            total_time_s: 100.0,
+            intervals: 20,
+            interpolation_points: 5,
+            qc: 1.0,
+            boundary_sigma: 1e-4,
+            obstacle_sigma: 0.05,
+            safety_distance_m: 20.0,
+            dense_points_per_interval: 20,
+            dynamic_sigma: 0.5,
+            dynamic: DynamicModel::default(),
+            lm: LevenbergMarquardtParams {
+                common: factorgraph::OptimizerParams {
+                    relative_error_tol: 1e-2,
+                    max_iterations: 50,
+                    ..Default::default()
+                },
+                // ten decades above the start (GTSAM: 1e-5 to 1e5): the vessel limits' stiff
+                // rounds need a damped step far shorter than Gauss-Newton's; with 1e5, three
+                // rejections ended most WAM-V replans at the warm start, plans at 5 m/s
+                lambda_upper_bound: 1e12,
+                lambda_initial: 100.0,
+                ..Default::default()
+            },
+            vessel: None,
+            multi_start: true,
+            free_arrival: false,
+        }
+    }
+}
+
+impl PlannerSettings {
+    /// Checks every number against [`limits`](crate::limits); the error names the setting, its
+    /// value and the allowed range.
+    pub fn validate(&self) -> Result<(), Error> {
+        use crate::limits::{self, check, check_count, check_product};
+        check("planner.total_time_s", self.total_time_s, limits::TOTAL_TIME_S, "s")?;
+        check("planner.qc", self.qc, limits::QC, "m²/s³")?;
+        check("planner.boundary_sigma", self.boundary_sigma, limits::SIGMA, "")?;
+        check("planner.obstacle_sigma", self.obstacle_sigma, limits::SIGMA, "m")?;
+        check("planner.dynamic_sigma", self.dynamic_sigma, limits::SIGMA, "")?;
+        check("planner.safety_distance_m", self.safety_distance_m, limits::HULL_M, "m")?;
+        let n = check_count("planner.intervals", self.intervals, limits::INTERVALS)?;
+        // the GP prior's information grows as 1/Δt³: a step shorter than a millisecond leaves the
+        // factor graph's noise range
+        check(
+            "planner.total_time_s / planner.intervals (the time step)",
+            self.total_time_s / n as f64,
+            (1e-3, 1e5),
+            "s",
+        )?;
+        let k = check_count("planner.interpolation_points", self.interpolation_points, limits::INTERPOLATION_POINTS)?;
+        let dense = check_count(
+            "planner.dense_points_per_interval",
+            self.dense_points_per_interval,
+            limits::DENSE_POINTS_PER_INTERVAL,
+        )?;
+        check_product("planner.intervals × (interpolation_points + 1)", n, k + 1, limits::MAX_PLAN_STATES)?;
+        check_product("planner.intervals × dense_points_per_interval", n, dense, limits::MAX_PLAN_STATES)?;
+        check_count("planner.lm_max_iterations", self.lm.common.max_iterations, limits::LM_ITERATIONS)?;
+        // the optimiser's own checks, under the scenario file's names
+        self.lm.validate().map_err(|e| match e {
+            factorgraph::Error::OutOfRange { what, value, allowed } => Error::invalid(
+                what.replace("LevenbergMarquardtParams.", "planner.lm_"),
+                format!("{} is outside the allowed range {allowed}", factorgraph::noise::number(value)),
+            ),
+            other => Error::Graph(other),
+        })?;
+        let d = &self.dynamic;
+        check("dynamic_model.zeta", d.zeta, limits::ZETA, "")?;
+        check("dynamic_model.a", d.a, limits::STRETCH_A, "")?;
+        check("dynamic_model.eta", d.eta, limits::STRETCH_RATE, "s/m")?;
+        check("dynamic_model.b", d.b, limits::STRETCH_RATE, "s/m")?;
+        if let crate::dynamic::Prediction::ConstantVelocity { growth_mps } = d.prediction {
+            check("dynamic_model.growth_mps", growth_mps, limits::GROWTH_MPS, "m/s")?;
+        }
+        if let Some(v) = &self.vessel {
+            v.validate("vessel")?;
+        }
+        Ok(())
+    }
+}

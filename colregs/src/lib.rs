@@ -22,6 +22,13 @@
 
 #![warn(missing_docs)]
 
+pub use nalgebra;
+
+/// The README's examples, compiled and run as doc-tests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 pub mod checker;
 pub mod encounter;
 pub mod factor;

@@ -41,6 +41,13 @@
 
 #![warn(missing_docs)]
 
+pub use nalgebra;
+
+/// The README's examples, compiled and run as doc-tests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 pub mod dynamic;
 pub mod homotopy;
 pub mod interval;

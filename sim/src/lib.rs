@@ -46,6 +46,13 @@
 
 #![warn(missing_docs)]
 
+pub use nalgebra;
+
+/// The README's examples, compiled and run as doc-tests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 pub mod ais;
 pub mod baselines;
 pub mod bench;

@@ -24,6 +24,7 @@ use nalgebra::{Vector2, Vector4};
 use crate::Error;
 use crate::dynamic::{Prediction, Target};
 use crate::planner::{Plan, PlanRequest, Planner, Problem, closest_approach, position};
+use crate::route::{Route, RouteParams};
 
 /// A target is within reach when the straight line comes within this many safe radii of it.
 pub const REACH_FACTOR: f64 = 3.0;
@@ -46,6 +47,9 @@ pub struct Start {
     pub inside_r: usize,
     /// Whether the plan touches land.
     pub on_land: bool,
+    /// The route through the water the guess follows (an index into [`MultiStart::routes`];
+    /// `None`: the straight line).
+    pub route: Option<usize>,
     /// LM's final error.
     pub final_error: f64,
 }
@@ -59,6 +63,9 @@ pub struct MultiStart {
     pub starts: Vec<Start>,
     /// The start kept.
     pub chosen: usize,
+    /// The routes through the water the starts followed (none when the straight line keeps the
+    /// safety distance from land, or when the planner's own guess was kept).
+    pub routes: Vec<Route>,
 }
 
 /// The straight line's time-aligned closest approach to `target` as the planner sees it.
@@ -93,17 +100,49 @@ impl Planner {
     /// # Ok::<(), planning::Error>(())
     /// ```
     pub fn homotopy_guesses(&self, problem: &Problem) -> Vec<Guess> {
+        self.guesses_around(problem, None)
+    }
+
+    /// [`homotopy_guesses`](Self::homotopy_guesses) around `base` (support states, one per
+    /// support time: a route's trajectory, [`crate::route::Route::trajectory`]) instead of the
+    /// straight line: each guess is `base` displaced near each target within reach.
+    pub fn homotopy_guesses_along(&self, problem: &Problem, base: &[Vector4<f64>]) -> Vec<Guess> {
+        if base.len() != self.settings().intervals + 1 {
+            return vec![];
+        }
+        self.guesses_around(problem, Some(base))
+    }
+
+    fn guesses_around(&self, problem: &Problem, base: Option<&[Vector4<f64>]>) -> Vec<Guess> {
         let s = self.settings();
-        let straight = self.straight_line(problem);
+        let straight = match base {
+            Some(b) => b.to_vec(),
+            None => self.straight_line(problem),
+        };
         let times = self.support_times();
         let total = s.total_time_s;
         let (a, b) = (position(&problem.start), position(&problem.goal));
         let v_own = (b - a) / total;
+        // where the base has the ship at time t, and its velocity there (linear between states)
+        let along = |t: f64| -> (Vector2<f64>, Vector2<f64>) {
+            let Some(base) = base else { return (a + v_own * t, v_own) };
+            let n = base.len() - 1;
+            let u = (t / total * n as f64).clamp(0.0, n as f64);
+            let k = (u.floor() as usize).min(n.saturating_sub(1));
+            let f = u - k as f64;
+            let (x, y) = (base[k], base[(k + 1).min(n)]);
+            let p = position(&x) + (position(&y) - position(&x)) * f;
+            let v = Vector2::new(x[2], x[3]) + (Vector2::new(y[2], y[3]) - Vector2::new(x[2], x[3])) * f;
+            (p, v)
+        };
         let samples: Vec<(f64, Vector4<f64>)> = (0..=400)
             .map(|k| {
                 let t = total * k as f64 / 400.0;
-                let p = a + (b - a) * (k as f64 / 400.0);
-                (t, Vector4::new(p.x, p.y, v_own.x, v_own.y))
+                let (p, v) = match base {
+                    None => (a + (b - a) * (k as f64 / 400.0), v_own),
+                    Some(_) => along(t),
+                };
+                (t, Vector4::new(p.x, p.y, v.x, v.y))
             })
             .collect();
         let mut reach: Vec<(usize, f64, f64)> = problem
@@ -129,7 +168,8 @@ impl Planner {
                     let side: i8 = if bits >> j & 1 == 0 { 1 } else { -1 };
                     sides.push((k, side));
                     let target = seen(self, &problem.targets[k]);
-                    let rel = v_own - target.velocity();
+                    let (p_at, v_at) = along(at);
+                    let rel = v_at - target.velocity();
                     // the starboard normal of the relative motion (the route's if there is none)
                     let route = b - a;
                     let dir = if rel.norm() > 1e-6 {
@@ -140,10 +180,10 @@ impl Planner {
                         Vector2::new(0.0, 1.0)
                     };
                     let normal = Vector2::new(dir.y, -dir.x);
-                    let offset = (a + v_own * at - target.position_at(at)).dot(&normal);
+                    let offset = (p_at - target.position_at(at)).dot(&normal);
                     let want = f64::from(side) * SIDE_FACTOR * s.dynamic.safe_radius(&target);
                     let d = normal * (want - offset);
-                    let w = (2.0 * d.norm() / v_own.norm().max(1e-6)).max(total / n as f64);
+                    let w = (2.0 * d.norm() / v_at.norm().max(1e-6)).max(total / n as f64);
                     for (i, x) in guess.iter_mut().enumerate().take(n).skip(1) {
                         let tau = times[i] - at;
                         let bump = (-0.5 * tau * tau / (w * w)).exp();
@@ -162,40 +202,131 @@ impl Planner {
     pub fn plan_multi_start(&mut self, problem: &Problem) -> Result<MultiStart, Error> {
         let own =
             self.solve(problem, PlanRequest { warm_start: Some(&self.initial_guess(problem)), ..Default::default() })?;
-        let first = start_of(vec![], &own);
-        if own.violations() == 0 {
-            return Ok(MultiStart { plan: own, starts: vec![first], chosen: 0 });
+        let first = start_of(vec![], None, &own);
+        // where the straight line runs into land or its safety distance, a plan that keeps clear
+        // of land but not the safety distance is kept only if no route through the water does
+        // better (it may have been pushed round the wrong side of a pier)
+        let straight_clear = self.straight_line_clear(problem);
+        let safety = self.settings().safety_distance_m;
+        if own.violations() == 0 && (straight_clear || own.min_clearance_m >= safety) {
+            return Ok(MultiStart { plan: own, starts: vec![first], chosen: 0, routes: vec![] });
         }
-        let guesses = self.homotopy_guesses(problem);
-        let results = crate::planner::plan_in_parallel(self, &guesses, |planner, _, g| {
+        let mut guesses: Vec<(Option<usize>, Guess)> =
+            self.homotopy_guesses(problem).into_iter().map(|g| (None, g)).collect();
+        // the straight line runs into land or the safety distance: start along the shortest route
+        // through the water as well, as it is and passing each target within reach on either side
+        let mut routes = self.land_routes_up_to(problem, 1)?;
+        guesses.extend(self.guesses_along_routes(problem, &routes, 0));
+        let (mut plans, mut starts) = (vec![own], vec![first]);
+        self.plan_guesses(problem, guesses, &mut plans, &mut starts)?;
+        let near_land = |plans: &[Plan]| -> Vec<bool> {
+            plans.iter().map(|p| !straight_clear && p.min_clearance_m < safety).collect()
+        };
+        let mut chosen = self.best_start(&plans, &starts, &near_land(&plans));
+        // no start kept clear (of land and targets, and of the safety distance): the other ways
+        // round the islands too
+        let unsafe_start =
+            |k: usize, plans: &[Plan], starts: &[Start]| violations(&starts[k]) > 0 || near_land(&plans[k..=k])[0];
+        if unsafe_start(chosen, &plans, &starts) && !routes.is_empty() {
+            routes = self.land_routes(problem)?;
+            let more = self.guesses_along_routes(problem, &routes, 1);
+            self.plan_guesses(problem, more, &mut plans, &mut starts)?;
+            chosen = self.best_start(&plans, &starts, &near_land(&plans));
+        }
+        let plan = plans.swap_remove(chosen);
+        Ok(MultiStart { plan, starts, chosen, routes })
+    }
+
+    /// The guesses along `routes` from the `from`-th on: each route's trajectory, and it displaced
+    /// round each target within reach.
+    fn guesses_along_routes(&self, problem: &Problem, routes: &[Route], from: usize) -> Vec<(Option<usize>, Guess)> {
+        let mut out = vec![];
+        for (k, route) in routes.iter().enumerate().skip(from) {
+            let base = route.trajectory(self.settings().intervals, self.settings().total_time_s);
+            let around = self.homotopy_guesses_along(problem, &base);
+            out.push((Some(k), (vec![], base)));
+            out.extend(around.into_iter().map(|g| (Some(k), g)));
+        }
+        out
+    }
+
+    /// Plans every guess (in parallel) onto `plans` and `starts`.
+    fn plan_guesses(
+        &mut self,
+        problem: &Problem,
+        guesses: Vec<(Option<usize>, Guess)>,
+        plans: &mut Vec<Plan>,
+        starts: &mut Vec<Start>,
+    ) -> Result<(), Error> {
+        let results = crate::planner::plan_in_parallel(self, &guesses, |planner, _, (_, g)| {
             planner.solve(problem, PlanRequest { warm_start: Some(&g.1), ..Default::default() })
         })?;
-        let (mut plans, mut starts) = (vec![own], vec![first]);
-        for ((sides, _), r) in guesses.into_iter().zip(results) {
+        for ((route, (sides, _)), r) in guesses.into_iter().zip(results) {
             let plan = r?;
-            starts.push(start_of(sides, &plan));
+            starts.push(start_of(sides, route, &plan));
             plans.push(plan);
         }
-        // the fewest violations, then one the vessel can fly, then the least error
+        Ok(())
+    }
+
+    /// The start to keep: the fewest violations, then one the vessel can fly, then one that keeps
+    /// the safety distance from land where `near_land` says it does not, then the least error.
+    fn best_start(&self, plans: &[Plan], starts: &[Start], near_land: &[bool]) -> usize {
         let limits = self.settings().vessel;
         let unflyable: Vec<bool> = plans.iter().map(|p| !crate::vessel::flyable(&p.dense, limits.as_ref())).collect();
-        let chosen = (0..starts.len())
+        (0..starts.len())
             .min_by(|&x, &y| {
                 let (a, b) = (&starts[x], &starts[y]);
                 violations(a)
                     .cmp(&violations(b))
                     .then(unflyable[x].cmp(&unflyable[y]))
+                    .then(near_land[x].cmp(&near_land[y]))
                     .then(a.final_error.total_cmp(&b.final_error))
             })
-            .unwrap_or(0);
-        let plan = plans.swap_remove(chosen);
-        Ok(MultiStart { plan, starts, chosen })
+            .unwrap_or(0)
+    }
+
+    /// Whether the straight line from start to goal keeps the safety distance from land (with the
+    /// hull's reach).
+    fn straight_line_clear(&self, problem: &Problem) -> bool {
+        let (a, b) = (position(&problem.start), position(&problem.goal));
+        crate::route::segment_clearance(&problem.sdf, a, b) - hull_reach(problem) >= self.settings().safety_distance_m
+    }
+
+    /// The routes through the water ([`crate::route::routes`]) when the straight line from start
+    /// to goal comes closer to land than the safety distance (none otherwise): at least the hull's
+    /// reach from land, preferring the safety distance.
+    pub fn land_routes(&self, problem: &Problem) -> Result<Vec<Route>, Error> {
+        self.land_routes_up_to(problem, RouteParams::default().max_routes)
+    }
+
+    fn land_routes_up_to(&self, problem: &Problem, max_routes: usize) -> Result<Vec<Route>, Error> {
+        if self.straight_line_clear(problem) {
+            return Ok(vec![]);
+        }
+        let (a, b) = (position(&problem.start), position(&problem.goal));
+        let (hull, safety) = (hull_reach(problem), self.settings().safety_distance_m);
+        let cell = problem.sdf.cell();
+        let params = RouteParams {
+            min_clearance_m: hull + 0.5 * cell,
+            preferred_clearance_m: hull + safety,
+            corridor_m: (hull + safety).max(3.0 * cell),
+            max_routes,
+            ..Default::default()
+        };
+        // no route at all: the plans from the straight line are all there is
+        Ok(crate::route::routes(&problem.sdf, a, b, &params).unwrap_or_default())
     }
 }
 
-fn start_of(sides: Vec<(usize, i8)>, plan: &Plan) -> Start {
+/// How far the hull reaches from its reference point (its farthest circle's edge), metres.
+fn hull_reach(problem: &Problem) -> f64 {
+    problem.body.circles.iter().map(|c| c.forward_m.hypot(c.left_m) + c.radius_m).fold(0.0, f64::max)
+}
+
+fn start_of(sides: Vec<(usize, i8)>, route: Option<usize>, plan: &Plan) -> Start {
     let inside_r = plan.targets.iter().filter(|t| t.min_separation_m < t.safe_radius_m).count();
-    Start { sides, inside_r, on_land: plan.min_clearance_m < 0.0, final_error: plan.final_error }
+    Start { sides, inside_r, on_land: plan.min_clearance_m < 0.0, final_error: plan.final_error, route }
 }
 
 fn violations(s: &Start) -> usize {

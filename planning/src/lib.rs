@@ -57,6 +57,7 @@ pub mod obstacle;
 pub mod planner;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod route;
 #[cfg(feature = "scenario")]
 pub mod scenario;
 pub mod sdf;

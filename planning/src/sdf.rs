@@ -378,6 +378,10 @@ impl SignedDistanceField {
     pub fn origin(&self) -> Vector2<f64> {
         self.origin
     }
+    /// Every cell's value, row by row (`rows × cols`).
+    pub fn values(&self) -> &[f64] {
+        &self.data
+    }
     /// The value at cell `(row, col)`.
     pub fn at(&self, row: usize, col: usize) -> f64 {
         self.data[row * self.cols + col]

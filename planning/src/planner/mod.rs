@@ -132,11 +132,12 @@ impl Planner {
     }
 
     /// Plans from `problem.start` to `problem.goal`, from `warm_start` (support states of an earlier
-    /// plan with the same number of intervals), else with `multi_start` and targets from every
-    /// start of [`plan_multi_start`](Planner::plan_multi_start), else from
-    /// [`initial_guess`](Planner::initial_guess).
+    /// plan with the same number of intervals), else with `multi_start` from every start of
+    /// [`plan_multi_start`](Planner::plan_multi_start) (the planner's own guess first, kept when
+    /// its plan is clear of land and targets; else the homotopy set around the targets and the
+    /// routes through the water), else from [`initial_guess`](Planner::initial_guess).
     pub fn plan(&mut self, problem: &Problem, warm_start: Option<&[Vector4<f64>]>) -> Result<Plan, Error> {
-        if warm_start.is_none() && self.settings.multi_start && !problem.targets.is_empty() {
+        if warm_start.is_none() && self.settings.multi_start {
             return Ok(self.plan_multi_start(problem)?.plan);
         }
         self.solve(problem, PlanRequest { warm_start, ..Default::default() })

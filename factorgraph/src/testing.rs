@@ -108,6 +108,31 @@ impl Residual1<1, 4> for Ring {
     }
 }
 
+/// A six-pose ring of SE(2) between factors (each one metre and a sixth of a turn) with a prior on
+/// the first pose and a poor initial guess: a small pose graph that takes every optimiser several
+/// iterations. Used by the optimiser and `sprs` export tests.
+///
+/// ```
+/// let (graph, values) = factorgraph::testing::pose_ring();
+/// assert_eq!((graph.len(), values.len()), (7, 6));
+/// ```
+pub fn pose_ring() -> (FactorGraph, Values) {
+    let fixed = |r: Result<(), crate::Error>| r.expect("fixed, valid problem"); // ok: constants
+    let mut g = FactorGraph::new();
+    let prior = crate::NoiseModel::isotropic(3, 1e-2).expect("valid sigma"); // ok: constant
+    fixed(g.add(crate::PriorFactor::new(X(0), crate::Pose2::identity(), prior).expect("valid prior")));
+    let noise = crate::NoiseModel::diagonal(&[0.1, 0.2, 0.05]).expect("valid sigmas"); // ok: constants
+    for i in 0..6 {
+        let m = crate::Pose2::new(1.0, 0.0, std::f64::consts::TAU / 6.0);
+        fixed(g.add(crate::BetweenFactor::new(X(i), X((i + 1) % 6), m, noise.clone()).expect("valid factor")));
+    }
+    let mut v = Values::new();
+    for i in 0..6 {
+        fixed(v.insert(X(i), crate::Pose2::new(i as f64 * 0.9, 0.2 * i as f64, 0.8 * i as f64)));
+    }
+    (g, v)
+}
+
 /// A graph with the shape of a planning problem: `n` 4-dimensional states `x0 … x(n−1)` in a chain of
 /// between factors, a prior on the first, and a nonlinear unary [`Ring`] factor on each; with an
 /// initial guess off the optimum. Used by the allocation test and the `chain` benchmark.

@@ -3,24 +3,11 @@
 //! files read back unchanged.
 #![cfg(feature = "sprs")]
 
-use factorgraph::{
-    BetweenFactor, FactorGraph, GaussNewton, GaussNewtonParams, NoiseModel, Pose2, PriorFactor, Values, Variable, X,
-};
+use factorgraph::{FactorGraph, GaussNewton, GaussNewtonParams, Pose2, Values, Variable, X};
 use nalgebra::{DMatrix, DVector};
 
 fn ring() -> (FactorGraph, Values) {
-    let mut g = FactorGraph::new();
-    g.add(PriorFactor::new(X(0), Pose2::identity(), NoiseModel::isotropic(3, 1e-2).unwrap()).unwrap()).unwrap();
-    let noise = NoiseModel::diagonal(&[0.1, 0.2, 0.05]).unwrap();
-    for i in 0..6 {
-        let m = Pose2::new(1.0, 0.0, std::f64::consts::TAU / 6.0);
-        g.add(BetweenFactor::new(X(i), X((i + 1) % 6), m, noise.clone()).unwrap()).unwrap();
-    }
-    let mut v = Values::new();
-    for i in 0..6 {
-        v.insert(X(i), Pose2::new(i as f64 * 0.9, 0.2 * i as f64, 0.8 * i as f64)).unwrap();
-    }
-    (g, v)
+    factorgraph::testing::pose_ring()
 }
 
 fn dense(m: &sprs::CsMat<f64>) -> DMatrix<f64> {

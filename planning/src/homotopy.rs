@@ -203,25 +203,25 @@ impl Planner {
         let own =
             self.solve(problem, PlanRequest { warm_start: Some(&self.initial_guess(problem)), ..Default::default() })?;
         let first = start_of(vec![], None, &own);
-        // where the straight line runs into land or its safety distance, a plan that keeps clear
-        // of land but not the safety distance is kept only if no route through the water does
-        // better (it may have been pushed round the wrong side of a pier)
-        let straight_clear = self.straight_line_clear(problem);
-        let safety = self.settings().safety_distance_m;
-        if own.violations() == 0 && (straight_clear || own.min_clearance_m >= safety) {
+        // where the straight line runs into land or its safety distance, a plan that comes well
+        // inside the safety distance (it may have been pushed round the wrong side of a pier) is
+        // planned again from the routes through the water too
+        let close = SAFETY_SLACK * self.settings().safety_distance_m;
+        let wants_routes = own.min_clearance_m < close && !self.straight_line_clear(problem);
+        if own.violations() == 0 && !wants_routes {
             return Ok(MultiStart { plan: own, starts: vec![first], chosen: 0, routes: vec![] });
         }
         let mut guesses: Vec<(Option<usize>, Guess)> =
             self.homotopy_guesses(problem).into_iter().map(|g| (None, g)).collect();
         // the straight line runs into land or the safety distance: start along the shortest route
         // through the water as well, as it is and passing each target within reach on either side
-        let mut routes = self.land_routes_up_to(problem, 1)?;
+        let mut routes = if wants_routes { self.land_routes_up_to(problem, 1)? } else { vec![] };
         guesses.extend(self.guesses_along_routes(problem, &routes, 0));
         let (mut plans, mut starts) = (vec![own], vec![first]);
         self.plan_guesses(problem, guesses, &mut plans, &mut starts)?;
-        let near_land = |plans: &[Plan]| -> Vec<bool> {
-            plans.iter().map(|p| !straight_clear && p.min_clearance_m < safety).collect()
-        };
+        // with routes among the starts, one that keeps the safety distance is preferred
+        let near_land =
+            |plans: &[Plan]| -> Vec<bool> { plans.iter().map(|p| wants_routes && p.min_clearance_m < close).collect() };
         let mut chosen = self.best_start(&plans, &starts, &near_land(&plans));
         // no start kept clear (of land and targets, and of the safety distance): the other ways
         // round the islands too
@@ -318,6 +318,12 @@ impl Planner {
         Ok(crate::route::routes(&problem.sdf, a, b, &params).unwrap_or_default())
     }
 }
+
+/// A plan whose clearance to land is below this fraction of the safety distance, where the
+/// straight line already comes within it, is "close to land" (the multi-start then also plans
+/// from the routes through the water). The hinge keeps a plan a hair inside the distance it
+/// asks for (the paper's lake, Table 8: 19.98 m of 20), which is not what this is for.
+pub const SAFETY_SLACK: f64 = 0.95;
 
 /// How far the hull reaches from its reference point (its farthest circle's edge), metres.
 fn hull_reach(problem: &Problem) -> f64 {

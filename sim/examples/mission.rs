@@ -30,17 +30,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..Default::default()
     };
     let replanner = Box::new(ColregReplanner::new(Default::default())?);
-    let mut m = Mission::new(&s.problem, &s.settings, &mut targets, &settings, replanner)?;
-    loop {
-        let seen = m.observe();
-        m.replan(&seen);
-        m.measure(&seen);
-        if m.arrived() || m.out_of_time() {
-            break;
-        }
-        m.advance();
-    }
-    let r = m.finish();
+    // the loop of observe, replan, measure and advance (the crate README spells it out)
+    let r = Mission::new(&s.problem, &s.settings, &mut targets, &settings, replanner)?.fly();
     let (p50, p99, _) = r.latency_summary();
     println!("{}: reached the goal {}, collided {}", s.name, r.reached_goal, r.collided);
     println!(

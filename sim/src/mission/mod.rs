@@ -58,17 +58,7 @@ pub fn run(
     settings: &MissionSettings,
 ) -> Result<MissionResult, crate::Error> {
     let replanner = settings.planner.replanner()?;
-    let mut mission = Mission::new(problem, planner_settings, targets, settings, replanner)?;
-    loop {
-        let seen = mission.observe();
-        mission.replan(&seen);
-        mission.measure(&seen);
-        if mission.arrived() || mission.out_of_time() {
-            break;
-        }
-        mission.advance();
-    }
-    Ok(mission.finish())
+    Ok(Mission::new(problem, planner_settings, targets, settings, replanner)?.fly())
 }
 
 /// What the own ship knows of the targets at one step, and what they truly are.
@@ -442,6 +432,20 @@ impl<'a> Mission<'a> {
         }
         self.t += dt;
         self.step += 1;
+    }
+
+    /// Flies the mission to its end (the goal or the time limit): observe, replan, measure and
+    /// advance, step after step.
+    pub fn fly(mut self) -> MissionResult {
+        loop {
+            let seen = self.observe();
+            self.replan(&seen);
+            self.measure(&seen);
+            if self.arrived() || self.out_of_time() {
+                return self.finish();
+            }
+            self.advance();
+        }
     }
 
     /// What the mission did.

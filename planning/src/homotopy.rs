@@ -223,11 +223,8 @@ impl Planner {
         let near_land =
             |plans: &[Plan]| -> Vec<bool> { plans.iter().map(|p| wants_routes && p.min_clearance_m < close).collect() };
         let mut chosen = self.best_start(&plans, &starts, &near_land(&plans));
-        // no start kept clear (of land and targets, and of the safety distance): the other ways
-        // round the islands too
-        let unsafe_start =
-            |k: usize, plans: &[Plan], starts: &[Start]| violations(&starts[k]) > 0 || near_land(&plans[k..=k])[0];
-        if unsafe_start(chosen, &plans, &starts) && !routes.is_empty() {
+        // no start kept clear of land and targets: the other ways round the islands too
+        if violations(&starts[chosen]) > 0 && !routes.is_empty() {
             routes = self.land_routes(problem)?;
             let more = self.guesses_along_routes(problem, &routes, 1);
             self.plan_guesses(problem, more, &mut plans, &mut starts)?;

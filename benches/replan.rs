@@ -45,7 +45,7 @@ fn bench(c: &mut Criterion) {
             .iter()
             .map(|g| {
                 set_planner
-                    .solve(&s.problem, PlanRequest { warm_start: Some(&g.1), ..Default::default() })
+                    .solve(&s.problem, PlanRequest { warm_start: Some(&g.states), ..Default::default() })
                     .expect("plan")
                     .iterations
             })

@@ -268,8 +268,13 @@ pub struct ColregPlanner {
     planner: Mutex<Planner>,
 }
 
-/// One seed's candidate, its plan, the checker's report and the initial trajectory.
-type Attempt = (Candidate, Plan, Report, Vec<Vector4<f64>>);
+/// One seed's attempt: its candidate, its plan, the checker's report and the seed trajectory.
+struct Attempt {
+    candidate: Candidate,
+    plan: Plan,
+    report: Report,
+    initial: Vec<Vector4<f64>>,
+}
 
 /// What the waypoint and the factors must do about one target.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -429,15 +434,16 @@ impl ColregPlanner {
         let unsafe_count = |r: &Report| r.verdicts.iter().filter(|v| v.cpa_m < v.safe_radius_m).count();
         let chosen = (0..attempts.len())
             .min_by(|&a, &b| {
-                let (ca, cb) = (&attempts[a], &attempts[b]);
-                cb.0.compliant
-                    .cmp(&ca.0.compliant)
-                    .then(unsafe_count(&ca.2).cmp(&unsafe_count(&cb.2)))
-                    .then(ca.0.final_error.total_cmp(&cb.0.final_error))
+                let (a, b) = (&attempts[a], &attempts[b]);
+                b.candidate
+                    .compliant
+                    .cmp(&a.candidate.compliant)
+                    .then(unsafe_count(&a.report).cmp(&unsafe_count(&b.report)))
+                    .then(a.candidate.final_error.total_cmp(&b.candidate.final_error))
             })
             .unwrap_or(0);
-        let candidates = attempts.iter().map(|a| a.0.clone()).collect();
-        let (_, mut plan, mut report, initial) =
+        let candidates = attempts.iter().map(|a| a.candidate.clone()).collect();
+        let Attempt { mut plan, mut report, initial, .. } =
             attempts.into_iter().nth(chosen).ok_or_else(|| Error::invalid("seeds", "none"))?;
         // rule 2(b) / 17(b): no seed keeps clear, so collision avoidance comes before the rules
         let mut emergency = false;
@@ -618,7 +624,7 @@ impl ColregPlanner {
             score: report.score,
             final_error: plan.final_error,
         };
-        Ok((candidate, plan, report, init))
+        Ok(Attempt { candidate, plan, report, initial: init })
     }
 }
 

@@ -33,8 +33,14 @@ pub const SIDE_FACTOR: f64 = 2.5;
 /// At most this many targets (the nearest to the straight line) get both sides: `2^3` starts.
 pub const MAX_TARGETS: usize = 3;
 
-/// An initial guess and the side it passes each target within reach on (see [`Start::sides`]).
-pub type Guess = (Vec<(usize, i8)>, Vec<Vector4<f64>>);
+/// An initial guess: the side it passes each target within reach on, and its support states.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Guess {
+    /// Per target within reach, the side the guess passes it on ([`Start::sides`]).
+    pub sides: Vec<(usize, i8)>,
+    /// The support states, one per support time.
+    pub states: Vec<Vector4<f64>>,
+}
 
 /// One start of a multi-start plan.
 #[derive(Debug, Clone, PartialEq)]
@@ -95,7 +101,7 @@ impl Planner {
     /// let planner = Planner::new(PlannerSettings { total_time_s: 40.0, ..Default::default() })?;
     /// let guesses = planner.homotopy_guesses(&problem);
     /// assert_eq!(guesses.len(), 2); // pass it to port, pass it to starboard
-    /// let x_mid: Vec<f64> = guesses.iter().map(|g| g.1[g.1.len() / 2][0]).collect();
+    /// let x_mid: Vec<f64> = guesses.iter().map(|g| g.states[g.states.len() / 2][0]).collect();
     /// assert!(x_mid[0] > 55.0 && x_mid[1] < 45.0, "{x_mid:?}");
     /// # Ok::<(), planning::Error>(())
     /// ```
@@ -191,7 +197,7 @@ impl Planner {
                         *x += Vector4::new(d.x * bump, d.y * bump, d.x * slope, d.y * slope);
                     }
                 }
-                (sides, guess)
+                Guess { sides, states: guess }
             })
             .collect()
     }
@@ -241,7 +247,7 @@ impl Planner {
         for (k, route) in routes.iter().enumerate().skip(from) {
             let base = route.trajectory(self.settings().intervals, self.settings().total_time_s);
             let around = self.homotopy_guesses_along(problem, &base);
-            out.push((Some(k), (vec![], base)));
+            out.push((Some(k), Guess { sides: vec![], states: base }));
             out.extend(around.into_iter().map(|g| (Some(k), g)));
         }
         out
@@ -256,9 +262,9 @@ impl Planner {
         starts: &mut Vec<Start>,
     ) -> Result<(), Error> {
         let results = crate::planner::plan_in_parallel(self, &guesses, |planner, _, (_, g)| {
-            planner.solve(problem, PlanRequest { warm_start: Some(&g.1), ..Default::default() })
+            planner.solve(problem, PlanRequest { warm_start: Some(&g.states), ..Default::default() })
         })?;
-        for ((route, (sides, _)), r) in guesses.into_iter().zip(results) {
+        for ((route, Guess { sides, .. }), r) in guesses.into_iter().zip(results) {
             let plan = r?;
             starts.push(start_of(sides, route, &plan));
             plans.push(plan);

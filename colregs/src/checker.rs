@@ -291,7 +291,7 @@ pub fn check(
 pub fn reference(dense: &[(f64, Vector4<f64>)]) -> (f64, f64) {
     let (Some(first), Some(last)) = (dense.first(), dense.last()) else { return (0.0, 0.0) };
     let v = velocity(&first.1);
-    if v.norm() > 0.1 {
+    if v.norm() > crate::encounter::UNDER_WAY_MPS {
         return (bearing_deg(Vector2::zeros(), v), v.norm());
     }
     let route = position(&last.1) - position(&first.1);

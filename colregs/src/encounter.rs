@@ -104,6 +104,11 @@ impl Default for ClassifierParams {
     }
 }
 
+/// The own ship moving faster than this has a course of its own, m/s: slower (starting from rest),
+/// the checker's reference course and the planner's own ship at the start come from the route
+/// instead, and a stand-on vessel has no course and speed to hold.
+pub const UNDER_WAY_MPS: f64 = 0.1;
+
 /// The own ship's position and velocity, east/north (m, m/s).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OwnShip {

@@ -557,7 +557,7 @@ impl ColregPlanner {
                     // target: the course is then that manoeuvre's (the checker excuses it too);
                     // with several targets to stand on for, until the first may be acted for
                     let v0 = Vector2::new(problem.start[2], problem.start[3]);
-                    let on_route = v0.norm() > 0.1
+                    let on_route = v0.norm() > crate::encounter::UNDER_WAY_MPS
                         && route.norm() > 0.0
                         && v0.angle(&route).to_degrees() <= self.colregs.checker.hold_course_deg;
                     let hold = (0..problem.targets.len())
@@ -646,6 +646,6 @@ impl ColregPlanner {
 pub fn own_at_start(problem: &Problem, total_time_s: f64) -> OwnShip {
     let v = Vector2::new(problem.start[2], problem.start[3]);
     let route = position(&problem.goal) - position(&problem.start);
-    let velocity = if v.norm() > 0.1 { v } else { route / total_time_s };
+    let velocity = if v.norm() > crate::encounter::UNDER_WAY_MPS { v } else { route / total_time_s };
     OwnShip { position: position(&problem.start), velocity }
 }

@@ -71,7 +71,7 @@ impl ColregPlanner {
             // rule 17(a): course and speed held (the velocity at the start) until the hold ends
             if let Some((until, held)) = hold_until
                 && t < until
-                && held.norm() > 0.1
+                && held.norm() > crate::encounter::UNDER_WAY_MPS
             {
                 for axis in [held / held.norm(), Vector2::new(-held.y, held.x) / held.norm()] {
                     rows.push((Box::new(HoldResidual::new(axis, axis.dot(&held))), c.alteration_sigma_mps));

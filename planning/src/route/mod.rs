@@ -21,11 +21,12 @@ use nalgebra::{Vector2, Vector4};
 use crate::Error;
 use crate::sdf::SignedDistanceField;
 
+mod finder;
 mod lattice;
 mod shape;
 
-use lattice::{COARSE_CELLS, Lattice, SearchState, Slots, search};
-use shape::{encloses_land, shortcut};
+use finder::Finder;
+use shape::encloses_land;
 
 /// How routes are searched ([`routes`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -193,107 +194,21 @@ pub fn routes(
     params: &RouteParams,
 ) -> Result<Vec<Route>, Error> {
     params.validate()?;
-    let fine = Lattice::fine(sdf);
-    let k = ((fine.len() as f64 / COARSE_CELLS as f64).sqrt().ceil() as usize).max(1);
-    let coarse = (k > 1).then(|| Lattice::coarse(&fine, k));
-    let coarse_of = |cell: usize| match &coarse {
-        Some(c) => (cell / fine.cols / k) * c.cols + (cell % fine.cols) / k,
-        None => cell,
-    };
+    let mut finder = Finder::new(sdf, (from, to), params)?;
     let min = params.min_clearance_m;
-    let open_water = |cell: usize| fine.clearance(cell) >= min;
-    let reach = params.corridor_m.max(params.preferred_clearance_m).max(4.0 * sdf.cell());
-    let no_water = |what: &str| {
-        Error::invalid(
-            format!("route.{what}"),
-            format!("no water {min:.1} m clear of land within {reach:.0} m of the {what}"),
-        )
-    };
-    let start = fine.nearest_water(from, reach, &open_water).ok_or_else(|| no_water("start"))?;
-    let goal = fine.nearest_water(to, reach, &open_water).ok_or_else(|| no_water("goal"))?;
-    // the coarse cells (or fine, on a small map) no route may use: the corridors of those found
-    let top = coarse.as_ref().unwrap_or(&fine);
-    let mut blocked = vec![false; top.len()];
-    // a route avoiding `blocked`: the cell path on the fine grid, its cost, and its cells on `top`
-    let mut fine_state = SearchState::new(0);
-    let mut coarse_state = SearchState::new(0);
-    let mut find = |blocked: &[bool], max_cost: f64| -> Option<(Vec<usize>, f64, Vec<usize>)> {
-        let Some(coarse) = &coarse else {
-            let water = |cell: usize| open_water(cell) && !blocked[cell];
-            let (path, cost) =
-                search(&fine, &mut fine_state, &Slots::All, (start, goal), params, &water, (max_cost, 1.0))?;
-            return Some((path.clone(), cost, path));
-        };
-        let water = |cell: usize| coarse.clearance(cell) >= min && !blocked[cell];
-        let (path, _) = search(
-            coarse,
-            &mut coarse_state,
-            &Slots::All,
-            (coarse_of(start), coarse_of(goal)),
-            params,
-            &water,
-            (max_cost, 1.0),
-        )?;
-        // the fine cells of the coarse route's blocks and their neighbours, packed
-        let mut base = vec![u32::MAX; coarse.len()];
-        let mut slots = 0usize;
-        for &c in &path {
-            for n in coarse.around(c, 1) {
-                if base[n] == u32::MAX && !blocked[n] {
-                    base[n] = slots as u32;
-                    slots += k * k;
-                }
-            }
-        }
-        let corridor = Slots::Blocks { base: &base, k, coarse_cols: coarse.cols, slots };
-        let outside = |cell: usize| open_water(cell) && !blocked[coarse_of(cell)];
-        let (cells, cost) = search(
-            &fine,
-            &mut fine_state,
-            &corridor,
-            (start, goal),
-            params,
-            &open_water,
-            (max_cost, params.heuristic_weight),
-        )
-        .or_else(|| {
-            search(
-                &fine,
-                &mut fine_state,
-                &Slots::All,
-                (start, goal),
-                params,
-                &outside,
-                (max_cost, params.heuristic_weight),
-            )
-        })?;
-        let on_top = cells.iter().map(|&c| coarse_of(c)).collect();
-        Some((cells, cost, on_top))
-    };
-    let Some((cells, cost, mut corridor)) = find(&blocked, f64::INFINITY) else {
+    let Some((cells, cost, mut corridor)) = finder.find(f64::INFINITY) else {
         return Err(Error::invalid(
             "route",
             format!("no way through the water keeps {min:.1} m from land between start and goal"),
         ));
     };
-    let mut found = vec![Route { cost_m: cost, ..Route::new(shortcut(sdf, &fine, &cells, (from, to), params)) }];
+    let mut found = vec![Route { cost_m: cost, ..Route::new(finder.shortcut(&cells)) }];
     while found.len() < params.max_routes {
-        // block the corridor of the last route found, except near the start and the goal
-        let radius = (params.corridor_m / top.cell).ceil() as usize;
-        for &c in &corridor {
-            let p = top.centre(c);
-            if (p - from).norm() >= 2.0 * params.corridor_m.max(top.cell)
-                && (p - to).norm() >= 2.0 * params.corridor_m.max(top.cell)
-            {
-                for n in top.around(c, radius) {
-                    blocked[n] = true;
-                }
-            }
-        }
+        finder.block(&corridor);
         // a longer detour is not kept: the searches stop at that cost
-        let Some((cells, cost, next)) = find(&blocked, params.max_detour * found[0].cost_m) else { break };
+        let Some((cells, cost, next)) = finder.find(params.max_detour * found[0].cost_m) else { break };
         corridor = next;
-        let route = Route { cost_m: cost, ..Route::new(shortcut(sdf, &fine, &cells, (from, to), params)) };
+        let route = Route { cost_m: cost, ..Route::new(finder.shortcut(&cells)) };
         if found.iter().all(|f| encloses_land(sdf, &f.waypoints, &route.waypoints)) {
             found.push(route);
         }

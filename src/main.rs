@@ -146,7 +146,7 @@ enum Command {
         /// Time per plan interval, seconds (default: the scenario's intervals over its duration).
         #[arg(long)]
         interval_s: Option<f64>,
-        /// Draw a storyboard of both vessels every 2 s (.png or .svg).
+        /// Draw a storyboard of both vessels every 2 s, or at a spacing that keeps a long mission's marks readable (.png or .svg).
         #[arg(long)]
         plot: Option<PathBuf>,
         /// Write the log as CSV (t, own x, y, vx, vy, heading, speed, then each target's x, y).

@@ -240,6 +240,68 @@ impl Planner {
         Ok(MultiStart { plan, starts, chosen, routes })
     }
 
+    /// Plans along `route` (waypoints from the problem's start to its goal: a route the user gives,
+    /// or the part of a mission's route this horizon flies): from the trajectory that flies it at
+    /// constant speed ([`Route::trajectory`]), kept when its plan passes every target beyond R and
+    /// keeps the safety distance from land; else also from that trajectory displaced round each
+    /// target within reach (the homotopy set along the route), and, should none of those keep
+    /// clear, from every start of [`plan_multi_start`](Self::plan_multi_start) as well. The kept
+    /// plan has the fewest violations, then the least final error; [`MultiStart::routes`] holds
+    /// `route` first.
+    ///
+    /// ```
+    /// use std::sync::Arc;
+    /// use nalgebra::{Vector2, Vector4};
+    /// use planning::map::{OccupancyGrid, Shape};
+    /// use planning::planner::{Planner, PlannerSettings, Problem};
+    /// use planning::route::Route;
+    /// use planning::sdf::SignedDistanceField;
+    /// // a wall across the straight line with a gap at its eastern end
+    /// let wall = Shape::Rectangle { min: Vector2::new(0.0, 45.0), max: Vector2::new(80.0, 55.0) };
+    /// let grid = OccupancyGrid::from_shapes(Vector2::zeros(), 1.0, 100, 100, &[wall])?;
+    /// let problem = Problem { sdf: Arc::new(SignedDistanceField::from_grid(&grid)), body: Default::default(),
+    ///     start: Vector4::new(40.0, 10.0, 0.0, 0.0), goal: Vector4::new(40.0, 90.0, 0.0, 0.0), targets: vec![] };
+    /// let route = Route::new(vec![Vector2::new(40.0, 10.0), Vector2::new(90.0, 40.0),
+    ///                             Vector2::new(90.0, 60.0), Vector2::new(40.0, 90.0)]);
+    /// let settings = PlannerSettings { total_time_s: 60.0, safety_distance_m: 3.0, ..Default::default() };
+    /// let out = Planner::new(settings)?.plan_along(&problem, &route)?;
+    /// assert!(out.plan.min_clearance_m > 0.0, "{}", out.plan.min_clearance_m);
+    /// # Ok::<(), planning::Error>(())
+    /// ```
+    pub fn plan_along(&mut self, problem: &Problem, route: &Route) -> Result<MultiStart, Error> {
+        let (n, total) = (self.settings().intervals, self.settings().total_time_s);
+        let base = route.trajectory(n, total);
+        let own = self.solve(problem, PlanRequest { warm_start: Some(&base), ..Default::default() })?;
+        let close = SAFETY_SLACK * self.settings().safety_distance_m;
+        let first = start_of(vec![], Some(0), &own);
+        let routes = vec![route.clone()];
+        if own.violations() == 0 && own.min_clearance_m >= close {
+            return Ok(MultiStart { plan: own, starts: vec![first], chosen: 0, routes });
+        }
+        let guesses: Vec<_> = self.homotopy_guesses_along(problem, &base).into_iter().map(|g| (Some(0), g)).collect();
+        let (mut plans, mut starts) = (vec![own], vec![first]);
+        self.plan_guesses(problem, guesses, &mut plans, &mut starts)?;
+        let near_land = |plans: &[Plan]| -> Vec<bool> { plans.iter().map(|p| p.min_clearance_m < close).collect() };
+        let chosen = self.best_start(&plans, &starts, &near_land(&plans));
+        // nothing along the route keeps clear: the starts the planner finds itself compete
+        if violations(&starts[chosen]) > 0 {
+            let other = self.plan_multi_start(problem)?;
+            let (theirs, ours) = (&other.starts[other.chosen], &starts[chosen]);
+            if violations(theirs).cmp(&violations(ours)).then(theirs.final_error.total_cmp(&ours.final_error)).is_lt() {
+                return Ok(other);
+            }
+        }
+        let plan = plans.swap_remove(chosen);
+        Ok(MultiStart { plan, starts, chosen, routes })
+    }
+
+    /// The shortest route through the water from the problem's start to its goal when the straight
+    /// line comes closer to land than the safety distance (`None` when it does not, or when no
+    /// route keeps the hull off land): the route [`plan_along`](Self::plan_along) takes.
+    pub fn land_route(&self, problem: &Problem) -> Result<Option<Route>, Error> {
+        Ok(self.land_routes_up_to(problem, 1)?.into_iter().next())
+    }
+
     /// The guesses along `routes` from the `from`-th on: each route's trajectory, and it displaced
     /// round each target within reach.
     fn guesses_along_routes(&self, problem: &Problem, routes: &[Route], from: usize) -> Vec<(Option<usize>, Guess)> {

@@ -343,14 +343,48 @@ pub struct Storyboard<'a> {
     pub targets: &'a [Vec<nalgebra::Vector2<f64>>],
     /// Each target's safe radius, metres (drawn around it at each mark).
     pub safe_radii: &'a [f64],
-    /// Mark both vessels every this many seconds (the paper's Fig. 21: 2 s).
+    /// Mark both vessels every this many seconds at least (the paper's Fig. 21: 2 s); a longer
+    /// mission is marked at a rounder, longer spacing ([`Storyboard::mark_every_s`]).
     pub every_s: f64,
     /// The goal.
     pub goal: nalgebra::Vector2<f64>,
 }
 
-/// Draws a storyboard to `path` (`.png` or `.svg`): tracks, and both vessels every `every_s` with
-/// the time, the line between them and the target's safe radius.
+/// At most this many marks on a storyboard: their time labels stay readable.
+pub const MAX_MARKS: f64 = 25.0;
+
+impl Storyboard<'_> {
+    /// The spacing of the marks: `every_s`, or for a mission longer than [`MAX_MARKS`] of them the
+    /// next of 1, 2, 5 × 10ⁿ seconds that keeps the marks within that number.
+    ///
+    /// ```
+    /// # use planning::map::OccupancyGrid;
+    /// # use planning::sdf::SignedDistanceField;
+    /// # let sdf = SignedDistanceField::from_grid(&OccupancyGrid::from_shapes(nalgebra::Vector2::zeros(), 1.0, 10, 10, &[])?);
+    /// let track = |t_end: f64| vec![(0.0, nalgebra::Vector2::zeros()), (t_end, nalgebra::Vector2::zeros())];
+    /// let board = |own| planning::plot::Storyboard { title: String::new(), sdf: &sdf, own, targets: &[],
+    ///     safe_radii: &[], every_s: 2.0, goal: nalgebra::Vector2::zeros() };
+    /// assert_eq!(board(&track(30.0)).mark_every_s(), 2.0); // the paper's 30 s: every 2 s
+    /// assert_eq!(board(&track(780.0)).mark_every_s(), 50.0); // 13 minutes: every 50 s
+    /// # Ok::<(), planning::Error>(())
+    /// ```
+    pub fn mark_every_s(&self) -> f64 {
+        let span = match (self.own.first(), self.own.last()) {
+            (Some(a), Some(b)) => b.0 - a.0,
+            _ => 0.0,
+        };
+        let wanted = span / MAX_MARKS;
+        if !(wanted > self.every_s) {
+            return self.every_s;
+        }
+        let decade = 10f64.powf(wanted.log10().floor());
+        let step = [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * decade).find(|s| *s >= wanted).unwrap_or(10.0 * decade);
+        step.max(self.every_s)
+    }
+}
+
+/// Draws a storyboard to `path` (`.png` or `.svg`): tracks, and both vessels every
+/// [`mark_every_s`](Storyboard::mark_every_s) with the time, the line between them and the target's safe radius.
 pub fn plot_storyboard(path: &Path, input: &Storyboard<'_>) -> Result<(), Error> {
     register_font();
     match format_of(path)? {
@@ -385,12 +419,12 @@ fn draw_storyboard<DB: DrawingBackend>(
         .map_err(&e)?
         .label("own ship")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], orange.stroke_width(3)));
-    let mut next = 0.0;
+    let (mut next, every) = (0.0, input.mark_every_s());
     for (i, (t, p)) in input.own.iter().enumerate() {
         if *t + 1e-9 < next {
             continue;
         }
-        next += input.every_s;
+        next += every;
         for (k, track) in input.targets.iter().enumerate() {
             let Some(q) = track.get(i) else { continue };
             chart

@@ -4,6 +4,7 @@
 //!
 //! ```toml
 //! name = "island"
+//! waypoints = [[50.0, 35.0]]  # optional: the route between start and goal, metres
 //! [map]
 //! width_m = 100.0        # with cell_m: 100 columns
 //! height_m = 100.0
@@ -58,6 +59,8 @@ struct ScenarioFile {
     vessel: Option<VesselSpec>,
     #[serde(default)]
     mission: MissionSpec,
+    #[serde(default)]
+    waypoints: Vec<[f64; 2]>,
 }
 
 /// How a closed-loop mission on this scenario flies (read by `sim`; every field optional, a
@@ -234,6 +237,10 @@ pub struct Scenario {
     pub sdf_ms: f64,
     /// The `[mission]` table (all unset when the file has none).
     pub mission: MissionSpec,
+    /// The route's waypoints between the start and the goal (`waypoints = [[x, y], ...]`, metres;
+    /// empty when the file has none): `plan` starts along them
+    /// ([`Planner::plan_along`](crate::planner::Planner::plan_along)) and a mission follows them.
+    pub waypoints: Vec<Vector2<f64>>,
 }
 
 fn finite(field: &str, v: f64) -> Result<f64, Error> {
@@ -463,6 +470,13 @@ impl Scenario {
         };
         let start = state("start", &f.start)?;
         let goal = state("goal", &f.goal)?;
+        let waypoints = f
+            .waypoints
+            .iter()
+            .enumerate()
+            .map(|(k, &[x, y])| state(&format!("waypoints[{k}]"), &StateSpec { x_m: x, y_m: y, vx_mps: 0.0, vy_mps: 0.0 }))
+            .map(|x| x.map(|x| Vector2::new(x[0], x[1])))
+            .collect::<Result<Vec<_>, Error>>()?;
         let mut targets = Vec::new();
         for (i, s) in f.targets.iter().enumerate() {
             let field = format!("targets[{i}]");
@@ -506,6 +520,7 @@ impl Scenario {
             settings,
             sdf_ms,
             mission: ms,
+            waypoints,
         })
     }
 }

@@ -24,7 +24,17 @@ pub fn run(a: PlanArgs<'_>) -> Result<Output, String> {
     let (mut plan, report, chosen) = match &colregs {
         None => {
             let mut planner = planning::planner::Planner::new(scenario.settings.clone()).map_err(|e| e.to_string())?;
-            let plan = planner.plan(&scenario.problem, None).map_err(|e| e.to_string())?;
+            let plan = if scenario.waypoints.is_empty() {
+                planner.plan(&scenario.problem, None)
+            } else {
+                let p = &scenario.problem;
+                let points = std::iter::once(p.start.xy())
+                    .chain(scenario.waypoints.iter().copied())
+                    .chain(std::iter::once(p.goal.xy()))
+                    .collect();
+                planner.plan_along(p, &planning::route::Route::new(points)).map(|m| m.plan)
+            }
+            .map_err(|e| e.to_string())?;
             let report =
                 colregs::checker::check(&plan.dense, &scenario.problem.targets, &scenario.settings.dynamic, &checker);
             (plan, report, None)

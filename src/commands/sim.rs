@@ -73,6 +73,7 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
         goal_tolerance_m: a.goal_tolerance.or(ms.goal_tolerance_m),
         tracking_margin_m: ms.tracking_margin_m.unwrap_or(MissionSettings::default().tracking_margin_m),
         horizon_s: horizon.horizon_s,
+        waypoints: scenario.waypoints.clone(),
         own_dimensions_m: ms.length_m.zip(ms.width_m).unwrap_or(MissionSettings::default().own_dimensions_m),
         cruise_mps: (route / scenario.settings.total_time_s).max(0.1),
         model: a.model.own_model(),
@@ -127,8 +128,8 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
             ModelKind::Telemetron => "3-DOF Telemetron",
             ModelKind::Kinematic => "kinematic model",
         };
-        let input = planning::plot::Storyboard {
-            title: format!("{}: closed loop, {model}, every 2 s", scenario.name),
+        let mut input = planning::plot::Storyboard {
+            title: String::new(),
             sdf: &p.sdf,
             own: &own,
             targets: &tracks,
@@ -136,6 +137,7 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
             every_s: 2.0,
             goal: nalgebra::Vector2::new(p.goal[0], p.goal[1]),
         };
+        input.title = format!("{}: closed loop, {model}, every {} s", scenario.name, input.mark_every_s());
         planning::plot::plot_storyboard(file, &input).map_err(|e| e.to_string())?;
     }
     // the checker's verdict on the flown track, for targets whose motion the scenario gives

@@ -21,6 +21,7 @@ use std::time::Instant;
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::{DynamicModel, Target};
 use planning::planner::{PlannerSettings, Problem};
+use planning::route::Route;
 
 use crate::mission::picture::Picture;
 use crate::own_ship::Hull;
@@ -30,12 +31,14 @@ use crate::target::TargetModel;
 pub mod picture;
 mod replanner;
 mod result;
+mod route;
 mod settings;
 mod warm;
 
 pub use replanner::{ColregReplanner, Dgpmp2Replanner, ENCOUNTER_CLEAR_R, Replanner, Situation};
 pub use result::{LogRow, MissionResult};
 pub use settings::{GOAL_TOLERANCE_HULLS, MAX_STEPS, MissionSettings, OwnModel, PlannerKind};
+use route::MissionRoute;
 use warm::Followed;
 
 impl PlannerKind {
@@ -112,6 +115,8 @@ pub struct Mission<'a> {
     step: usize,
     followed: Option<Followed>,
     last_known: Vec<usize>,
+    /// The route round the land (`None`: the straight line to the goal).
+    route: Option<MissionRoute>,
     measured: Measured,
 }
 
@@ -193,6 +198,7 @@ impl<'a> Mission<'a> {
             goal_tolerance_m,
             replan_every: (1.0 / (s.replan_hz * s.dt_s)).round().max(1.0) as usize,
         };
+        let route = mission_route(problem, &with_hull, &s.waypoints)?;
         let n = targets.len();
         Ok(Mission {
             problem,
@@ -208,6 +214,7 @@ impl<'a> Mission<'a> {
             step: 0,
             followed: None,
             last_known: vec![],
+            route,
             measured: Measured {
                 min_hull: f64::INFINITY,
                 min_sep: f64::INFINITY,
@@ -264,7 +271,8 @@ impl<'a> Mission<'a> {
         if !self.step.is_multiple_of(self.fixed.replan_every) || dist <= self.fixed.goal_tolerance_m {
             return;
         }
-        let (p, ps) = self.situation(&seen.picture, dist);
+        let progress = self.route.as_mut().map(|r| r.advance(self.own.position));
+        let (p, ps, piece) = self.situation(&seen.picture, dist, progress);
         let horizon = ps.total_time_s;
         self.measured.max_plan_horizon = self.measured.max_plan_horizon.max(horizon);
         // a target new to the picture: plan afresh (the old plan may run straight at it)
@@ -291,6 +299,7 @@ impl<'a> Mission<'a> {
             picture: &seen.picture,
             picture_changed,
             flown: flown.as_deref(),
+            route: piece.as_ref(),
         };
         let clock = Instant::now();
         let result = self.replanner.replan(&situation);
@@ -306,9 +315,15 @@ impl<'a> Mission<'a> {
         }
     }
 
-    /// The problem and the planner's settings of a replan now, `dist` from the goal: the horizon,
-    /// the start, the targets as planned and the goal of this horizon.
-    fn situation(&self, picture: &[(usize, Target)], dist: f64) -> (Problem, PlannerSettings) {
+    /// The problem and the planner's settings of a replan now, `dist` from the goal (and `progress`
+    /// along the route with the distance from it, on a route): the horizon, the start, the targets
+    /// as planned and the goal of this horizon, and the part of the route it flies.
+    fn situation(
+        &self,
+        picture: &[(usize, Target)],
+        dist: f64,
+        progress: Option<(f64, f64)>,
+    ) -> (Problem, PlannerSettings, Option<Route>) {
         let (s, f, ps) = (self.settings, &self.fixed, &self.planner_settings);
         let model = &ps.dynamic;
         let own = &self.own;
@@ -320,7 +335,10 @@ impl<'a> Mission<'a> {
         if let Some(l) = &ps.vessel {
             pace = pace.min(CRUISE_FRACTION * l.max_speed_mps);
         }
-        let mut horizon = (dist / pace).max(s.min_horizon_s);
+        // on a route, the way left along it
+        let route = self.route.as_ref().zip(progress);
+        let way_left = route.map_or(dist, |(r, (at, off))| r.length_m() - at + off);
+        let mut horizon = (way_left / pace).max(s.min_horizon_s);
         let v = own.velocity();
         let mut p = self.problem.clone();
         // plan on from where the plan has the ship now while it tracks it (the tracking error is
@@ -355,15 +373,31 @@ impl<'a> Mission<'a> {
                 (p.goal[2], p.goal[3]) = (v.x, v.y);
             }
         }
-        // a bounded look-ahead: beyond it, an intermediate goal on the line to the goal, as far
-        // along it as the cruise takes the ship in that time, passed at the cruise speed
+        // a bounded look-ahead: beyond it, an intermediate goal on the route (the line to the goal
+        // in open water), as far along it as the cruise takes the ship in that time, passed at the
+        // cruise speed
+        let mut to_s = f64::INFINITY;
         if let Some(max_h) = s.horizon_s.filter(|h| horizon > *h) {
-            let dir = (f.goal - own.position) / dist;
-            let (q, w) = (own.position + dir * (pace * max_h), dir * pace);
+            let (q, dir) = match route {
+                Some((r, (at, _))) => {
+                    to_s = at + pace * max_h;
+                    r.point_at(to_s)
+                }
+                None => {
+                    let dir = (f.goal - own.position) / dist;
+                    (own.position + dir * (pace * max_h), dir)
+                }
+            };
+            let w = dir * pace;
             p.goal = Vector4::new(q.x, q.y, w.x, w.y);
             horizon = max_h;
         }
-        (p, PlannerSettings { total_time_s: horizon, ..ps.clone() })
+        let piece = route.map(|(r, _)| r.piece(p.start.xy(), to_s));
+        // an intermediate goal on a route is reached at its time: free, a plan may end anywhere on
+        // the goal's line short of it, and round a bend that line runs back past the ship (which
+        // then stays where it is); the goal moves on along the route at every replan
+        let free_arrival = ps.free_arrival && !(route.is_some() && to_s.is_finite());
+        (p, PlannerSettings { total_time_s: horizon, free_arrival, ..ps.clone() }, piece)
     }
 
     /// Measures the true separations, the hull gaps and the clearance to land now, logs the step
@@ -470,6 +504,35 @@ impl<'a> Mission<'a> {
             ais: self.look.ais_stats(),
         }
     }
+}
+
+/// The route a mission follows: through `waypoints` when there are any (each in the map and in the
+/// water), else the shortest route through the water where the straight line comes closer to land
+/// than the safety distance, else none.
+fn mission_route(
+    problem: &Problem,
+    settings: &PlannerSettings,
+    waypoints: &[Vector2<f64>],
+) -> Result<Option<MissionRoute>, crate::Error> {
+    let (start, goal) = (problem.start.xy(), problem.goal.xy());
+    if waypoints.is_empty() {
+        let route = planning::planner::Planner::new(settings.clone())?.land_route(problem)?;
+        return Ok(route.map(|r| MissionRoute::new(r.waypoints)));
+    }
+    let (lo, hi) = (problem.sdf.origin(), problem.sdf.extent());
+    for (k, w) in waypoints.iter().enumerate() {
+        let field = format!("mission.waypoints[{k}]");
+        if w.x < lo.x || w.x > hi.x || w.y < lo.y || w.y > hi.y {
+            let range = format!("[{}, {}] × [{}, {}] m", lo.x, hi.x, lo.y, hi.y);
+            return Err(crate::Error::invalid(field, format!("({}, {}) is outside the map {range}", w.x, w.y)));
+        }
+        let d = problem.sdf.value(w);
+        if d <= 0.0 {
+            return Err(crate::Error::invalid(field, format!("({}, {}) is on land (signed distance {d:.2} m)", w.x, w.y)));
+        }
+    }
+    let points = std::iter::once(start).chain(waypoints.iter().copied()).chain(std::iter::once(goal)).collect();
+    Ok(Some(MissionRoute::new(points)))
 }
 
 /// `target` as planned for an own hull of half-diagonal `own_half_diagonal_m`: grown just enough that

@@ -10,6 +10,7 @@
 use nalgebra::Vector4;
 use planning::dynamic::Target;
 use planning::planner::{Plan, Planner, PlannerSettings, Problem};
+use planning::route::Route;
 
 use super::warm::{SEED_WARM_UNLESS, SeedPlan, within_r};
 use colregs::encounter::{Encounter, EncounterTracker, Geometry};
@@ -36,6 +37,9 @@ pub struct Situation<'a> {
     pub picture_changed: bool,
     /// The plan being flown, at this plan's support times (`None` before the first plan).
     pub flown: Option<&'a [Vector4<f64>]>,
+    /// The part of the mission's route this plan flies, from the problem's start to its goal
+    /// (`None` where the mission flies the straight line: open water).
+    pub route: Option<&'a Route>,
 }
 
 /// Plans a mission's next plan from its [`Situation`]; one per mission, called at every replan.
@@ -93,7 +97,16 @@ impl Replanner for Dgpmp2Replanner {
             .flown
             .filter(|_| !s.picture_changed)
             .filter(|w| !within_r(w, horizon, &s.problem.targets, &s.settings.dynamic, (1.0, false)));
-        Ok(planner.plan(s.problem, warm)?)
+        let Some(route) = s.route else { return Ok(planner.plan(s.problem, warm)?) };
+        // along a route round the land: afresh along it, also when the warm plan ran aground (its
+        // goal moved round a bend)
+        if let Some(w) = warm {
+            let plan = planner.plan(s.problem, Some(w))?;
+            if plan.min_clearance_m >= 0.0 {
+                return Ok(plan);
+            }
+        }
+        Ok(planner.plan_along(s.problem, route)?.plan)
     }
 }
 

@@ -64,6 +64,11 @@ pub struct MissionSettings {
     /// that time, passed at the cruise speed: a long route then replans in bounded time at the
     /// same resolution.
     pub horizon_s: Option<f64>,
+    /// The route's waypoints between the start and the goal, metres: the horizon is the way left
+    /// along the route and a bounded horizon ends on it. Empty: where the straight line to the
+    /// goal comes closer to land than the planner's safety distance, the shortest route through
+    /// the water ([`planning::planner::Planner::land_route`]), else the straight line.
+    pub waypoints: Vec<nalgebra::Vector2<f64>>,
     /// The own ship's length and width for the collision test, metres (the WAM-V 16's,
     /// 4.88 × 2.44 m); a hull model uses its own instead.
     pub own_dimensions_m: (f64, f64),
@@ -120,6 +125,7 @@ impl Default for MissionSettings {
             cruise_mps: 2.0,
             min_horizon_s: 1.0,
             horizon_s: None,
+            waypoints: vec![],
             own_dimensions_m: (4.88, 2.44),
             plan_with_hull_limits: true,
             free_arrival: true,
@@ -164,6 +170,11 @@ impl MissionSettings {
         check("mission.min_horizon_s", self.min_horizon_s, planning::limits::TOTAL_TIME_S, "s")?;
         if let Some(h) = self.horizon_s {
             check("mission.horizon_s (--horizon-s)", h, (self.min_horizon_s, planning::limits::TOTAL_TIME_S.1), "s")?;
+        }
+        for (k, w) in self.waypoints.iter().enumerate() {
+            let (lo, hi) = planning::limits::COORDINATE_M;
+            check(&format!("mission.waypoints[{k}].x"), w.x, (lo, hi), "m")?;
+            check(&format!("mission.waypoints[{k}].y"), w.y, (lo, hi), "m")?;
         }
         check("mission.own_dimensions_m (length)", self.own_dimensions_m.0, (0.0, 1e3), "m")?;
         check("mission.own_dimensions_m (width)", self.own_dimensions_m.1, (0.0, 1e3), "m")?;

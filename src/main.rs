@@ -205,6 +205,10 @@ pub enum RandomKind {
     UnderWay,
     /// The same over 400 s at 10 m/s (at most the hull's cruise), targets kilometres away.
     Long,
+    /// A long situation planned in one shot: 900 s at 8 m/s (at most the hull's cruise), one to
+    /// three targets on exact collision courses, each of a chosen encounter (head-on, crossing from
+    /// either side, overtaking, being overtaken: all five in turn), in 40 intervals.
+    Situation,
     /// The easier suite of earlier tables: from rest to rest at 2–4 m/s, targets within 8 m of
     /// a collision course (open loop only).
     Rest,

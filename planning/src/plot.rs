@@ -364,8 +364,9 @@ impl Storyboard<'_> {
     /// let track = |t_end: f64| vec![(0.0, nalgebra::Vector2::zeros()), (t_end, nalgebra::Vector2::zeros())];
     /// let board = |own| planning::plot::Storyboard { title: String::new(), sdf: &sdf, own, targets: &[],
     ///     safe_radii: &[], every_s: 2.0, goal: nalgebra::Vector2::zeros() };
-    /// assert_eq!(board(&track(30.0)).mark_every_s(), 2.0); // the paper's 30 s: every 2 s
-    /// assert_eq!(board(&track(780.0)).mark_every_s(), 50.0); // 13 minutes: every 50 s
+    /// let (short, long) = (track(30.0), track(780.0));
+    /// assert_eq!(board(&short).mark_every_s(), 2.0); // the paper's 30 s: every 2 s
+    /// assert_eq!(board(&long).mark_every_s(), 50.0); // 13 minutes: every 50 s
     /// # Ok::<(), planning::Error>(())
     /// ```
     pub fn mark_every_s(&self) -> f64 {
@@ -374,11 +375,12 @@ impl Storyboard<'_> {
             _ => 0.0,
         };
         let wanted = span / MAX_MARKS;
-        if !(wanted > self.every_s) {
+        if wanted.is_nan() || wanted <= self.every_s {
             return self.every_s;
         }
         let decade = 10f64.powf(wanted.log10().floor());
-        let step = [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * decade).find(|s| *s >= wanted).unwrap_or(10.0 * decade);
+        let step =
+            [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * decade).find(|s| *s >= wanted).unwrap_or(10.0 * decade);
         step.max(self.every_s)
     }
 }

@@ -474,7 +474,9 @@ impl Scenario {
             .waypoints
             .iter()
             .enumerate()
-            .map(|(k, &[x, y])| state(&format!("waypoints[{k}]"), &StateSpec { x_m: x, y_m: y, vx_mps: 0.0, vy_mps: 0.0 }))
+            .map(|(k, &[x, y])| {
+                state(&format!("waypoints[{k}]"), &StateSpec { x_m: x, y_m: y, vx_mps: 0.0, vy_mps: 0.0 })
+            })
             .map(|x| x.map(|x| Vector2::new(x[0], x[1])))
             .collect::<Result<Vec<_>, Error>>()?;
         let mut targets = Vec::new();

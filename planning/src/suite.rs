@@ -222,6 +222,86 @@ pub fn long_route_encounter(
     Ok((format!("long-route-{seed}"), problem, settings))
 }
 
+/// The encounter a target of a [`situation_encounter`] is made to be, by its course and speed
+/// relative to ours (rules 13-15 and 17).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Made {
+    /// Reciprocal course (±6°), 3-10 m/s.
+    HeadOn,
+    /// From our starboard side, crossing to port (its course 30-150° to port of ours): we give way.
+    CrossingFromStarboard,
+    /// From our port side, crossing to starboard: we stand on.
+    CrossingFromPort,
+    /// Ahead on our course (±10°) at 30-60 % of our speed: we overtake it.
+    Overtaken,
+    /// Astern on our course (±10°) at 1.4-1.9 times our speed: it overtakes us.
+    Overtaking,
+}
+
+/// Every kind of [`Made`], in the order a situation's targets take them.
+pub const MADE: [Made; 5] =
+    [Made::HeadOn, Made::CrossingFromStarboard, Made::CrossingFromPort, Made::Overtaken, Made::Overtaking];
+
+/// A seeded long situation planned in one shot (the field's long encounters): the own ship 900 s
+/// straight on a random course at `cruise_mps` (7.2 km at 8 m/s), under way at both ends; one to
+/// three targets of length 5-60 m (width a quarter of it), each on an exact collision course (it
+/// is where the own ship is at a random time in the middle half of the run) and of the kind
+/// [`Made`] names: the first target's kind cycles with the seed through all five, and the next
+/// targets take the kinds after it. Each starts at least 1.2 `R` away. 40 intervals of 22.5 s.
+///
+/// ```
+/// use planning::suite::{situation_encounter, MADE};
+/// let base = planning::planner::PlannerSettings::default();
+/// let (name, p, s, made) = situation_encounter(7, 8.0, &base)?;
+/// assert_eq!(name, "situation-7");
+/// assert!((s.total_time_s - 900.0).abs() < 1e-9 && s.intervals == 40);
+/// assert_eq!(made.len(), p.targets.len());
+/// assert_eq!(made[0], MADE[7 % 5]);
+/// # Ok::<(), planning::Error>(())
+/// ```
+pub fn situation_encounter(
+    seed: u64,
+    cruise_mps: f64,
+    base: &PlannerSettings,
+) -> Result<(String, Problem, PlannerSettings, Vec<Made>), Error> {
+    crate::limits::check("cruise_mps", cruise_mps, crate::limits::SPEED_MPS, "m/s")?;
+    base.validate()?;
+    let total = 900.0;
+    let mut rng = SplitMix64::new(seed ^ 0x0051_7a71_0a5e);
+    let heading = rng.uniform(0.0, std::f64::consts::TAU);
+    let dir = Vector2::new(heading.sin(), heading.cos());
+    let (a, b) = (Vector2::zeros(), dir * (cruise_mps * total));
+    let n_targets = 1 + (rng.next_u64() % 3) as usize;
+    let (mut targets, mut made) = (Vec::with_capacity(n_targets), Vec::with_capacity(n_targets));
+    while targets.len() < n_targets {
+        let kind = MADE[(seed as usize + targets.len()) % MADE.len()];
+        let tm = rng.uniform(0.25, 0.75) * total;
+        let meet = a + dir * (cruise_mps * tm);
+        // the target's course relative to ours (clockwise, degrees) and its speed
+        let (relative, speed) = match kind {
+            Made::HeadOn => (180.0 + rng.uniform(-6.0, 6.0), rng.uniform(3.0, 10.0)),
+            Made::CrossingFromStarboard => (-rng.uniform(30.0, 150.0), rng.uniform(2.0, 10.0)),
+            Made::CrossingFromPort => (rng.uniform(30.0, 150.0), rng.uniform(2.0, 10.0)),
+            Made::Overtaken => (rng.uniform(-10.0, 10.0), rng.uniform(0.3, 0.6) * cruise_mps),
+            Made::Overtaking => (rng.uniform(-10.0, 10.0), (rng.uniform(1.4, 1.9) * cruise_mps).min(20.0)),
+        };
+        let len = rng.uniform(5.0, 60.0);
+        let t = Target {
+            position: Vector2::zeros(),
+            speed_mps: speed,
+            course_deg: (heading.to_degrees() + relative).rem_euclid(360.0),
+            size: TargetSize::LengthWidth { length: len, width: 0.25 * len },
+        };
+        let t = Target { position: meet - t.velocity() * tm, ..t };
+        if (t.position - a).norm() >= 1.2 * base.dynamic.safe_radius(&t) {
+            targets.push(t);
+            made.push(kind);
+        }
+    }
+    let (problem, settings) = open_water((a, b, dir), cruise_mps, targets, (total, 40), base)?;
+    Ok((format!("situation-{seed}"), problem, settings, made))
+}
+
 fn random_under_way(
     seed: u64,
     cruise_mps: f64,
@@ -256,6 +336,18 @@ fn random_under_way(
             targets.push(t);
         }
     }
+    open_water((a, b, dir), cruise_mps, targets, (total, intervals), base)
+}
+
+/// The problem and settings of a run from `a` to `b` at `cruise_mps` along `dir` (under way at both
+/// ends) among `targets`, on open water holding every track over twice the run.
+fn open_water(
+    (a, b, dir): (Vector2<f64>, Vector2<f64>, Vector2<f64>),
+    cruise_mps: f64,
+    targets: Vec<Target>,
+    (total, intervals): (f64, usize),
+    base: &PlannerSettings,
+) -> Result<(Problem, PlannerSettings), Error> {
     // open water around every track over twice the run, at most 1000 cells a side
     let mut lo = a.inf(&b);
     let mut hi = a.sup(&b);

@@ -29,7 +29,13 @@ fn fjord() -> Problem {
 }
 
 fn settings() -> PlannerSettings {
-    PlannerSettings { total_time_s: 1300.0, intervals: 40, safety_distance_m: 20.0, obstacle_sigma: 0.05, ..Default::default() }
+    PlannerSettings {
+        total_time_s: 1300.0,
+        intervals: 40,
+        safety_distance_m: 20.0,
+        obstacle_sigma: 0.05,
+        ..Default::default()
+    }
 }
 
 fn mission(model: OwnModel, waypoints: Vec<Vector2<f64>>) -> MissionSettings {
@@ -49,7 +55,10 @@ fn a_bounded_horizon_follows_the_route_round_the_land() {
     let p = fjord();
     for model in [OwnModel::Perfect, OwnModel::Kinematic] {
         let r = run(&p, &settings(), &mut [], &mission(model, vec![])).unwrap();
-        eprintln!("{model:?}: {} in {:.0} s, {:.0} m, clearance {:.1} m", r.reached_goal, r.mission_time_s, r.path_length_m, r.min_clearance_m);
+        eprintln!(
+            "{model:?}: {} in {:.0} s, {:.0} m, clearance {:.1} m",
+            r.reached_goal, r.mission_time_s, r.path_length_m, r.min_clearance_m
+        );
         assert!(r.reached_goal, "{model:?}: stopped at {:?}", r.log.last().map(|l| l.own));
         assert!(r.min_clearance_m > 0.0, "{model:?}: {} m into land", -r.min_clearance_m);
         // the zigzag round the walls' ends is 3.37 km: within 10 % of it
@@ -61,7 +70,12 @@ fn a_bounded_horizon_follows_the_route_round_the_land() {
 fn given_waypoints_are_followed() {
     let p = fjord();
     // by the waypoints' own way: wide of the walls' ends
-    let wp = vec![Vector2::new(1800.0, 500.0), Vector2::new(1800.0, 900.0), Vector2::new(250.0, 1100.0), Vector2::new(250.0, 1500.0)];
+    let wp = vec![
+        Vector2::new(1800.0, 500.0),
+        Vector2::new(1800.0, 900.0),
+        Vector2::new(250.0, 1100.0),
+        Vector2::new(250.0, 1500.0),
+    ];
     let r = run(&p, &settings(), &mut [], &mission(OwnModel::Perfect, wp.clone())).unwrap();
     assert!(r.reached_goal && r.min_clearance_m > 0.0, "{} {}", r.reached_goal, r.min_clearance_m);
     for w in &wp {
@@ -76,7 +90,12 @@ fn a_waypoint_on_land_or_off_the_map_is_named() {
     let on_land = run(&p, &settings(), &mut [], &mission(OwnModel::Perfect, vec![Vector2::new(800.0, 700.0)]));
     let e = on_land.unwrap_err().to_string();
     assert!(e.contains("waypoints[0]") && e.contains("on land"), "{e}");
-    let off = run(&p, &settings(), &mut [], &mission(OwnModel::Perfect, vec![Vector2::new(100.0, 100.0), Vector2::new(2500.0, 0.0)]));
+    let off = run(
+        &p,
+        &settings(),
+        &mut [],
+        &mission(OwnModel::Perfect, vec![Vector2::new(100.0, 100.0), Vector2::new(2500.0, 0.0)]),
+    );
     let e = off.unwrap_err().to_string();
     assert!(e.contains("waypoints[1]") && e.contains("outside the map"), "{e}");
     let nan = run(&p, &settings(), &mut [], &mission(OwnModel::Perfect, vec![Vector2::new(f64::NAN, 0.0)]));

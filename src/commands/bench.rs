@@ -32,16 +32,31 @@ pub fn numbered_case(
     match kind {
         RandomKind::UnderWay => planning::suite::under_way_encounter(case, cruise_mps, &base),
         RandomKind::Long => planning::suite::long_route_encounter(case, cruise_mps.min(10.0), &base),
+        RandomKind::Situation => planning::suite::situation_encounter(case, cruise_mps.min(SITUATION_MPS), &base)
+            .map(|(name, p, s, _)| (name, p, s)),
         RandomKind::Rest => Ok(planning::suite::random_encounter(case, &base)),
     }
     .map_err(|e| e.to_string())
 }
 
-/// The cruise speed of the random suites for a model: the hull's, or the perfect tracker's (3 m/s,
-/// 10 m/s on long routes).
+/// The long situations' cruise speed, m/s (at most the hull's).
+const SITUATION_MPS: f64 = 8.0;
+
+/// The perfect tracker's (and the open loop's) cruise speed on a kind of random suite: 3 m/s, 10 m/s
+/// on long routes, 8 m/s in long situations.
+fn perfect_cruise(kind: RandomKind) -> f64 {
+    match kind {
+        RandomKind::Long => 10.0,
+        RandomKind::Situation => SITUATION_MPS,
+        RandomKind::UnderWay | RandomKind::Rest => 3.0,
+    }
+}
+
+/// The cruise speed of the random suites for a model: the hull's, or the perfect tracker's
+/// ([`perfect_cruise`]).
 fn suite_cruise(model: ModelKind, kind: RandomKind) -> f64 {
     let start = sim::own_ship::ShipState::new(Default::default(), Default::default());
-    let perfect = if kind == RandomKind::Long { 10.0 } else { 3.0 };
+    let perfect = perfect_cruise(kind);
     model.own_model().hull(start).map_or(perfect, |h| sim::own_ship::CRUISE_FRACTION * h.limits().max_speed_mps)
 }
 
@@ -97,6 +112,7 @@ pub fn run_open_loop(
                 bar.set_message(f.display().to_string());
                 let mut s = planning::scenario::Scenario::load(f).map_err(|e| e.to_string())?;
                 s.settings.multi_start &= !single_start;
+                s.settings = s.settings.resolving_encounters(&s.problem);
                 let r = run_all(&s.name, &s.problem, &s.settings, s.grid.cell(), &col);
                 rows.extend(r.map_err(|e| format!("{}: {e}", f.display()))?);
                 bar.inc(1);
@@ -106,9 +122,9 @@ pub fn run_open_loop(
         (None, Some((n, seed, kind))) => {
             let bar = progress(n, "random encounters");
             for k in 0..n {
-                let cruise = if kind == RandomKind::Long { 10.0 } else { 3.0 };
-                let (name, problem, mut settings) = random_case(kind, seed, k, cruise)?;
+                let (name, problem, mut settings) = random_case(kind, seed, k, perfect_cruise(kind))?;
                 settings.multi_start = !single_start;
+                settings = settings.resolving_encounters(&problem);
                 let cell = problem.sdf.cell();
                 rows.extend(run_all(&name, &problem, &settings, cell, &col).map_err(|e| format!("{name}: {e}"))?);
                 bar.inc(1);
@@ -188,8 +204,25 @@ pub fn run_open_loop(
             quantile(m.iter().map(|r| r.case.plan_ms).collect(), 0.5),
             quantile(m.iter().map(|r| r.case.plan_ms).collect(), 0.99),
         );
+        if !m.is_empty() {
+            say!(out, "{:<18} compliant by encounter: {}", "", by_encounter(&m));
+        }
     }
     Ok(Output::answer(out))
+}
+
+/// Per encounter type (the checker's, risk only), how many of the targets met so were passed
+/// compliant: `head_on 38/40, crossing_give_way 40/40, …`.
+fn by_encounter(rows: &[&colregs::suite::Row]) -> String {
+    let mut by: std::collections::BTreeMap<&str, (usize, usize)> = Default::default();
+    for v in rows.iter().flat_map(|r| &r.report.verdicts) {
+        if v.encounter != colregs::encounter::Encounter::NoRisk {
+            let e = by.entry(v.encounter.name()).or_default();
+            e.0 += usize::from(v.compliant);
+            e.1 += 1;
+        }
+    }
+    by.iter().map(|(name, (ok, n))| format!("{name} {ok}/{n}")).collect::<Vec<_>>().join(", ")
 }
 
 /// Where the closed-loop cases come from: a folder of scenarios, or a seeded random suite of

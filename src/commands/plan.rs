@@ -19,7 +19,9 @@ pub struct PlanArgs<'a> {
 pub fn run(a: PlanArgs<'_>) -> Result<Output, String> {
     let mut out = String::new();
     let PlanArgs { path, json, csv, plot, colregs, allow_infeasible } = a;
-    let scenario = planning::scenario::Scenario::load(path).map_err(|e| e.to_string())?;
+    let mut scenario = planning::scenario::Scenario::load(path).map_err(|e| e.to_string())?;
+    // a long plan among targets in intervals short enough to resolve each encounter
+    scenario.settings = scenario.settings.resolving_encounters(&scenario.problem);
     let checker = colregs.as_ref().map(|c| c.checker).unwrap_or_default();
     let (mut plan, report, chosen) = match &colregs {
         None => {

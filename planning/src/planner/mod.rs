@@ -34,7 +34,7 @@ pub use graph::state_key;
 pub use parallel::plan_in_parallel;
 pub use plan::{Plan, TargetReport, Timings, closest_approach, infeasibilities, min_clearance};
 pub use problem::{Problem, position};
-pub use settings::PlannerSettings;
+pub use settings::{ENCOUNTER_INTERVAL_S, PlannerSettings};
 pub use solve::{LIMIT_ROUND_ITERATIONS, LIMIT_ROUNDS};
 
 /// The GPMP2 planner. It keeps its optimiser between calls, so re-planning a problem of the same

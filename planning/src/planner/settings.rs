@@ -130,3 +130,41 @@ impl PlannerSettings {
         Ok(())
     }
 }
+
+/// The longest interval a plan among targets resolves an encounter with, seconds: a hull turns
+/// 45-150° in that time ([`PlannerSettings::resolving_encounters`]; a mission's default horizon
+/// keeps its intervals this short too). Every short suite of the README plans intervals of
+/// 3.75-9.2 s; a 15-minute situation in 40 intervals would plan each in 22 s.
+pub const ENCOUNTER_INTERVAL_S: f64 = 10.0;
+
+impl PlannerSettings {
+    /// These settings with intervals no longer than [`ENCOUNTER_INTERVAL_S`] when `problem` has
+    /// targets (at most [`limits::MAX_PLAN_STATES`](crate::limits::MAX_PLAN_STATES) states);
+    /// unchanged without targets, or when the intervals are short already: the default of one-shot
+    /// `dgpmp2 plan` and `bench`.
+    ///
+    /// ```
+    /// use planning::planner::{PlannerSettings, Problem};
+    /// # use std::sync::Arc;
+    /// # use nalgebra::{Vector2, Vector4};
+    /// # use planning::dynamic::{Target, TargetSize};
+    /// # let grid = planning::map::OccupancyGrid::from_shapes(Vector2::zeros(), 10.0, 100, 100, &[])?;
+    /// # let target = Target { position: Vector2::new(500.0, 900.0), speed_mps: 5.0, course_deg: 180.0,
+    /// #     size: TargetSize::LengthWidth { length: 20.0, width: 5.0 } };
+    /// # let problem = Problem { sdf: Arc::new(planning::sdf::SignedDistanceField::from_grid(&grid)), body: Default::default(),
+    /// #     start: Vector4::new(500.0, 10.0, 0.0, 1.0), goal: Vector4::new(500.0, 990.0, 0.0, 1.0), targets: vec![target] };
+    /// let long = PlannerSettings { total_time_s: 900.0, intervals: 40, ..Default::default() };
+    /// assert_eq!(long.resolving_encounters(&problem).intervals, 90); // 10 s each
+    /// let short = PlannerSettings { total_time_s: 150.0, intervals: 40, ..Default::default() };
+    /// assert_eq!(short.resolving_encounters(&problem).intervals, 40);
+    /// # Ok::<(), planning::Error>(())
+    /// ```
+    pub fn resolving_encounters(&self, problem: &super::Problem) -> PlannerSettings {
+        let wanted = (self.total_time_s / ENCOUNTER_INTERVAL_S).ceil();
+        if problem.targets.is_empty() || wanted.is_nan() || wanted <= self.intervals as f64 {
+            return self.clone();
+        }
+        let most = crate::limits::MAX_PLAN_STATES / (self.interpolation_points.max(self.dense_points_per_interval) + 1);
+        PlannerSettings { intervals: (wanted as usize).min(most).max(self.intervals), ..self.clone() }
+    }
+}

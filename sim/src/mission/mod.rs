@@ -37,8 +37,8 @@ mod warm;
 
 pub use replanner::{ColregReplanner, Dgpmp2Replanner, ENCOUNTER_CLEAR_R, Replanner, Situation};
 pub use result::{LogRow, MissionResult};
-pub use settings::{GOAL_TOLERANCE_HULLS, MAX_STEPS, MissionSettings, OwnModel, PlannerKind};
 use route::MissionRoute;
+pub use settings::{GOAL_TOLERANCE_HULLS, MAX_INTERVAL_S, MAX_STEPS, MissionSettings, OwnModel, PlannerKind};
 use warm::Followed;
 
 impl PlannerKind {
@@ -377,7 +377,8 @@ impl<'a> Mission<'a> {
         // in open water), as far along it as the cruise takes the ship in that time, passed at the
         // cruise speed
         let mut to_s = f64::INFINITY;
-        if let Some(max_h) = s.horizon_s.filter(|h| horizon > *h) {
+        let longest = s.horizon_s.or(s.max_interval_s.map(|dt| dt * ps.intervals as f64));
+        if let Some(max_h) = longest.filter(|h| horizon > *h) {
             let (q, dir) = match route {
                 Some((r, (at, _))) => {
                     to_s = at + pace * max_h;
@@ -528,7 +529,10 @@ fn mission_route(
         }
         let d = problem.sdf.value(w);
         if d <= 0.0 {
-            return Err(crate::Error::invalid(field, format!("({}, {}) is on land (signed distance {d:.2} m)", w.x, w.y)));
+            return Err(crate::Error::invalid(
+                field,
+                format!("({}, {}) is on land (signed distance {d:.2} m)", w.x, w.y),
+            ));
         }
     }
     let points = std::iter::once(start).chain(waypoints.iter().copied()).chain(std::iter::once(goal)).collect();

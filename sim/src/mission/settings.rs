@@ -59,11 +59,17 @@ pub struct MissionSettings {
     pub cruise_mps: f64,
     /// Shortest planning horizon, seconds.
     pub min_horizon_s: f64,
-    /// Longest planning horizon, seconds (`None`: the whole remaining route). Beyond it each plan
-    /// ends at an intermediate goal on the line to the goal, where the cruise takes the ship in
-    /// that time, passed at the cruise speed: a long route then replans in bounded time at the
-    /// same resolution.
+    /// Longest planning horizon, seconds (`None`: the whole remaining route, up to
+    /// [`max_interval_s`](Self::max_interval_s) per interval). Beyond it each plan ends at an
+    /// intermediate goal on the route (the line to the goal in open water), where the cruise takes
+    /// the ship in that time, passed at the cruise speed: a long route then replans in bounded
+    /// time at the same resolution.
     pub horizon_s: Option<f64>,
+    /// Without a [`horizon_s`](Self::horizon_s), the horizon is at most the planner's intervals
+    /// times this, seconds (default [`MAX_INTERVAL_S`]; `None`: the whole remaining route however
+    /// long): a 15 km route in 40 intervals would otherwise plan its encounters in 46 s (375 m)
+    /// steps.
+    pub max_interval_s: Option<f64>,
     /// The route's waypoints between the start and the goal, metres: the horizon is the way left
     /// along the route and a bounded horizon ends on it. Empty: where the straight line to the
     /// goal comes closer to land than the planner's safety distance, the shortest route through
@@ -125,6 +131,7 @@ impl Default for MissionSettings {
             cruise_mps: 2.0,
             min_horizon_s: 1.0,
             horizon_s: None,
+            max_interval_s: Some(MAX_INTERVAL_S),
             waypoints: vec![],
             own_dimensions_m: (4.88, 2.44),
             plan_with_hull_limits: true,
@@ -141,6 +148,11 @@ impl Default for MissionSettings {
         }
     }
 }
+
+/// The default longest interval of a plan without a given horizon, seconds
+/// ([`MissionSettings::max_interval_s`]): the planner's
+/// [`ENCOUNTER_INTERVAL_S`](planning::planner::ENCOUNTER_INTERVAL_S).
+pub const MAX_INTERVAL_S: f64 = planning::planner::ENCOUNTER_INTERVAL_S;
 
 /// The default goal tolerance in hull lengths ([`MissionSettings::goal_tolerance_m`]).
 pub const GOAL_TOLERANCE_HULLS: f64 = 2.0;
@@ -175,6 +187,9 @@ impl MissionSettings {
             let (lo, hi) = planning::limits::COORDINATE_M;
             check(&format!("mission.waypoints[{k}].x"), w.x, (lo, hi), "m")?;
             check(&format!("mission.waypoints[{k}].y"), w.y, (lo, hi), "m")?;
+        }
+        if let Some(dt) = self.max_interval_s {
+            check("mission.max_interval_s", dt, (1e-2, planning::limits::TOTAL_TIME_S.1), "s")?;
         }
         check("mission.own_dimensions_m (length)", self.own_dimensions_m.0, (0.0, 1e3), "m")?;
         check("mission.own_dimensions_m (width)", self.own_dimensions_m.1, (0.0, 1e3), "m")?;

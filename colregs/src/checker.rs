@@ -30,8 +30,10 @@
 //!   least [`CheckerParams::early_range_m`]: `early_range_factor · R` (default 3 R) or
 //!   `early_onset_fraction` (default ½) of the range at the onset, whichever is longer — the action
 //!   comes before the range has halved since the risk arose — but never more than the range after
-//!   the first fifth of the closing from the onset to the CPA (an encounter that starts close). A
-//!   ship already off its reference course at the onset has begun at the onset;
+//!   the first fifth of the closing from the onset to the CPA (an encounter that starts close:
+//!   acting at once is then as early as it can be; the stand-on vessel's longer hold range, which
+//!   may exceed the range at the onset, is not asked of the give-way vessel). A ship already off
+//!   its reference course at the onset has begun at the onset;
 //! - standing on (crossing from port, being overtaken; rule 17(a)(i)): course and speed are kept —
 //!   within `hold_course_deg` (default 10°) of the course at the onset and `hold_speed_frac`
 //!   (default 0.2) of the speed — from the onset until the range is down to the give-way vessel's
@@ -41,7 +43,9 @@
 //!   ([`CheckerParams::hold_range_m`]: `escape_factor · R · v_rel / v_own`, default factor 2 — a
 //!   2 m/s boat meeting a 10 m/s ship cannot wait for 3 R);
 //!   excused in a run where we give way to another target before the hold ends (our course is then
-//!   that manoeuvre's and the return from it; rule 17 does not lift our duty to that target), and
+//!   that manoeuvre's and the return from it; rule 17 does not lift our duty to that target) —
+//!   also a target our early action kept from ever becoming a risk, that would have been one we give
+//!   way to had we held the reference course and speed — and
 //!   over where the hold for another target we stand on for ends (we may act for that one);
 //! - crossing, standing on (rule 17(c)): no alteration to port (`port_turn_deg`, default 10°) while
 //!   the target bears on our port side (of the course held at the onset) and we have not crossed
@@ -266,11 +270,22 @@ pub fn check(
             stand_on.then(|| hold_end(dense, t, tl, reference, params))
         })
         .collect();
+    // a target our action kept from ever becoming a risk, that would have been one we give way to
+    // had we held the reference course and speed: we gave way to it, early
+    let unaltered = dead_reckoned(dense, reference);
+    let given_way: Vec<Timeline> = targets
+        .iter()
+        .zip(&timelines)
+        .map(|(t, tl)| match tl.encounter {
+            Encounter::NoRisk => timeline(&unaltered, t, model.safe_radius(t), reference, params),
+            _ => *tl,
+        })
+        .collect();
     let verdicts: Vec<Verdict> = targets
         .iter()
         .enumerate()
         .map(|(k, t)| {
-            let giving_way: Vec<&Timeline> = timelines
+            let giving_way: Vec<&Timeline> = given_way
                 .iter()
                 .enumerate()
                 .filter(|(j, tl)| *j != k && tl.encounter.gives_way())
@@ -285,6 +300,20 @@ pub fn check(
         if verdicts.is_empty() { 1.0 } else { verdicts.iter().map(|v| v.score).sum::<f64>() / verdicts.len() as f64 };
     let compliant = verdicts.iter().all(|v| v.compliant);
     Report { verdicts, score, compliant }
+}
+
+/// The trajectory had the own ship held the reference course and speed from its first point, at
+/// the same times.
+fn dead_reckoned(dense: &[(f64, Vector4<f64>)], (course0, speed0): (f64, f64)) -> Vec<(f64, Vector4<f64>)> {
+    let Some(&(t0, x0)) = dense.first() else { return vec![] };
+    let v = unit(course0) * speed0;
+    dense
+        .iter()
+        .map(|(t, _)| {
+            let p = position(&x0) + v * (t - t0);
+            (*t, Vector4::new(p.x, p.y, v.x, v.y))
+        })
+        .collect()
 }
 
 /// The reference course and speed of a trajectory (module docs).
@@ -567,6 +596,9 @@ fn judge(
                 100.0 * speed_change
             ),
         ));
+        // the give-way vessel's early range (never beyond the first fifth of the closing from the
+        // onset: an encounter that begins close is acted on as early as it can be at its onset)
+        let needed = params.early_range_m(r, tl.onset_range_m, cpa_m);
         let early = action_range.is_some_and(|d| d >= needed);
         checks.push((
             early,

@@ -282,6 +282,11 @@ pub struct Tracked {
     /// Our course when the risk arose, degrees (`None` if not known): the course an alteration for
     /// it is measured from, as the checker measures it, not the bearing of the goal after it.
     pub onset_course_deg: Option<f64>,
+    /// Seconds from the plan's start until the risk arises along the straight line to the goal (0:
+    /// it has arisen; [`ColregPlanner::classify`](crate::planner::ColregPlanner::classify) looks
+    /// ahead for a one-shot plan): a give-way seed turns no earlier, so that the encounter is the
+    /// one the situation had before we acted.
+    pub arises_in_s: f64,
 }
 
 impl Tracked {
@@ -292,7 +297,7 @@ impl Tracked {
 
     /// A new encounter of class `encounter` arising at `since_s` at range `onset_range_m`.
     pub fn new(encounter: Encounter, since_s: f64, onset_range_m: f64) -> Tracked {
-        Tracked { encounter, since_s, onset_range_m, hold_excused: false, onset_course_deg: None }
+        Tracked { encounter, since_s, onset_range_m, hold_excused: false, onset_course_deg: None, arises_in_s: 0.0 }
     }
 }
 

@@ -18,6 +18,12 @@
 //!   (17(c): never to port for a target on the port side), with no side factor;
 //! - no risk: no waypoint.
 //!
+//! A one-shot plan classifies each target where its risk first arises along the straight line
+//! ([`ColregPlanner::classify`]): at the start of a 15-minute situation most targets are beyond the
+//! classifier's windows, and the checker judges them when they come in. A give-way seed then holds
+//! the route's course and speed until that onset (or another target's), so that the encounter the
+//! checker sees is the one the situation had, and turns no earlier.
+//!
 //! The waypoint is the straight line's point at the encounter time (the TCPA of the most urgent
 //! target we give way to, kept within 20–80 % of the plan), displaced sideways by `offset_factor · R`
 //! (default 4 R; for crossing, moved astern of the target if it falls ahead). The initial trajectory
@@ -44,6 +50,7 @@
 use std::sync::Mutex;
 
 use nalgebra::{Vector2, Vector4};
+use planning::dynamic::Target;
 use planning::planner::{Plan, PlanRequest, Planner, PlannerSettings, Problem, position};
 use planning::suite::SplitMix64;
 
@@ -54,6 +61,10 @@ use crate::factor::Rule;
 
 mod emergency;
 mod rules;
+
+/// [`ColregPlanner::classify`] looks for the onset of a risk along the straight line every this
+/// many seconds.
+pub const ONSET_STEP_S: f64 = 1.0;
 
 /// Settings of D-GPMP2-COLREGs on top of the planner's.
 #[derive(Debug, Clone, PartialEq)]
@@ -329,22 +340,44 @@ impl ColregPlanner {
         own_at_start(problem, self.settings.total_time_s)
     }
 
-    /// The encounter of each target at the start (arising now, at the present range; a stand-on
-    /// encounter is excused from holding on when we give way to another target).
+    /// The encounter of each target: at the start (arising now, at the present range), or for a
+    /// target not yet a risk, where the risk first arises along the straight line to the goal
+    /// flown at constant speed within the plan's time, with the range and our course then (a
+    /// one-shot plan of a long situation meets targets that are beyond the classifier's time and
+    /// distance windows at its start, and is judged when they come into them). A stand-on
+    /// encounter is excused from holding on when we give way to another target.
     pub fn classify(&self, problem: &Problem) -> Vec<Tracked> {
         let own = self.own_at_start(problem);
+        let (params, total) = (&self.colregs.checker.classifier, self.settings.total_time_s);
+        let route = (position(&problem.goal) - position(&problem.start)) / total;
+        let steps = (total / ONSET_STEP_S).ceil().max(1.0) as usize;
         let mut tracked: Vec<Tracked> = problem
             .targets
             .iter()
             .map(|t| {
                 let r = self.settings.dynamic.safe_radius(t);
                 let g = Geometry::new(&own, t);
-                match classify_biased(&g, r, &self.colregs.checker.classifier, None) {
-                    Encounter::NoRisk => Tracked::none(),
-                    encounter => {
-                        Tracked { onset_course_deg: Some(own.course_deg()), ..Tracked::new(encounter, 0.0, g.range_m) }
-                    }
+                let encounter = classify_biased(&g, r, params, None);
+                if encounter != Encounter::NoRisk {
+                    return Tracked {
+                        onset_course_deg: Some(own.course_deg()),
+                        ..Tracked::new(encounter, 0.0, g.range_m)
+                    };
                 }
+                (1..=steps)
+                    .map(|k| total * k as f64 / steps as f64)
+                    .find_map(|at| {
+                        let later = OwnShip { position: own.position + route * at, velocity: route };
+                        let there = Target { position: t.position_at(at), ..*t };
+                        let g = Geometry::new(&later, &there);
+                        let encounter = classify_biased(&g, r, params, None);
+                        (encounter != Encounter::NoRisk).then(|| Tracked {
+                            onset_course_deg: Some(later.course_deg()),
+                            arises_in_s: at,
+                            ..Tracked::new(encounter, at, g.range_m)
+                        })
+                    })
+                    .unwrap_or_else(Tracked::none)
             })
             .collect();
         let giving_way = tracked.iter().any(|t| t.encounter.gives_way());
@@ -573,8 +606,27 @@ impl ColregPlanner {
                     hold_until = (hold > 0.0).then_some((hold, course));
                     (hold, t_meet)
                 } else {
-                    // a margin for the smooth turn to reach the checker's onset angle
-                    (0.0, until(k, 1.15 * early(k) + r))
+                    // not before the risk arises (acting sooner changes the encounter the
+                    // checker sees at the onset), and a margin for the smooth turn to reach the
+                    // checker's onset angle
+                    let latest = until(k, 1.15 * early(k) + r);
+                    let arises = tracked[k].arises_in_s.min(latest);
+                    // and the route's course and speed held until then, or until the risk of
+                    // another target arises (a one-shot plan sees the risks coming; the encounter
+                    // is the one it is from the route)
+                    let others = (0..problem.targets.len())
+                        .filter(|&j| j != k && duties[j] != Duty::None)
+                        .map(|j| tracked[j].arises_in_s)
+                        .fold(f64::INFINITY, f64::min);
+                    let v0 = Vector2::new(problem.start[2], problem.start[3]);
+                    let on_route = v0.norm() > crate::encounter::UNDER_WAY_MPS
+                        && route.norm() > 0.0
+                        && v0.angle(&route).to_degrees() <= self.colregs.checker.hold_course_deg;
+                    let hold = arises.min(others);
+                    if hold > 0.0 && on_route {
+                        hold_until = Some((hold, v0));
+                    }
+                    (arises, latest)
                 };
                 let via = crate::seed::legs(
                     problem,

@@ -169,6 +169,24 @@ fn giving_way_to_one_target_excuses_the_hold_for_another() {
 }
 
 #[test]
+fn giving_way_early_to_a_target_that_never_becomes_a_risk_excuses_the_hold_for_another() {
+    // a crossing target from starboard whose risk would arise some 100 s in had we held on (it
+    // meets our course 1.2 km on at t = 400 s), and a crossing target from port we stand on for
+    // from the start; we turn 40° to starboard at 50 s for the first, which then never becomes a
+    // risk: the turn is that give-way action, and the hold for the second is excused
+    let from_starboard = target(Vector2::new(0.0, 1200.0), 400.0, 270.0, 3.0);
+    let from_port = target(Vector2::new(0.0, 600.0), 200.0, 90.0, 3.0);
+    let dense = track(Vector2::zeros(), &[(50.0, 0.0, 3.0), (150.0, 40.0, 3.0), (200.0, 0.0, 3.0)]);
+    let r = judge(&dense, &[from_starboard, from_port]);
+    assert_eq!(r.verdicts[0].encounter, Encounter::NoRisk, "{:?}", r.verdicts[0]);
+    assert_eq!(r.verdicts[1].encounter, Encounter::CrossingStandOn);
+    assert!(!failed(&r, "standing on"), "{r:?}");
+    // alone, the same turn breaks the hold
+    let alone = judge(&dense, &[from_port]);
+    assert!(failed(&alone, "standing on"), "{alone:?}");
+}
+
+#[test]
 fn an_empty_or_single_point_trajectory_is_judged_without_a_panic() {
     let t = target(Vector2::new(0.0, 150.0), 50.0, 180.0, 3.0);
     let empty = judge(&[], &[t]);

@@ -58,7 +58,7 @@ fn a_bounded_horizon_keeps_a_long_route_clear() {
     };
     let bounded = fly(Some(120.0), None); // 3 s intervals
     let whole = fly(None, None); // 46 s intervals at the start: 375 m each
-    let default = fly(None, MissionSettings::default().max_interval_s); // at most 10 s intervals
+    let default = fly(None, MissionSettings::default().max_interval_s); // at most 5 s intervals
     eprintln!(
         "bounded: {:.1} m ({:.2} R), goal {} in {:.0} s; whole route: {:.1} m ({:.2} R)",
         bounded.min_separation_m,
@@ -75,7 +75,7 @@ fn a_bounded_horizon_keeps_a_long_route_clear() {
     assert!(bounded.max_plan_horizon_s <= 120.0 + 1e-9, "{}", bounded.max_plan_horizon_s);
     assert!(whole.max_plan_horizon_s > 1800.0, "{}", whole.max_plan_horizon_s);
     assert!(whole.reached_goal && !whole.collided);
-    // by default, intervals of at most 10 s: 400 s ahead in 40
-    assert!((default.max_plan_horizon_s - 400.0).abs() < 1e-9, "{}", default.max_plan_horizon_s);
+    // by default, intervals of at most 5 s: 200 s ahead in 40
+    assert!((default.max_plan_horizon_s - 200.0).abs() < 1e-9, "{}", default.max_plan_horizon_s);
     assert!(default.reached_goal && !default.collided && default.min_separation_over_r >= 1.0);
 }

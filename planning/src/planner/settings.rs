@@ -131,10 +131,11 @@ impl PlannerSettings {
     }
 }
 
-/// The longest interval a plan among targets resolves an encounter with, seconds: a hull turns
-/// 45-150° in that time ([`PlannerSettings::resolving_encounters`]; a mission's default horizon
-/// keeps its intervals this short too). Every short suite of the README plans intervals of
-/// 3.75-9.2 s; a 15-minute situation in 40 intervals would plan each in 22 s.
+/// The longest interval a one-shot plan among targets resolves an encounter with, seconds: a hull
+/// turns 45-150° in that time ([`PlannerSettings::resolving_encounters`]; a mission's default
+/// horizon keeps its intervals shorter still, `sim::mission::MAX_INTERVAL_S`). Every short suite of
+/// the README plans intervals of 3.75-9.2 s; a 15-minute situation in 40 intervals would plan each
+/// in 22 s.
 pub const ENCOUNTER_INTERVAL_S: f64 = 10.0;
 
 impl PlannerSettings {

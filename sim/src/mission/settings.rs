@@ -66,9 +66,9 @@ pub struct MissionSettings {
     /// time at the same resolution.
     pub horizon_s: Option<f64>,
     /// Without a [`horizon_s`](Self::horizon_s), the horizon is at most the planner's intervals
-    /// times this, seconds (default [`MAX_INTERVAL_S`]; `None`: the whole remaining route however
-    /// long): a 15 km route in 40 intervals would otherwise plan its encounters in 46 s (375 m)
-    /// steps.
+    /// times this, seconds (default [`MAX_INTERVAL_S`], 5 s; `None`: the whole remaining route
+    /// however long): a 15 km route in 40 intervals would otherwise plan its encounters in 46 s
+    /// (375 m) steps.
     pub max_interval_s: Option<f64>,
     /// The route's waypoints between the start and the goal, metres: the horizon is the way left
     /// along the route and a bounded horizon ends on it. Empty: where the straight line to the
@@ -150,9 +150,13 @@ impl Default for MissionSettings {
 }
 
 /// The default longest interval of a plan without a given horizon, seconds
-/// ([`MissionSettings::max_interval_s`]): the planner's
-/// [`ENCOUNTER_INTERVAL_S`](planning::planner::ENCOUNTER_INTERVAL_S).
-pub const MAX_INTERVAL_S: f64 = planning::planner::ENCOUNTER_INTERVAL_S;
+/// ([`MissionSettings::max_interval_s`]): 200 s ahead in 40 intervals. Measured on the long Imazu
+/// routes (`scenarios/encounters_long*`, D-GPMP2-COLREGs): at 10 s (400 s ahead) 9 of the 12
+/// Telemetron and 11 of the 12 WAM-V runs were compliant, at 7.5 s 10 Telemetron runs, at 5 s all 12
+/// on both hulls, as with the tuned horizons of the README. A horizon far beyond the classifier's
+/// 300 s lets the plan edge round a target before its risk arises, by less than an apparent
+/// alteration.
+pub const MAX_INTERVAL_S: f64 = 5.0;
 
 /// The default goal tolerance in hull lengths ([`MissionSettings::goal_tolerance_m`]).
 pub const GOAL_TOLERANCE_HULLS: f64 = 2.0;

@@ -325,7 +325,6 @@ impl<'a> Mission<'a> {
         progress: Option<(f64, f64)>,
     ) -> (Problem, PlannerSettings, Option<Route>) {
         let (s, f, ps) = (self.settings, &self.fixed, &self.planner_settings);
-        let model = &ps.dynamic;
         let own = &self.own;
         // the remaining distance at the cruise speed, or at the mean of the present and goal speeds
         // when that is faster (a horizon too long for the way left makes the plan slow down first,
@@ -339,31 +338,9 @@ impl<'a> Mission<'a> {
         let route = self.route.as_ref().zip(progress);
         let way_left = route.map_or(dist, |(r, (at, off))| r.length_m() - at + off);
         let mut horizon = (way_left / pace).max(s.min_horizon_s);
-        let v = own.velocity();
         let mut p = self.problem.clone();
-        // plan on from where the plan has the ship now while it tracks it (the tracking error is
-        // the autopilot's to remove, not the planner's), else from where the ship is (and while
-        // the plan's state is one the hull can have: a plan that broke the speed limit would
-        // otherwise pin every later plan's start to that speed)
-        let within_speed = |x: &Vector4<f64>| {
-            ps.vessel.as_ref().is_none_or(|l| {
-                x.fixed_rows::<2>(2).norm() <= l.max_speed_mps * (1.0 + planning::vessel::LIMIT_TOLERANCE)
-            })
-        };
-        p.start = self
-            .followed
-            .as_ref()
-            .map(|fl| fl.at(self.t))
-            .filter(|x| (Vector2::new(x[0], x[1]) - own.position).norm() <= s.replan_from_plan_m && within_speed(x))
-            .unwrap_or(Vector4::new(own.position.x, own.position.y, v.x, v.y));
-        // every R grown by the hull's tracking margin, then small ones to cover both hulls
-        p.targets = picture
-            .iter()
-            .map(|(_, tg)| {
-                let tg = if f.tracking_margin_m > 0.0 { model.grown(tg, f.tracking_margin_m) } else { *tg };
-                f.hull_margin_m.map_or(tg, |own_half_diagonal| covering_both_hulls(model, &tg, own_half_diagonal))
-            })
-            .collect();
+        p.start = self.start_state();
+        p.targets = self.planned_targets(picture);
         // a goal to be reached faster than the hull cruises is reached at its cruise speed
         if let Some(l) = &ps.vessel {
             let cap = CRUISE_FRACTION * l.max_speed_mps;
@@ -377,19 +354,24 @@ impl<'a> Mission<'a> {
         // in open water), as far along it as the cruise takes the ship in that time, passed at the
         // cruise speed
         let mut to_s = f64::INFINITY;
-        let longest = s.horizon_s.or(s.max_interval_s.map(|dt| dt * ps.intervals as f64));
+        // (the default bound is a hull's: the perfect tracker plans the whole route, as the paper)
+        let default_bound = s.max_interval_s.filter(|_| self.vessel.is_some()).map(|dt| dt * ps.intervals as f64);
+        let longest = s.horizon_s.or(default_bound);
+        // (at the cruise speed, not at the pace: a ship faster than the cruise would put the goal
+        // farther, plan faster to reach it, and be faster still at the next replan)
         if let Some(max_h) = longest.filter(|h| horizon > *h) {
+            let cruise = f.cruise_mps;
             let (q, dir) = match route {
                 Some((r, (at, _))) => {
-                    to_s = at + pace * max_h;
+                    to_s = at + cruise * max_h;
                     r.point_at(to_s)
                 }
                 None => {
                     let dir = (f.goal - own.position) / dist;
-                    (own.position + dir * (pace * max_h), dir)
+                    (own.position + dir * (cruise * max_h), dir)
                 }
             };
-            let w = dir * pace;
+            let w = dir * cruise;
             p.goal = Vector4::new(q.x, q.y, w.x, w.y);
             horizon = max_h;
         }
@@ -399,6 +381,40 @@ impl<'a> Mission<'a> {
         // then stays where it is); the goal moves on along the route at every replan
         let free_arrival = ps.free_arrival && !(route.is_some() && to_s.is_finite());
         (p, PlannerSettings { total_time_s: horizon, free_arrival, ..ps.clone() }, piece)
+    }
+
+    /// A replan's start: where the plan has the ship now while it tracks it (the tracking error is
+    /// the autopilot's to remove, not the planner's), else where the ship is (and while the plan's
+    /// state is one the hull can have: a plan that broke the speed limit would otherwise pin every
+    /// later plan's start to that speed).
+    fn start_state(&self) -> Vector4<f64> {
+        let (own, ps) = (&self.own, &self.planner_settings);
+        let within_speed = |x: &Vector4<f64>| {
+            ps.vessel.as_ref().is_none_or(|l| {
+                x.fixed_rows::<2>(2).norm() <= l.max_speed_mps * (1.0 + planning::vessel::LIMIT_TOLERANCE)
+            })
+        };
+        let v = own.velocity();
+        self.followed
+            .as_ref()
+            .map(|fl| fl.at(self.t))
+            .filter(|x| {
+                (Vector2::new(x[0], x[1]) - own.position).norm() <= self.settings.replan_from_plan_m && within_speed(x)
+            })
+            .unwrap_or(Vector4::new(own.position.x, own.position.y, v.x, v.y))
+    }
+
+    /// The targets as planned: every R grown by the hull's tracking margin, then small ones to
+    /// cover both hulls.
+    fn planned_targets(&self, picture: &[(usize, Target)]) -> Vec<Target> {
+        let (f, model) = (&self.fixed, &self.planner_settings.dynamic);
+        picture
+            .iter()
+            .map(|(_, tg)| {
+                let tg = if f.tracking_margin_m > 0.0 { model.grown(tg, f.tracking_margin_m) } else { *tg };
+                f.hull_margin_m.map_or(tg, |own_half_diagonal| covering_both_hulls(model, &tg, own_half_diagonal))
+            })
+            .collect()
     }
 
     /// Measures the true separations, the hull gaps and the clearance to land now, logs the step

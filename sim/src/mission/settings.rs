@@ -65,10 +65,12 @@ pub struct MissionSettings {
     /// the ship in that time, passed at the cruise speed: a long route then replans in bounded
     /// time at the same resolution.
     pub horizon_s: Option<f64>,
-    /// Without a [`horizon_s`](Self::horizon_s), the horizon is at most the planner's intervals
-    /// times this, seconds (default [`MAX_INTERVAL_S`], 5 s; `None`: the whole remaining route
-    /// however long): a 15 km route in 40 intervals would otherwise plan its encounters in 46 s
-    /// (375 m) steps.
+    /// Without a [`horizon_s`](Self::horizon_s), a hull model's horizon is at most the planner's
+    /// intervals times this, seconds (default [`MAX_INTERVAL_S`], 5 s; `None`: the whole remaining
+    /// route however long): a 15 km route in 40 intervals would otherwise plan its encounters in
+    /// 46 s (375 m) steps. The perfect tracker plans the whole route (the paper's): bounded so, it
+    /// was compliant in 9 of the 12 long Imazu routes against 11 (`imazu-01` turned 140° to port
+    /// round a head-on target), which is yet to be understood.
     pub max_interval_s: Option<f64>,
     /// The route's waypoints between the start and the goal, metres: the horizon is the way left
     /// along the route and a bounded horizon ends on it. Empty: where the straight line to the

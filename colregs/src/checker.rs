@@ -272,12 +272,18 @@ pub fn check(
         .collect();
     // a target our action kept from ever becoming a risk, that would have been one we give way to
     // had we held the reference course and speed: we gave way to it, early
-    let unaltered = dead_reckoned(dense, reference);
+    // (the dead-reckoned track is made only when such a target is there to look for)
+    let unaltered = match timelines.iter().any(|tl| tl.encounter == Encounter::NoRisk) && targets.len() > 1 {
+        true => dead_reckoned(dense, reference),
+        false => vec![],
+    };
     let given_way: Vec<Timeline> = targets
         .iter()
         .zip(&timelines)
         .map(|(t, tl)| match tl.encounter {
-            Encounter::NoRisk => timeline(&unaltered, t, model.safe_radius(t), reference, params),
+            Encounter::NoRisk if !unaltered.is_empty() => {
+                timeline(&unaltered, t, model.safe_radius(t), reference, params)
+            }
             _ => *tl,
         })
         .collect();

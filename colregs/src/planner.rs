@@ -584,15 +584,17 @@ impl ColregPlanner {
                     let relative = crate::encounter::unit(tg.course_deg) * tg.speed_mps - own.velocity;
                     self.colregs.checker.hold_range_m(r, onset, r, own.velocity.norm(), relative.norm())
                 };
+                // a course held (standing on, or until a give-way encounter arises) only where it
+                // is the route's
+                let v0 = Vector2::new(problem.start[2], problem.start[3]);
+                let on_route = v0.norm() > crate::encounter::UNDER_WAY_MPS
+                    && route.norm() > 0.0
+                    && v0.angle(&route).to_degrees() <= self.colregs.checker.hold_course_deg;
                 // (the urgent target is one we stand on for only when we give way to none)
                 let (earliest, latest) = if duties[k] == Duty::StandOn {
                     // hold only a course that is the route's, and not after giving way to another
                     // target: the course is then that manoeuvre's (the checker excuses it too);
                     // with several targets to stand on for, until the first may be acted for
-                    let v0 = Vector2::new(problem.start[2], problem.start[3]);
-                    let on_route = v0.norm() > crate::encounter::UNDER_WAY_MPS
-                        && route.norm() > 0.0
-                        && v0.angle(&route).to_degrees() <= self.colregs.checker.hold_course_deg;
                     let hold = (0..problem.targets.len())
                         .filter(|&j| duties[j] == Duty::StandOn && !tracked[j].hold_excused)
                         // a margin: the smoothed turn begins a little before the seed's corner
@@ -618,10 +620,6 @@ impl ColregPlanner {
                         .filter(|&j| j != k && duties[j] != Duty::None)
                         .map(|j| tracked[j].arises_in_s)
                         .fold(f64::INFINITY, f64::min);
-                    let v0 = Vector2::new(problem.start[2], problem.start[3]);
-                    let on_route = v0.norm() > crate::encounter::UNDER_WAY_MPS
-                        && route.norm() > 0.0
-                        && v0.angle(&route).to_degrees() <= self.colregs.checker.hold_course_deg;
                     let hold = arises.min(others);
                     if hold > 0.0 && on_route {
                         hold_until = Some((hold, v0));

@@ -45,9 +45,16 @@ fn end_to_end(s: &Scenario) -> planning::planner::Plan {
     Planner::new(s.settings.clone()).expect("settings").plan(&problem, None).expect("plan")
 }
 
+/// A scenario planned as gpmp2 plans it: from its one straight-line start (our multi-start also
+/// plans from the route round the islands its straight line crosses, which gpmp2 does not have).
+fn single_start(mut s: Scenario) -> Scenario {
+    s.settings.multi_start = false;
+    s
+}
+
 fn bench(c: &mut Criterion) {
-    let p1 = load("anchors/p1.toml");
-    let p2 = load("anchors/p2.toml");
+    let p1 = single_start(load("anchors/p1.toml"));
+    let p2 = single_start(load("anchors/p2.toml"));
     let t8 = load("paper/table8_lake.toml");
     let t4 = load("paper/table4_speed_5.toml");
     let mut group = c.benchmark_group("planning");

@@ -120,11 +120,12 @@ enum Command {
         colregs: bool,
         /// Replay a recorded AIS stream (NMEA 0183) instead of the scenario's targets, timed by its
         /// tag blocks' `c:` (UNIX seconds), else by its GNSS sentences' UTC time, else by the AIS
-        /// reports' UTC seconds (`dgpmp2 ais FILE` shows which). Needs --datum.
+        /// reports' UTC seconds (`dgpmp2 ais FILE` shows which). Needs --datum, or the scenario's
+        /// map.datum_deg.
         #[arg(long)]
         ais: Option<PathBuf>,
         /// The local frame's datum for --ais, "LAT,LON" in degrees (south and west negative:
-        /// `--datum -33.86,151.2`).
+        /// `--datum -33.86,151.2`); overrides the scenario's map.datum_deg.
         #[arg(long, allow_hyphen_values = true)]
         datum: Option<String>,
         /// Feed the scenario's targets through simulated AIS broadcasts every this many seconds.
@@ -212,6 +213,10 @@ pub enum RandomKind {
     /// The easier suite of earlier tables: from rest to rest at 2–4 m/s, targets within 8 m of
     /// a collision course (open loop only).
     Rest,
+    /// Land across the straight line, no targets: islands, a peninsula, a fjord with a bend and a
+    /// mix in turn on 2.4 × 2.4 km (5 m cells, 20 m safety distance), 1.4–2 km from start to goal
+    /// at 3 m/s (the hull's cruise in closed loop), measured against the shortest safe route.
+    Archipelago,
 }
 
 #[derive(Copy, Clone, ValueEnum)]

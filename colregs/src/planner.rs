@@ -52,6 +52,7 @@ use std::sync::Mutex;
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::Target;
 use planning::planner::{Plan, PlanRequest, Planner, PlannerSettings, Problem, position};
+use planning::route::Route;
 use planning::suite::SplitMix64;
 
 use crate::Error;
@@ -244,6 +245,12 @@ pub struct WarmStart<'a> {
     /// only just keeps R (flipping between the two at every replan ran the WAM-V into a vessel
     /// overtaking it), and not at all near a pass ([`EMERGENCY_COMMIT_S`]).
     pub hold_emergency: bool,
+    /// The route round the land this plan flies, from the problem's start to its goal (a
+    /// mission's piece of its route): with no target to act for, the plan starts along it (not
+    /// the straight line). Without one, a plan whose straight line comes closer to land than the
+    /// safety distance starts along the shortest route through the water
+    /// ([`Planner::land_route`]).
+    pub route: Option<&'a Route>,
 }
 
 /// The D-GPMP2-COLREGs planner.
@@ -450,6 +457,17 @@ impl ColregPlanner {
         };
         // the kept seed's last plan starts its optimisation when it is the only seed planned
         let seed_warm = warm.seed.filter(|w| seeds.len() == 1 && w.len() == self.settings.intervals + 1);
+        // with no target to act for, the plan starts along the route round the land
+        let found;
+        let route = match (urgent, warm.route) {
+            (None, None) => {
+                let planner = self.planner.lock().map_err(|_| Error::invalid("planner", "poisoned by a panic"))?;
+                found = planner.land_route(problem)?;
+                found.as_ref()
+            }
+            (None, given) => given,
+            (Some(_), _) => None,
+        };
         // while an emergency is held, its plan is most likely wanted again: it is continued from the
         // plan being flown on the other core as the seeds are planned, not after them
         let speculate = self.colregs.emergency && warm.hold_emergency;
@@ -457,7 +475,7 @@ impl ColregPlanner {
             || -> Result<Vec<Result<Attempt, Error>>, Error> {
                 let mut planner = self.planner.lock().map_err(|_| Error::invalid("planner", "poisoned by a panic"))?;
                 Ok(planning::planner::plan_in_parallel(&mut planner, &seeds, |planner, _, &seed| {
-                    self.attempt(planner, problem, &own, &duties, &tracked, urgent, (seed, seed_warm))
+                    self.attempt(planner, problem, &own, &duties, &tracked, (urgent, route), (seed, seed_warm))
                 })?)
             },
             || warm.flown.filter(|_| speculate).map(|f| self.continue_flown(problem, f)),
@@ -521,7 +539,8 @@ impl ColregPlanner {
         own: &OwnShip,
         duties: &[Duty],
         tracked: &[Tracked],
-        urgent: Option<usize>,
+        // the target acted for, and with none the route round the land the plan starts along
+        (urgent, route): (Option<usize>, Option<&Route>),
         // the seed, and where its optimisation starts instead of the seed trajectory
         (seed, warm): (u64, Option<&[Vector4<f64>]>),
     ) -> Result<Attempt, Error> {
@@ -530,7 +549,10 @@ impl ColregPlanner {
         // a stand-on vessel that gives way to no one holds its course and speed until this time
         let mut hold_until = None;
         let (init, psi_deg, leg) = match urgent {
-            None => (planner.initial_guess(problem), 0.0, None),
+            None => match route {
+                Some(r) => (r.trajectory(self.settings.intervals, self.settings.total_time_s), 0.0, None),
+                None => (planner.initial_guess(problem), 0.0, None),
+            },
             Some(k) => {
                 let psi = match duties[k] {
                     Duty::EitherSide => {

@@ -14,10 +14,17 @@
 //! velocities by its derivative.
 //!
 //! The planner's own guess ([`Planner::initial_guess`], bent to starboard) is planned first, and
-//! kept when it passes every target beyond R and stays off land: the paper's answer wherever the
-//! paper's answer is safe (its tables keep their numbers, and a clean first plan costs no more
-//! time). Otherwise the homotopy set is planned and the plan kept has the fewest violations (targets
-//! passed inside R, land touched), then the least final error.
+//! kept when it passes every target beyond R and stays off land, and its straight line keeps the
+//! safety distance from land: the paper's answer wherever the paper's answer is safe (its open-water
+//! tables keep their numbers, and a clean first plan costs no more time). Otherwise the homotopy
+//! set is planned, and where the straight line comes closer to land than the safety distance, the
+//! starts along the shortest route through the water ([`Planner::land_route`]; one that keeps the
+//! safety distance where there is one) too; the plan kept has the fewest violations (targets
+//! passed inside R, land touched), then one the vessel can fly, then one that keeps the safety
+//! distance from land, then the least final error. (Kept whenever it stayed off land, the plan
+//! from the straight line went the long way round an island, or bunched its states at a bend and
+//! sped past it: on 100 random archipelagos 4 plans were 10-43 % longer than the shortest safe
+//! route and 3 came within the safety distance, against none from the route.)
 
 use nalgebra::{Vector2, Vector4};
 
@@ -209,11 +216,11 @@ impl Planner {
         let own =
             self.solve(problem, PlanRequest { warm_start: Some(&self.initial_guess(problem)), ..Default::default() })?;
         let first = start_of(vec![], None, &own);
-        // where the straight line runs into land or its safety distance, a plan that comes well
-        // inside the safety distance (it may have been pushed round the wrong side of a pier) is
-        // planned again from the routes through the water too
+        // where the straight line runs into land or its safety distance, the plan is made again
+        // from the routes through the water too (pushed off land, the straight line may have gone
+        // round the wrong side of a pier, the long way round an island, or bunched its states)
         let close = SAFETY_SLACK * self.settings().safety_distance_m;
-        let wants_routes = own.min_clearance_m < close && !self.straight_line_clear(problem);
+        let wants_routes = !self.straight_line_clear(problem);
         if own.violations() == 0 && !wants_routes {
             return Ok(MultiStart { plan: own, starts: vec![first], chosen: 0, routes: vec![] });
         }
@@ -355,7 +362,8 @@ impl Planner {
     /// hull's reach).
     fn straight_line_clear(&self, problem: &Problem) -> bool {
         let (a, b) = (position(&problem.start), position(&problem.goal));
-        crate::route::segment_clearance(&problem.sdf, a, b) - hull_reach(problem) >= self.settings().safety_distance_m
+        crate::route::segment_clearance(&problem.sdf, a, b) - problem.body.reach_m()
+            >= self.settings().safety_distance_m
     }
 
     /// The routes through the water ([`crate::route::routes`]) when the straight line from start
@@ -370,17 +378,24 @@ impl Planner {
             return Ok(vec![]);
         }
         let (a, b) = (position(&problem.start), position(&problem.goal));
-        let (hull, safety) = (hull_reach(problem), self.settings().safety_distance_m);
+        let (hull, safety) = (problem.body.reach_m(), self.settings().safety_distance_m);
         let cell = problem.sdf.cell();
-        let params = RouteParams {
-            min_clearance_m: hull + 0.5 * cell,
+        // the routes that keep the safety distance; where there are none, those that keep the hull
+        // off land, preferring the safety distance (a narrower channel, or the tip of a pier that a
+        // route hugging it at the hull's reach would have the plan cut)
+        let safe = RouteParams {
+            min_clearance_m: hull + safety,
             preferred_clearance_m: hull + safety,
             corridor_m: (hull + safety).max(3.0 * cell),
             max_routes,
             ..Default::default()
         };
+        if let Ok(found) = crate::route::routes(&problem.sdf, a, b, &safe) {
+            return Ok(found);
+        }
+        let tight = RouteParams { min_clearance_m: hull + 0.5 * cell, ..safe };
         // no route at all: the plans from the straight line are all there is
-        Ok(crate::route::routes(&problem.sdf, a, b, &params).unwrap_or_default())
+        Ok(crate::route::routes(&problem.sdf, a, b, &tight).unwrap_or_default())
     }
 }
 
@@ -389,11 +404,6 @@ impl Planner {
 /// from the routes through the water). The hinge keeps a plan a hair inside the distance it
 /// asks for (the paper's lake, Table 8: 19.98 m of 20), which is not what this is for.
 pub const SAFETY_SLACK: f64 = 0.95;
-
-/// How far the hull reaches from its reference point (its farthest circle's edge), metres.
-fn hull_reach(problem: &Problem) -> f64 {
-    problem.body.circles.iter().map(|c| c.forward_m.hypot(c.left_m) + c.radius_m).fold(0.0, f64::max)
-}
 
 fn start_of(sides: Vec<(usize, i8)>, route: Option<usize>, plan: &Plan) -> Start {
     let inside_r = plan.targets.iter().filter(|t| t.min_separation_m < t.safe_radius_m).count();

@@ -49,6 +49,7 @@ pub use nalgebra;
 pub struct ReadmeDoctests;
 
 pub mod dynamic;
+pub mod geodesy;
 pub mod homotopy;
 pub mod interval;
 pub mod limits;

@@ -74,6 +74,20 @@ impl Default for ShipBody {
     }
 }
 
+impl ShipBody {
+    /// How far the hull reaches from its reference point: its farthest circle's edge, metres.
+    ///
+    /// ```
+    /// use planning::obstacle::{BodyCircle, ShipBody};
+    /// let body = ShipBody { circles: vec![BodyCircle { forward_m: 3.0, left_m: 4.0, radius_m: 1.0 }] };
+    /// assert_eq!(body.reach_m(), 6.0);
+    /// assert_eq!(ShipBody::default().reach_m(), 0.0);
+    /// ```
+    pub fn reach_m(&self) -> f64 {
+        self.circles.iter().map(|c| c.forward_m.hypot(c.left_m) + c.radius_m).fold(0.0, f64::max)
+    }
+}
+
 /// The hinge loss `c(d) = ε − d` for `d ≤ ε`, 0 beyond (paper eq. 10), with `∂c/∂d`.
 ///
 /// ```

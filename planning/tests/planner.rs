@@ -89,11 +89,19 @@ fn the_anchor_problems_reproduce_gpmp2() {
     let p1 = Scenario::load(scenarios().join("anchors/p1.toml")).unwrap();
     let plan = Planner::new(p1.settings.clone()).unwrap().plan(&p1.problem, None).unwrap();
     assert!((plan.final_error - 21.6).abs() < 1e-4, "{}", plan.final_error);
+    // gpmp2 plans from its one start (ours, single-start, is the paper's algorithm)
     let p2 = Scenario::load(scenarios().join("anchors/p2.toml")).unwrap();
-    let plan = Planner::new(p2.settings.clone()).unwrap().plan(&p2.problem, None).unwrap();
+    let single = PlannerSettings { multi_start: false, ..p2.settings.clone() };
+    let plan = Planner::new(single).unwrap().plan(&p2.problem, None).unwrap();
     assert!(plan.final_error <= 4.52412 * 1.001, "{}", plan.final_error);
     assert!((plan.path_length_m - 195.6).abs() < 1.0, "{}", plan.path_length_m);
     assert!(plan.min_clearance_m >= 19.9, "{}", plan.min_clearance_m);
+    // the default planner also starts along the route round the islands the straight line
+    // crosses: a lower cost, a shorter path, the safety distance kept
+    let ours = Planner::new(p2.settings.clone()).unwrap().plan(&p2.problem, None).unwrap();
+    assert!(ours.final_error < plan.final_error, "{} against {}", ours.final_error, plan.final_error);
+    assert!(ours.path_length_m < plan.path_length_m - 10.0, "{}", ours.path_length_m);
+    assert!(ours.min_clearance_m >= 19.9, "{}", ours.min_clearance_m);
 }
 
 #[test]

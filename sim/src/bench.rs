@@ -25,6 +25,8 @@ pub struct ClosedLoopRow {
     pub min_hull_gap_m: Option<f64>,
     /// Smallest time-aligned separation over the target's safe radius (`None` without targets).
     pub min_separation_over_r: Option<f64>,
+    /// Smallest clearance of the sailed track to land, metres (infinite without land).
+    pub min_clearance_m: f64,
     /// Distance sailed, metres.
     pub path_length_m: f64,
     /// Mission time, seconds.
@@ -61,9 +63,9 @@ pub fn dense(track: &[(f64, Vector2<f64>)]) -> Vec<(f64, Vector4<f64>)> {
         .collect()
 }
 
-/// How a closed-loop benchmark flies: the own ship's model, replans per second, and the longest
-/// planning horizon (`None`: the whole remaining route).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// How a closed-loop benchmark flies: the own ship's model, replans per second, the longest
+/// planning horizon (`None`: the whole remaining route) and the route's waypoints.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Flight {
     /// The own ship.
     pub model: OwnModel,
@@ -73,6 +75,8 @@ pub struct Flight {
     pub horizon_s: Option<f64>,
     /// Give up after this long (`None`: three times the scenario's duration plus 30 s).
     pub max_time_s: Option<f64>,
+    /// [`MissionSettings::waypoints`] (a scenario's `waypoints`; empty: the mission finds its route).
+    pub waypoints: Vec<Vector2<f64>>,
 }
 
 /// The names of the planners a closed-loop benchmark flies, in the order of its rows.
@@ -82,7 +86,7 @@ pub const PLANNERS: [&str; 4] = ["dgpmp2_frozen", "dgpmp2", "dgpmp2_colregs", "d
 ///
 /// ```no_run
 /// let s = planning::scenario::Scenario::load("scenarios/missions/ros_mission.toml")?;
-/// let flight = sim::bench::Flight { model: sim::mission::OwnModel::Perfect, replan_hz: 10.0, horizon_s: None, max_time_s: None };
+/// let flight = sim::bench::Flight { model: sim::mission::OwnModel::Perfect, replan_hz: 10.0, horizon_s: None, max_time_s: None, waypoints: vec![] };
 /// let rows = sim::bench::closed_loop(&s.name, &s.problem, &s.settings, flight)?;
 /// assert_eq!(rows.len(), 4);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -101,7 +105,7 @@ pub fn closed_loop(
 ///
 /// ```no_run
 /// let s = planning::scenario::Scenario::load("scenarios/missions/ros_mission.toml")?;
-/// let flight = sim::bench::Flight { model: sim::mission::OwnModel::Perfect, replan_hz: 10.0, horizon_s: None, max_time_s: None };
+/// let flight = sim::bench::Flight { model: sim::mission::OwnModel::Perfect, replan_hz: 10.0, horizon_s: None, max_time_s: None, waypoints: vec![] };
 /// let rows = sim::bench::closed_loop_with(&s.name, &s.problem, &s.settings, flight, &["dgpmp2_colregs"])?;
 /// assert_eq!(rows[0].planner, "dgpmp2_colregs");
 /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -116,7 +120,7 @@ pub fn closed_loop_with(
     if let Some(bad) = only.iter().find(|p| !PLANNERS.contains(p)) {
         return Err(Error::invalid("planners", format!("unknown planner {bad:?}; the planners are {PLANNERS:?}")));
     }
-    let Flight { model, replan_hz, horizon_s, max_time_s } = flight;
+    let Flight { model, replan_hz, horizon_s, max_time_s, waypoints } = flight;
     let route = (problem.goal - problem.start).fixed_rows::<2>(0).norm();
     let cruise = (route / settings.total_time_s).max(0.1);
     let max_time = max_time_s.unwrap_or(3.0 * settings.total_time_s + 30.0);
@@ -141,6 +145,7 @@ pub fn closed_loop_with(
             horizon_s,
             model,
             planner,
+            waypoints: waypoints.clone(),
             ..Default::default()
         };
         let r = run(problem, &s, &mut targets, &m)?;
@@ -154,6 +159,7 @@ pub fn closed_loop_with(
             collided: r.collided,
             min_hull_gap_m: (!problem.targets.is_empty()).then_some(r.min_hull_separation_m),
             min_separation_over_r: (!problem.targets.is_empty()).then_some(r.min_separation_over_r),
+            min_clearance_m: r.min_clearance_m,
             path_length_m: r.path_length_m,
             mission_time_s: r.mission_time_s,
             latency_ms: (p50, p99),
@@ -212,6 +218,8 @@ pub fn closed_loop_with(
         collided: gap.is_some_and(|g| g <= 0.0),
         min_hull_gap_m: gap,
         min_separation_over_r: sep,
+        // DWA (Fox et al.) plans among the targets only; its track is measured against the land
+        min_clearance_m: d.track.iter().map(|(_, p)| problem.sdf.value(p)).fold(f64::INFINITY, f64::min),
         path_length_m: d.path_length_m,
         mission_time_s: d.track.last().map_or(0.0, |x| x.0),
         latency_ms: (per_window, per_window),

@@ -35,6 +35,9 @@ pub fn numbered_case(
         RandomKind::Situation => planning::suite::situation_encounter(case, cruise_mps.min(SITUATION_MPS), &base)
             .map(|(name, p, s, _)| (name, p, s)),
         RandomKind::Rest => Ok(planning::suite::random_encounter(case, &base)),
+        RandomKind::Archipelago => {
+            planning::suite::archipelago_case(case, cruise_mps, &base).map(|(name, p, s, _)| (name, p, s))
+        }
     }
     .map_err(|e| e.to_string())
 }
@@ -48,7 +51,7 @@ fn perfect_cruise(kind: RandomKind) -> f64 {
     match kind {
         RandomKind::Long => 10.0,
         RandomKind::Situation => SITUATION_MPS,
-        RandomKind::UnderWay | RandomKind::Rest => 3.0,
+        RandomKind::UnderWay | RandomKind::Rest | RandomKind::Archipelago => 3.0,
     }
 }
 
@@ -80,7 +83,16 @@ pub fn write_scenarios(
     let mut out = String::new();
     for number in suite_numbers(n, seed, numbers) {
         let (name, problem, settings) = numbered_case(kind, number, cruise)?;
-        let text = planning::suite::scenario_toml(&name, &problem, &settings).map_err(|e| e.to_string())?;
+        let shapes = match kind {
+            RandomKind::Archipelago => {
+                planning::suite::archipelago_case(number, cruise, &Default::default())
+                    .map_err(|e| e.to_string())?
+                    .3
+                    .shapes
+            }
+            _ => vec![],
+        };
+        let text = planning::suite::scenario_toml(&name, &problem, &settings, &shapes).map_err(|e| e.to_string())?;
         let path = dir.join(format!("{name}.toml"));
         super::write_file(&path, &text)?;
         say!(out, "{}", path.display());
@@ -100,6 +112,14 @@ pub fn run_open_loop(
     let mut out = String::new();
     let col = colregs::planner::ColregSettings::default();
     let mut rows: Vec<Row> = Vec::new();
+    // the shortest safe route of each case whose straight line comes too close to land
+    let mut shortest: std::collections::HashMap<String, f64> = Default::default();
+    let mut note_land =
+        |name: &str, problem: &planning::planner::Problem, settings: &planning::planner::PlannerSettings| {
+            if let Some(m) = shortest_route_through_land(problem, settings) {
+                shortest.insert(name.to_string(), m);
+            }
+        };
     match (suite, random) {
         (Some(_), Some(_)) | (None, None) => return Err("give a scenario folder or --random N, not both".into()),
         (Some(dir), None) => {
@@ -113,6 +133,7 @@ pub fn run_open_loop(
                 let mut s = planning::scenario::Scenario::load(f).map_err(|e| e.to_string())?;
                 s.settings.multi_start &= !single_start;
                 s.settings = s.settings.resolving_encounters(&s.problem);
+                note_land(&s.name, &s.problem, &s.settings);
                 let r = run_all(&s.name, &s.problem, &s.settings, s.grid.cell(), &col);
                 rows.extend(r.map_err(|e| format!("{}: {e}", f.display()))?);
                 bar.inc(1);
@@ -125,6 +146,7 @@ pub fn run_open_loop(
                 let (name, problem, mut settings) = random_case(kind, seed, k, perfect_cruise(kind))?;
                 settings.multi_start = !single_start;
                 settings = settings.resolving_encounters(&problem);
+                note_land(&name, &problem, &settings);
                 let cell = problem.sdf.cell();
                 rows.extend(run_all(&name, &problem, &settings, cell, &col).map_err(|e| format!("{name}: {e}"))?);
                 bar.inc(1);
@@ -146,6 +168,7 @@ pub fn run_open_loop(
                     "pass_sides": row.report.verdicts.iter().map(|v| v.pass_side.name()).collect::<Vec<_>>(),
                     "crossed_ahead": row.report.verdicts.iter().map(|v| v.crossed_ahead).collect::<Vec<_>>(),
                     "min_cpa_over_r": row.min_cpa_over_r(),
+                    "shortest_route_m": shortest.get(&r.scenario),
                     "failures": row.report.verdicts.iter().flat_map(|v| v.failures.clone()).collect::<Vec<_>>(),
                 })
             })
@@ -204,11 +227,40 @@ pub fn run_open_loop(
             quantile(m.iter().map(|r| r.case.plan_ms).collect(), 0.5),
             quantile(m.iter().map(|r| r.case.plan_ms).collect(), 0.99),
         );
-        if !m.is_empty() {
-            say!(out, "{:<18} compliant by encounter: {}", "", by_encounter(&m));
+        let met = by_encounter(&m);
+        if !met.is_empty() {
+            say!(out, "{:<18} compliant by encounter: {met}", "");
+        }
+        let ratios: Vec<f64> =
+            m.iter().filter_map(|r| shortest.get(&r.case.scenario).map(|s| r.case.path_length_m / s)).collect();
+        if !ratios.is_empty() {
+            say!(
+                out,
+                "{:<18} land across the straight line in {}: success {}, path / shortest safe route median {:.3}, max {:.3}, within 1.10 in {}",
+                "",
+                ratios.len(),
+                m.iter().filter(|r| r.case.success && shortest.contains_key(&r.case.scenario)).count(),
+                quantile(ratios.clone(), 0.5),
+                ratios.iter().copied().fold(f64::NAN, f64::max),
+                ratios.iter().filter(|&&x| x <= 1.10).count(),
+            );
         }
     }
     Ok(Output::answer(out))
+}
+
+/// The shortest safe route's length (`planning::suite::shortest_safe_route_m`) where the straight
+/// line from start to goal comes closer to land than the safety distance.
+fn shortest_route_through_land(
+    problem: &planning::planner::Problem,
+    settings: &planning::planner::PlannerSettings,
+) -> Option<f64> {
+    use planning::planner::position;
+    let line = planning::route::segment_clearance(&problem.sdf, position(&problem.start), position(&problem.goal));
+    if line - problem.body.reach_m() >= settings.safety_distance_m {
+        return None;
+    }
+    planning::suite::shortest_safe_route_m(problem, settings.safety_distance_m)
 }
 
 /// Per encounter type (the checker's, risk only), how many of the targets met so were passed
@@ -266,11 +318,17 @@ pub fn run_closed_loop(
     let mut fly = |name: &str,
                    problem: &planning::planner::Problem,
                    settings: &mut planning::planner::PlannerSettings,
-                   horizon: super::Horizon| {
+                   horizon: super::Horizon,
+                   waypoints: Vec<nalgebra::Vector2<f64>>| {
         horizon.apply(settings)?;
         settings.multi_start &= !single_start;
-        let flight =
-            sim::bench::Flight { model: own, replan_hz, horizon_s: horizon.horizon_s, max_time_s: horizon.max_time_s };
+        let flight = sim::bench::Flight {
+            model: own,
+            replan_hz,
+            horizon_s: horizon.horizon_s,
+            max_time_s: horizon.max_time_s,
+            waypoints,
+        };
         rows.extend(
             sim::bench::closed_loop_with(name, problem, settings, flight, &only).map_err(|e| format!("{name}: {e}"))?,
         );
@@ -292,7 +350,7 @@ pub fn run_closed_loop(
                     interval_s: horizon.interval_s.or(s.mission.interval_s),
                     max_time_s: horizon.max_time_s,
                 };
-                fly(&s.name, &s.problem, &mut s.settings, h)?;
+                fly(&s.name, &s.problem, &mut s.settings, h, s.waypoints.clone())?;
                 bar.inc(1);
             }
             bar
@@ -310,7 +368,7 @@ pub fn run_closed_loop(
             let bar = progress(numbers.len(), "random encounters in closed loop");
             for &number in &numbers {
                 let (name, problem, mut settings) = numbered_case(kind, number, cruise)?;
-                fly(&name, &problem, &mut settings, horizon)?;
+                fly(&name, &problem, &mut settings, horizon, vec![])?;
                 bar.inc(1);
             }
             bar
@@ -325,6 +383,7 @@ pub fn run_closed_loop(
                     "scenario": r.scenario, "planner": r.planner, "reached_goal": r.reached_goal,
                     "collided": r.collided, "min_separation_over_r": r.min_separation_over_r,
                     "min_hull_gap_m": r.min_hull_gap_m,
+                    "min_clearance_m": r.min_clearance_m.is_finite().then_some(r.min_clearance_m),
                     "path_length_m": r.path_length_m, "mission_time_s": r.mission_time_s,
                     "latency_ms": { "p50": r.latency_ms.0, "p99": r.latency_ms.1 }, "compliant": r.compliant,
                     "failures": r.failures, "escape_over_r": r.escape_over_r,
@@ -336,31 +395,35 @@ pub fn run_closed_loop(
     }
     say!(
         out,
-        "{:<26} {:<15} {:>6} {:>9} {:>7} {:>7} {:>8} {:>8} {:>10} {:>9} {:>9}",
+        "{:<26} {:<15} {:>6} {:>9} {:>7} {:>7} {:>7} {:>8} {:>8} {:>10} {:>9} {:>9}",
         "scenario",
         "planner",
         "goal",
         "collided",
         "sep/R",
         "hull m",
+        "land m",
         "path m",
         "time s",
         "compliant",
         "p50 ms",
         "p99 ms"
     );
+    // a clearance beyond a kilometre is open water
+    let land = |m: f64| if m < 1000.0 { format!("{m:.1}") } else { "-".to_string() };
     for r in &rows {
         let sep = r.min_separation_over_r.map_or("-".to_string(), |v| format!("{v:.2}"));
         let gap = r.min_hull_gap_m.map_or("-".to_string(), |v| format!("{v:.1}"));
         say!(
             out,
-            "{:<26} {:<15} {:>6} {:>9} {:>7} {:>7} {:>8.1} {:>8.1} {:>10} {:>9.2} {:>9.2}",
+            "{:<26} {:<15} {:>6} {:>9} {:>7} {:>7} {:>7} {:>8.1} {:>8.1} {:>10} {:>9.2} {:>9.2}",
             r.scenario,
             r.planner,
             r.reached_goal,
             r.collided,
             sep,
             gap,
+            land(r.min_clearance_m),
             r.path_length_m,
             r.mission_time_s,
             r.compliant,
@@ -396,7 +459,7 @@ pub fn run_closed_loop(
         };
         say!(
             out,
-            "{planner:<15} goal {}/{}, no collision {}, separation >= R {}{}, compliant {}, min hull gap {}, median path {:.1} m, worst p99 {:.2} ms, p99 over all replans {:.2} ms",
+            "{planner:<15} goal {}/{}, no collision {}, separation >= R {}{}, compliant {}, min hull gap {}, off land {} (min clearance {}), median path {:.1} m, worst p99 {:.2} ms, p99 over all replans {:.2} ms",
             count(&|r| r.reached_goal),
             m.len(),
             count(&|r| !r.collided),
@@ -404,6 +467,8 @@ pub fn run_closed_loop(
             escapable,
             count(&|r| r.compliant),
             m.iter().filter_map(|r| r.min_hull_gap_m).reduce(f64::min).map_or("-".into(), |g| format!("{g:.1} m")),
+            count(&|r| r.min_clearance_m > 0.0),
+            land(m.iter().map(|r| r.min_clearance_m).fold(f64::INFINITY, f64::min)),
             paths.get(paths.len() / 2).copied().unwrap_or(f64::NAN),
             p99.last().copied().unwrap_or(f64::NAN),
             pooled_p99,

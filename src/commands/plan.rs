@@ -54,11 +54,20 @@ pub fn run(a: PlanArgs<'_>) -> Result<Output, String> {
     let planner_name = if colregs.is_some() { "D-GPMP2-COLREGs" } else { "D-GPMP2" };
     plan.timings.sdf_ms = scenario.sdf_ms;
     if let Some(csv) = csv {
-        let header: Vec<String> = ["t", "x", "y", "vx", "vy"].iter().map(|h| h.to_string()).collect();
-        let rows = plan
-            .dense
-            .iter()
-            .map(|(t, x)| vec![t.to_string(), x[0].to_string(), x[1].to_string(), x[2].to_string(), x[3].to_string()]);
+        // with the map's datum, each point's latitude and longitude too
+        let datum = scenario.datum;
+        let mut header: Vec<String> = ["t", "x", "y", "vx", "vy"].iter().map(|h| h.to_string()).collect();
+        if datum.is_some() {
+            header.extend(["lat_deg".to_string(), "lon_deg".to_string()]);
+        }
+        let rows = plan.dense.iter().map(|(t, x)| {
+            let mut row = vec![t.to_string(), x[0].to_string(), x[1].to_string(), x[2].to_string(), x[3].to_string()];
+            if let Some(frame) = &datum {
+                let (lat, lon) = frame.to_geodetic(nalgebra::Vector2::new(x[0], x[1]));
+                row.extend([format!("{lat:.7}"), format!("{lon:.7}")]);
+            }
+            row
+        });
         write_file(csv, &super::csv_text(&header, rows)?)?;
     }
     if let Some(file) = plot {

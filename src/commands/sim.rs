@@ -40,9 +40,13 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
     let p = &scenario.problem;
     let route = (p.goal - p.start).fixed_rows::<2>(0).norm();
     let mut replay_stats = None;
-    let replay = match (a.ais, a.datum) {
-        (Some(file), Some(datum)) => {
-            let (lat, lon) = super::parse_datum(datum)?;
+    // the command line's datum, else the scenario's
+    let datum = match a.datum {
+        Some(d) => Some(super::parse_datum(d)?),
+        None => scenario.datum.map(|f| f.datum_deg()),
+    };
+    let replay = match (a.ais, datum) {
+        (Some(file), Some((lat, lon))) => {
             let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
             let (lines, stats) = sim::ais::replay::timed_lines(&text);
             if stats.bad_time > 0 {
@@ -64,7 +68,7 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
             replay_stats = Some(stats);
             Some((lines, sim::ais::LocalFrame::new(lat, lon)))
         }
-        (Some(_), None) => return Err("--ais needs --datum LAT,LON".into()),
+        (Some(_), None) => return Err("--ais needs --datum LAT,LON (or the scenario's map.datum_deg)".into()),
         _ => None,
     };
     let settings = MissionSettings {

@@ -20,11 +20,12 @@ use std::collections::HashMap;
 use nalgebra::Vector2;
 use planning::dynamic::{Target, TargetSize};
 
-pub mod geodesy;
 pub mod nmea;
 pub mod replay;
 
-pub use crate::ais::geodesy::LocalFrame;
+/// The local frame of AIS positions (`planning::geodesy`, shared with the scenarios' latitudes).
+pub use planning::geodesy;
+pub use planning::geodesy::LocalFrame;
 
 /// One decoded AIS message (the parts the planner uses).
 #[derive(Debug, Clone, PartialEq)]

@@ -189,8 +189,12 @@ impl Replanner for ColregReplanner {
         });
         // an emergency starts from the plan being flown, wherever it runs (the emergency plan is
         // checked before it is taken)
-        let warm =
-            WarmStart { seed: seed_warm.as_deref(), flown: s.flown, hold_emergency: !self.emergency_for.is_empty() };
+        let warm = WarmStart {
+            seed: seed_warm.as_deref(),
+            flown: s.flown,
+            hold_emergency: !self.emergency_for.is_empty(),
+            route: s.route,
+        };
         let planner = match self.planner.take() {
             Some(mut planner) => {
                 planner.reconfigure(s.settings.clone(), c)?;

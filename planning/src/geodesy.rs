@@ -1,4 +1,4 @@
-//! The local frame of AIS positions: the exact east/north/up tangent plane of the WGS84 ellipsoid
+//! The local frame of charts, scenarios and AIS positions: the exact east/north/up tangent plane of the WGS84 ellipsoid
 //! at a datum (geodetic → earth-centred earth-fixed → ENU rotation), of which the planner uses east
 //! and north. A flat-earth scaling by the radii of curvature at the datum is within 1 cm only to
 //! about 2 km; on a 15 km route it is metres off, and this is exact at any range (points are taken at
@@ -32,7 +32,7 @@ impl LocalFrame {
     /// The frame about `(lat0, lon0)` degrees.
     ///
     /// ```
-    /// let f = sim::ais::LocalFrame::new(50.0, -4.0);
+    /// let f = planning::geodesy::LocalFrame::new(50.0, -4.0);
     /// let p = f.to_local(50.001, -4.0);
     /// assert!((p.y - 111.2).abs() < 0.1 && p.x.abs() < 1e-6); // 0.001° of latitude ≈ 111 m
     /// ```
@@ -49,12 +49,17 @@ impl LocalFrame {
         Vector2::new(enu.x, enu.y)
     }
 
+    /// The datum, latitude and longitude in degrees.
+    pub fn datum_deg(&self) -> (f64, f64) {
+        (self.lat0_deg, self.lon0_deg)
+    }
+
     /// Latitude and longitude in degrees of east/north metres, the inverse of
     /// [`to_local`](LocalFrame::to_local): Newton's method on the two coordinates from the
     /// flat-earth guess, to 1e-9 m.
     ///
     /// ```
-    /// let f = sim::ais::LocalFrame::new(-33.86, 151.2);
+    /// let f = planning::geodesy::LocalFrame::new(-33.86, 151.2);
     /// let (lat, lon) = f.to_geodetic(nalgebra::Vector2::new(12_000.0, -7_500.0));
     /// assert!((f.to_local(lat, lon) - nalgebra::Vector2::new(12_000.0, -7_500.0)).norm() < 1e-6);
     /// ```

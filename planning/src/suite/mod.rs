@@ -12,11 +12,18 @@ use nalgebra::{Vector2, Vector4};
 
 use crate::Error;
 use crate::dynamic::{Prediction, Target, TargetSize};
-use crate::map::OccupancyGrid;
+use crate::map::{OccupancyGrid, Shape};
 use crate::planner::{Plan, Planner, PlannerSettings, Problem, closest_approach};
 #[cfg(feature = "scenario")]
 use crate::scenario::Scenario;
 use crate::sdf::SignedDistanceField;
+
+mod archipelago;
+
+pub use archipelago::{
+    ARCHIPELAGO_CELL_M, ARCHIPELAGO_SAFETY_M, ARCHIPELAGO_SIDE_M, Archipelago, LANDS, Land, archipelago_case,
+    shortest_safe_route_m,
+};
 
 /// One planned case and what was measured.
 #[derive(Debug, Clone, PartialEq)]
@@ -383,24 +390,38 @@ fn open_water(
 }
 
 /// A random case as a scenario file (TOML) that [`Scenario::from_toml`] loads back to the same
-/// problem, to fly or plot a case of a suite on its own (`dgpmp2 bench --write-scenarios`). Only
-/// open-water cases (every cell free, as the suites make them) can be written; the planner fields
-/// the suites set are written, the rest keep their defaults.
+/// problem, to fly or plot a case of a suite on its own (`dgpmp2 bench --write-scenarios`). The
+/// map's land is written as `shapes` (an [`archipelago_case`]'s); without shapes only open water
+/// (every cell free) can be written. The planner fields the suites set are written, the rest keep
+/// their defaults.
 ///
 /// ```
 /// let base = planning::planner::PlannerSettings::default();
 /// let (name, p, s) = planning::suite::under_way_encounter(7, 3.0, &base)?;
-/// let text = planning::suite::scenario_toml(&name, &p, &s)?;
+/// let text = planning::suite::scenario_toml(&name, &p, &s, &[])?;
 /// let back = planning::scenario::Scenario::from_toml(&text, std::path::Path::new("."), "x")?;
 /// assert_eq!(back.name, "under-way-7");
 /// assert_eq!(back.problem.targets.len(), p.targets.len());
 /// assert!((back.problem.start - p.start).norm() < 1e-6 && back.settings.intervals == s.intervals);
+/// // an archipelago's land comes back cell for cell
+/// let (name, p, s, made) = planning::suite::archipelago_case(3, 3.0, &base)?;
+/// let text = planning::suite::scenario_toml(&name, &p, &s, &made.shapes)?;
+/// let back = planning::scenario::Scenario::from_toml(&text, std::path::Path::new("."), "x")?;
+/// assert_eq!(back.problem.sdf.values(), p.sdf.values());
 /// # Ok::<(), planning::Error>(())
 /// ```
-pub fn scenario_toml(name: &str, problem: &Problem, settings: &PlannerSettings) -> Result<String, Error> {
+pub fn scenario_toml(
+    name: &str,
+    problem: &Problem,
+    settings: &PlannerSettings,
+    shapes: &[Shape],
+) -> Result<String, Error> {
     let sdf = &problem.sdf;
-    if (0..sdf.rows()).any(|r| (0..sdf.cols()).any(|c| sdf.at(r, c) <= 0.0)) {
-        return Err(Error::invalid("map", "only open-water maps (no occupied cell) can be written as a scenario"));
+    if shapes.is_empty() && (0..sdf.rows()).any(|r| (0..sdf.cols()).any(|c| sdf.at(r, c) <= 0.0)) {
+        return Err(Error::invalid(
+            "map",
+            "a map with land can be written as a scenario only with the shapes it was drawn from",
+        ));
     }
     let (o, cell) = (sdf.origin(), sdf.cell());
     let state = |table: &str, x: &Vector4<f64>| {
@@ -414,6 +435,21 @@ pub fn scenario_toml(name: &str, problem: &Problem, settings: &PlannerSettings) 
         o.x,
         o.y
     );
+    for shape in shapes {
+        out += &match shape {
+            Shape::Circle { centre, radius } => {
+                format!("[[map.circles]]\nx_m = {:?}\ny_m = {:?}\nradius_m = {radius:?}\n\n", centre.x, centre.y)
+            }
+            Shape::Rectangle { min, max } => format!(
+                "[[map.rectangles]]\nx_min_m = {:?}\nx_max_m = {:?}\ny_min_m = {:?}\ny_max_m = {:?}\n\n",
+                min.x, max.x, min.y, max.y
+            ),
+            Shape::Polygon { points } => {
+                let pts: Vec<String> = points.iter().map(|p| format!("[{:?}, {:?}]", p.x, p.y)).collect();
+                format!("[[map.polygons]]\npoints_m = [{}]\n\n", pts.join(", "))
+            }
+        };
+    }
     out += &state("start", &problem.start);
     out += &state("goal", &problem.goal);
     out += &format!(

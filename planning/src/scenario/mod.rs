@@ -1,0 +1,400 @@
+//! Scenario files (TOML): the map (an image relative to the file, or shapes), start, goal, hull and
+//! planner settings. Every field carries its unit in its name; unknown fields are errors, and every
+//! error names the field.
+//!
+//! ```toml
+//! name = "island"
+//! waypoints = [[50.0, 35.0]]  # optional: the route between start and goal, metres
+//! [map]
+//! width_m = 100.0        # with cell_m: 100 columns
+//! height_m = 100.0
+//! cell_m = 1.0
+//! circles = [{ x_m = 50.0, y_m = 50.0, radius_m = 10.0 }]
+//! [start]
+//! x_m = 20.0
+//! y_m = 50.0
+//! [goal]
+//! x_m = 80.0
+//! y_m = 52.0
+//! [planner]
+//! total_time_s = 10.0
+//! safety_distance_m = 2.0
+//! [vessel]               # optional: the hull's limits as factors in the plan
+//! max_speed_mps = 8.0
+//! max_accel_mps2 = 1.0
+//! max_yaw_rate_dps = 10.0
+//! ```
+//!
+//! On a chart with a datum, positions may be latitudes and longitudes (projected on the exact
+//! tangent plane at the datum, [`crate::geodesy`]) and velocities course and speed:
+//!
+//! ```toml
+//! waypoints_deg = [[59.650, 10.615]]   # [latitude, longitude]
+//! [map]
+//! image = "../../data/charts/drobak_narrows.png"
+//! cell_m = 10.0
+//! origin_x_m = -3000.0
+//! origin_y_m = -4000.0
+//! datum_deg = [59.665, 10.62]          # the local frame's origin: x east, y north
+//! [start]
+//! lat_deg = 59.631
+//! lon_deg = 10.625
+//! speed_mps = 5.0
+//! course_deg = 0.0                     # clockwise from north
+//! [goal]
+//! lat_deg = 59.698
+//! lon_deg = 10.624
+//! ```
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use nalgebra::{Vector2, Vector4};
+
+use crate::dynamic::{Normalization, Prediction, Target, TargetSize};
+use crate::geodesy::LocalFrame;
+use crate::map::{OccupancyGrid, Shape};
+use crate::obstacle::{BodyCircle, ShipBody};
+use crate::planner::{PlannerSettings, Problem};
+use crate::sdf::SignedDistanceField;
+use crate::{Error, limits};
+
+mod place;
+mod spec;
+
+use place::{Places, velocity};
+pub use spec::MissionSpec;
+use spec::{MapSpec, ScenarioFile, StateSpec};
+
+/// A loaded, validated scenario: the map, its SDF, the problem and the planner settings.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// The scenario's name (the file stem if none is given).
+    pub name: String,
+    /// The map.
+    pub grid: OccupancyGrid,
+    /// The problem (its SDF built from the map).
+    pub problem: Problem,
+    /// The planner settings (defaults where the file is silent).
+    pub settings: PlannerSettings,
+    /// Time to build the SDF, ms.
+    pub sdf_ms: f64,
+    /// The `[mission]` table (all unset when the file has none).
+    pub mission: MissionSpec,
+    /// The route's waypoints between the start and the goal (`waypoints = [[x, y], ...]`, metres;
+    /// empty when the file has none): `plan` starts along them
+    /// ([`Planner::plan_along`](crate::planner::Planner::plan_along)) and a mission follows them.
+    pub waypoints: Vec<Vector2<f64>>,
+    /// The map's datum (`map.datum_deg`): where latitudes and longitudes are projected, and how a
+    /// position in metres is told as one (`None` when the file gives none).
+    pub datum: Option<LocalFrame>,
+}
+
+fn cells(field: &str, length_m: f64, cell: f64) -> Result<usize, Error> {
+    let (lo, hi) = limits::COORDINATE_M;
+    let length_m = limits::check(field, length_m, (cell, hi - lo), "m")?;
+    let n = (length_m / cell).round();
+    if n > limits::MAX_MAP_CELLS as f64 {
+        return Err(Error::invalid(
+            field,
+            format!("{length_m} m is {n} cells of {cell} m: more than the limit of {} cells", limits::MAX_MAP_CELLS),
+        ));
+    }
+    if (n * cell - length_m).abs() > 1e-6 * length_m.max(1.0) {
+        return Err(Error::invalid(field, format!("{length_m} m is not a whole number of {cell} m cells")));
+    }
+    Ok(n as usize)
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file; a map image is read relative to the file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Scenario, Error> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        Scenario::from_toml(&text, &base, &stem).map_err(|e| match e {
+            Error::Parse { message, .. } => Error::Parse { path: path.display().to_string(), message },
+            other => other,
+        })
+    }
+
+    /// Parses and validates scenario text; `base` is where a map image is looked up.
+    pub fn from_toml(text: &str, base: &Path, default_name: &str) -> Result<Scenario, Error> {
+        let f: ScenarioFile =
+            toml::from_str(text).map_err(|e| Error::Parse { path: "<scenario>".into(), message: e.to_string() })?;
+        let m = &f.map;
+        let grid = map_grid(m, base)?;
+        let t = Instant::now();
+        let sdf = Arc::new(SignedDistanceField::from_grid(&grid));
+        let sdf_ms = t.elapsed().as_secs_f64() * 1e3;
+
+        let places = Places::new(m.datum_deg)?;
+        let start = places.position("start", (f.start.x_m, f.start.y_m), (f.start.lat_deg, f.start.lon_deg))?;
+        let goal = places.position("goal", (f.goal.x_m, f.goal.y_m), (f.goal.lat_deg, f.goal.lon_deg))?;
+
+        let settings = planner_settings(&f, (goal - start).norm())?;
+
+        let mut body = ShipBody { circles: Vec::new() };
+        for (i, c) in f.body.iter().enumerate() {
+            let field = |n: &str| format!("body[{i}].{n}");
+            let (lo, hi) = limits::HULL_M;
+            body.circles.push(BodyCircle {
+                forward_m: limits::check(&field("forward_m"), c.forward_m, (lo - hi, hi), "m")?,
+                left_m: limits::check(&field("left_m"), c.left_m, (lo - hi, hi), "m")?,
+                radius_m: limits::check(&field("radius_m"), c.radius_m, limits::HULL_M, "m")?,
+            });
+        }
+        if body.circles.is_empty() {
+            body = ShipBody::default();
+        }
+
+        // a position in the map and in the water
+        let in_water = |name: &str, p: Vector2<f64>| -> Result<Vector2<f64>, Error> {
+            let (lo, hi) = (sdf.origin(), sdf.extent());
+            if p.x < lo.x || p.x > hi.x || p.y < lo.y || p.y > hi.y {
+                return Err(Error::invalid(
+                    name,
+                    format!(
+                        "({:.1}, {:.1}) is outside the map [{}, {}] × [{}, {}] m",
+                        p.x, p.y, lo.x, hi.x, lo.y, hi.y
+                    ),
+                ));
+            }
+            let d = sdf.value(&p);
+            if d <= 0.0 {
+                return Err(Error::invalid(
+                    name,
+                    format!("({:.1}, {:.1}) is on land (signed distance {d:.2} m)", p.x, p.y),
+                ));
+            }
+            Ok(p)
+        };
+        let state = |name: &str, p: Vector2<f64>, s: &StateSpec| -> Result<Vector4<f64>, Error> {
+            let p = in_water(name, p)?;
+            let v = velocity(name, (s.vx_mps, s.vy_mps), (s.speed_mps, s.course_deg))?;
+            Ok(Vector4::new(p.x, p.y, v.x, v.y))
+        };
+        let start = state("start", start, &f.start)?;
+        let goal = state("goal", goal, &f.goal)?;
+        if !f.waypoints.is_empty() && !f.waypoints_deg.is_empty() {
+            return Err(Error::invalid("waypoints_deg", "give waypoints (metres) or waypoints_deg, not both"));
+        }
+        let mut waypoints = Vec::with_capacity(f.waypoints.len() + f.waypoints_deg.len());
+        for (k, &[x, y]) in f.waypoints.iter().enumerate() {
+            let field = format!("waypoints[{k}]");
+            waypoints.push(in_water(&field, places.position(&field, (Some(x), Some(y)), (None, None))?)?);
+        }
+        for (k, &[lat, lon]) in f.waypoints_deg.iter().enumerate() {
+            let field = format!("waypoints_deg[{k}]");
+            waypoints.push(in_water(&field, places.position(&field, (None, None), (Some(lat), Some(lon)))?)?);
+        }
+        let mut targets = Vec::new();
+        for (i, s) in f.targets.iter().enumerate() {
+            let field = format!("targets[{i}]");
+            let size = match (s.length_m, s.width_m, s.ais_a_m, s.ais_b_m, s.ais_c_m, s.ais_d_m) {
+                (Some(length), Some(width), None, None, None, None) => TargetSize::LengthWidth { length, width },
+                (None, None, Some(a), Some(b), Some(c), Some(d)) => TargetSize::Ais { a, b, c, d },
+                _ => {
+                    return Err(Error::invalid(
+                        format!("{field}.size"),
+                        "give either length_m and width_m, or all of ais_a_m, ais_b_m, ais_c_m, ais_d_m",
+                    ));
+                }
+            };
+            let position = places.position(&field, (s.x_m, s.y_m), (s.lat_deg, s.lon_deg))?;
+            let t = Target { position, speed_mps: s.speed_mps, course_deg: s.course_deg, size };
+            t.validate(&field)?;
+            targets.push(t);
+        }
+        let problem = Problem { sdf, body, start, goal, targets };
+        problem.validate(&settings.dynamic)?;
+        let ms = f.mission;
+        for (field, v, range) in [
+            ("mission.horizon_s", ms.horizon_s, limits::TOTAL_TIME_S),
+            ("mission.interval_s", ms.interval_s, (0.01, 1e4)),
+            ("mission.goal_tolerance_m", ms.goal_tolerance_m, (1e-3, 1e4)),
+            ("mission.tracking_margin_m", ms.tracking_margin_m, (0.0, 1e3)),
+            ("mission.length_m", ms.length_m, (0.1, 1e3)),
+            ("mission.width_m", ms.width_m, (0.1, 1e3)),
+        ] {
+            if let Some(v) = v {
+                limits::check(field, v, range, if field.ends_with("_s") { "s" } else { "m" })?;
+            }
+        }
+        if ms.length_m.is_some() != ms.width_m.is_some() {
+            return Err(Error::invalid("mission.length_m", "give the own hull's length_m and width_m together"));
+        }
+        Ok(Scenario {
+            name: f.name.clone().unwrap_or_else(|| default_name.to_string()),
+            grid,
+            problem,
+            settings,
+            sdf_ms,
+            mission: ms,
+            waypoints,
+            datum: places.frame,
+        })
+    }
+}
+
+/// The planner's settings from the `[planner]`, `[dynamic_model]` and `[vessel]` tables (defaults
+/// where they are silent), checked; `route_m` is the straight line from start to goal, which a
+/// cruise speed turns into the plan's time.
+fn planner_settings(f: &ScenarioFile, route_m: f64) -> Result<PlannerSettings, Error> {
+    let mut settings = PlannerSettings::default();
+    let p = &f.planner;
+    settings.total_time_s = p.total_time_s.unwrap_or(settings.total_time_s);
+    settings.intervals = p.intervals.unwrap_or(settings.intervals);
+    settings.interpolation_points = p.interpolation_points.unwrap_or(settings.interpolation_points);
+    settings.qc = p.qc.unwrap_or(settings.qc);
+    settings.boundary_sigma = p.boundary_sigma.unwrap_or(settings.boundary_sigma);
+    settings.obstacle_sigma = p.obstacle_sigma.unwrap_or(settings.obstacle_sigma);
+    settings.safety_distance_m = p.safety_distance_m.unwrap_or(settings.safety_distance_m);
+    settings.dense_points_per_interval = p.dense_points_per_interval.unwrap_or(settings.dense_points_per_interval);
+    settings.lm.lambda_initial = p.lm_lambda_initial.unwrap_or(settings.lm.lambda_initial);
+    settings.lm.common.relative_error_tol = p.lm_relative_error_tol.unwrap_or(settings.lm.common.relative_error_tol);
+    settings.lm.common.max_iterations = p.lm_max_iterations.unwrap_or(settings.lm.common.max_iterations);
+    settings.dynamic_sigma = p.dynamic_sigma.unwrap_or(settings.dynamic_sigma);
+    settings.multi_start = p.multi_start.unwrap_or(settings.multi_start);
+    settings.free_arrival = p.free_arrival.unwrap_or(settings.free_arrival);
+    let dm = &f.dynamic_model;
+    let d = &mut settings.dynamic;
+    d.zeta = dm.zeta.unwrap_or(d.zeta);
+    d.eta = dm.eta.unwrap_or(d.eta);
+    d.a = dm.a.unwrap_or(d.a);
+    d.b = dm.b.unwrap_or(d.b);
+    d.stretch_with_prediction = dm.stretch_with_prediction.unwrap_or(d.stretch_with_prediction);
+    d.normalization = match dm.normalization.as_deref() {
+        None | Some("unit_peak") => Normalization::UnitPeak,
+        Some("density") => Normalization::Density,
+        Some(other) => {
+            return Err(Error::invalid(
+                "dynamic_model.normalization",
+                format!("'{other}' is not one of unit_peak, density"),
+            ));
+        }
+    };
+    d.prediction = match dm.prediction.as_deref() {
+        Some("frozen") => {
+            if dm.growth_mps.is_some() {
+                return Err(Error::invalid(
+                    "dynamic_model.growth_mps",
+                    "only applies to prediction = \"constant_velocity\"",
+                ));
+            }
+            Prediction::Frozen
+        }
+        None | Some("constant_velocity") => Prediction::ConstantVelocity { growth_mps: dm.growth_mps.unwrap_or(0.0) },
+        Some(other) => {
+            return Err(Error::invalid(
+                "dynamic_model.prediction",
+                format!("'{other}' is not one of frozen, constant_velocity"),
+            ));
+        }
+    };
+    if let Some(v) = &f.vessel {
+        let d = crate::vessel::VesselLimits::default();
+        if let Some(cruise) = v.cruise_speed_mps {
+            limits::check("vessel.cruise_speed_mps", cruise, (0.01, v.max_speed_mps), "m/s")?;
+            if p.total_time_s.is_some() {
+                return Err(Error::invalid(
+                    "vessel.cruise_speed_mps",
+                    "give either it (the plan then takes the route at that speed) or planner.total_time_s",
+                ));
+            }
+            settings.total_time_s = route_m / cruise;
+        }
+        settings.vessel = Some(crate::vessel::VesselLimits {
+            max_speed_mps: v.max_speed_mps,
+            min_speed_mps: v.min_speed_mps.unwrap_or(d.min_speed_mps),
+            max_accel_mps2: v.max_accel_mps2.unwrap_or(d.max_accel_mps2),
+            max_yaw_rate_dps: v.max_yaw_rate_dps.unwrap_or(d.max_yaw_rate_dps),
+            min_turn_radius_m: v.min_turn_radius_m.unwrap_or(d.min_turn_radius_m),
+            speed_sigma_mps: v.speed_sigma_mps.unwrap_or(d.speed_sigma_mps),
+            accel_sigma_mps2: v.accel_sigma_mps2.unwrap_or(d.accel_sigma_mps2),
+            yaw_rate_sigma_dps: v.yaw_rate_sigma_dps.unwrap_or(d.yaw_rate_sigma_dps),
+            margin: v.margin.unwrap_or(d.margin),
+        });
+    }
+    settings.validate()?;
+    Ok(settings)
+}
+
+/// The map's occupancy grid: its image (relative to `base`) or its shapes.
+fn map_grid(m: &MapSpec, base: &Path) -> Result<OccupancyGrid, Error> {
+    let cell = limits::check("map.cell_m", m.cell_m, limits::CELL_M, "m")?;
+    let coordinate = |field: &str, v: f64| limits::check(field, v, limits::COORDINATE_M, "m");
+    let origin = Vector2::new(coordinate("map.origin_x_m", m.origin_x_m)?, coordinate("map.origin_y_m", m.origin_y_m)?);
+    let mut shapes = Vec::new();
+    for (i, c) in m.circles.iter().enumerate() {
+        let field = |n: &str| format!("map.circles[{i}].{n}");
+        let r = limits::check(&field("radius_m"), c.radius_m, (0.0, limits::COORDINATE_M.1), "m")?;
+        if r <= 0.0 {
+            return Err(Error::invalid(field("radius_m"), format!("must be positive, got {r}")));
+        }
+        shapes.push(Shape::Circle {
+            centre: Vector2::new(coordinate(&field("x_m"), c.x_m)?, coordinate(&field("y_m"), c.y_m)?),
+            radius: r,
+        });
+    }
+    for (i, r) in m.rectangles.iter().enumerate() {
+        let field = |n: &str| format!("map.rectangles[{i}].{n}");
+        let (x0, x1) = (coordinate(&field("x_min_m"), r.x_min_m)?, coordinate(&field("x_max_m"), r.x_max_m)?);
+        let (y0, y1) = (coordinate(&field("y_min_m"), r.y_min_m)?, coordinate(&field("y_max_m"), r.y_max_m)?);
+        if x1 < x0 || y1 < y0 {
+            return Err(Error::invalid(format!("map.rectangles[{i}]"), "max must not be below min"));
+        }
+        shapes.push(Shape::Rectangle { min: Vector2::new(x0, y0), max: Vector2::new(x1, y1) });
+    }
+    for (i, p) in m.polygons.iter().enumerate() {
+        let field = format!("map.polygons[{i}].points_m");
+        if p.points_m.len() < 3 {
+            return Err(Error::invalid(field, "a polygon needs at least 3 points"));
+        }
+        let mut pts = Vec::with_capacity(p.points_m.len());
+        for q in &p.points_m {
+            pts.push(Vector2::new(coordinate(&field, q[0])?, coordinate(&field, q[1])?));
+        }
+        shapes.push(Shape::Polygon { points: pts });
+    }
+    let grid = match &m.image {
+        Some(img) => {
+            if !shapes.is_empty() {
+                return Err(Error::invalid("map.image", "give either an image or shapes, not both"));
+            }
+            let g = OccupancyGrid::from_image(&base.join(img), origin, cell, m.dark_below.unwrap_or(128))?;
+            for (field, given, n) in [("map.width_m", m.width_m, g.cols()), ("map.height_m", m.height_m, g.rows())] {
+                if let Some(w) = given
+                    && cells(field, w, cell)? != n
+                {
+                    return Err(Error::invalid(
+                        field,
+                        format!("{w} m does not match the image's {n} pixels of {cell} m"),
+                    ));
+                }
+            }
+            g
+        }
+        None => {
+            let w = m.width_m.ok_or_else(|| Error::invalid("map.width_m", "missing (needed without an image)"))?;
+            let h = m.height_m.ok_or_else(|| Error::invalid("map.height_m", "missing (needed without an image)"))?;
+            let cols = cells("map.width_m", w, cell)?;
+            let rows = cells("map.height_m", h, cell)?;
+            OccupancyGrid::from_shapes(origin, cell, rows, cols, &shapes)?
+        }
+    };
+    Ok(grid)
+}
+
+/// The scenario files of a folder, sorted.
+pub fn scenario_files(dir: &Path) -> Result<Vec<PathBuf>, Error> {
+    let rd =
+        std::fs::read_dir(dir).map_err(|e| Error::Io { path: dir.display().to_string(), message: e.to_string() })?;
+    let mut v: Vec<PathBuf> =
+        rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
+    v.sort();
+    Ok(v)
+}

@@ -65,3 +65,15 @@ fn into_trondheim_harbour() {
 fn across_the_vaxholm_archipelago() {
     check("vaxholm_archipelago.toml");
 }
+
+#[test]
+fn the_shipped_charts_carry_their_datum() {
+    for (name, datum) in [
+        ("drobak_narrows", (59.665, 10.62)),
+        ("trondheim_harbour", (63.445, 10.40)),
+        ("vaxholm_archipelago", (59.40, 18.33)),
+    ] {
+        let s = load(&format!("{name}.toml"));
+        assert_eq!(s.datum.unwrap().datum_deg(), datum, "{name}");
+    }
+}

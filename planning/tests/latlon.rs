@@ -99,16 +99,3 @@ fn bad_positions_are_named_with_what_is_allowed() {
     let e = err(&format!("waypoints_deg = [[59.665, 10.62]]\n[start]\nx_m = -1500.0\ny_m = -1200.0\n{goal}"));
     assert!(e.contains("waypoints_deg[0]") && e.contains("on land"), "{e}");
 }
-
-#[test]
-fn the_shipped_charts_carry_their_datum() {
-    for (name, datum) in [
-        ("drobak_narrows", (59.665, 10.62)),
-        ("trondheim_harbour", (63.445, 10.40)),
-        ("vaxholm_archipelago", (59.40, 18.33)),
-    ] {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../scenarios/charts/{name}.toml"));
-        let s = Scenario::load(path).unwrap();
-        assert_eq!(s.datum.unwrap().datum_deg(), datum, "{name}");
-    }
-}

@@ -326,14 +326,11 @@ impl<'a> Mission<'a> {
     ) -> (Problem, PlannerSettings, Option<Route>) {
         let (s, f, ps) = (self.settings, &self.fixed, &self.planner_settings);
         let own = &self.own;
-        // the remaining distance at the cruise speed, or at the mean of the mission's start and goal
-        // speeds when that is faster (a horizon too long for the way left makes the plan slow down
-        // first, and a plan followed only for its first instants then never arrives); the mission's
-        // start, not the ship's speed now: at its own pace, a plan flown fast shortened the next
-        // horizon, which asked for more speed still (the perfect tracker surged round the charts,
-        // paths up to twice the route)
-        let speed = |x: &Vector4<f64>| Vector2::new(x[2], x[3]).norm();
-        let mut pace = f.cruise_mps.max(0.5 * (speed(&self.problem.start) + speed(&self.problem.goal)));
+        // the remaining distance at the cruise speed, or at the mean of the present and goal speeds
+        // when that is faster (a horizon too long for the way left makes the plan slow down first,
+        // and a plan followed only for its first instants then never arrives)
+        let v_goal = Vector2::new(self.problem.goal[2], self.problem.goal[3]).norm();
+        let mut pace = f.cruise_mps.max(0.5 * (own.velocity().norm() + v_goal));
         if let Some(l) = &ps.vessel {
             pace = pace.min(CRUISE_FRACTION * l.max_speed_mps);
         }

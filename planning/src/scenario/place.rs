@@ -37,13 +37,7 @@ impl Places {
         (x, y): (Option<f64>, Option<f64>),
         (lat, lon): (Option<f64>, Option<f64>),
     ) -> Result<Vector2<f64>, Error> {
-        let finite = |name: &str, v: f64| {
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(Error::invalid(format!("{field}.{name}"), format!("must be finite, got {v}")))
-            }
-        };
+        let finite = |name: &str, v: f64| finite(field, name, v);
         match (x, y, lat, lon) {
             (Some(x), Some(y), None, None) => Ok(Vector2::new(finite("x_m", x)?, finite("y_m", y)?)),
             (None, None, Some(lat), Some(lon)) => {
@@ -75,13 +69,7 @@ pub(super) fn velocity(
     (vx, vy): (Option<f64>, Option<f64>),
     (speed, course): (Option<f64>, Option<f64>),
 ) -> Result<Vector2<f64>, Error> {
-    let finite = |name: &str, v: f64| {
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(Error::invalid(format!("{field}.{name}"), format!("must be finite, got {v}")))
-        }
-    };
+    let finite = |name: &str, v: f64| finite(field, name, v);
     match (vx, vy, speed, course) {
         (None, None, None, None) => Ok(Vector2::zeros()),
         (vx, vy, None, None) => {
@@ -96,5 +84,14 @@ pub(super) fn velocity(
             field,
             "give vx_mps and vy_mps, or speed_mps and course_deg (both of one pair, not both pairs)",
         )),
+    }
+}
+
+/// `v` when finite, else an error naming `field.name`.
+fn finite(field: &str, name: &str, v: f64) -> Result<f64, Error> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Error::invalid(format!("{field}.{name}"), format!("must be finite, got {v}")))
     }
 }

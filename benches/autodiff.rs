@@ -1,6 +1,6 @@
 //! The cost of automatic differentiation: M3500 with its between factors written by hand
 //! (`BetweenFactor<Pose2>`, analytic `Jr⁻¹` Jacobians) against the same residual written once over
-//! `Real` (`AutoFactor2`, dual-number Jacobians). Runs alternate between the two in one process
+//! `Real` (`AutoResidual2` in a `Factor2`, dual-number Jacobians). Runs alternate between the two in one process
 //! (this machine's speed drifts), and the medians and their ratio are printed: the whole
 //! Levenberg-Marquardt solve, and one linearisation alone.
 
@@ -8,17 +8,17 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use factorgraph::autodiff::{AutoFactor2, AutoResidual2, Pose2T, Real};
+use factorgraph::autodiff::{AutoResidual2, Real};
 use factorgraph::g2o::{PoseGraph2, vertex_key};
-use factorgraph::{FactorGraph, LevenbergMarquardt, NoiseModel, Pose2, PriorFactor, Values, Workspace};
+use factorgraph::{Factor2, FactorGraph, LevenbergMarquardt, NoiseModel, Pose2, PriorFactor, Values, Workspace};
 use nalgebra::{DMatrix, SVector};
 
 struct Odometry(Pose2);
 impl AutoResidual2<3, 3, 3> for Odometry {
     type V1 = Pose2;
     type V2 = Pose2;
-    fn residual<T: Real>(&self, a: &Pose2T<T>, b: &Pose2T<T>) -> SVector<T, 3> {
-        Pose2T::from_pose(&self.0).between(&a.between(b)).logmap()
+    fn residual<T: Real>(&self, a: &Pose2<T>, b: &Pose2<T>) -> SVector<T, 3> {
+        self.0.cast::<T>().between(&a.between(b)).logmap()
     }
 }
 
@@ -33,7 +33,7 @@ fn graphs() -> (FactorGraph, FactorGraph, Values) {
     for e in &pg.edges {
         let noise = NoiseModel::from_information(DMatrix::from_column_slice(3, 3, e.information.as_slice()))
             .expect("information"); // ok: benchmark input
-        let f = AutoFactor2::new([vertex_key(e.from), vertex_key(e.to)], noise, Odometry(e.measured)).expect("factor"); // ok
+        let f = Factor2::new([vertex_key(e.from), vertex_key(e.to)], noise, Odometry(e.measured)).expect("factor"); // ok
         auto.add(f).expect("add"); // ok: benchmark input
     }
     (hand, auto, pg.initial_values().expect("values")) // ok: benchmark input

@@ -6,9 +6,9 @@
 //! cargo run --release -p dgpmp2-factorgraph --example autodiff_factor
 //! ```
 
-use factorgraph::autodiff::{AutoFactor1, AutoResidual1, Pose2T, Real};
+use factorgraph::autodiff::{AutoResidual1, Real};
 use factorgraph::nalgebra::{RowVector3, SVector, Vector2};
-use factorgraph::{Error, Factor, FactorGraph, LevenbergMarquardt, NoiseModel, Pose2, Values, X};
+use factorgraph::{Error, Factor, Factor1, FactorGraph, LevenbergMarquardt, NoiseModel, Pose2, Values, X};
 
 struct Range {
     beacon: Vector2<f64>,
@@ -17,8 +17,8 @@ struct Range {
 
 impl AutoResidual1<1, 3> for Range {
     type V1 = Pose2;
-    fn residual<T: Real>(&self, x: &Pose2T<T>) -> SVector<T, 1> {
-        let d = self.beacon.map(T::constant) - x.t;
+    fn residual<T: Real>(&self, x: &Pose2<T>) -> SVector<T, 1> {
+        let d = self.beacon.map(T::constant) - x.translation();
         SVector::<T, 1>::new((d.x * d.x + d.y * d.y).sqrt() - self.range)
     }
 }
@@ -31,7 +31,7 @@ fn main() -> Result<(), Error> {
     let mut v = Values::new();
     v.insert(X(0), start)?;
     for b in beacons {
-        let f = AutoFactor1::new(
+        let f = Factor1::new(
             [X(0)],
             NoiseModel::isotropic(1, 0.05)?,
             Range { beacon: b, range: (b - truth.translation()).norm() },

@@ -1,64 +1,53 @@
-//! A variable of your own: a positive scale factor, the Lie group (ℝ₊, ×), with its `Variable` and
-//! `LieGroup` implementations, a proptest strategy, and property checks of its laws and of the
-//! prior and between factors' Jacobians; then a small estimation with it.
+//! A variable of your own: a positive scale factor, the Lie group (ℝ₊, ×), in twenty lines (its
+//! `Group` operations over any scalar and its `LieGroup` facts), a proptest strategy, the property
+//! checks of its laws and of the prior and between factors' Jacobians (`testing::assert_lie_group`);
+//! then a small estimation with it.
 //!
 //! ```text
 //! cargo run --release -p dgpmp2-factorgraph --example user_variable
 //! ```
 
-use factorgraph::nalgebra::DMatrixViewMut;
-use factorgraph::testing::assert_jacobians;
+use factorgraph::autodiff::Real;
+use factorgraph::nalgebra::Matrix1;
+use factorgraph::testing::assert_lie_group;
 use factorgraph::testing::proptest::prelude::*;
 use factorgraph::testing::proptest::test_runner::{Config, TestRunner};
 use factorgraph::{
-    BetweenFactor, Error, FactorGraph, LevenbergMarquardt, LieGroup, NoiseModel, PriorFactor, Values, Variable, X,
+    BetweenFactor, Error, FactorGraph, Group, LevenbergMarquardt, LieGroup, NoiseModel, PriorFactor, Values, X,
 };
 
 /// A positive scale, optimised through its logarithm: `s ⊕ δ = s · exp(δ)`, `local(a, b) = ln(b/a)`.
+/// Written once over any scalar, so automatic differentiation can use it too.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Scale(f64);
+struct Scale<T = f64>(T);
 
-impl Variable for Scale {
-    fn dim(&self) -> usize {
+impl<T: Real> Group<T> for Scale<T> {
+    fn tangent_dim(&self) -> usize {
         1
     }
-    fn retract(&self, d: &[f64]) -> Self {
-        Scale(self.0 * d[0].exp())
+    fn compose(&self, o: &Self) -> Self {
+        Scale(self.0 * o.0)
     }
-    fn local(&self, other: &Self, out: &mut [f64]) {
-        out[0] = (other.0 / self.0).ln();
+    fn inverse(&self) -> Self {
+        Scale(T::one() / self.0)
     }
-    fn is_finite(&self) -> bool {
-        self.0.is_finite() && self.0 > 0.0
+    fn exp(xi: &[T]) -> Self {
+        Scale(xi[0].exp())
+    }
+    fn log(&self, out: &mut [T]) {
+        out[0] = self.0.ln();
     }
 }
 
+/// The adjoint and `Jr⁻¹` (both 1 here) come from the trait's dual-number defaults.
 impl LieGroup for Scale {
-    fn between(&self, other: &Self) -> Self {
-        Scale(other.0 / self.0)
+    type Jacobian = Matrix1<f64>;
+    type Over<T: Real> = Scale<T>;
+    fn cast<T: Real>(&self) -> Scale<T> {
+        Scale(T::constant(self.0))
     }
-    fn prior_error(prior: &Self, x: &Self, e: &mut [f64], j: Option<DMatrixViewMut<'_, f64>>) -> Result<(), Error> {
-        // e = ln(x/p): ∂e/∂δ = 1
-        prior.local(x, e);
-        if let Some(mut j) = j {
-            j[(0, 0)] = 1.0;
-        }
-        Ok(())
-    }
-    fn between_error(
-        m: &Self,
-        a: &Self,
-        b: &Self,
-        e: &mut [f64],
-        j: Option<(DMatrixViewMut<'_, f64>, DMatrixViewMut<'_, f64>)>,
-    ) -> Result<(), Error> {
-        // e = ln(b / (a m)): ∂e/∂δa = −1, ∂e/∂δb = 1
-        e[0] = (b.0 / (a.0 * m.0)).ln();
-        if let Some((mut ja, mut jb)) = j {
-            ja[(0, 0)] = -1.0;
-            jb[(0, 0)] = 1.0;
-        }
-        Ok(())
+    fn is_finite(&self) -> bool {
+        self.0.is_finite() && self.0 > 0.0
     }
 }
 
@@ -71,15 +60,7 @@ fn main() -> Result<(), Error> {
     // the laws and Jacobians, at 256 random points
     let mut runner = TestRunner::new(Config { failure_persistence: None, ..Config::default() });
     runner
-        .run(&(any_scale(), any_scale(), any_scale(), -0.5f64..0.5), |(a, b, m, d)| {
-            let y = a.retract(&[d]);
-            prop_assert!((a.local_vec(&y)[0] - d).abs() < 1e-12);
-            let mut v = Values::new();
-            v.insert(X(0), a).unwrap();
-            v.insert(X(1), b).unwrap();
-            assert_jacobians(&PriorFactor::new(X(0), m, NoiseModel::unit(1)).unwrap(), &v)?;
-            assert_jacobians(&BetweenFactor::new(X(0), X(1), m, NoiseModel::unit(1)).unwrap(), &v)
-        })
+        .run(&(any_scale(), any_scale(), -0.5f64..0.5), |(a, b, d)| assert_lie_group(&a, &b, &[d]))
         .map_err(|e| Error::InvalidProblem(format!("property failed: {e}")))?;
     println!("Scale: group laws and prior/between Jacobians hold at 256 random points");
 

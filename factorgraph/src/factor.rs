@@ -1,9 +1,16 @@
-//! Factors: the object-safe [`Factor`] trait that a [`FactorGraph`](crate::FactorGraph) stores, typed
-//! helpers for factors on one, two or three variables with fixed-size Jacobians, and the built-in
-//! [`PriorFactor`] and [`BetweenFactor`].
+//! Factors: the object-safe [`Factor`] trait that a [`FactorGraph`](crate::FactorGraph) stores, one
+//! family of typed factors on one, two or three variables with fixed-size Jacobians, and the
+//! built-in [`PriorFactor`] and [`BetweenFactor`].
+//!
+//! A typed factor is a residual of N variables bound to N keys and a noise model: [`Factor1`],
+//! [`Factor2`], [`Factor3`] hold any [`Residual1`], [`Residual2`], [`Residual3`]. The residual
+//! brings its Jacobians one of three ways: written by hand (implement `ResidualN`), by dual
+//! numbers or by central differences (implement [`AutoResidualN`](crate::autodiff::AutoResidual2)
+//! over a generic scalar, which makes it a `ResidualN`).
 
 use nalgebra::{DMatrixViewMut, SMatrix, SVector};
 
+use crate::variable::TangentMatrix;
 use crate::{Error, Key, LieGroup, NoiseModel, Values, Variable};
 
 /// A measurement on some variables: an unwhitened error `e(x)` with Jacobians, and a noise model.
@@ -106,6 +113,29 @@ macro_rules! typed_factor {
             fn constant_jacobian(&self) -> bool {
                 false
             }
+            /// What the factor calls: the error into `error` and, when asked, the Jacobians side by
+            /// side into `jacobian` (column-major, `M` rows, the variables' blocks in order). The
+            /// default calls [`residual`](Self::residual) with fixed-size blocks and copies them;
+            /// override it only to write them in place.
+            fn evaluate_into(&self, $($x: &Self::$V),+, error: &mut [f64], jacobian: Option<&mut [f64]>) {
+                match jacobian {
+                    None => {
+                        let e = self.residual($($x, None),+);
+                        error.copy_from_slice(e.as_slice());
+                    }
+                    Some(jac) => {
+                        $( let mut $j = SMatrix::<f64, M, $D>::zeros(); )+
+                        let e = self.residual($($x, Some(&mut $j)),+);
+                        error.copy_from_slice(e.as_slice());
+                        let mut off = 0;
+                        $(
+                            jac[off..off + M * $D].copy_from_slice($j.as_slice());
+                            off += M * $D;
+                        )+
+                        let _ = off;
+                    }
+                }
+            }
         }
 
         #[doc = concat!("A [`Factor`] made from a [`", stringify!($trait), "`], its keys and a noise model.")]
@@ -150,23 +180,7 @@ macro_rules! typed_factor {
                     let $x = values.get::<R::$V>(self.keys[$i])?;
                     check_var_dim(self.keys[$i], $x.dim(), $D)?;
                 )+
-                match jacobian {
-                    None => {
-                        let e = self.residual.residual($($x, None),+);
-                        error.copy_from_slice(e.as_slice());
-                    }
-                    Some(jac) => {
-                        $( let mut $j = SMatrix::<f64, M, $D>::zeros(); )+
-                        let e = self.residual.residual($($x, Some(&mut $j)),+);
-                        error.copy_from_slice(e.as_slice());
-                        let mut off = 0;
-                        $(
-                            jac[off..off + M * $D].copy_from_slice($j.as_slice());
-                            off += M * $D;
-                        )+
-                        let _ = off;
-                    }
-                }
+                self.residual.evaluate_into($($x),+, error, jacobian);
                 Ok(())
             }
         }
@@ -208,7 +222,7 @@ typed_factor!(
     Residual3, Factor3, 3, (V1, D1, x1, j1, 0), (V2, D2, x2, j2, 1), (V3, D3, x3, j3, 2)
 );
 
-/// A prior on one variable: `e = local(prior, x)` (GTSAM's `PriorFactor`).
+/// A prior on one variable: `e = Log(p⁻¹ x)` (GTSAM's `PriorFactor`), `∂e/∂x = Jr⁻¹(e)`.
 ///
 /// ```
 /// use factorgraph::{NoiseModel, Pose2, PriorFactor, X};
@@ -253,12 +267,17 @@ impl<T: LieGroup> Factor for PriorFactor<T> {
         let x = values.get::<T>(self.key[0])?;
         let d = self.prior.dim();
         check_var_dim(self.key[0], x.dim(), d)?;
-        T::prior_error(&self.prior, x, error, jacobian.map(|j| jacobian_block(j, d, 0, d)))
+        self.prior.between(x).log(error);
+        if let Some(j) = jacobian {
+            T::inverse_right_jacobian(error).write_to(jacobian_block(j, d, 0, d));
+        }
+        Ok(())
     }
 }
 
-/// A relative measurement between two variables: `e = local(measured, a⁻¹ b)` (GTSAM's
-/// `BetweenFactor`; for vectors `e = (b − a) − measured`).
+/// A relative measurement between two variables: `e = Log(m⁻¹ a⁻¹ b)` (GTSAM's `BetweenFactor`;
+/// for vectors `e = (b − a) − m`). With `g = a⁻¹ b`, `b · Exp(δ)` moves `e` by `Jr⁻¹(e) δ`, and
+/// `a · Exp(δ)` turns `g` into `Exp(−δ) g = g · Exp(−Ad(g⁻¹) δ)`, so `∂e/∂a = −Jr⁻¹(e) Ad(g⁻¹)`.
 ///
 /// ```
 /// use factorgraph::{BetweenFactor, NoiseModel, Pose2, X};
@@ -306,10 +325,14 @@ impl<T: LieGroup> Factor for BetweenFactor<T> {
         let d = self.measured.dim();
         check_var_dim(self.keys[0], a.dim(), d)?;
         check_var_dim(self.keys[1], b.dim(), d)?;
-        let jac = jacobian.map(|j| {
+        let g = a.between(b);
+        self.measured.between(&g).log(error);
+        if let Some(j) = jacobian {
             let (ja, jb) = j.split_at_mut(d * d);
-            (DMatrixViewMut::from_slice(ja, d, d), DMatrixViewMut::from_slice(&mut jb[..d * d], d, d))
-        });
-        T::between_error(&self.measured, a, b, error, jac)
+            let jri = T::inverse_right_jacobian(error);
+            (-(jri.clone() * g.inverse().adjoint())).write_to(DMatrixViewMut::from_slice(ja, d, d));
+            jri.write_to(DMatrixViewMut::from_slice(&mut jb[..d * d], d, d));
+        }
+        Ok(())
     }
 }

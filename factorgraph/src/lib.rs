@@ -4,20 +4,24 @@
 //!
 //! - [`Key`]s (`X(3)` prints `x3`) name variables in [`Values`], a typed heterogeneous container
 //!   of anything that implements [`Variable`] (fixed and dynamic vectors, [`Rot2`], [`Pose2`],
-//!   [`Rot3`], [`Pose3`], yours). The groups' operations come with optional Jacobians
-//!   ([`geometry`]).
+//!   [`Rot3`], [`Pose3`], yours). A Lie group is written once: its [`Group`] operations over any
+//!   scalar (`Pose2<T = f64>`, dual numbers for autodiff) and its [`LieGroup`] facts make it a
+//!   `Variable` with prior, between and automatic differentiation ([`variable`] has a user group in
+//!   twenty lines). The built-in groups' operations come with optional Jacobians ([`geometry`]).
 //! - A [`Factor`] gives an unwhitened error and its Jacobians; [`Residual1`] / [`Residual2`] /
 //!   [`Residual3`] with [`Factor1`] / [`Factor2`] / [`Factor3`] make a typed factor with fixed-size
 //!   Jacobians in about twenty lines; [`autodiff`] takes the Jacobians of a residual written once
 //!   over a generic scalar (dual numbers), or by central differences. [`PriorFactor`] and
-//!   [`BetweenFactor`] cover every [`LieGroup`]; [`sensors`] has bearing-range and position factors.
+//!   [`BetweenFactor`] cover every [`LieGroup`] with one error and one Jacobian formula (adjoint
+//!   and inverse right Jacobian); [`sensors`] has bearing-range and position factors.
 //! - [`NoiseModel`]s whiten errors; robust kernels (the [`RobustKernel`] trait: [`Huber`], [`Cauchy`],
 //!   [`Tukey`], [`GemanMcClure`] or yours) reweight as GTSAM does.
 //! - [`FactorGraph`] sums the losses; [`GaussNewton`], [`LevenbergMarquardt`] and [`Dogleg`] minimise them with a
 //!   sparse Cholesky (faer) whose symbolic analysis is computed once per graph structure
 //!   ([`linear`]), and report iterations, errors, the stop reason and the time per phase.
 //! - [`check_jacobians`] compares analytic Jacobians with central differences on the manifold and
-//!   names the key, block and entry that disagree; the `testing` feature adds proptest strategies.
+//!   names the key, block and entry that disagree; the `testing` feature adds proptest strategies
+//!   and `assert_lie_group`, the laws any group must keep.
 //! - [`g2o`] reads and writes SE(2) and SE(3) pose graphs; with the feature `sprs`, the `export` module writes
 //!   a linearisation as `sprs` matrices and Matrix Market files.
 //!
@@ -73,7 +77,7 @@ pub use optimizer::{
 };
 pub use robust::{Cauchy, GemanMcClure, Huber, RobustKernel, Tukey};
 pub use values::Values;
-pub use variable::{LieGroup, Variable};
+pub use variable::{Group, LieGroup, TangentMatrix, Variable};
 
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]

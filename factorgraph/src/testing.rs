@@ -1,5 +1,6 @@
 //! Property-testing support (feature `testing`): proptest strategies for every built-in variable,
-//! and a one-line Jacobian property check for any factor.
+//! a one-line Jacobian property check for any factor, and the laws of any [`LieGroup`]
+//! ([`assert_lie_group`]).
 //!
 //! ```
 //! use factorgraph::testing::{any_pose2, assert_jacobians};
@@ -26,9 +27,11 @@ use nalgebra::{DVector, SMatrix, SVector, Vector1, Vector3, Vector4};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 
+use crate::autodiff::Dual;
+use crate::variable::TangentMatrix;
 use crate::{
-    BetweenFactor, Factor, Factor1, FactorGraph, NoiseModel, Pose2, Pose3, PriorFactor, Residual1, Rot2, Rot3, Values,
-    X, check_jacobians,
+    BetweenFactor, Factor, Factor1, FactorGraph, Group, LieGroup, NoiseModel, Pose2, Pose3, PriorFactor, Residual1,
+    Rot2, Rot3, Values, Variable, X, check_jacobians,
 };
 
 /// Coordinates in `[-10, 10]`.
@@ -85,6 +88,92 @@ pub fn any_tangent(n: usize) -> impl Strategy<Value = Vec<f64>> {
 /// mismatch message (key, block, entry).
 pub fn assert_jacobians(factor: &dyn Factor, values: &Values) -> Result<(), TestCaseError> {
     check_jacobians(factor, values).map_err(|e| TestCaseError::fail(e.to_string()))
+}
+
+/// The laws of a [`LieGroup`] at elements `a` and `b` and a small tangent vector `d` (entries
+/// within ±0.5, say), as a proptest assertion; each failure names the law:
+///
+/// - the retraction: `local(a, a ⊕ d) = d`;
+/// - the group: `Log(a · a⁻¹) = 0`, `a⁻¹ (a b) = b`, `Exp(Log(b)) = b`;
+/// - the adjoint: `a · Exp(d) · a⁻¹ = Exp(Ad_a d)`;
+/// - the inverse right Jacobian at `ξ = Log(b)`, against central differences of `Log(Exp(ξ) Exp(h))`;
+/// - `perturbed`: value `cast()` and derivative the identity at `δ = 0` (dual numbers);
+/// - the prior and between factors' Jacobians ([`check_jacobians`]).
+///
+/// Elements are compared through `local`, within `1e-9 (1 + |·|)`; derivatives within `1e-6`.
+/// Keep `b` away from where `Log` is not smooth (rotations near π).
+///
+/// ```
+/// use factorgraph::testing::{any_pose2, any_tangent, assert_lie_group};
+/// use proptest::prelude::*;
+/// proptest!(|(a in any_pose2(), b in any_pose2(), d in any_tangent(3))| {
+///     prop_assume!(b.theta().abs() < 3.0);
+///     assert_lie_group(&a, &b, &d)?;
+/// });
+/// ```
+pub fn assert_lie_group<G: LieGroup>(a: &G, b: &G, d: &[f64]) -> Result<(), TestCaseError> {
+    let n = a.tangent_dim();
+    prop_assert_eq!(d.len(), n, "the tangent vector has the group's dimension");
+    let close = |what: &str, x: &[f64], y: &[f64], tol: f64| -> Result<(), TestCaseError> {
+        for (i, (p, q)) in x.iter().zip(y).enumerate() {
+            prop_assert!((p - q).abs() <= tol * (1.0 + p.abs().max(q.abs())), "{what}: entry {i}: {x:?} vs {y:?}");
+        }
+        Ok(())
+    };
+    let same = |what: &str, x: &G, y: &G| close(what, x.local_vec(y).as_slice(), &vec![0.0; n], 1e-9);
+    close("local(a, a ⊕ d) = d", a.local_vec(&a.retract(d)).as_slice(), d, 1e-9)?;
+    let mut log = vec![0.0; n];
+    a.compose(&a.inverse()).log(&mut log);
+    close("Log(a a⁻¹) = 0", &log, &vec![0.0; n], 1e-9)?;
+    same("a⁻¹ (a b) = b", &a.between(&a.compose(b)), b)?;
+    b.log(&mut log);
+    same("Exp(Log(b)) = b", &G::exp(&log), b)?;
+    // a Exp(d) a⁻¹ = Exp(Ad d)
+    let ad = to_matrix(&a.adjoint(), n);
+    let ad_d: Vec<f64> = (0..n).map(|r| (0..n).map(|c| ad[c * n + r] * d[c]).sum()).collect();
+    same("a Exp(d) a⁻¹ = Exp(Ad_a d)", &a.compose(&G::exp(d)).compose(&a.inverse()), &G::exp(&ad_d))?;
+    // Jr⁻¹ at ξ = Log(b) by central differences
+    let jri = to_matrix(&G::inverse_right_jacobian(&log), n);
+    let h = 1e-6;
+    let (mut plus, mut minus) = (vec![0.0; n], vec![0.0; n]);
+    for k in 0..n {
+        let mut e = vec![0.0; n];
+        e[k] = h;
+        b.compose(&G::exp(&e)).log(&mut plus);
+        e[k] = -h;
+        b.compose(&G::exp(&e)).log(&mut minus);
+        let column: Vec<f64> = plus.iter().zip(&minus).map(|(p, m)| (p - m) / (2.0 * h)).collect();
+        close(&format!("Jr⁻¹(Log b), column {k}"), &column, &jri[k * n..(k + 1) * n], 1e-6)?;
+    }
+    // perturbed: Log(cast(a)⁻¹ perturbed(a, t e_k)) = t e_k to first order
+    let base = a.cast::<Dual<1>>();
+    let mut out = vec![Dual::<1>::new(0.0); n];
+    for k in 0..n {
+        let mut delta = vec![Dual::<1>::new(0.0); n];
+        delta[k] = Dual::variable(0.0, 0);
+        base.between(&a.perturbed(&delta)).log(&mut out);
+        let value: Vec<f64> = out.iter().map(|o| o.re).collect();
+        let slope: Vec<f64> = out.iter().map(|o| o.eps[0]).collect();
+        let unit: Vec<f64> = (0..n).map(|r| f64::from(u8::from(r == k))).collect();
+        close(&format!("perturbed(a, 0) = a, direction {k}"), &value, &vec![0.0; n], 1e-9)?;
+        close(&format!("∂ perturbed(a, δ)/∂δ{k} = e{k}"), &slope, &unit, 1e-9)?;
+    }
+    let mut v = Values::new();
+    v.insert(X(0), a.clone()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    v.insert(X(1), b.clone()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let noise = NoiseModel::unit(n);
+    let prior = PriorFactor::new(X(0), b.clone(), noise.clone()).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    assert_jacobians(&prior, &v)?;
+    let between = BetweenFactor::new(X(0), X(1), a.between(b).compose(&G::exp(d)), noise)
+        .map_err(|e| TestCaseError::fail(e.to_string()))?;
+    assert_jacobians(&between, &v)
+}
+
+/// A tangent matrix's entries, column-major.
+fn to_matrix<M: TangentMatrix>(m: &M, n: usize) -> Vec<f64> {
+    let mut out = vec![0.0; n * n];
+    m.write_to(nalgebra::DMatrixViewMut::from_slice(&mut out, n, n));
+    out
 }
 
 /// Keeps the position part of a `[x, y, vx, vy]` state at least `radius` from a centre (a smooth

@@ -1,15 +1,62 @@
-//! Manifold variables: the [`Variable`] trait, the [`LieGroup`] trait that prior and between factors
-//! need, and their implementations for nalgebra vectors.
+//! Manifold variables and Lie groups.
+//!
+//! - [`Variable`]: anything optimised through a tangent space (`retract`, `local`). Implement it
+//!   directly for a manifold that is not a group.
+//! - [`Group`]: a Lie group's operations over any [`Real`] scalar (`f64` for values, [`Dual`] for
+//!   derivatives): compose, inverse, between, exp and log, written once.
+//! - [`LieGroup`]: a group over `f64` that the optimisers use. It is a [`Variable`] through
+//!   `x ⊕ δ = x · Exp(δ)` and `local(x, y) = Log(x⁻¹ y)`, [`PriorFactor`](crate::PriorFactor) and
+//!   [`BetweenFactor`](crate::BetweenFactor) apply with exact Jacobians from its adjoint and the
+//!   inverse right Jacobian of its logarithm (closed forms for the built-in groups, dual-number
+//!   derivatives of your `Group` code by default), and residuals over it can be differentiated
+//!   automatically ([`autodiff`](crate::autodiff)).
+//!
+//! A variable of your own, the positive scales under multiplication, in full:
+//!
+//! ```
+//! use factorgraph::autodiff::Real;
+//! use factorgraph::{BetweenFactor, Group, LieGroup, NoiseModel, PriorFactor, Values, X, check_jacobians};
+//! use factorgraph::nalgebra::Matrix1;
+//!
+//! #[derive(Clone, Copy, Debug, PartialEq)]
+//! struct Scale<T = f64>(T);
+//!
+//! impl<T: Real> Group<T> for Scale<T> {
+//!     fn tangent_dim(&self) -> usize { 1 }
+//!     fn compose(&self, o: &Self) -> Self { Scale(self.0 * o.0) }
+//!     fn inverse(&self) -> Self { Scale(T::one() / self.0) }
+//!     fn exp(xi: &[T]) -> Self { Scale(xi[0].exp()) }
+//!     fn log(&self, out: &mut [T]) { out[0] = self.0.ln() }
+//! }
+//!
+//! impl LieGroup for Scale {
+//!     type Jacobian = Matrix1<f64>;
+//!     type Over<T: Real> = Scale<T>;
+//!     fn cast<T: Real>(&self) -> Scale<T> { Scale(T::constant(self.0)) }
+//!     fn is_finite(&self) -> bool { self.0.is_finite() && self.0 > 0.0 }
+//! }
+//!
+//! let mut v = Values::new();
+//! v.insert(X(0), Scale(2.0))?;
+//! v.insert(X(1), Scale(3.5))?;
+//! check_jacobians(&PriorFactor::new(X(0), Scale(1.5), NoiseModel::unit(1))?, &v)?;
+//! check_jacobians(&BetweenFactor::new(X(0), X(1), Scale(1.5), NoiseModel::unit(1))?, &v)?;
+//! # Ok::<(), factorgraph::Error>(())
+//! ```
 
-use nalgebra::{DMatrixViewMut, DVector, SVector};
+use std::fmt::Debug;
+use std::ops::{Mul, Neg};
 
-use crate::Error;
+use nalgebra::{DMatrix, DMatrixViewMut, DVector, SMatrix, SVector};
+
+use crate::autodiff::{Dual, Real};
 
 /// An element of a manifold, optimised through its tangent space.
 ///
 /// `retract(delta)` moves along a tangent vector of length [`dim`](Variable::dim); `local(other)` is its
 /// inverse: `x.local(&x.retract(d)) == d` for small `d`. Factors differentiate with respect to `delta`
-/// at `delta = 0`, so a Jacobian block of a factor on this variable has `dim()` columns.
+/// at `delta = 0`, so a Jacobian block of a factor on this variable has `dim()` columns. Every
+/// [`LieGroup`] is a `Variable`; implement this trait yourself only for a manifold that is not a group.
 ///
 /// ```
 /// use factorgraph::Variable;
@@ -21,7 +68,7 @@ use crate::Error;
 /// x.local(&y, &mut d);
 /// assert_eq!(d, [0.5, -1.0]);
 /// ```
-pub trait Variable: Clone + std::fmt::Debug + Send + Sync + 'static {
+pub trait Variable: Clone + Debug + Send + Sync + 'static {
     /// Dimension of the tangent space.
     fn dim(&self) -> usize;
     /// `self ⊕ delta`; `delta.len() == self.dim()`.
@@ -43,103 +90,241 @@ pub trait Variable: Clone + std::fmt::Debug + Send + Sync + 'static {
     }
 }
 
-/// A variable that is a Lie group, so that [`PriorFactor`](crate::PriorFactor) and
-/// [`BetweenFactor`](crate::BetweenFactor) apply (GTSAM's conventions):
+/// The operations of a Lie group over the scalar `T`, written once for values (`f64`) and for
+/// automatic differentiation ([`Dual`]).
 ///
-/// - prior error `e = local(prior, x)`,
-/// - between error `e = local(measured, a⁻¹ b)` (for vectors: `(b − a) − measured`),
-///
-/// each with its exact Jacobians with respect to the retraction of the arguments.
-pub trait LieGroup: Variable {
-    /// `self⁻¹ · other` (for vectors: `other − self`).
-    fn between(&self, other: &Self) -> Self;
-
-    /// Prior error and, if asked, `∂e/∂x` (dim × dim).
-    fn prior_error(
-        prior: &Self,
-        x: &Self,
-        error: &mut [f64],
-        jacobian: Option<DMatrixViewMut<'_, f64>>,
-    ) -> Result<(), Error>;
-
-    /// Between error and, if asked, `(∂e/∂a, ∂e/∂b)`.
-    fn between_error(
-        measured: &Self,
-        a: &Self,
-        b: &Self,
-        error: &mut [f64],
-        jacobians: Option<(DMatrixViewMut<'_, f64>, DMatrixViewMut<'_, f64>)>,
-    ) -> Result<(), Error>;
+/// `exp` and `log` map between the group and its tangent space at the identity (dimension
+/// [`tangent_dim`](Group::tangent_dim)); `log` must invert `exp` near the identity. Branches on the
+/// magnitude of an argument should test its [`value`](Real::value) and keep a series that is exact
+/// to first order, so that derivatives at the identity come out right.
+pub trait Group<T: Real>: Clone + Debug {
+    /// Dimension of the tangent space.
+    fn tangent_dim(&self) -> usize;
+    /// `self · other`.
+    fn compose(&self, other: &Self) -> Self;
+    /// `self⁻¹`.
+    fn inverse(&self) -> Self;
+    /// `self⁻¹ · other`.
+    fn between(&self, other: &Self) -> Self {
+        self.inverse().compose(other)
+    }
+    /// The exponential map of a tangent vector.
+    fn exp(xi: &[T]) -> Self;
+    /// The logarithm map, written into `out` (length [`tangent_dim`](Group::tangent_dim)).
+    fn log(&self, out: &mut [T]);
 }
 
-impl<const N: usize> Variable for SVector<f64, N> {
+/// Square matrices on a tangent space: `SMatrix<f64, D, D>` for a fixed dimension, `DMatrix<f64>`
+/// otherwise. [`LieGroup`]'s adjoint and Jacobians are of this type, so that products of them are
+/// fixed-size where the dimension is.
+pub trait TangentMatrix: Clone + Debug + Send + Sync + 'static + Mul<Output = Self> + Neg<Output = Self> {
+    /// The identity of dimension `dim`.
+    fn identity(dim: usize) -> Self;
+    /// The `dim × dim` matrix with entry `(r, c) = f(r, c)`.
+    fn from_fn(dim: usize, f: impl FnMut(usize, usize) -> f64) -> Self;
+    /// Copies this matrix into a view of the same shape.
+    fn write_to(&self, out: DMatrixViewMut<'_, f64>);
+}
+
+impl<const D: usize> TangentMatrix for SMatrix<f64, D, D> {
+    fn identity(_dim: usize) -> Self {
+        SMatrix::identity()
+    }
+    fn from_fn(_dim: usize, f: impl FnMut(usize, usize) -> f64) -> Self {
+        SMatrix::from_fn(f)
+    }
+    fn write_to(&self, mut out: DMatrixViewMut<'_, f64>) {
+        for c in 0..D {
+            for r in 0..D {
+                out[(r, c)] = self[(r, c)];
+            }
+        }
+    }
+}
+
+impl TangentMatrix for DMatrix<f64> {
+    fn identity(dim: usize) -> Self {
+        DMatrix::identity(dim, dim)
+    }
+    fn from_fn(dim: usize, f: impl FnMut(usize, usize) -> f64) -> Self {
+        DMatrix::from_fn(dim, dim, f)
+    }
+    fn write_to(&self, mut out: DMatrixViewMut<'_, f64>) {
+        out.copy_from(self);
+    }
+}
+
+/// A Lie group over `f64`: what the optimisers, [`PriorFactor`](crate::PriorFactor),
+/// [`BetweenFactor`](crate::BetweenFactor) and the automatic differentiation of
+/// [`autodiff`](crate::autodiff) need (GTSAM's conventions, right retraction):
+///
+/// - `x ⊕ δ = x · Exp(δ)`, `local(x, y) = Log(x⁻¹ y)` (every `LieGroup` is a [`Variable`]);
+/// - prior error `e = Log(p⁻¹ x)` with `∂e/∂x = Jr⁻¹(e)`;
+/// - between error `e = Log(m⁻¹ a⁻¹ b)` with `∂e/∂b = Jr⁻¹(e)` and `∂e/∂a = −Jr⁻¹(e) Ad(g⁻¹)`,
+///   `g = a⁻¹ b`.
+///
+/// The adjoint and the inverse right Jacobian default to the dual-number derivatives of your
+/// [`Group`] code at the identity (exact to rounding); the built-in groups give closed forms. See the
+/// [module documentation](crate::variable) for a complete user group in twenty lines, and
+/// `testing::assert_lie_group` (feature `testing`) for its law checks.
+pub trait LieGroup: Group<f64> + Send + Sync + 'static {
+    /// Square matrices on the tangent space (`SMatrix<f64, D, D>` for a fixed dimension `D`).
+    type Jacobian: TangentMatrix;
+    /// The same group over the scalar `T` (for `Pose2` it is `Pose2<T>`).
+    type Over<T: Real>: Group<T>;
+    /// This element over `T`, as a constant.
+    fn cast<T: Real>(&self) -> Self::Over<T>;
+    /// Whether every number inside is finite (and, where the group has one, the element is valid).
+    fn is_finite(&self) -> bool;
+    /// `self ⊕ δ` over `T`; it needs to be exact only to first order at `δ = 0`, so a group may give
+    /// a cheaper form than `cast() · Exp(δ)`.
+    fn perturbed<T: Real>(&self, delta: &[T]) -> Self::Over<T> {
+        self.cast::<T>().compose(&<Self::Over<T> as Group<T>>::exp(delta))
+    }
+    /// The adjoint `Ad_g`: `g · Exp(δ) · g⁻¹ = Exp(Ad_g δ)`.
+    fn adjoint(&self) -> Self::Jacobian {
+        let inv = self.inverse().cast::<Dual<CHUNK>>();
+        forward_jacobian(self.tangent_dim(), |d, out| self.perturbed(d).compose(&inv).log(out))
+    }
+    /// The inverse right Jacobian of the exponential at `xi`: `Log(Exp(ξ) Exp(δ)) ≈ ξ + Jr⁻¹(ξ) δ`.
+    fn inverse_right_jacobian(xi: &[f64]) -> Self::Jacobian {
+        let x = Self::exp(xi);
+        forward_jacobian(xi.len(), |d, out| x.perturbed(d).log(out))
+    }
+    /// `self ⊕ delta` into `out`; override to avoid allocation for heap-backed groups.
+    fn retract_into(&self, delta: &[f64], out: &mut Self) {
+        *out = self.compose(&Self::exp(delta));
+    }
+}
+
+impl<G: LieGroup> Variable for G {
     fn dim(&self) -> usize {
-        N
+        self.tangent_dim()
     }
     fn retract(&self, delta: &[f64]) -> Self {
-        self + SVector::<f64, N>::from_column_slice(delta)
+        self.compose(&G::exp(delta))
     }
     fn local(&self, other: &Self, out: &mut [f64]) {
-        for i in 0..N {
-            out[i] = other[i] - self[i];
+        self.between(other).log(out);
+    }
+    fn retract_into(&self, delta: &[f64], out: &mut Self) {
+        LieGroup::retract_into(self, delta, out);
+    }
+    fn is_finite(&self) -> bool {
+        LieGroup::is_finite(self)
+    }
+}
+
+/// Directions seeded per forward pass of the default adjoint and Jacobian.
+const CHUNK: usize = 8;
+
+/// The `dim × dim` Jacobian of `f` at `δ = 0` by forward-mode dual numbers, [`CHUNK`] directions
+/// per pass.
+fn forward_jacobian<M: TangentMatrix>(dim: usize, f: impl Fn(&[Dual<CHUNK>], &mut [Dual<CHUNK>])) -> M {
+    let mut jac = vec![0.0; dim * dim];
+    let mut seed = vec![Dual::new(0.0); dim];
+    let mut out = vec![Dual::new(0.0); dim];
+    for start in (0..dim).step_by(CHUNK) {
+        let end = (start + CHUNK).min(dim);
+        for (k, s) in seed.iter_mut().enumerate() {
+            *s = if (start..end).contains(&k) { Dual::variable(0.0, k - start) } else { Dual::new(0.0) };
         }
+        f(&seed, &mut out);
+        for (r, o) in out.iter().enumerate() {
+            for c in start..end {
+                jac[c * dim + r] = o.eps[c - start];
+            }
+        }
+    }
+    M::from_fn(dim, |r, c| jac[c * dim + r])
+}
+
+impl<T: Real, const N: usize> Group<T> for SVector<T, N> {
+    fn tangent_dim(&self) -> usize {
+        N
+    }
+    fn compose(&self, other: &Self) -> Self {
+        self + other
+    }
+    fn inverse(&self) -> Self {
+        -self
+    }
+    fn between(&self, other: &Self) -> Self {
+        other - self
+    }
+    fn exp(xi: &[T]) -> Self {
+        SVector::from_column_slice(xi)
+    }
+    fn log(&self, out: &mut [T]) {
+        out.copy_from_slice(self.as_slice());
+    }
+}
+
+/// Vectors are the additive group: `x ⊕ δ = x + δ`, between `b − a`, every Jacobian the identity.
+impl<const N: usize> LieGroup for SVector<f64, N> {
+    type Jacobian = SMatrix<f64, N, N>;
+    type Over<T: Real> = SVector<T, N>;
+    fn cast<T: Real>(&self) -> SVector<T, N> {
+        self.map(T::constant)
+    }
+    fn is_finite(&self) -> bool {
+        self.iter().all(|v| v.is_finite())
+    }
+    fn perturbed<T: Real>(&self, delta: &[T]) -> SVector<T, N> {
+        SVector::from_fn(|i, _| delta[i] + self[i])
+    }
+    fn adjoint(&self) -> Self::Jacobian {
+        SMatrix::identity()
+    }
+    fn inverse_right_jacobian(_xi: &[f64]) -> Self::Jacobian {
+        SMatrix::identity()
     }
     fn retract_into(&self, delta: &[f64], out: &mut Self) {
         for i in 0..N {
             out[i] = self[i] + delta[i];
         }
     }
-    fn is_finite(&self) -> bool {
-        self.iter().all(|v| v.is_finite())
-    }
 }
 
-impl<const N: usize> LieGroup for SVector<f64, N> {
+impl<T: Real> Group<T> for DVector<T> {
+    fn tangent_dim(&self) -> usize {
+        self.len()
+    }
+    fn compose(&self, other: &Self) -> Self {
+        self + other
+    }
+    fn inverse(&self) -> Self {
+        -self
+    }
     fn between(&self, other: &Self) -> Self {
         other - self
     }
-    fn prior_error(
-        prior: &Self,
-        x: &Self,
-        error: &mut [f64],
-        jacobian: Option<DMatrixViewMut<'_, f64>>,
-    ) -> Result<(), Error> {
-        prior.local(x, error);
-        if let Some(mut j) = jacobian {
-            j.fill_with_identity();
-        }
-        Ok(())
+    fn exp(xi: &[T]) -> Self {
+        DVector::from_column_slice(xi)
     }
-    fn between_error(
-        measured: &Self,
-        a: &Self,
-        b: &Self,
-        error: &mut [f64],
-        jacobians: Option<(DMatrixViewMut<'_, f64>, DMatrixViewMut<'_, f64>)>,
-    ) -> Result<(), Error> {
-        for i in 0..N {
-            error[i] = b[i] - a[i] - measured[i];
-        }
-        if let Some((mut ja, mut jb)) = jacobians {
-            ja.fill_with_identity();
-            ja.neg_mut();
-            jb.fill_with_identity();
-        }
-        Ok(())
+    fn log(&self, out: &mut [T]) {
+        out.copy_from_slice(self.as_slice());
     }
 }
 
-impl Variable for DVector<f64> {
-    fn dim(&self) -> usize {
-        self.len()
+/// Dynamic vectors, the additive group of their length.
+impl LieGroup for DVector<f64> {
+    type Jacobian = DMatrix<f64>;
+    type Over<T: Real> = DVector<T>;
+    fn cast<T: Real>(&self) -> DVector<T> {
+        self.map(T::constant)
     }
-    fn retract(&self, delta: &[f64]) -> Self {
-        DVector::from_iterator(self.len(), self.iter().zip(delta).map(|(a, b)| a + b))
+    fn is_finite(&self) -> bool {
+        self.iter().all(|v| v.is_finite())
     }
-    fn local(&self, other: &Self, out: &mut [f64]) {
-        for i in 0..self.len() {
-            out[i] = other[i] - self[i];
-        }
+    fn perturbed<T: Real>(&self, delta: &[T]) -> DVector<T> {
+        DVector::from_fn(self.len(), |i, _| delta[i] + self[i])
+    }
+    fn adjoint(&self) -> DMatrix<f64> {
+        DMatrix::identity(self.len(), self.len())
+    }
+    fn inverse_right_jacobian(xi: &[f64]) -> DMatrix<f64> {
+        DMatrix::identity(xi.len(), xi.len())
     }
     fn retract_into(&self, delta: &[f64], out: &mut Self) {
         if out.len() != self.len() {
@@ -148,50 +333,5 @@ impl Variable for DVector<f64> {
         for i in 0..self.len() {
             out[i] = self[i] + delta[i];
         }
-    }
-    fn is_finite(&self) -> bool {
-        self.iter().all(|v| v.is_finite())
-    }
-}
-
-fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), Error> {
-    if expected == found { Ok(()) } else { Err(Error::DimensionMismatch { what: what.to_string(), expected, found }) }
-}
-
-impl LieGroup for DVector<f64> {
-    fn between(&self, other: &Self) -> Self {
-        other - self
-    }
-    fn prior_error(
-        prior: &Self,
-        x: &Self,
-        error: &mut [f64],
-        jacobian: Option<DMatrixViewMut<'_, f64>>,
-    ) -> Result<(), Error> {
-        check_len("dynamic vector in a prior factor", prior.len(), x.len())?;
-        prior.local(x, error);
-        if let Some(mut j) = jacobian {
-            j.fill_with_identity();
-        }
-        Ok(())
-    }
-    fn between_error(
-        measured: &Self,
-        a: &Self,
-        b: &Self,
-        error: &mut [f64],
-        jacobians: Option<(DMatrixViewMut<'_, f64>, DMatrixViewMut<'_, f64>)>,
-    ) -> Result<(), Error> {
-        check_len("first dynamic vector in a between factor", measured.len(), a.len())?;
-        check_len("second dynamic vector in a between factor", measured.len(), b.len())?;
-        for i in 0..measured.len() {
-            error[i] = b[i] - a[i] - measured[i];
-        }
-        if let Some((mut ja, mut jb)) = jacobians {
-            ja.fill_with_identity();
-            ja.neg_mut();
-            jb.fill_with_identity();
-        }
-        Ok(())
     }
 }

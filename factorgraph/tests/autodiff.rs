@@ -1,93 +1,48 @@
 //! Every built-in factor's analytic Jacobian agrees with automatic differentiation of the same
-//! residual written once over `Real` (and with the numeric adapter), at random points; a user
-//! variable and an autodiff factor optimise like hand-written ones.
+//! residual written once over `Real` on the groups' generic operations (and with the numeric
+//! adapter), at random points; a user group and an autodiff factor optimise like hand-written ones.
 
-use factorgraph::autodiff::{
-    AutoFactor1, AutoFactor2, AutoResidual1, AutoResidual2, AutoVariable, NumericFactor2, NumericResidual2, Pose2T,
-    Pose3T, Real, Rot2T, Rot3T,
-};
+use factorgraph::autodiff::{AutoResidual1, AutoResidual2, AutoResidual3, Differentiation, Real};
 use factorgraph::testing::*;
 use factorgraph::{
-    BetweenFactor, Factor, LevenbergMarquardt, LieGroup, NoiseModel, Pose2, Pose3, PriorFactor, Rot2, Rot3, Values,
-    Variable, X,
+    BetweenFactor, Factor, Factor1, Factor2, Factor3, Group, LevenbergMarquardt, LieGroup, NoiseModel, Pose2, Pose3,
+    PriorFactor, Rot2, Rot3, Values, Variable, X,
 };
-use nalgebra::SVector;
+use nalgebra::{Matrix1, SVector};
 use proptest::prelude::*;
 
-/// `e = Log(m⁻¹ a⁻¹ b)` and `e = Log(p⁻¹ x)` over any scalar, for each built-in group.
-trait GenericGroup: AutoVariable + LieGroup {
-    fn between_t<T: Real>(m: &Self, a: &Self::Repr<T>, b: &Self::Repr<T>) -> Vec<T>;
-    fn prior_t<T: Real>(p: &Self, x: &Self::Repr<T>) -> Vec<T>;
-}
-
-impl GenericGroup for SVector<f64, 3> {
-    fn between_t<T: Real>(m: &Self, a: &SVector<T, 3>, b: &SVector<T, 3>) -> Vec<T> {
-        (b - a - m.map(T::constant)).as_slice().to_vec()
-    }
-    fn prior_t<T: Real>(p: &Self, x: &SVector<T, 3>) -> Vec<T> {
-        (x - p.map(T::constant)).as_slice().to_vec()
-    }
-}
-
-impl GenericGroup for Rot2 {
-    fn between_t<T: Real>(m: &Self, a: &Rot2T<T>, b: &Rot2T<T>) -> Vec<T> {
-        vec![Rot2T::from_rot(m).inverse().compose(&a.inverse().compose(b)).angle()]
-    }
-    fn prior_t<T: Real>(p: &Self, x: &Rot2T<T>) -> Vec<T> {
-        vec![Rot2T::from_rot(p).inverse().compose(x).angle()]
-    }
-}
-
-impl GenericGroup for Pose2 {
-    fn between_t<T: Real>(m: &Self, a: &Pose2T<T>, b: &Pose2T<T>) -> Vec<T> {
-        Pose2T::from_pose(m).between(&a.between(b)).logmap().as_slice().to_vec()
-    }
-    fn prior_t<T: Real>(p: &Self, x: &Pose2T<T>) -> Vec<T> {
-        Pose2T::from_pose(p).between(x).logmap().as_slice().to_vec()
-    }
-}
-
-impl GenericGroup for Rot3 {
-    fn between_t<T: Real>(m: &Self, a: &Rot3T<T>, b: &Rot3T<T>) -> Vec<T> {
-        Rot3T::from_rot(m).between(&a.between(b)).logmap().as_slice().to_vec()
-    }
-    fn prior_t<T: Real>(p: &Self, x: &Rot3T<T>) -> Vec<T> {
-        Rot3T::from_rot(p).between(x).logmap().as_slice().to_vec()
-    }
-}
-
-impl GenericGroup for Pose3 {
-    fn between_t<T: Real>(m: &Self, a: &Pose3T<T>, b: &Pose3T<T>) -> Vec<T> {
-        Pose3T::from_pose(m).between(&a.between(b)).logmap().as_slice().to_vec()
-    }
-    fn prior_t<T: Real>(p: &Self, x: &Pose3T<T>) -> Vec<T> {
-        Pose3T::from_pose(p).between(x).logmap().as_slice().to_vec()
-    }
-}
-
+/// `e = Log(m⁻¹ a⁻¹ b)` over any scalar, from the group's generic operations alone: its dual-number
+/// derivatives check the closed-form adjoint and `Jr⁻¹` the built-in factors use.
 struct AutoBetween<G>(G);
-impl<G: GenericGroup, const D: usize> AutoResidual2<D, D, D> for AutoBetween<G> {
+impl<G: LieGroup, const D: usize> AutoResidual2<D, D, D> for AutoBetween<G> {
     type V1 = G;
     type V2 = G;
-    fn residual<T: Real>(&self, a: &G::Repr<T>, b: &G::Repr<T>) -> SVector<T, D> {
-        SVector::from_vec(G::between_t(&self.0, a, b))
+    fn residual<T: Real>(&self, a: &G::Over<T>, b: &G::Over<T>) -> SVector<T, D> {
+        let mut e = SVector::<T, D>::zeros();
+        self.0.cast::<T>().between(&a.between(b)).log(e.as_mut_slice());
+        e
     }
 }
 
+/// `e = Log(p⁻¹ x)` over any scalar.
 struct AutoPrior<G>(G);
-impl<G: GenericGroup, const D: usize> AutoResidual1<D, D> for AutoPrior<G> {
+impl<G: LieGroup, const D: usize> AutoResidual1<D, D> for AutoPrior<G> {
     type V1 = G;
-    fn residual<T: Real>(&self, x: &G::Repr<T>) -> SVector<T, D> {
-        SVector::from_vec(G::prior_t(&self.0, x))
+    fn residual<T: Real>(&self, x: &G::Over<T>) -> SVector<T, D> {
+        let mut e = SVector::<T, D>::zeros();
+        self.0.cast::<T>().between(x).log(e.as_mut_slice());
+        e
     }
 }
 
+/// The same between error by central differences.
 struct NumericBetween<G>(G);
-impl<G: GenericGroup, const D: usize> NumericResidual2<D, D, D> for NumericBetween<G> {
+impl<G: LieGroup, const D: usize> AutoResidual2<D, D, D> for NumericBetween<G> {
     type V1 = G;
     type V2 = G;
-    fn residual(&self, a: &G, b: &G) -> SVector<f64, D> {
-        SVector::from_vec(self.0.local_vec(&a.between(b)).as_slice().to_vec())
+    const DIFFERENTIATION: Differentiation = Differentiation::CentralDifferences;
+    fn residual<T: Real>(&self, a: &G::Over<T>, b: &G::Over<T>) -> SVector<T, D> {
+        AutoResidual2::residual(&AutoBetween(self.0.clone()), a, b)
     }
 }
 
@@ -111,23 +66,23 @@ fn agree(analytic: &dyn Factor, other: &dyn Factor, v: &Values, tol: f64) -> Res
     Ok(())
 }
 
-fn check<G: GenericGroup, const D: usize>(a: G, b: G, m: G) -> Result<(), TestCaseError>
+fn check<G: LieGroup, const D: usize>(a: G, b: G, m: G) -> Result<(), TestCaseError>
 where
     AutoBetween<G>: AutoResidual2<D, D, D>,
     AutoPrior<G>: AutoResidual1<D, D>,
-    NumericBetween<G>: NumericResidual2<D, D, D>,
+    NumericBetween<G>: AutoResidual2<D, D, D>,
 {
     let mut v = Values::new();
     v.insert(X(0), a).unwrap();
     v.insert(X(1), b).unwrap();
     let noise = NoiseModel::unit(D);
     let between = BetweenFactor::new(X(0), X(1), m.clone(), noise.clone()).unwrap();
-    let auto = AutoFactor2::new([X(0), X(1)], noise.clone(), AutoBetween(m.clone())).unwrap();
+    let auto = Factor2::new([X(0), X(1)], noise.clone(), AutoBetween(m.clone())).unwrap();
     agree(&between, &auto, &v, 1e-9)?;
-    let numeric = NumericFactor2::new([X(0), X(1)], noise.clone(), NumericBetween(m.clone())).unwrap();
+    let numeric = Factor2::new([X(0), X(1)], noise.clone(), NumericBetween(m.clone())).unwrap();
     agree(&between, &numeric, &v, 1e-5)?;
     let prior = PriorFactor::new(X(0), m.clone(), noise.clone()).unwrap();
-    let auto = AutoFactor1::new([X(0)], noise, AutoPrior(m)).unwrap();
+    let auto = Factor1::new([X(0)], noise, AutoPrior(m)).unwrap();
     agree(&prior, &auto, &v, 1e-9)
 }
 
@@ -174,7 +129,7 @@ fn at_the_identity_the_derivatives_are_finite() {
         let mut v = Values::new();
         v.insert(X(0), g).unwrap();
         let prior = PriorFactor::new(X(0), g, NoiseModel::unit(6)).unwrap();
-        let auto = AutoFactor1::<_, 6, 6>::new([X(0)], NoiseModel::unit(6), AutoPrior(g)).unwrap();
+        let auto = Factor1::<_, 6, 6>::new([X(0)], NoiseModel::unit(6), AutoPrior(g)).unwrap();
         let (ea, ja) = linearize(&prior, &v);
         let (eo, jo) = linearize(&auto, &v);
         assert_eq!(ea, eo);
@@ -183,43 +138,47 @@ fn at_the_identity_the_derivatives_are_finite() {
     }
 }
 
-/// A user variable: a positive scale optimised through its logarithm, s ⊕ δ = s·exp(δ).
-#[derive(Clone, Debug)]
-struct Scale(f64);
-impl Variable for Scale {
-    fn dim(&self) -> usize {
+/// A user variable: a positive scale, the group (ℝ₊, ×), optimised through its logarithm
+/// (`s ⊕ δ = s·exp(δ)`); its adjoint and Jacobians are the trait's dual-number defaults.
+#[derive(Clone, Copy, Debug)]
+struct Scale<T = f64>(T);
+impl<T: Real> Group<T> for Scale<T> {
+    fn tangent_dim(&self) -> usize {
         1
     }
-    fn retract(&self, d: &[f64]) -> Self {
-        Scale(self.0 * d[0].exp())
+    fn compose(&self, o: &Self) -> Self {
+        Scale(self.0 * o.0)
     }
-    fn local(&self, o: &Self, out: &mut [f64]) {
-        out[0] = (o.0 / self.0).ln();
+    fn inverse(&self) -> Self {
+        Scale(T::one() / self.0)
     }
-    fn is_finite(&self) -> bool {
-        self.0.is_finite()
+    fn exp(xi: &[T]) -> Self {
+        Scale(xi[0].exp())
+    }
+    fn log(&self, out: &mut [T]) {
+        out[0] = self.0.ln();
     }
 }
-impl AutoVariable for Scale {
-    const DIM: usize = 1;
-    type Repr<T: Real> = T;
-    fn constant<T: Real>(&self) -> T {
-        T::constant(self.0)
+impl LieGroup for Scale {
+    type Jacobian = Matrix1<f64>;
+    type Over<T: Real> = Scale<T>;
+    fn cast<T: Real>(&self) -> Scale<T> {
+        Scale(T::constant(self.0))
     }
-    fn perturbed<T: Real>(&self, d: &[T]) -> T {
-        d[0].exp() * self.0
+    fn is_finite(&self) -> bool {
+        self.0.is_finite() && self.0 > 0.0
     }
 }
 
 /// A scaled distance between two points: ‖b − a‖ · s = measured.
 struct ScaledRange(f64);
-impl factorgraph::autodiff::AutoResidual3<1, 2, 2, 1> for ScaledRange {
+impl AutoResidual3<1, 2, 2, 1> for ScaledRange {
     type V1 = SVector<f64, 2>;
     type V2 = SVector<f64, 2>;
     type V3 = Scale;
-    fn residual<T: Real>(&self, a: &SVector<T, 2>, b: &SVector<T, 2>, s: &T) -> SVector<T, 1> {
+    fn residual<T: Real>(&self, a: &SVector<T, 2>, b: &SVector<T, 2>, s: &Scale<T>) -> SVector<T, 1> {
         let d = b - a;
-        SVector::<T, 1>::new((d.x * d.x + d.y * d.y).sqrt() * *s - self.0)
+        SVector::<T, 1>::new((d.x * d.x + d.y * d.y).sqrt() * s.0 - self.0)
     }
 }
 
@@ -229,7 +188,7 @@ fn a_user_variable_in_an_autodiff_factor_optimises() {
     let noise = NoiseModel::isotropic(2, 1e-3).unwrap();
     g.add(PriorFactor::new(X(0), SVector::<f64, 2>::new(0.0, 0.0), noise.clone()).unwrap()).unwrap();
     g.add(PriorFactor::new(X(1), SVector::<f64, 2>::new(3.0, 4.0), noise).unwrap()).unwrap();
-    let f = factorgraph::autodiff::AutoFactor3::new(
+    let f = Factor3::new(
         [X(0), X(1), factorgraph::Key::symbol('s', 0)],
         NoiseModel::isotropic(1, 0.01).unwrap(),
         ScaledRange(10.0),
@@ -248,19 +207,19 @@ fn a_user_variable_in_an_autodiff_factor_optimises() {
 
 mod sensors {
     use super::*;
+    use factorgraph::L;
     use factorgraph::sensors::{BearingRange2, BearingRange3, Position2, Position3};
-    use factorgraph::{Factor1, Factor2, L};
     use nalgebra::{Vector2, Vector3};
 
     struct AutoBearingRange2(f64, f64);
     impl AutoResidual2<2, 3, 2> for AutoBearingRange2 {
         type V1 = Pose2;
         type V2 = Vector2<f64>;
-        fn residual<T: Real>(&self, x: &Pose2T<T>, l: &SVector<T, 2>) -> SVector<T, 2> {
+        fn residual<T: Real>(&self, x: &Pose2<T>, l: &SVector<T, 2>) -> SVector<T, 2> {
             let q = x.transform_to(l);
             let n = (q.x * q.x + q.y * q.y).sqrt();
-            let seen = Rot2T { c: q.x / n, s: q.y / n };
-            let b = Rot2T::new(T::constant(self.0)).inverse().compose(&seen).angle();
+            let seen = Rot2::from_cos_sin(q.x, q.y);
+            let b = Rot2::new(T::constant(self.0)).between(&seen).angle();
             SVector::<T, 2>::new(b, n - self.1)
         }
     }
@@ -269,7 +228,7 @@ mod sensors {
     impl AutoResidual2<3, 6, 3> for AutoBearingRange3 {
         type V1 = Pose3;
         type V2 = Vector3<f64>;
-        fn residual<T: Real>(&self, x: &Pose3T<T>, l: &SVector<T, 3>) -> SVector<T, 3> {
+        fn residual<T: Real>(&self, x: &Pose3<T>, l: &SVector<T, 3>) -> SVector<T, 3> {
             let q = x.transform_to(l);
             let n = (q.x * q.x + q.y * q.y + q.z * q.z).sqrt();
             let d = q / n;
@@ -282,16 +241,16 @@ mod sensors {
     struct AutoPosition2(Vector2<f64>);
     impl AutoResidual1<2, 3> for AutoPosition2 {
         type V1 = Pose2;
-        fn residual<T: Real>(&self, x: &Pose2T<T>) -> SVector<T, 2> {
-            x.t - self.0.map(T::constant)
+        fn residual<T: Real>(&self, x: &Pose2<T>) -> SVector<T, 2> {
+            x.translation() - self.0.map(T::constant)
         }
     }
 
     struct AutoPosition3(Vector3<f64>);
     impl AutoResidual1<3, 6> for AutoPosition3 {
         type V1 = Pose3;
-        fn residual<T: Real>(&self, x: &Pose3T<T>) -> SVector<T, 3> {
-            x.t - self.0.map(T::constant)
+        fn residual<T: Real>(&self, x: &Pose3<T>) -> SVector<T, 3> {
+            x.translation() - self.0.map(T::constant)
         }
     }
 
@@ -313,7 +272,7 @@ mod sensors {
             // away from the bearing error's wrap at ±π
             let e = linearize(&hand, &v).0[0];
             prop_assume!(e.abs() < 3.0);
-            agree(&hand, &AutoFactor2::new([X(0), L(0)], noise, AutoBearingRange2(b, r)).unwrap(), &v, 1e-9)?;
+            agree(&hand, &Factor2::new([X(0), L(0)], noise, AutoBearingRange2(b, r)).unwrap(), &v, 1e-9)?;
         }
 
         #[test]
@@ -324,7 +283,7 @@ mod sensors {
             let noise = NoiseModel::diagonal(&[0.01, 0.01, 0.1]).unwrap();
             let hand = Factor2::new([X(0), L(0)], noise.clone(), m).unwrap();
             assert_jacobians(&hand, &v)?;
-            agree(&hand, &AutoFactor2::new([X(0), L(0)], noise, AutoBearingRange3(m)).unwrap(), &v, 1e-9)?;
+            agree(&hand, &Factor2::new([X(0), L(0)], noise, AutoBearingRange3(m)).unwrap(), &v, 1e-9)?;
         }
 
         #[test]
@@ -336,8 +295,8 @@ mod sensors {
             let hand3 = Factor1::new([X(1)], NoiseModel::unit(3), Position3::new(m3).unwrap()).unwrap();
             assert_jacobians(&hand2, &v)?;
             assert_jacobians(&hand3, &v)?;
-            agree(&hand2, &AutoFactor1::new([X(0)], NoiseModel::unit(2), AutoPosition2(m2)).unwrap(), &v, 1e-12)?;
-            agree(&hand3, &AutoFactor1::new([X(1)], NoiseModel::unit(3), AutoPosition3(m3)).unwrap(), &v, 1e-12)?;
+            agree(&hand2, &Factor1::new([X(0)], NoiseModel::unit(2), AutoPosition2(m2)).unwrap(), &v, 1e-12)?;
+            agree(&hand3, &Factor1::new([X(1)], NoiseModel::unit(3), AutoPosition3(m3)).unwrap(), &v, 1e-12)?;
         }
     }
 

@@ -2,7 +2,7 @@
 //! manifold.
 
 use factorgraph::testing::{any_pose2, any_rot2, any_vector};
-use factorgraph::{LieGroup, Pose2, Variable};
+use factorgraph::{Pose2, Variable};
 use nalgebra::{DMatrix, Matrix2, Matrix2x3, Matrix3, RowVector2, RowVector3, Vector2};
 use proptest::prelude::*;
 
@@ -90,9 +90,7 @@ proptest! {
         let xv = nalgebra::Vector3::from_column_slice(&xi);
         close(h1.as_slice(), &numeric(&xv, 3, |x| Pose2::expmap(x.as_slice()), group), "expmap")?;
         prop_assume!(a.theta().abs() < 3.0);
-        let mut out = [0.0; 3];
-        a.logmap_jac(&mut out, Some(&mut h1));
-        let log = |x: &Pose2| { let mut o = [0.0; 3]; x.logmap(&mut o); nalgebra::Vector3::from_column_slice(&o) };
-        close(h1.as_slice(), &numeric(&a, 3, log, |u, v| (v - u).as_slice().to_vec()), "logmap")?;
+        a.logmap_jac(Some(&mut h1));
+        close(h1.as_slice(), &numeric(&a, 3, |x| x.logmap(), |u, v| (v - u).as_slice().to_vec()), "logmap")?;
     }
 }

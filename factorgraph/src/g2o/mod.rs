@@ -18,7 +18,7 @@ use std::path::Path;
 
 use nalgebra::DMatrix;
 
-use crate::{BetweenFactor, Error, FactorGraph, Key, LieGroup, NoiseModel, PriorFactor, Values, X};
+use crate::{BetweenFactor, Error, FactorGraph, Key, LieGroup, NoiseModel, PriorFactor, Values, Variable, X};
 
 mod se2;
 mod se3;

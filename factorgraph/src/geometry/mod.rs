@@ -1,5 +1,7 @@
 //! Rotations and rigid transforms in the plane ([`Rot2`], [`Pose2`]) and in space ([`Rot3`],
-//! [`Pose3`]), their exponential maps and the Jacobians of their operations.
+//! [`Pose3`]), their exponential maps and the Jacobians of their operations. Each is generic over
+//! its scalar (`Pose2<T = f64>`): the same type and the same code carry values (`f64`) and, in
+//! [`autodiff`](crate::autodiff) residuals, dual numbers.
 //!
 //! Every group retracts on the right through its exponential map, GTSAM's default for all four
 //! (`GTSAM_ROT3_EXPMAP`, `GTSAM_POSE3_EXPMAP`): `x ⊕ δ = x · Exp(δ)`, `local(x, y) = Log(x⁻¹ y)`.
@@ -24,8 +26,6 @@
 
 use std::f64::consts::PI;
 
-use nalgebra::{DMatrixViewMut, SMatrix};
-
 mod se2;
 mod se2_jacobians;
 mod se3;
@@ -48,15 +48,6 @@ pub fn wrap_angle(a: f64) -> f64 {
     }
     let r = (a + PI).rem_euclid(2.0 * PI) - PI;
     if r <= -PI { r + 2.0 * PI } else { r }
-}
-
-/// Copies a fixed-size matrix into a dynamic Jacobian view of the same shape.
-fn write_block<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>, mut j: DMatrixViewMut<'_, f64>) {
-    for c in 0..C {
-        for r in 0..R {
-            j[(r, c)] = m[(r, c)];
-        }
-    }
 }
 
 /// Writes `value` into an optional Jacobian output.

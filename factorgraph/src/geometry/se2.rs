@@ -1,4 +1,5 @@
-//! Planar rotations and rigid transforms: [`Rot2`] (SO(2)) and [`Pose2`] (SE(2)).
+//! Planar rotations and rigid transforms: [`Rot2`] (SO(2)) and [`Pose2`] (SE(2)), generic over the
+//! scalar (`f64` by default; [`Dual`](crate::autodiff::Dual) numbers for automatic differentiation).
 //!
 //! Both retract on the right through the exponential map: `x ⊕ δ = x · Exp(δ)`, `local(x, y) =
 //! Log(x⁻¹ y)`, tangent order `(ρx, ρy, θ)` for `Pose2` as in GTSAM. Prior and between factors use
@@ -9,12 +10,12 @@
 use std::fmt;
 use std::ops::Mul;
 
-use nalgebra::{DMatrixViewMut, Matrix2, Matrix3, Vector2};
+use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
-use super::write_block;
-use crate::{Error, LieGroup, Variable};
+use crate::autodiff::Real;
+use crate::{Group, LieGroup};
 
-/// A rotation in the plane, stored as `(cos θ, sin θ)`.
+/// A rotation in the plane, stored as `(cos θ, sin θ)`, over the scalar `T` (`f64` by default).
 ///
 /// ```
 /// use factorgraph::Rot2;
@@ -23,118 +24,130 @@ use crate::{Error, LieGroup, Variable};
 /// assert!((p.y - 1.0).abs() < 1e-12);
 /// ```
 #[derive(Copy, Clone, PartialEq)]
-pub struct Rot2 {
-    c: f64,
-    s: f64,
+pub struct Rot2<T = f64> {
+    c: T,
+    s: T,
 }
 
 impl Rot2 {
-    /// The rotation by `theta` radians (counter-clockwise).
-    pub fn new(theta: f64) -> Rot2 {
-        let (s, c) = theta.sin_cos();
-        Rot2 { c, s }
-    }
     /// The identity rotation.
     pub fn identity() -> Rot2 {
         Rot2 { c: 1.0, s: 0.0 }
     }
+    /// This rotation over the scalar `T`, as a constant (for residuals over dual numbers).
+    pub fn cast<T: Real>(&self) -> Rot2<T> {
+        Rot2 { c: T::constant(self.c), s: T::constant(self.s) }
+    }
+}
+
+impl<T: Real> Rot2<T> {
+    /// The rotation by `theta` radians (counter-clockwise).
+    pub fn new(theta: T) -> Rot2<T> {
+        let (s, c) = theta.sin_cos();
+        Rot2 { c, s }
+    }
+    /// The rotation whose cosine and sine are proportional to `(c, s)` (normalised; not both zero).
+    pub fn from_cos_sin(c: T, s: T) -> Rot2<T> {
+        Rot2::normalized(c, s)
+    }
     /// The angle in `(−π, π]`.
-    pub fn angle(&self) -> f64 {
+    pub fn angle(&self) -> T {
         self.s.atan2(self.c)
     }
     /// `cos θ`.
-    pub fn cos(&self) -> f64 {
+    pub fn cos(&self) -> T {
         self.c
     }
     /// `sin θ`.
-    pub fn sin(&self) -> f64 {
+    pub fn sin(&self) -> T {
         self.s
     }
     /// The 2 × 2 rotation matrix.
-    pub fn matrix(&self) -> Matrix2<f64> {
+    pub fn matrix(&self) -> Matrix2<T> {
         Matrix2::new(self.c, -self.s, self.s, self.c)
     }
     /// The inverse rotation.
-    pub fn inverse(&self) -> Rot2 {
+    pub fn inverse(&self) -> Rot2<T> {
         Rot2 { c: self.c, s: -self.s }
     }
+    /// `self · o`, re-normalised (composition drifts from unit length by rounding).
+    pub fn compose(&self, o: &Rot2<T>) -> Rot2<T> {
+        Rot2::normalized(self.c * o.c - self.s * o.s, self.s * o.c + self.c * o.s)
+    }
+    /// `self⁻¹ · o`.
+    pub fn between(&self, o: &Rot2<T>) -> Rot2<T> {
+        self.inverse().compose(o)
+    }
     /// `R p`.
-    pub fn rotate(&self, p: &Vector2<f64>) -> Vector2<f64> {
+    pub fn rotate(&self, p: &Vector2<T>) -> Vector2<T> {
         Vector2::new(self.c * p.x - self.s * p.y, self.s * p.x + self.c * p.y)
     }
     /// `Rᵀ p`.
-    pub fn unrotate(&self, p: &Vector2<f64>) -> Vector2<f64> {
+    pub fn unrotate(&self, p: &Vector2<T>) -> Vector2<T> {
         Vector2::new(self.c * p.x + self.s * p.y, -self.s * p.x + self.c * p.y)
     }
-    /// Re-normalises `(cos, sin)` to unit length (composition drifts by rounding).
-    fn normalized(c: f64, s: f64) -> Rot2 {
+    /// Re-normalises `(cos, sin)` to unit length.
+    fn normalized(c: T, s: T) -> Rot2<T> {
         let n = (c * c + s * s).sqrt();
         Rot2 { c: c / n, s: s / n }
     }
 }
 
-impl Mul for Rot2 {
-    type Output = Rot2;
-    fn mul(self, o: Rot2) -> Rot2 {
-        Rot2::normalized(self.c * o.c - self.s * o.s, self.s * o.c + self.c * o.s)
+impl<T: Real> Mul for Rot2<T> {
+    type Output = Rot2<T>;
+    fn mul(self, o: Rot2<T>) -> Rot2<T> {
+        self.compose(&o)
     }
 }
 
-impl fmt::Debug for Rot2 {
+impl<T: Real> fmt::Debug for Rot2<T> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "Rot2({} rad)", self.angle())
+        write!(f, "Rot2({} rad)", self.angle().value())
     }
 }
 
-impl Variable for Rot2 {
-    fn dim(&self) -> usize {
+impl<T: Real> Group<T> for Rot2<T> {
+    fn tangent_dim(&self) -> usize {
         1
     }
-    fn retract(&self, delta: &[f64]) -> Self {
-        *self * Rot2::new(delta[0])
+    fn compose(&self, other: &Self) -> Self {
+        Rot2::compose(self, other)
     }
-    fn local(&self, other: &Self, out: &mut [f64]) {
-        out[0] = (self.inverse() * *other).angle();
+    fn inverse(&self) -> Self {
+        Rot2::inverse(self)
+    }
+    fn exp(xi: &[T]) -> Self {
+        Rot2::new(xi[0])
+    }
+    fn log(&self, out: &mut [T]) {
+        out[0] = self.angle();
+    }
+}
+
+/// SO(2) is commutative: its adjoint and the Jacobians of `Exp`/`Log` are 1.
+impl LieGroup for Rot2 {
+    type Jacobian = nalgebra::Matrix1<f64>;
+    type Over<T: Real> = Rot2<T>;
+    fn cast<T: Real>(&self) -> Rot2<T> {
+        Rot2::cast(self)
     }
     fn is_finite(&self) -> bool {
         self.c.is_finite() && self.s.is_finite()
     }
-}
-
-impl LieGroup for Rot2 {
-    fn between(&self, other: &Self) -> Self {
-        self.inverse() * *other
+    fn perturbed<T: Real>(&self, d: &[T]) -> Rot2<T> {
+        // R · (1, δ): the rotation by δ to first order
+        Rot2 { c: d[0] * -self.s + self.c, s: d[0] * self.c + self.s }
     }
-    fn prior_error(
-        prior: &Self,
-        x: &Self,
-        error: &mut [f64],
-        jacobian: Option<DMatrixViewMut<'_, f64>>,
-    ) -> Result<(), Error> {
-        prior.local(x, error);
-        if let Some(mut j) = jacobian {
-            j[(0, 0)] = 1.0;
-        }
-        Ok(())
+    fn adjoint(&self) -> Self::Jacobian {
+        nalgebra::Matrix1::new(1.0)
     }
-    fn between_error(
-        measured: &Self,
-        a: &Self,
-        b: &Self,
-        error: &mut [f64],
-        jacobians: Option<(DMatrixViewMut<'_, f64>, DMatrixViewMut<'_, f64>)>,
-    ) -> Result<(), Error> {
-        measured.local(&a.between(b), error);
-        if let Some((mut ja, mut jb)) = jacobians {
-            ja[(0, 0)] = -1.0;
-            jb[(0, 0)] = 1.0;
-        }
-        Ok(())
+    fn inverse_right_jacobian(_xi: &[f64]) -> Self::Jacobian {
+        nalgebra::Matrix1::new(1.0)
     }
 }
 
 /// A rigid transform of the plane: translation `t` and rotation `R`, mapping body to world as
-/// `p ↦ R p + t`. Tangent order `(x, y, θ)` as in GTSAM.
+/// `p ↦ R p + t`, over the scalar `T` (`f64` by default). Tangent order `(x, y, θ)` as in GTSAM.
 ///
 /// ```
 /// use factorgraph::{Pose2, Variable};
@@ -145,55 +158,76 @@ impl LieGroup for Rot2 {
 /// assert!((d[0] - 1.0).abs() < 1e-12);
 /// ```
 #[derive(Copy, Clone, PartialEq)]
-pub struct Pose2 {
-    t: Vector2<f64>,
-    r: Rot2,
+pub struct Pose2<T = f64> {
+    t: Vector2<T>,
+    r: Rot2<T>,
 }
 
 impl Pose2 {
-    /// The pose at `(x, y)` with heading `theta` radians.
-    pub fn new(x: f64, y: f64, theta: f64) -> Pose2 {
-        Pose2 { t: Vector2::new(x, y), r: Rot2::new(theta) }
-    }
-    /// From a translation and a rotation.
-    pub fn from_parts(t: Vector2<f64>, r: Rot2) -> Pose2 {
-        Pose2 { t, r }
-    }
     /// The identity transform.
     pub fn identity() -> Pose2 {
         Pose2 { t: Vector2::zeros(), r: Rot2::identity() }
     }
+    /// This pose over the scalar `T`, as a constant (for residuals over dual numbers).
+    pub fn cast<T: Real>(&self) -> Pose2<T> {
+        Pose2 { t: self.t.map(T::constant), r: self.r.cast() }
+    }
+    /// The adjoint `Ad_g` in tangent order `(ρx, ρy, θ)`: `g · Exp(δ) · g⁻¹ = Exp(Ad_g δ)`.
+    pub fn adjoint(&self) -> Matrix3<f64> {
+        let (c, s) = (self.r.c, self.r.s);
+        Matrix3::new(c, -s, self.t.y, s, c, -self.t.x, 0.0, 0.0, 1.0)
+    }
+}
+
+impl<T: Real> Pose2<T> {
+    /// The pose at `(x, y)` with heading `theta` radians.
+    pub fn new(x: T, y: T, theta: T) -> Pose2<T> {
+        Pose2 { t: Vector2::new(x, y), r: Rot2::new(theta) }
+    }
+    /// From a translation and a rotation.
+    pub fn from_parts(t: Vector2<T>, r: Rot2<T>) -> Pose2<T> {
+        Pose2 { t, r }
+    }
     /// x coordinate of the translation.
-    pub fn x(&self) -> f64 {
+    pub fn x(&self) -> T {
         self.t.x
     }
     /// y coordinate of the translation.
-    pub fn y(&self) -> f64 {
+    pub fn y(&self) -> T {
         self.t.y
     }
     /// Heading in `(−π, π]`.
-    pub fn theta(&self) -> f64 {
+    pub fn theta(&self) -> T {
         self.r.angle()
     }
     /// The translation.
-    pub fn translation(&self) -> Vector2<f64> {
+    pub fn translation(&self) -> Vector2<T> {
         self.t
     }
     /// The rotation.
-    pub fn rotation(&self) -> Rot2 {
+    pub fn rotation(&self) -> Rot2<T> {
         self.r
     }
     /// The inverse transform.
-    pub fn inverse(&self) -> Pose2 {
+    pub fn inverse(&self) -> Pose2<T> {
         let ri = self.r.inverse();
         Pose2 { t: -ri.rotate(&self.t), r: ri }
     }
+    /// `self · o`.
+    pub fn compose(&self, o: &Pose2<T>) -> Pose2<T> {
+        Pose2 { t: self.t + self.r.rotate(&o.t), r: self.r.compose(&o.r) }
+    }
+    /// `self⁻¹ · o`.
+    pub fn between(&self, o: &Pose2<T>) -> Pose2<T> {
+        let ri = self.r.inverse();
+        Pose2 { t: ri.rotate(&(o.t - self.t)), r: ri.compose(&o.r) }
+    }
     /// Maps a point from this pose's frame to the world: `R p + t`.
-    pub fn transform_from(&self, p: &Vector2<f64>) -> Vector2<f64> {
+    pub fn transform_from(&self, p: &Vector2<T>) -> Vector2<T> {
         self.r.rotate(p) + self.t
     }
     /// Maps a world point into this pose's frame: `Rᵀ (p − t)`.
-    pub fn transform_to(&self, p: &Vector2<f64>) -> Vector2<f64> {
+    pub fn transform_to(&self, p: &Vector2<T>) -> Vector2<T> {
         self.r.unrotate(&(p - self.t))
     }
     /// The exponential map of SE(2): `(ρx, ρy, θ) ↦ (V(θ) ρ, Rot(θ))`.
@@ -203,33 +237,24 @@ impl Pose2 {
     /// let p = Pose2::expmap(&[1.0, 0.0, std::f64::consts::PI]);
     /// assert!((p.y() - 2.0 / std::f64::consts::PI).abs() < 1e-12); // a half circle of length 1
     /// ```
-    pub fn expmap(v: &[f64]) -> Pose2 {
+    pub fn expmap(v: &[T]) -> Pose2<T> {
         let w = v[2];
         let (s, c) = w.sin_cos();
         // (1 − cos θ)/θ written as 2 sin²(θ/2)/θ, which does not cancel for small θ
-        let (a, b) = if w.abs() < 1e-4 {
-            (1.0 - w * w / 6.0, w / 2.0 - w * w * w / 24.0)
+        let (a, b) = if w.value().abs() < 1e-4 {
+            (T::one() - w * w / 6.0, w / 2.0 - w * w * w / 24.0)
         } else {
-            (s / w, 2.0 * (0.5 * w).sin().powi(2) / w)
+            (s / w, (w * 0.5).sin().powi(2) * 2.0 / w)
         };
         Pose2 { t: Vector2::new(a * v[0] - b * v[1], b * v[0] + a * v[1]), r: Rot2 { c, s } }
     }
-
-    /// The logarithm map, inverse of [`expmap`](Pose2::expmap) for `θ ∈ (−π, π]`, into `out`.
-    pub fn logmap(&self, out: &mut [f64]) {
+    /// The logarithm map `(ρx, ρy, θ)`, inverse of [`expmap`](Pose2::expmap) for `θ ∈ (−π, π]`.
+    pub fn logmap(&self) -> Vector3<T> {
         let w = self.r.angle();
         // V(θ)⁻¹ = (θ/2) [[cot(θ/2), 1], [−1, cot(θ/2)]]
-        let hc = if w.abs() < 1e-4 { 1.0 - w * w / 12.0 } else { (0.5 * w) / (0.5 * w).tan() };
-        let hw = 0.5 * w;
-        out[0] = hc * self.t.x + hw * self.t.y;
-        out[1] = -hw * self.t.x + hc * self.t.y;
-        out[2] = w;
-    }
-
-    /// The adjoint `Ad_g` in tangent order `(ρx, ρy, θ)`: `g · Exp(δ) · g⁻¹ = Exp(Ad_g δ)`.
-    pub fn adjoint(&self) -> Matrix3<f64> {
-        let (c, s) = (self.r.c, self.r.s);
-        Matrix3::new(c, -s, self.t.y, s, c, -self.t.x, 0.0, 0.0, 1.0)
+        let hc = if w.value().abs() < 1e-4 { T::one() - w * w / 12.0 } else { (w * 0.5) / (w * 0.5).tan() };
+        let hw = w * 0.5;
+        Vector3::new(hc * self.t.x + hw * self.t.y, -hw * self.t.x + hc * self.t.y, w)
     }
 }
 
@@ -270,68 +295,58 @@ pub(super) fn inverse_right_jacobian(xi: &[f64]) -> Matrix3<f64> {
     Matrix3::new(i11, i12, -(i11 * b1 + i12 * b2), i21, i22, -(i21 * b1 + i22 * b2), 0.0, 0.0, 1.0)
 }
 
-impl Mul for Pose2 {
-    type Output = Pose2;
-    fn mul(self, o: Pose2) -> Pose2 {
-        Pose2 { t: self.t + self.r.rotate(&o.t), r: self.r * o.r }
+impl<T: Real> Mul for Pose2<T> {
+    type Output = Pose2<T>;
+    fn mul(self, o: Pose2<T>) -> Pose2<T> {
+        self.compose(&o)
     }
 }
 
-impl fmt::Debug for Pose2 {
+impl<T: Real> fmt::Debug for Pose2<T> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "Pose2(x: {}, y: {}, θ: {})", self.t.x, self.t.y, self.theta())
+        write!(f, "Pose2(x: {}, y: {}, θ: {})", self.t.x.value(), self.t.y.value(), self.theta().value())
     }
 }
 
-impl Variable for Pose2 {
-    fn dim(&self) -> usize {
+impl<T: Real> Group<T> for Pose2<T> {
+    fn tangent_dim(&self) -> usize {
         3
     }
-    fn retract(&self, delta: &[f64]) -> Self {
-        *self * Pose2::expmap(delta)
+    fn compose(&self, other: &Self) -> Self {
+        Pose2::compose(self, other)
     }
-    fn local(&self, other: &Self, out: &mut [f64]) {
-        self.between(other).logmap(out);
+    fn inverse(&self) -> Self {
+        Pose2::inverse(self)
     }
-    fn is_finite(&self) -> bool {
-        self.t.iter().all(|v| v.is_finite()) && self.r.is_finite()
+    fn between(&self, other: &Self) -> Self {
+        Pose2::between(self, other)
+    }
+    fn exp(xi: &[T]) -> Self {
+        Pose2::expmap(xi)
+    }
+    fn log(&self, out: &mut [T]) {
+        out.copy_from_slice(self.logmap().as_slice());
     }
 }
 
 impl LieGroup for Pose2 {
-    fn between(&self, other: &Self) -> Self {
-        let ri = self.r.inverse();
-        Pose2 { t: ri.rotate(&(other.t - self.t)), r: ri * other.r }
+    type Jacobian = Matrix3<f64>;
+    type Over<T: Real> = Pose2<T>;
+    fn cast<T: Real>(&self) -> Pose2<T> {
+        Pose2::cast(self)
     }
-    fn prior_error(
-        prior: &Self,
-        x: &Self,
-        error: &mut [f64],
-        jacobian: Option<DMatrixViewMut<'_, f64>>,
-    ) -> Result<(), Error> {
-        prior.between(x).logmap(error);
-        if let Some(j) = jacobian {
-            write_block(&inverse_right_jacobian(error), j);
-        }
-        Ok(())
+    fn is_finite(&self) -> bool {
+        self.t.iter().all(|v| v.is_finite()) && LieGroup::is_finite(&self.r)
     }
-    fn between_error(
-        measured: &Self,
-        a: &Self,
-        b: &Self,
-        error: &mut [f64],
-        jacobians: Option<(DMatrixViewMut<'_, f64>, DMatrixViewMut<'_, f64>)>,
-    ) -> Result<(), Error> {
-        // e = Log(m⁻¹ g), g = a⁻¹ b. b · Exp(δ) gives e + Jr⁻¹(e) δ; a · Exp(δ) turns g into
-        // Exp(−δ) g = g · Exp(−Ad_{g⁻¹} δ), so ∂e/∂a = −Jr⁻¹(e) Ad_{g⁻¹}.
-        let g = a.between(b);
-        measured.between(&g).logmap(error);
-        if let Some((ja, jb)) = jacobians {
-            let jri = inverse_right_jacobian(error);
-            write_block(&(-jri * g.inverse().adjoint()), ja);
-            write_block(&jri, jb);
-        }
-        Ok(())
+    fn perturbed<T: Real>(&self, d: &[T]) -> Pose2<T> {
+        let x: Pose2<T> = self.cast();
+        Pose2 { t: x.t + x.r.rotate(&Vector2::new(d[0], d[1])), r: self.r.perturbed(&d[2..3]) }
+    }
+    fn adjoint(&self) -> Matrix3<f64> {
+        Pose2::adjoint(self)
+    }
+    fn inverse_right_jacobian(xi: &[f64]) -> Matrix3<f64> {
+        inverse_right_jacobian(xi)
     }
 }
 
@@ -357,8 +372,7 @@ mod tests {
     #[test]
     fn exp_log_round_trip_and_adjoint() {
         for v in [[0.3, -0.2, 1e-9], [1.0, 2.0, 3.0], [-4.0, 0.5, -2.5], [0.1, 0.1, 1e-6]] {
-            let mut back = [0.0; 3];
-            Pose2::expmap(&v).logmap(&mut back);
+            let back = Pose2::expmap(&v).logmap();
             for k in 0..3 {
                 assert_relative_eq!(back[k], v[k], epsilon = 1e-9);
             }

@@ -1,11 +1,11 @@
 //! The operations of [`Rot2`] and [`Pose2`] with their Jacobians (right perturbations, tangent
 //! `(x, y, θ)`), GTSAM's `OptionalJacobian` habit: pass `Some(&mut h)` for each one wanted.
 
-use nalgebra::{Matrix2, Matrix2x3, Matrix3, RowVector2, RowVector3, Vector2};
+use nalgebra::{Matrix2, Matrix2x3, Matrix3, RowVector2, RowVector3, Vector2, Vector3};
 
 use super::se2::{inverse_right_jacobian, right_jacobian};
 use super::set;
-use crate::{LieGroup, Pose2, Rot2};
+use crate::{Pose2, Rot2};
 
 /// `J = [[0, −1], [1, 0]]`: `d/dθ R(θ) = R(θ) J`.
 fn perp(p: &Vector2<f64>) -> Vector2<f64> {
@@ -135,10 +135,11 @@ impl Pose2 {
         set(h, || right_jacobian(xi));
         Pose2::expmap(xi)
     }
-    /// [`logmap`](Pose2::logmap) into `out`, with its derivative `Jr⁻¹(ξ)`.
-    pub fn logmap_jac(&self, out: &mut [f64], h: Option<&mut Matrix3<f64>>) {
-        self.logmap(out);
-        set(h, || inverse_right_jacobian(out));
+    /// [`logmap`](Pose2::logmap) with its derivative `Jr⁻¹(ξ)`.
+    pub fn logmap_jac(&self, h: Option<&mut Matrix3<f64>>) -> Vector3<f64> {
+        let xi = self.logmap();
+        set(h, || inverse_right_jacobian(xi.as_slice()));
+        xi
     }
 }
 

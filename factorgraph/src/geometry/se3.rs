@@ -1,16 +1,17 @@
-//! Rigid transforms of space: [`Pose3`] (SE(3)), tangent `(ω, v)` rotation first as in GTSAM, with
+//! Rigid transforms of space: [`Pose3`] (SE(3)), generic over the scalar (`f64` by default), tangent `(ω, v)` rotation first as in GTSAM, with
 //! the full exponential map as retraction and the Jacobians of its operations.
 
 use std::fmt;
 use std::ops::Mul;
 
-use nalgebra::{DMatrixViewMut, Matrix3, Matrix3x6, Matrix6, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix3x6, Matrix6, Vector3, Vector6};
 
 use super::so3::{
     SMALL_ANGLE, so3_inverse_left_jacobian, so3_inverse_right_jacobian, so3_left_jacobian, so3_right_jacobian,
 };
-use super::{Rot3, set, skew, write_block};
-use crate::{Error, LieGroup, Variable};
+use super::{Rot3, set, skew};
+use crate::autodiff::Real;
+use crate::{Group, LieGroup};
 
 /// The lower-left block `Q(ρ, φ)` of SE(3)'s left Jacobian `Jl = [[Jl(φ), 0], [Q, Jl(φ)]]` in
 /// tangent order `(φ, ρ)` (Barfoot, "State Estimation for Robotics", eq. 7.86).
@@ -74,7 +75,8 @@ pub fn se3_inverse_right_jacobian(xi: &Vector6<f64>) -> Matrix6<f64> {
 }
 
 /// A rigid transform of space: rotation `R` and translation `t`, mapping body to world as
-/// `p ↦ R p + t`. Tangent `(ωx, ωy, ωz, vx, vy, vz)`, rotation first (GTSAM's order).
+/// `p ↦ R p + t`, over the scalar `T` (`f64` by default). Tangent `(ωx, ωy, ωz, vx, vy, vz)`,
+/// rotation first (GTSAM's order).
 ///
 /// ```
 /// use factorgraph::{Pose3, Rot3, Variable};
@@ -85,33 +87,68 @@ pub fn se3_inverse_right_jacobian(xi: &Vector6<f64>) -> Matrix6<f64> {
 /// assert!((a.local_vec(&b)[3] - 1.0).abs() < 1e-12);
 /// ```
 #[derive(Copy, Clone, PartialEq)]
-pub struct Pose3 {
-    r: Rot3,
-    t: Vector3<f64>,
+pub struct Pose3<T = f64> {
+    r: Rot3<T>,
+    t: Vector3<T>,
+}
+
+impl<T: Real> Pose3<T> {
+    /// From a rotation and a translation.
+    pub fn from_parts(r: Rot3<T>, t: Vector3<T>) -> Pose3<T> {
+        Pose3 { r, t }
+    }
+    /// The rotation.
+    pub fn rotation(&self) -> Rot3<T> {
+        self.r
+    }
+    /// The translation.
+    pub fn translation(&self) -> Vector3<T> {
+        self.t
+    }
+    /// The inverse transform `(Rᵀ, −Rᵀ t)`.
+    pub fn inverse(&self) -> Pose3<T> {
+        let ri = self.r.inverse();
+        Pose3 { r: ri, t: -ri.rotate(&self.t) }
+    }
+    /// `self · other`.
+    pub fn compose(&self, o: &Pose3<T>) -> Pose3<T> {
+        Pose3 { r: self.r.compose(&o.r), t: self.t + self.r.rotate(&o.t) }
+    }
+    /// `self⁻¹ · other`.
+    pub fn between(&self, other: &Pose3<T>) -> Pose3<T> {
+        Pose3 { r: self.r.between(&other.r), t: self.r.unrotate(&(other.t - self.t)) }
+    }
+    /// Maps a point from this pose's frame to the world: `R p + t`.
+    pub fn transform_from(&self, p: &Vector3<T>) -> Vector3<T> {
+        self.r.rotate(p) + self.t
+    }
+    /// Maps a world point into this pose's frame: `Rᵀ (p − t)`.
+    pub fn transform_to(&self, p: &Vector3<T>) -> Vector3<T> {
+        self.r.unrotate(&(p - self.t))
+    }
+    /// The exponential map of SE(3): `(ω, v) ↦ (Exp(ω), Jl(ω) v)`.
+    pub fn expmap(xi: &Vector6<T>) -> Pose3<T> {
+        let w = Vector3::new(xi[0], xi[1], xi[2]);
+        let v = Vector3::new(xi[3], xi[4], xi[5]);
+        Pose3 { r: Rot3::expmap(&w), t: so3_left_jacobian(&w) * v }
+    }
+    /// The logarithm map, inverse of [`expmap`](Pose3::expmap) with `|ω| ≤ π`.
+    pub fn logmap(&self) -> Vector6<T> {
+        let w = self.r.logmap();
+        let v = so3_inverse_left_jacobian(&w) * self.t;
+        Vector6::new(w.x, w.y, w.z, v.x, v.y, v.z)
+    }
 }
 
 impl Pose3 {
-    /// From a rotation and a translation.
-    pub fn from_parts(r: Rot3, t: Vector3<f64>) -> Pose3 {
-        Pose3 { r, t }
-    }
     /// The identity transform.
     pub fn identity() -> Pose3 {
         Pose3 { r: Rot3::identity(), t: Vector3::zeros() }
     }
-    /// The rotation.
-    pub fn rotation(&self) -> Rot3 {
-        self.r
-    }
-    /// The translation.
-    pub fn translation(&self) -> Vector3<f64> {
-        self.t
-    }
 
-    /// The inverse transform `(Rᵀ, −Rᵀ t)`.
-    pub fn inverse(&self) -> Pose3 {
-        let ri = self.r.inverse();
-        Pose3 { r: ri, t: -ri.rotate(&self.t) }
+    /// This pose over the scalar `T`, as a constant (for residuals over dual numbers).
+    pub fn cast<T: Real>(&self) -> Pose3<T> {
+        Pose3 { r: self.r.cast(), t: self.t.map(T::constant) }
     }
 
     /// [`inverse`](Pose3::inverse) with `∂/∂self = −Ad(self)`.
@@ -127,22 +164,12 @@ impl Pose3 {
         *self * *other
     }
 
-    /// `self⁻¹ · other`.
-    pub fn between(&self, other: &Pose3) -> Pose3 {
-        Pose3 { r: self.r.between(&other.r), t: self.r.unrotate(&(other.t - self.t)) }
-    }
-
     /// [`between`](Pose3::between) with `∂/∂self = −Ad(g⁻¹)` (`g` the result) and `∂/∂other = I`.
     pub fn between_jac(&self, other: &Pose3, h1: Option<&mut Matrix6<f64>>, h2: Option<&mut Matrix6<f64>>) -> Pose3 {
         let g = self.between(other);
         set(h1, || -g.inverse().adjoint());
         set(h2, Matrix6::identity);
         g
-    }
-
-    /// Maps a point from this pose's frame to the world: `R p + t`.
-    pub fn transform_from(&self, p: &Vector3<f64>) -> Vector3<f64> {
-        self.r.rotate(p) + self.t
     }
 
     /// [`transform_from`](Pose3::transform_from) with `∂/∂pose = [−R [p]×, R]` and `∂/∂p = R`.
@@ -161,11 +188,6 @@ impl Pose3 {
         });
         set(h_p, || r);
         r * p + self.t
-    }
-
-    /// Maps a world point into this pose's frame: `Rᵀ (p − t)`.
-    pub fn transform_to(&self, p: &Vector3<f64>) -> Vector3<f64> {
-        self.r.unrotate(&(p - self.t))
     }
 
     /// [`transform_to`](Pose3::transform_to) with `∂/∂pose = [[q]×, −I]` (`q` the result) and
@@ -212,24 +234,10 @@ impl Pose3 {
         r
     }
 
-    /// The exponential map of SE(3): `(ω, v) ↦ (Exp(ω), Jl(ω) v)`.
-    pub fn expmap(xi: &Vector6<f64>) -> Pose3 {
-        let w: Vector3<f64> = xi.fixed_rows::<3>(0).into();
-        let v: Vector3<f64> = xi.fixed_rows::<3>(3).into();
-        Pose3 { r: Rot3::expmap(&w), t: so3_left_jacobian(&w) * v }
-    }
-
     /// [`expmap`](Pose3::expmap) with its derivative [`se3_right_jacobian`].
     pub fn expmap_jac(xi: &Vector6<f64>, h: Option<&mut Matrix6<f64>>) -> Pose3 {
         set(h, || se3_right_jacobian(xi));
         Pose3::expmap(xi)
-    }
-
-    /// The logarithm map, inverse of [`expmap`](Pose3::expmap) with `|ω| ≤ π`.
-    pub fn logmap(&self) -> Vector6<f64> {
-        let w = self.r.logmap();
-        let v = so3_inverse_left_jacobian(&w) * self.t;
-        Vector6::new(w.x, w.y, w.z, v.x, v.y, v.z)
     }
 
     /// [`logmap`](Pose3::logmap) with its derivative [`se3_inverse_right_jacobian`].
@@ -251,68 +259,59 @@ impl Pose3 {
     }
 }
 
-impl Mul for Pose3 {
-    type Output = Pose3;
-    fn mul(self, o: Pose3) -> Pose3 {
-        Pose3 { r: self.r * o.r, t: self.t + self.r.rotate(&o.t) }
+impl<T: Real> Mul for Pose3<T> {
+    type Output = Pose3<T>;
+    fn mul(self, o: Pose3<T>) -> Pose3<T> {
+        self.compose(&o)
     }
 }
 
-impl fmt::Debug for Pose3 {
+impl<T: Real> fmt::Debug for Pose3<T> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "Pose3(t: [{}, {}, {}], {:?})", self.t.x, self.t.y, self.t.z, self.r)
+        let (x, y, z) = (self.t.x.value(), self.t.y.value(), self.t.z.value());
+        write!(f, "Pose3(t: [{x}, {y}, {z}], {:?})", self.r)
     }
 }
 
-impl Variable for Pose3 {
-    fn dim(&self) -> usize {
+impl<T: Real> Group<T> for Pose3<T> {
+    fn tangent_dim(&self) -> usize {
         6
     }
-    fn retract(&self, delta: &[f64]) -> Self {
-        *self * Pose3::expmap(&Vector6::from_column_slice(delta))
+    fn compose(&self, other: &Self) -> Self {
+        Pose3::compose(self, other)
     }
-    fn local(&self, other: &Self, out: &mut [f64]) {
-        out.copy_from_slice(self.between(other).logmap().as_slice());
+    fn inverse(&self) -> Self {
+        Pose3::inverse(self)
     }
-    fn is_finite(&self) -> bool {
-        self.t.iter().all(|v| v.is_finite()) && self.r.is_finite()
+    fn between(&self, other: &Self) -> Self {
+        Pose3::between(self, other)
+    }
+    fn exp(xi: &[T]) -> Self {
+        Pose3::expmap(&Vector6::from_column_slice(xi))
+    }
+    fn log(&self, out: &mut [T]) {
+        out.copy_from_slice(self.logmap().as_slice());
     }
 }
 
 impl LieGroup for Pose3 {
-    fn between(&self, other: &Self) -> Self {
-        Pose3::between(self, other)
+    type Jacobian = Matrix6<f64>;
+    type Over<T: Real> = Pose3<T>;
+    fn cast<T: Real>(&self) -> Pose3<T> {
+        Pose3::cast(self)
     }
-    fn prior_error(
-        prior: &Self,
-        x: &Self,
-        error: &mut [f64],
-        jacobian: Option<DMatrixViewMut<'_, f64>>,
-    ) -> Result<(), Error> {
-        let e = prior.between(x).logmap();
-        error.copy_from_slice(e.as_slice());
-        if let Some(j) = jacobian {
-            write_block(&se3_inverse_right_jacobian(&e), j);
-        }
-        Ok(())
+    fn is_finite(&self) -> bool {
+        self.t.iter().all(|v| v.is_finite()) && LieGroup::is_finite(&self.r)
     }
-    fn between_error(
-        measured: &Self,
-        a: &Self,
-        b: &Self,
-        error: &mut [f64],
-        jacobians: Option<(DMatrixViewMut<'_, f64>, DMatrixViewMut<'_, f64>)>,
-    ) -> Result<(), Error> {
-        // e = Log(m⁻¹ g), g = a⁻¹ b: ∂e/∂b = Jr⁻¹(e), ∂e/∂a = −Jr⁻¹(e) Ad(g⁻¹) (as for Pose2)
-        let g = a.between(b);
-        let e = measured.between(&g).logmap();
-        error.copy_from_slice(e.as_slice());
-        if let Some((ja, jb)) = jacobians {
-            let jri = se3_inverse_right_jacobian(&e);
-            write_block(&(-jri * g.inverse().adjoint()), ja);
-            write_block(&jri, jb);
-        }
-        Ok(())
+    fn perturbed<T: Real>(&self, d: &[T]) -> Pose3<T> {
+        let x: Pose3<T> = self.cast();
+        Pose3 { r: self.r.perturbed(&d[..3]), t: x.t + x.r.rotate(&Vector3::new(d[3], d[4], d[5])) }
+    }
+    fn adjoint(&self) -> Matrix6<f64> {
+        Pose3::adjoint(self)
+    }
+    fn inverse_right_jacobian(xi: &[f64]) -> Matrix6<f64> {
+        se3_inverse_right_jacobian(&Vector6::from_column_slice(xi))
     }
 }
 

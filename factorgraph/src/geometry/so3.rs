@@ -1,13 +1,15 @@
-//! Rotations of space: [`Rot3`] (SO(3)) stored as a unit quaternion, its exponential map and the
-//! Jacobians of its operations (right perturbations `R · Exp(δ)`, tangent `ω`).
+//! Rotations of space: [`Rot3`] (SO(3)) stored as a unit quaternion, generic over the scalar
+//! (`f64` by default), its exponential map and the Jacobians of its operations (right
+//! perturbations `R · Exp(δ)`, tangent `ω`).
 
 use std::fmt;
 use std::ops::Mul;
 
-use nalgebra::{DMatrixViewMut, Matrix3, Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 
-use super::{set, write_block};
-use crate::{Error, LieGroup, Variable};
+use super::set;
+use crate::autodiff::Real;
+use crate::{Error, Group, LieGroup};
 
 /// The skew-symmetric matrix `[w]×`, with `[w]× p = w × p`.
 ///
@@ -17,8 +19,21 @@ use crate::{Error, LieGroup, Variable};
 /// let (w, p) = (Vector3::new(1.0, 2.0, 3.0), Vector3::new(-1.0, 0.5, 2.0));
 /// assert_eq!(skew(&w) * p, w.cross(&p));
 /// ```
-pub fn skew(w: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0)
+pub fn skew<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
+    let z = T::zero();
+    Matrix3::new(z, -w.z, w.y, w.z, z, -w.x, -w.y, w.x, z)
+}
+
+/// `‖w‖`, with a zero derivative at zero (where `√` has none), so that dual numbers seeded at the
+/// identity stay finite; for `f64` it is nalgebra's `norm()` to the bit.
+pub(crate) fn norm3<T: Real>(w: &Vector3<T>) -> T {
+    let n2 = w.x * w.x + w.y * w.y + w.z * w.z;
+    if n2.value() == 0.0 { T::zero() } else { n2.sqrt() }
+}
+
+/// `a × b`, in nalgebra's order of operations.
+fn cross<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x)
 }
 
 /// Below this angle (radians) the coefficient functions use their Taylor series: their closed
@@ -28,24 +43,24 @@ pub(crate) const SMALL_ANGLE: f64 = 1e-3;
 
 /// `((1 − cos θ)/θ², (θ − sin θ)/θ³)`: `Jl(ω) = I + a [ω]× + b [ω]×²` (Solà et al., "A micro Lie
 /// theory", eq. 145).
-pub(crate) fn jacobian_coefficients(theta: f64) -> (f64, f64) {
+pub(crate) fn jacobian_coefficients<T: Real>(theta: T) -> (T, T) {
     let t2 = theta * theta;
-    if theta < SMALL_ANGLE {
-        (0.5 - t2 / 24.0, 1.0 / 6.0 - t2 / 120.0)
+    if theta.value() < SMALL_ANGLE {
+        (T::constant(0.5) - t2 / 24.0, T::constant(1.0 / 6.0) - t2 / 120.0)
     } else {
-        let half = (0.5 * theta).sin();
-        (2.0 * half * half / t2, (theta - theta.sin()) / (t2 * theta))
+        let half = (theta * 0.5).sin();
+        (half * 2.0 * half / t2, (theta - theta.sin()) / (t2 * theta))
     }
 }
 
 /// `(1 − (θ/2) cot(θ/2)) / θ²`: `Jl⁻¹(ω) = I − ½[ω]× + c [ω]×²` (Solà eq. 146, with
 /// `(1 + cos θ)/sin θ = cot(θ/2)`, finite up to θ = π).
-pub(crate) fn inverse_jacobian_coefficient(theta: f64) -> f64 {
-    if theta < SMALL_ANGLE {
-        1.0 / 12.0 + theta * theta / 720.0
+pub(crate) fn inverse_jacobian_coefficient<T: Real>(theta: T) -> T {
+    if theta.value() < SMALL_ANGLE {
+        T::constant(1.0 / 12.0) + theta * theta / 720.0
     } else {
-        let h = 0.5 * theta;
-        (1.0 - h * h.cos() / h.sin()) / (theta * theta)
+        let h = theta * 0.5;
+        (T::one() - h * h.cos() / h.sin()) / (theta * theta)
     }
 }
 
@@ -59,30 +74,31 @@ pub(crate) fn inverse_jacobian_coefficient(theta: f64) -> f64 {
 /// let rhs = Rot3::expmap(&w) * Rot3::expmap(&(so3_right_jacobian(&w) * d));
 /// assert!((lhs.inverse() * rhs).logmap().norm() < 1e-11);
 /// ```
-pub fn so3_right_jacobian(w: &Vector3<f64>) -> Matrix3<f64> {
-    let (a, b) = jacobian_coefficients(w.norm());
+pub fn so3_right_jacobian<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
+    let (a, b) = jacobian_coefficients(norm3(w));
     let k = skew(w);
-    Matrix3::identity() - a * k + b * k * k
+    Matrix3::identity() - k * a + k * b * k
 }
 
 /// The inverse of [`so3_right_jacobian`]: `Log(Exp(ω) Exp(δ)) ≈ ω + Jr⁻¹(ω) δ`.
-pub fn so3_inverse_right_jacobian(w: &Vector3<f64>) -> Matrix3<f64> {
-    let c = inverse_jacobian_coefficient(w.norm());
+pub fn so3_inverse_right_jacobian<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
+    let c = inverse_jacobian_coefficient(norm3(w));
     let k = skew(w);
-    Matrix3::identity() + 0.5 * k + c * k * k
+    Matrix3::identity() + k * T::constant(0.5) + k * c * k
 }
 
 /// The left Jacobian `Jl(ω) = Jr(−ω)`, which is also the `V` of SE(3)'s exponential.
-pub(crate) fn so3_left_jacobian(w: &Vector3<f64>) -> Matrix3<f64> {
+pub(crate) fn so3_left_jacobian<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
     so3_right_jacobian(&(-w))
 }
 
 /// `Jl⁻¹(ω)`.
-pub(crate) fn so3_inverse_left_jacobian(w: &Vector3<f64>) -> Matrix3<f64> {
+pub(crate) fn so3_inverse_left_jacobian<T: Real>(w: &Vector3<T>) -> Matrix3<T> {
     so3_inverse_right_jacobian(&(-w))
 }
 
-/// A rotation of space, stored as a unit quaternion.
+/// A rotation of space, stored as a unit quaternion `w + x i + y j + z k`, over the scalar `T`
+/// (`f64` by default). Its operations follow nalgebra's `UnitQuaternion` to the bit for `f64`.
 ///
 /// ```
 /// use factorgraph::{Rot3, Variable};
@@ -93,14 +109,17 @@ pub(crate) fn so3_inverse_left_jacobian(w: &Vector3<f64>) -> Matrix3<f64> {
 /// assert!((r.local_vec(&s)[0] - 0.1).abs() < 1e-12);
 /// ```
 #[derive(Copy, Clone, PartialEq)]
-pub struct Rot3 {
-    q: UnitQuaternion<f64>,
+pub struct Rot3<T = f64> {
+    w: T,
+    x: T,
+    y: T,
+    z: T,
 }
 
 impl Rot3 {
     /// The identity rotation.
     pub fn identity() -> Rot3 {
-        Rot3 { q: UnitQuaternion::identity() }
+        Rot3 { w: 1.0, x: 0.0, y: 0.0, z: 0.0 }
     }
 
     /// From quaternion components `w + x i + y j + z k`, normalised; an error if they are not
@@ -125,40 +144,130 @@ impl Rot3 {
                 allowed: "[1e-6, ∞)".to_string(),
             });
         }
-        Ok(Rot3 { q: UnitQuaternion::new_unchecked(q / n) })
+        Ok(Rot3::from_unit_quaternion(UnitQuaternion::new_unchecked(q / n)))
     }
 
     /// From a nalgebra unit quaternion.
     pub fn from_unit_quaternion(q: UnitQuaternion<f64>) -> Rot3 {
-        Rot3 { q }
+        Rot3 { w: q.w, x: q.i, y: q.j, z: q.k }
     }
 
     /// Roll about x, then pitch about y, then yaw about z: `Rz(yaw) Ry(pitch) Rx(roll)` (GTSAM's
     /// `Rot3::Ypr(yaw, pitch, roll)`).
     pub fn from_rpy(roll: f64, pitch: f64, yaw: f64) -> Rot3 {
-        Rot3 { q: UnitQuaternion::from_euler_angles(roll, pitch, yaw) }
+        Rot3::from_unit_quaternion(UnitQuaternion::from_euler_angles(roll, pitch, yaw))
+    }
+
+    /// This rotation over the scalar `T`, as a constant (for residuals over dual numbers).
+    pub fn cast<T: Real>(&self) -> Rot3<T> {
+        Rot3 { w: T::constant(self.w), x: T::constant(self.x), y: T::constant(self.y), z: T::constant(self.z) }
     }
 
     /// The unit quaternion.
-    pub fn quaternion(&self) -> &UnitQuaternion<f64> {
-        &self.q
+    pub fn quaternion(&self) -> UnitQuaternion<f64> {
+        UnitQuaternion::new_unchecked(Quaternion::new(self.w, self.x, self.y, self.z))
     }
+}
 
+impl<T: Real> Rot3<T> {
     /// The 3 × 3 rotation matrix.
-    pub fn matrix(&self) -> Matrix3<f64> {
-        self.q.to_rotation_matrix().into_inner()
+    pub fn matrix(&self) -> Matrix3<T> {
+        let (i, j, k, w) = (self.x, self.y, self.z, self.w);
+        let (ww, ii, jj, kk) = (w * w, i * i, j * j, k * k);
+        let (ij, wk, wj) = (i * j * 2.0, w * k * 2.0, w * j * 2.0);
+        let (ik, jk, wi) = (i * k * 2.0, j * k * 2.0, w * i * 2.0);
+        Matrix3::new(
+            ww + ii - jj - kk,
+            ij - wk,
+            wj + ik,
+            wk + ij,
+            ww - ii + jj - kk,
+            jk - wi,
+            ik - wj,
+            wi + jk,
+            ww - ii - jj + kk,
+        )
     }
 
     /// The rotation angle in `[0, π]`.
-    pub fn angle(&self) -> f64 {
-        self.logmap().norm()
+    pub fn angle(&self) -> T {
+        norm3(&self.logmap())
     }
 
-    /// The inverse rotation.
-    pub fn inverse(&self) -> Rot3 {
-        Rot3 { q: self.q.inverse() }
+    /// The inverse rotation (the conjugate quaternion).
+    pub fn inverse(&self) -> Rot3<T> {
+        Rot3 { w: self.w, x: -self.x, y: -self.y, z: -self.z }
     }
 
+    /// `self · other`, re-normalised (compositions drift from unit length by rounding).
+    pub fn compose(&self, other: &Rot3<T>) -> Rot3<T> {
+        self.product(other).normalized()
+    }
+
+    /// `self⁻¹ · other`.
+    pub fn between(&self, other: &Rot3<T>) -> Rot3<T> {
+        self.inverse().compose(other)
+    }
+
+    /// `R p`.
+    pub fn rotate(&self, p: &Vector3<T>) -> Vector3<T> {
+        let v = Vector3::new(self.x, self.y, self.z);
+        let t = cross(&v, p) * T::constant(2.0);
+        let c = cross(&v, &t);
+        t * self.w + c + p
+    }
+
+    /// `Rᵀ p`.
+    pub fn unrotate(&self, p: &Vector3<T>) -> Vector3<T> {
+        self.inverse().rotate(p)
+    }
+
+    /// The exponential map (Rodrigues): the rotation by `|ω|` about `ω`.
+    pub fn expmap(w: &Vector3<T>) -> Rot3<T> {
+        let theta = norm3(w);
+        let half = theta * 0.5;
+        // sin(θ/2)/θ, ½ − θ²/48 below the small-angle switch
+        let s = if theta.value() < SMALL_ANGLE { T::constant(0.5) - theta * theta / 48.0 } else { half.sin() / theta };
+        Rot3 { w: half.cos(), x: s * w.x, y: s * w.y, z: s * w.z }.normalized()
+    }
+
+    /// The logarithm map, `ω` with `|ω| ∈ [0, π]` (the quaternion's sign is chosen so that its real
+    /// part is non-negative; accurate at every angle, including π).
+    pub fn logmap(&self) -> Vector3<T> {
+        let (w, v) = if self.w.value() < 0.0 {
+            (-self.w, Vector3::new(-self.x, -self.y, -self.z))
+        } else {
+            (self.w, Vector3::new(self.x, self.y, self.z))
+        };
+        let n = norm3(&v);
+        // θ/n with θ = 2 atan2(n, w); its series 2/w − 2n²/(3w³) for tiny n
+        let f = if n.value() < 1e-6 {
+            T::constant(2.0) / w - n * 2.0 * n / (w * 3.0 * w * w)
+        } else {
+            n.atan2(w) * 2.0 / n
+        };
+        v * f
+    }
+
+    /// The Hamilton product of the quaternions, not normalised.
+    fn product(&self, o: &Rot3<T>) -> Rot3<T> {
+        let (a, b) = (self, o);
+        Rot3 {
+            w: a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+            x: a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+            y: a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+            z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
+        }
+    }
+
+    /// Divides by the norm, summed as nalgebra sums a 4-vector's squares.
+    fn normalized(self) -> Rot3<T> {
+        let n = (self.x * self.x + self.z * self.z + (self.y * self.y + self.w * self.w)).sqrt();
+        Rot3 { w: self.w / n, x: self.x / n, y: self.y / n, z: self.z / n }
+    }
+}
+
+impl Rot3 {
     /// [`inverse`](Rot3::inverse) with `∂R⁻¹/∂R = −R`.
     pub fn inverse_jac(&self, h: Option<&mut Matrix3<f64>>) -> Rot3 {
         set(h, || -self.matrix());
@@ -172,22 +281,12 @@ impl Rot3 {
         *self * *other
     }
 
-    /// `self⁻¹ · other`.
-    pub fn between(&self, other: &Rot3) -> Rot3 {
-        Rot3::normalized(self.q.inverse() * other.q)
-    }
-
     /// [`between`](Rot3::between) with `∂/∂self = −(self⁻¹ other)ᵀ` and `∂/∂other = I`.
     pub fn between_jac(&self, other: &Rot3, h1: Option<&mut Matrix3<f64>>, h2: Option<&mut Matrix3<f64>>) -> Rot3 {
         let g = self.between(other);
         set(h1, || -g.matrix().transpose());
         set(h2, Matrix3::identity);
         g
-    }
-
-    /// `R p`.
-    pub fn rotate(&self, p: &Vector3<f64>) -> Vector3<f64> {
-        self.q * p
     }
 
     /// [`rotate`](Rot3::rotate) with `∂/∂R = −R [p]×` and `∂/∂p = R`.
@@ -201,11 +300,6 @@ impl Rot3 {
         set(h_r, || -r * skew(p));
         set(h_p, || r);
         r * p
-    }
-
-    /// `Rᵀ p`.
-    pub fn unrotate(&self, p: &Vector3<f64>) -> Vector3<f64> {
-        self.q.inverse_transform_vector(p)
     }
 
     /// [`unrotate`](Rot3::unrotate) with `∂/∂R = [Rᵀp]×` and `∂/∂p = Rᵀ`.
@@ -222,30 +316,10 @@ impl Rot3 {
         q
     }
 
-    /// The exponential map (Rodrigues): the rotation by `|ω|` about `ω`.
-    pub fn expmap(w: &Vector3<f64>) -> Rot3 {
-        let theta = w.norm();
-        let half = 0.5 * theta;
-        // sin(θ/2)/θ, ½ − θ²/48 below the small-angle switch
-        let s = if theta < SMALL_ANGLE { 0.5 - theta * theta / 48.0 } else { half.sin() / theta };
-        Rot3::normalized(UnitQuaternion::new_unchecked(Quaternion::new(half.cos(), s * w.x, s * w.y, s * w.z)))
-    }
-
     /// [`expmap`](Rot3::expmap) with its derivative `Jr(ω)`.
     pub fn expmap_jac(w: &Vector3<f64>, h: Option<&mut Matrix3<f64>>) -> Rot3 {
         set(h, || so3_right_jacobian(w));
         Rot3::expmap(w)
-    }
-
-    /// The logarithm map, `ω` with `|ω| ∈ [0, π]` (the quaternion's sign is chosen so that its real
-    /// part is non-negative; accurate at every angle, including π).
-    pub fn logmap(&self) -> Vector3<f64> {
-        let q = self.q.quaternion();
-        let (w, v) = if q.w < 0.0 { (-q.w, -q.imag()) } else { (q.w, q.imag()) };
-        let n = v.norm();
-        // θ/n with θ = 2 atan2(n, w); its series 2/w − 2n²/(3w³) for tiny n
-        let f = if n < 1e-6 { 2.0 / w - 2.0 * n * n / (3.0 * w * w * w) } else { 2.0 * n.atan2(w) / n };
-        v * f
     }
 
     /// [`logmap`](Rot3::logmap) with its derivative `Jr⁻¹(ω)`.
@@ -254,76 +328,63 @@ impl Rot3 {
         set(h, || so3_inverse_right_jacobian(&w));
         w
     }
+}
 
-    /// Re-normalises the quaternion: compositions drift from unit length by rounding.
-    fn normalized(q: UnitQuaternion<f64>) -> Rot3 {
-        Rot3 { q: UnitQuaternion::new_normalize(q.into_inner()) }
+impl<T: Real> Mul for Rot3<T> {
+    type Output = Rot3<T>;
+    fn mul(self, o: Rot3<T>) -> Rot3<T> {
+        self.compose(&o)
     }
 }
 
-impl Mul for Rot3 {
-    type Output = Rot3;
-    fn mul(self, o: Rot3) -> Rot3 {
-        Rot3::normalized(self.q * o.q)
-    }
-}
-
-impl fmt::Debug for Rot3 {
+impl<T: Real> fmt::Debug for Rot3<T> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let q = self.q.quaternion();
-        write!(f, "Rot3(w: {}, x: {}, y: {}, z: {})", q.w, q.i, q.j, q.k)
+        let (w, x, y, z) = (self.w.value(), self.x.value(), self.y.value(), self.z.value());
+        write!(f, "Rot3(w: {w}, x: {x}, y: {y}, z: {z})")
     }
 }
 
-impl Variable for Rot3 {
-    fn dim(&self) -> usize {
+impl<T: Real> Group<T> for Rot3<T> {
+    fn tangent_dim(&self) -> usize {
         3
     }
-    fn retract(&self, delta: &[f64]) -> Self {
-        *self * Rot3::expmap(&Vector3::new(delta[0], delta[1], delta[2]))
+    fn compose(&self, other: &Self) -> Self {
+        Rot3::compose(self, other)
     }
-    fn local(&self, other: &Self, out: &mut [f64]) {
-        out.copy_from_slice(self.between(other).logmap().as_slice());
+    fn inverse(&self) -> Self {
+        Rot3::inverse(self)
     }
-    fn is_finite(&self) -> bool {
-        self.q.coords.iter().all(|v| v.is_finite())
-    }
-}
-
-impl LieGroup for Rot3 {
     fn between(&self, other: &Self) -> Self {
         Rot3::between(self, other)
     }
-    fn prior_error(
-        prior: &Self,
-        x: &Self,
-        error: &mut [f64],
-        jacobian: Option<DMatrixViewMut<'_, f64>>,
-    ) -> Result<(), Error> {
-        let e = prior.between(x).logmap();
-        error.copy_from_slice(e.as_slice());
-        if let Some(j) = jacobian {
-            write_block(&so3_inverse_right_jacobian(&e), j);
-        }
-        Ok(())
+    fn exp(xi: &[T]) -> Self {
+        Rot3::expmap(&Vector3::new(xi[0], xi[1], xi[2]))
     }
-    fn between_error(
-        measured: &Self,
-        a: &Self,
-        b: &Self,
-        error: &mut [f64],
-        jacobians: Option<(DMatrixViewMut<'_, f64>, DMatrixViewMut<'_, f64>)>,
-    ) -> Result<(), Error> {
-        // e = Log(m⁻¹ a⁻¹ b): ∂e/∂b = Jr⁻¹(e), ∂e/∂a = −Jr⁻¹(e) Gᵀ with G = a⁻¹ b (as for Pose2)
-        let g = a.between(b);
-        let e = measured.between(&g).logmap();
-        error.copy_from_slice(e.as_slice());
-        if let Some((ja, jb)) = jacobians {
-            let jri = so3_inverse_right_jacobian(&e);
-            write_block(&(-jri * g.matrix().transpose()), ja);
-            write_block(&jri, jb);
-        }
-        Ok(())
+    fn log(&self, out: &mut [T]) {
+        out.copy_from_slice(self.logmap().as_slice());
+    }
+}
+
+/// SO(3): the adjoint is the rotation matrix, `Jr⁻¹` the closed form of Solà eq. 146.
+impl LieGroup for Rot3 {
+    type Jacobian = Matrix3<f64>;
+    type Over<T: Real> = Rot3<T>;
+    fn cast<T: Real>(&self) -> Rot3<T> {
+        Rot3::cast(self)
+    }
+    fn is_finite(&self) -> bool {
+        [self.w, self.x, self.y, self.z].iter().all(|v| v.is_finite())
+    }
+    fn perturbed<T: Real>(&self, d: &[T]) -> Rot3<T> {
+        // q ⊗ (1, δ/2): the rotation by δ to first order
+        let half = Rot3 { w: T::one(), x: d[0] * 0.5, y: d[1] * 0.5, z: d[2] * 0.5 };
+        self.cast::<T>().product(&half)
+    }
+    fn adjoint(&self) -> Matrix3<f64> {
+        self.matrix()
+    }
+    fn inverse_right_jacobian(xi: &[f64]) -> Matrix3<f64> {
+        so3_inverse_right_jacobian(&Vector3::new(xi[0], xi[1], xi[2]))
     }
 }
 

@@ -51,15 +51,15 @@ use std::sync::Mutex;
 
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::Target;
-use planning::planner::{Plan, PlanRequest, Planner, PlannerSettings, Problem, position};
+use planning::planner::{Plan, Planner, PlannerSettings, Problem, position};
 use planning::route::Route;
-use planning::suite::SplitMix64;
 
 use crate::Error;
-use crate::checker::{CheckerParams, Report, check};
+use crate::checker::{CheckerParams, Report};
 use crate::encounter::{Encounter, Geometry, OwnShip, Tracked, classify_biased};
 use crate::factor::Rule;
 
+mod attempt;
 mod emergency;
 mod rules;
 
@@ -303,6 +303,48 @@ enum Duty {
     StandOn,
 }
 
+impl Duty {
+    /// The duty an encounter gives.
+    fn of(encounter: Encounter) -> Duty {
+        match encounter {
+            Encounter::HeadOn => Duty::Starboard(Rule::PassOnSide { side: 1.0 }),
+            Encounter::CrossingGiveWay => Duty::Starboard(Rule::PassAstern),
+            Encounter::Overtaking => Duty::EitherSide,
+            Encounter::CrossingStandOn | Encounter::BeingOvertaken => Duty::StandOn,
+            Encounter::NoRisk => Duty::None,
+        }
+    }
+}
+
+/// The target the seeds act for: the most urgent (least positive TCPA) we give way to; with none,
+/// the most urgent we stand on for (a target that should give way never does at constant velocity,
+/// so a stand-on vessel acts too once it has held on: rule 17(b), to starboard: 17(c)).
+fn most_urgent(problem: &Problem, own: &OwnShip, duties: &[Duty]) -> Option<usize> {
+    let tcpa = |k: usize| Geometry::new(own, &problem.targets[k]).tcpa_s;
+    let most_urgent = |pick: &dyn Fn(Duty) -> bool| {
+        (0..problem.targets.len())
+            .filter(|&k| pick(duties[k]) && tcpa(k) > 0.0)
+            .min_by(|&a, &b| tcpa(a).total_cmp(&tcpa(b)))
+    };
+    most_urgent(&|d| matches!(d, Duty::Starboard(_) | Duty::EitherSide))
+        .or_else(|| most_urgent(&|d| d == Duty::StandOn))
+}
+
+/// The attempt kept: compliant first, then the fewest targets passed inside R, then the least cost.
+fn best_attempt(attempts: &[Attempt]) -> usize {
+    let unsafe_count = |r: &Report| r.verdicts.iter().filter(|v| v.cpa_m < v.safe_radius_m).count();
+    (0..attempts.len())
+        .min_by(|&a, &b| {
+            let (a, b) = (&attempts[a], &attempts[b]);
+            b.candidate
+                .compliant
+                .cmp(&a.candidate.compliant)
+                .then(unsafe_count(&a.report).cmp(&unsafe_count(&b.report)))
+                .then(a.candidate.final_error.total_cmp(&b.candidate.final_error))
+        })
+        .unwrap_or(0)
+}
+
 impl ColregPlanner {
     /// A planner with validated settings.
     pub fn new(settings: PlannerSettings, colregs: ColregSettings) -> Result<ColregPlanner, Error> {
@@ -430,27 +472,8 @@ impl ColregPlanner {
             ));
         }
         let own = self.own_at_start(problem);
-        let duties: Vec<Duty> = encounters
-            .iter()
-            .map(|e| match e {
-                Encounter::HeadOn => Duty::Starboard(Rule::PassOnSide { side: 1.0 }),
-                Encounter::CrossingGiveWay => Duty::Starboard(Rule::PassAstern),
-                Encounter::Overtaking => Duty::EitherSide,
-                Encounter::CrossingStandOn | Encounter::BeingOvertaken => Duty::StandOn,
-                Encounter::NoRisk => Duty::None,
-            })
-            .collect();
-        // the most urgent target we give way to sets the waypoint; with none, the most urgent we
-        // stand on for (a target that should give way never does at constant velocity, so a
-        // stand-on vessel acts too once it has held on: rule 17(b), to starboard: 17(c))
-        let tcpa = |k: usize| Geometry::new(&own, &problem.targets[k]).tcpa_s;
-        let most_urgent = |pick: &dyn Fn(Duty) -> bool| {
-            (0..problem.targets.len())
-                .filter(|&k| pick(duties[k]) && tcpa(k) > 0.0)
-                .min_by(|&a, &b| tcpa(a).total_cmp(&tcpa(b)))
-        };
-        let urgent = most_urgent(&|d| matches!(d, Duty::Starboard(_) | Duty::EitherSide))
-            .or_else(|| most_urgent(&|d| d == Duty::StandOn));
+        let duties: Vec<Duty> = encounters.iter().map(|e| Duty::of(*e)).collect();
+        let urgent = most_urgent(problem, &own, &duties);
         let seeds: Vec<u64> = match urgent {
             Some(_) => (0..self.colregs.seeds as u64).map(|j| self.colregs.seed.wrapping_add(j)).collect(),
             None => vec![self.colregs.seed],
@@ -471,7 +494,7 @@ impl ColregPlanner {
         // while an emergency is held, its plan is most likely wanted again: it is continued from the
         // plan being flown on the other core as the seeds are planned, not after them
         let speculate = self.colregs.emergency && warm.hold_emergency;
-        let (attempts, mut flown) = rayon::join(
+        let (attempts, flown) = rayon::join(
             || -> Result<Vec<Result<Attempt, Error>>, Error> {
                 let mut planner = self.planner.lock().map_err(|_| Error::invalid("planner", "poisoned by a panic"))?;
                 Ok(planning::planner::plan_in_parallel(&mut planner, &seeds, |planner, _, &seed| {
@@ -481,222 +504,13 @@ impl ColregPlanner {
             || warm.flown.filter(|_| speculate).map(|f| self.continue_flown(problem, f)),
         );
         let attempts: Vec<_> = attempts?.into_iter().collect::<Result<_, _>>()?;
-        // compliant first, then the fewest targets passed inside R, then the least cost
-        let unsafe_count = |r: &Report| r.verdicts.iter().filter(|v| v.cpa_m < v.safe_radius_m).count();
-        let chosen = (0..attempts.len())
-            .min_by(|&a, &b| {
-                let (a, b) = (&attempts[a], &attempts[b]);
-                b.candidate
-                    .compliant
-                    .cmp(&a.candidate.compliant)
-                    .then(unsafe_count(&a.report).cmp(&unsafe_count(&b.report)))
-                    .then(a.candidate.final_error.total_cmp(&b.candidate.final_error))
-            })
-            .unwrap_or(0);
+        let chosen = best_attempt(&attempts);
         let candidates = attempts.iter().map(|a| a.candidate.clone()).collect();
-        let Attempt { mut plan, mut report, initial, .. } =
+        let Attempt { plan, report, initial, .. } =
             attempts.into_iter().nth(chosen).ok_or_else(|| Error::invalid("seeds", "none"))?;
-        // rule 2(b) / 17(b): no seed keeps clear, so collision avoidance comes before the rules
-        let mut emergency = false;
         let seed_support = plan.support.clone();
-        let (on_land, ratio) = self.danger(problem, &plan);
-        let mut endangering = vec![];
-        // an emergency held on is left only for a rules' plan clear by a margin (hysteresis)
-        let (bar, enough) = match warm.hold_emergency {
-            true => (EMERGENCY_RELEASE_RATIO, EMERGENCY_RELEASE_RATIO),
-            false => (self.colregs.emergency_fraction, 1.0),
-        };
-        let committed = warm.hold_emergency
-            && plan
-                .targets
-                .iter()
-                .any(|r| r.time_of_min_s < EMERGENCY_COMMIT_S && r.min_separation_m < 2.0 * r.safe_radius_m);
-        if self.colregs.emergency && (on_land || ratio < bar || committed) {
-            // cheapest first: the plan being flown continued, then a plan from the COLREG plan
-            // itself (the rules' factors off), then the homotopy set
-            let continued = match flown.take() {
-                Some(done) => Some(done?),
-                None => warm.flown.map(|f| self.continue_flown(problem, f)).transpose()?,
-            };
-            let plain = self.emergency_plan(problem, continued, &plan.support)?;
-            // off land first, then the closest pass of a target a plan could keep clear of
-            let (plain_land, plain_ratio) = self.danger(problem, &plain);
-            let (plain_danger, rules_danger) = ((plain_land, -plain_ratio.min(enough)), (on_land, -ratio.min(enough)));
-            if plain_danger < rules_danger || (committed && plain_danger <= rules_danger) {
-                endangering = self.endangered(problem, &plan);
-                report = check(&plain.dense, &problem.targets, &self.settings.dynamic, &self.colregs.checker);
-                (plan, emergency) = (plain, true);
-            }
-        }
+        let (plan, report, emergency, endangering) = self.emergency_step(problem, &warm, plan, report, flown)?;
         Ok(ColregPlan { plan, report, encounters, candidates, chosen, initial, emergency, seed_support, endangering })
-    }
-
-    #[allow(clippy::too_many_arguments)] // the seed's context, read-only
-    fn attempt(
-        &self,
-        planner: &mut Planner,
-        problem: &Problem,
-        own: &OwnShip,
-        duties: &[Duty],
-        tracked: &[Tracked],
-        // the target acted for, and with none the route round the land the plan starts along
-        (urgent, route): (Option<usize>, Option<&Route>),
-        // the seed, and where its optimisation starts instead of the seed trajectory
-        (seed, warm): (u64, Option<&[Vector4<f64>]>),
-    ) -> Result<Attempt, Error> {
-        let mut rng = SplitMix64::new(seed);
-        let (lo, hi) = self.colregs.psi_range_deg;
-        // a stand-on vessel that gives way to no one holds its course and speed until this time
-        let mut hold_until = None;
-        let (init, psi_deg, leg) = match urgent {
-            None => match route {
-                Some(r) => (r.trajectory(self.settings.intervals, self.settings.total_time_s), 0.0, None),
-                None => (planner.initial_guess(problem), 0.0, None),
-            },
-            Some(k) => {
-                let psi = match duties[k] {
-                    Duty::EitherSide => {
-                        // either side (rule 13), but not towards another vessel in an encounter
-                        // on our port side
-                        let port_side_busy = (0..problem.targets.len()).any(|j| {
-                            j != k
-                                && duties[j] != Duty::None
-                                && Geometry::new(own, &problem.targets[j]).target_relative_bearing_deg > 180.0
-                        });
-                        let draw = rng.next_u64() & 1 == 0;
-                        let side = if draw || port_side_busy { 1.0 } else { -1.0 };
-                        side * rng.uniform(lo, hi)
-                    }
-                    _ => rng.uniform(lo, hi),
-                };
-                let target = &problem.targets[k];
-                let t_meet = Geometry::new(own, target)
-                    .tcpa_s
-                    .clamp(0.2 * self.settings.total_time_s, 0.8 * self.settings.total_time_s);
-                let r = self.settings.dynamic.safe_radius(target);
-                let astern = matches!(duties[k], Duty::Starboard(Rule::PassAstern));
-                let offset = self.colregs.offset_factor * r;
-                // the range by which a give-way vessel acts, from the range when the risk arose;
-                // giving way, turn no later than when the straight line comes within it (plus R);
-                // standing on, hold until it does (unless giving way to another target)
-                let total = self.settings.total_time_s;
-                let (a, route) = (position(&problem.start), position(&problem.goal) - position(&problem.start));
-                // when the straight line first comes within `limit` of target `j` (before `t_meet`)
-                let until = |j: usize, limit: f64| {
-                    let tg = &problem.targets[j];
-                    (0..=200)
-                        .map(|i| t_meet * i as f64 / 200.0)
-                        .take_while(|&t| (a + route * (t / total) - tg.position_at(t)).norm() >= limit)
-                        .last()
-                        .unwrap_or(0.0)
-                };
-                let onset_of = |j: usize| {
-                    let tg = &problem.targets[j];
-                    let onset = tracked[j].onset_range_m;
-                    let onset = if onset > 0.0 { onset } else { (tg.position - a).norm() };
-                    (tg, self.settings.dynamic.safe_radius(tg), onset)
-                };
-                let early = |j: usize| {
-                    let (_, r, onset) = onset_of(j);
-                    self.colregs.checker.early_range_m(r, onset, r)
-                };
-                // standing on: the checker's hold range, from our velocity and the target's
-                let hold_range = |j: usize| {
-                    let (tg, r, onset) = onset_of(j);
-                    let relative = crate::encounter::unit(tg.course_deg) * tg.speed_mps - own.velocity;
-                    self.colregs.checker.hold_range_m(r, onset, r, own.velocity.norm(), relative.norm())
-                };
-                // a course held (standing on, or until a give-way encounter arises) only where it
-                // is the route's
-                let v0 = Vector2::new(problem.start[2], problem.start[3]);
-                let on_route = v0.norm() > crate::encounter::UNDER_WAY_MPS
-                    && route.norm() > 0.0
-                    && v0.angle(&route).to_degrees() <= self.colregs.checker.hold_course_deg;
-                // (the urgent target is one we stand on for only when we give way to none)
-                let (earliest, latest) = if duties[k] == Duty::StandOn {
-                    // hold only a course that is the route's, and not after giving way to another
-                    // target: the course is then that manoeuvre's (the checker excuses it too);
-                    // with several targets to stand on for, until the first may be acted for
-                    let hold = (0..problem.targets.len())
-                        .filter(|&j| duties[j] == Duty::StandOn && !tracked[j].hold_excused)
-                        // a margin: the smoothed turn begins a little before the seed's corner
-                        .map(|j| until(j, 0.85 * hold_range(j)))
-                        .reduce(f64::min)
-                        .filter(|_| on_route)
-                        .unwrap_or(0.0);
-                    // the course held is the one we had when the risk arose (as the checker
-                    // judges it), not whatever the last replan started from, at today's speed
-                    let course = tracked[k].onset_course_deg.map_or(v0, |c| crate::encounter::unit(c) * v0.norm());
-                    hold_until = (hold > 0.0).then_some((hold, course));
-                    (hold, t_meet)
-                } else {
-                    // not before the risk arises (acting sooner changes the encounter the
-                    // checker sees at the onset), and a margin for the smooth turn to reach the
-                    // checker's onset angle
-                    let latest = until(k, 1.15 * early(k) + r);
-                    let arises = tracked[k].arises_in_s.min(latest);
-                    // and the route's course and speed held until then, or until the risk of
-                    // another target arises (a one-shot plan sees the risks coming; the encounter
-                    // is the one it is from the route)
-                    let others = (0..problem.targets.len())
-                        .filter(|&j| j != k && duties[j] != Duty::None)
-                        .map(|j| tracked[j].arises_in_s)
-                        .fold(f64::INFINITY, f64::min);
-                    let hold = arises.min(others);
-                    if hold > 0.0 && on_route {
-                        hold_until = Some((hold, v0));
-                    }
-                    (arises, latest)
-                };
-                let via = crate::seed::legs(
-                    problem,
-                    total,
-                    t_meet,
-                    (earliest, latest),
-                    psi,
-                    offset,
-                    astern.then_some((target, 2.0 * r)),
-                );
-                let (init, reach) = crate::seed::through(problem, planner, &via);
-                (init, psi, Some((reach[0], reach[1], psi)))
-            }
-        };
-        // rule 17(c): no turn to port while a crossing target we stand on for bears to port of
-        // us, until it is past (not while giving way to another: that turn is that encounter's)
-        let no_port = (0..problem.targets.len())
-            .filter(|&j| tracked[j].encounter == Encounter::CrossingStandOn && !tracked[j].hold_excused)
-            .filter_map(|j| {
-                let g = Geometry::new(own, &problem.targets[j]);
-                let reference = tracked[j].onset_course_deg.map_or(own.velocity, crate::encounter::unit);
-                (g.target_relative_bearing_deg > 180.0 && g.tcpa_s > 0.0).then_some((g.tcpa_s, reference))
-            })
-            .max_by(|a, b| a.0.total_cmp(&b.0));
-        let extra = if self.colregs.use_factor {
-            self.factors(problem, planner, duties, leg, hold_until, no_port)?
-        } else {
-            vec![]
-        };
-        // the seed trajectory sets the factors (the side, the leg, the hold); the optimisation
-        // starts from the caller's warm start where there is one, with the limits at their
-        // stiffest (module docs)
-        let plan = match warm {
-            Some(w) => planner.solve(
-                problem,
-                PlanRequest { warm_start: Some(w), extra_factors: extra, limit_round: planning::planner::LIMIT_ROUNDS },
-            )?,
-            None => {
-                planner.solve(problem, PlanRequest { warm_start: Some(&init), extra_factors: extra, limit_round: 0 })?
-            }
-        };
-        let report = check(&plan.dense, &problem.targets, &self.settings.dynamic, &self.colregs.checker);
-        let candidate = Candidate {
-            seed,
-            psi_deg,
-            compliant: report.compliant,
-            score: report.score,
-            final_error: plan.final_error,
-        };
-        Ok(Attempt { candidate, plan, report, initial: init })
     }
 }
 

@@ -2,7 +2,7 @@
 //! breach caught and named. Own ship north from the origin unless said otherwise; tracks are
 //! piecewise-constant legs sampled every half second.
 
-use colregs::checker::{CheckerParams, Report, check};
+use colregs::checker::{CheckerParams, Report, RuleFailure, check};
 use colregs::encounter::Encounter;
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::{DynamicModel, Target, TargetSize, course_to_unit};
@@ -42,15 +42,32 @@ fn judge(dense: &[(f64, Vector4<f64>)], targets: &[Target]) -> Report {
     check(dense, targets, &DynamicModel::default(), &CheckerParams::default())
 }
 
-fn failed(r: &Report, what: &str) -> bool {
-    r.verdicts.iter().any(|v| v.failures.iter().any(|f| f.contains(what)))
+fn failed(r: &Report, what: impl Fn(&RuleFailure) -> bool) -> bool {
+    r.verdicts.iter().any(|v| v.failures.iter().any(&what))
+}
+
+fn inside_r(f: &RuleFailure) -> bool {
+    matches!(f, RuleFailure::InsideSafeRadius { .. })
+}
+
+fn hold_broken(f: &RuleFailure) -> bool {
+    matches!(f, RuleFailure::HoldNotKept { .. })
+}
+
+fn port_turn(f: &RuleFailure) -> bool {
+    matches!(f, RuleFailure::PortTurnForPortTarget { .. })
+}
+
+/// Either failure of a stand-on vessel.
+fn standing_on(f: &RuleFailure) -> bool {
+    hold_broken(f) || port_turn(f)
 }
 
 #[test]
 fn rule_8d_a_pass_inside_r_is_caught() {
     let t = target(Vector2::new(0.0, 150.0), 50.0, 180.0, 3.0);
     let r = judge(&track(Vector2::zeros(), &[(100.0, 0.0, 3.0)]), &[t]);
-    assert!(!r.compliant && failed(&r, "inside R"), "{r:?}");
+    assert!(!r.compliant && failed(&r, inside_r), "{r:?}");
 }
 
 #[test]
@@ -62,7 +79,11 @@ fn rule_14_head_on_passes_port_to_port() {
     assert!(good.compliant, "{good:?}");
     // the same to port: starboard to starboard, and an alteration to port
     let bad = judge(&track(Vector2::zeros(), &[(1.0, 0.0, 3.0), (40.0, 320.0, 3.0), (60.0, 0.0, 3.0)]), &[t]);
-    assert!(failed(&bad, "passed on our starboard side") && failed(&bad, "to port"), "{bad:?}");
+    assert!(
+        failed(&bad, |f| *f == RuleFailure::HeadOnPassedStarboard)
+            && failed(&bad, |f| matches!(f, RuleFailure::HeadOnAlteredToPort { .. })),
+        "{bad:?}"
+    );
 }
 
 #[test]
@@ -78,7 +99,7 @@ fn rule_15_crossing_ahead_is_caught_at_any_range_once_the_risk_arises() {
     let v = &ahead.verdicts[0];
     assert_eq!(v.encounter, Encounter::CrossingGiveWay);
     assert!(v.onset_s.is_some_and(|s| s > 100.0), "{v:?}");
-    assert!(v.crossed_ahead && failed(&ahead, "crossed ahead"), "{v:?}");
+    assert!(v.crossed_ahead && failed(&ahead, |f| *f == RuleFailure::CrossedAhead), "{v:?}");
     assert!(v.cpa_m > 500.0, "far from the target, and still crossing ahead: {v:?}");
     // the give-way vessel's way: 60° to starboard once the risk has arisen, astern of it
     let astern = judge(&track(Vector2::zeros(), &[(160.0, 0.0, 10.0), (200.0, 60.0, 10.0), (300.0, 0.0, 10.0)]), &[t]);
@@ -94,10 +115,10 @@ fn rule_16_action_must_be_early_and_apparent() {
     assert!(good.compliant, "{good:?}");
     // late: straight on until 30 s (range 85 m of a 212 m onset), then the same turn
     let late = judge(&track(Vector2::zeros(), &[(30.0, 0.0, 3.0), (40.0, 45.0, 3.0), (30.0, 0.0, 3.0)]), &[t]);
-    assert!(failed(&late, "action late"), "{late:?}");
+    assert!(failed(&late, |f| matches!(f, RuleFailure::ActionLate { .. })), "{late:?}");
     // not apparent: 15° at once
     let slight = judge(&track(Vector2::zeros(), &[(1.0, 0.0, 3.0), (50.0, 15.0, 3.0), (50.0, 0.0, 3.0)]), &[t]);
-    assert!(failed(&slight, "not apparent"), "{slight:?}");
+    assert!(failed(&slight, |f| matches!(f, RuleFailure::ActionNotApparent { .. })), "{slight:?}");
 }
 
 #[test]
@@ -110,10 +131,10 @@ fn rule_17a_the_stand_on_vessel_holds_then_acts() {
     assert!(held.compliant, "{held:?}");
     // acting at once breaks 17(a)(i)
     let eager = judge(&track(Vector2::zeros(), &[(1.0, 0.0, 3.0), (60.0, 40.0, 3.0)]), &[t]);
-    assert!(failed(&eager, "standing on: course changed"), "{eager:?}");
+    assert!(failed(&eager, hold_broken), "{eager:?}");
     // so does slowing down at once
     let slowed = judge(&track(Vector2::zeros(), &[(1.0, 0.0, 3.0), (80.0, 0.0, 1.5)]), &[t]);
-    assert!(failed(&slowed, "standing on"), "{slowed:?}");
+    assert!(failed(&slowed, standing_on), "{slowed:?}");
 }
 
 #[test]
@@ -124,7 +145,7 @@ fn rule_17c_no_turn_to_port_for_a_target_on_the_port_side() {
         &track(Vector2::zeros(), &[(26.0, 0.0, 3.0), (20.0, 300.0, 3.0), (20.0, 60.0, 3.0), (60.0, 0.0, 3.0)]),
         &[t],
     );
-    assert!(failed(&port, "17(c)"), "{port:?}");
+    assert!(failed(&port, port_turn), "{port:?}");
 }
 
 #[test]
@@ -135,12 +156,12 @@ fn rule_17c_a_port_turn_after_crossing_ahead_of_the_target_is_not_its_action() {
     let t = target(Vector2::new(0.0, 150.0), 50.0, 90.0, 2.0);
     let r = judge(&track(Vector2::zeros(), &legs), &[t]);
     assert_eq!(r.verdicts[0].encounter, Encounter::CrossingStandOn);
-    assert!(!failed(&r, "17(c)"), "{r:?}");
+    assert!(!failed(&r, port_turn), "{r:?}");
     // a target that meets us later is still ahead of us (we have not crossed its track) when we
     // turn to port: caught
     let t = target(Vector2::new(0.0, 200.0), 67.0, 90.0, 2.0);
     let r = judge(&track(Vector2::zeros(), &legs), &[t]);
-    assert!(failed(&r, "17(c)"), "{r:?}");
+    assert!(failed(&r, port_turn), "{r:?}");
 }
 
 #[test]
@@ -149,9 +170,9 @@ fn being_overtaken_the_stand_on_vessel_keeps_course() {
     let t = Target { position: Vector2::new(2.0, -100.0), ..target(Vector2::zeros(), 0.0, 0.0, 5.0) };
     let held = judge(&track(Vector2::zeros(), &[(120.0, 0.0, 3.0)]), &[t]);
     assert_eq!(held.verdicts[0].encounter, Encounter::BeingOvertaken);
-    assert!(failed(&held, "inside R"), "it runs us down; holding on is not a defence: {held:?}");
+    assert!(failed(&held, inside_r), "it runs us down; holding on is not a defence: {held:?}");
     let veered = judge(&track(Vector2::zeros(), &[(10.0, 0.0, 3.0), (110.0, 30.0, 3.0)]), &[t]);
-    assert!(failed(&veered, "standing on: course changed"), "{veered:?}");
+    assert!(failed(&veered, hold_broken), "{veered:?}");
 }
 
 #[test]
@@ -165,7 +186,7 @@ fn giving_way_to_one_target_excuses_the_hold_for_another() {
     );
     assert_eq!(r.verdicts[0].encounter, Encounter::HeadOn);
     assert_eq!(r.verdicts[1].encounter, Encounter::CrossingStandOn);
-    assert!(!failed(&r, "standing on"), "{r:?}");
+    assert!(!failed(&r, standing_on), "{r:?}");
 }
 
 #[test]
@@ -180,10 +201,10 @@ fn giving_way_early_to_a_target_that_never_becomes_a_risk_excuses_the_hold_for_a
     let r = judge(&dense, &[from_starboard, from_port]);
     assert_eq!(r.verdicts[0].encounter, Encounter::NoRisk, "{:?}", r.verdicts[0]);
     assert_eq!(r.verdicts[1].encounter, Encounter::CrossingStandOn);
-    assert!(!failed(&r, "standing on"), "{r:?}");
+    assert!(!failed(&r, standing_on), "{r:?}");
     // alone, the same turn breaks the hold
     let alone = judge(&dense, &[from_port]);
-    assert!(failed(&alone, "standing on"), "{alone:?}");
+    assert!(failed(&alone, standing_on), "{alone:?}");
 }
 
 #[test]
@@ -205,6 +226,6 @@ fn a_port_turn_while_giving_way_to_another_target_is_that_encounters() {
         &track(Vector2::zeros(), &[(1.0, 0.0, 3.0), (40.0, 320.0, 3.0), (160.0, 0.0, 3.0)]),
         &[head_on, from_port],
     );
-    assert!(failed(&r, "head-on: altered"), "{r:?}");
-    assert!(!r.verdicts[1].failures.iter().any(|f| f.contains("17(c)")), "{r:?}");
+    assert!(failed(&r, |f| matches!(f, RuleFailure::HeadOnAlteredToPort { .. })), "{r:?}");
+    assert!(!r.verdicts[1].failures.iter().any(port_turn), "{r:?}");
 }

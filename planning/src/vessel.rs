@@ -215,47 +215,115 @@ pub fn flyable(dense: &[(f64, Vector4<f64>)], limits: Option<&VesselLimits>) -> 
     limits.is_none_or(|l| excess(dense, l) <= FLYABLE_EXCESS)
 }
 
+/// A limit a dense trajectory asks the vessel to exceed, with the worst demand and when (`Display`
+/// gives the report line).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LimitViolation {
+    /// Faster than the vessel can go.
+    SpeedAbove {
+        /// The speed asked, m/s.
+        speed_mps: f64,
+        /// When, s.
+        t_s: f64,
+        /// The vessel's top speed, m/s.
+        max_mps: f64,
+    },
+    /// Slower than the vessel can steer.
+    SpeedBelow {
+        /// The speed asked, m/s.
+        speed_mps: f64,
+        /// When, s.
+        t_s: f64,
+        /// The vessel's least speed, m/s.
+        min_mps: f64,
+    },
+    /// More acceleration than the vessel has.
+    AccelerationAbove {
+        /// The acceleration asked, m/s².
+        accel_mps2: f64,
+        /// When, s.
+        t_s: f64,
+        /// The vessel's most, m/s².
+        max_mps2: f64,
+    },
+    /// A faster turn than the vessel can make at that speed.
+    YawRateAbove {
+        /// The yaw rate asked, °/s.
+        rate_dps: f64,
+        /// When, s.
+        t_s: f64,
+        /// What the vessel can turn there, °/s.
+        max_dps: f64,
+    },
+}
+
+impl std::fmt::Display for LimitViolation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            LimitViolation::SpeedAbove { speed_mps, t_s, max_mps } => {
+                write!(f, "speed {speed_mps:.2} m/s at t = {t_s:.1} s above the vessel's {max_mps:.2} m/s")
+            }
+            LimitViolation::SpeedBelow { speed_mps, t_s, min_mps } => {
+                write!(f, "speed {speed_mps:.2} m/s at t = {t_s:.1} s below the vessel's least {min_mps:.2} m/s")
+            }
+            LimitViolation::AccelerationAbove { accel_mps2, t_s, max_mps2 } => {
+                write!(f, "acceleration {accel_mps2:.2} m/s² at t = {t_s:.1} s above the vessel's {max_mps2:.2} m/s²")
+            }
+            LimitViolation::YawRateAbove { rate_dps, t_s, max_dps } => {
+                write!(
+                    f,
+                    "yaw rate {rate_dps:.1} °/s at t = {t_s:.1} s above what the vessel can turn ({max_dps:.1} °/s at most)"
+                )
+            }
+        }
+    }
+}
+
 /// What a dense trajectory `(t, [x, y, vx, vy])` asks of the vessel beyond `limits`, measured from
-/// it ([`Demands`]): one line per limit it exceeds by more than `tolerance` (a fraction: the
-/// hinges are soft).
+/// it ([`Demands`]): each limit it exceeds by more than `tolerance` (a fraction: the hinges are
+/// soft).
 ///
 /// ```
 /// use nalgebra::Vector4;
-/// use planning::vessel::{VesselLimits, violations};
+/// use planning::vessel::{LimitViolation, VesselLimits, violations};
 /// let fast: Vec<_> = (0..=10).map(|k| (k as f64, Vector4::new(0.0, 3.0 * k as f64, 0.0, 3.0))).collect();
 /// let limits = VesselLimits { max_speed_mps: 2.0, ..Default::default() };
 /// let v = violations(&fast, &limits, 0.05);
 /// assert_eq!(v.len(), 1);
-/// assert!(v[0].contains("speed 3.00 m/s"), "{}", v[0]);
+/// assert!(matches!(v[0], LimitViolation::SpeedAbove { max_mps: 2.0, .. }));
+/// assert!(v[0].to_string().contains("speed 3.00 m/s"), "{}", v[0]);
 /// ```
-pub fn violations(dense: &[(f64, Vector4<f64>)], limits: &VesselLimits, tolerance: f64) -> Vec<String> {
+pub fn violations(dense: &[(f64, Vector4<f64>)], limits: &VesselLimits, tolerance: f64) -> Vec<LimitViolation> {
     let d = Demands::of(dense, limits);
     let mut out = Vec::new();
     if d.max_speed.0 > limits.max_speed_mps * (1.0 + tolerance) {
-        out.push(format!(
-            "speed {:.2} m/s at t = {:.1} s above the vessel's {:.2} m/s",
-            d.max_speed.0, d.max_speed.1, limits.max_speed_mps
-        ));
+        out.push(LimitViolation::SpeedAbove {
+            speed_mps: d.max_speed.0,
+            t_s: d.max_speed.1,
+            max_mps: limits.max_speed_mps,
+        });
     }
     if limits.min_speed_mps > 0.0 && d.min_speed.0 < limits.min_speed_mps * (1.0 - tolerance) {
-        out.push(format!(
-            "speed {:.2} m/s at t = {:.1} s below the vessel's least {:.2} m/s",
-            d.min_speed.0, d.min_speed.1, limits.min_speed_mps
-        ));
+        out.push(LimitViolation::SpeedBelow {
+            speed_mps: d.min_speed.0,
+            t_s: d.min_speed.1,
+            min_mps: limits.min_speed_mps,
+        });
     }
     if d.max_accel.0 > limits.max_accel_mps2 * (1.0 + tolerance) {
-        out.push(format!(
-            "acceleration {:.2} m/s² at t = {:.1} s above the vessel's {:.2} m/s²",
-            d.max_accel.0, d.max_accel.1, limits.max_accel_mps2
-        ));
+        out.push(LimitViolation::AccelerationAbove {
+            accel_mps2: d.max_accel.0,
+            t_s: d.max_accel.1,
+            max_mps2: limits.max_accel_mps2,
+        });
     }
     let (over, rate, t) = d.worst_turn;
     if over > limits.max_yaw_rate_dps.to_radians() * tolerance {
-        out.push(format!(
-            "yaw rate {:.1} °/s at t = {t:.1} s above what the vessel can turn ({:.1} °/s at most)",
-            rate.to_degrees(),
-            (rate - over).to_degrees()
-        ));
+        out.push(LimitViolation::YawRateAbove {
+            rate_dps: rate.to_degrees(),
+            t_s: t,
+            max_dps: (rate - over).to_degrees(),
+        });
     }
     out
 }

@@ -2,6 +2,7 @@
 //! D-GPMP2-COLREGs and DWA, each measured from the track it sailed and judged by the same COLREG
 //! checker.
 
+use colregs::checker::RuleFailure;
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::Prediction;
 use planning::planner::{PlannerSettings, Problem};
@@ -39,7 +40,7 @@ pub struct ClosedLoopRow {
     /// The COLREG checker's verdict on the sailed track.
     pub compliant: bool,
     /// The checks that failed, per target.
-    pub failures: Vec<String>,
+    pub failures: Vec<RuleFailure>,
     /// The best separation over `R` an escape of the hull keeps ([`crate::baselines::escape::best_escape`]:
     /// whether the case can be kept at `R` at all; `None` for the perfect tracker or without
     /// targets), the same for every planner of a scenario.
@@ -120,40 +121,76 @@ pub fn closed_loop_with(
     if let Some(bad) = only.iter().find(|p| !PLANNERS.contains(p)) {
         return Err(Error::invalid("planners", format!("unknown planner {bad:?}; the planners are {PLANNERS:?}")));
     }
-    let Flight { model, replan_hz, horizon_s, max_time_s, waypoints } = flight;
     let route = (problem.goal - problem.start).fixed_rows::<2>(0).norm();
-    let cruise = (route / settings.total_time_s).max(0.1);
-    let max_time = max_time_s.unwrap_or(3.0 * settings.total_time_s + 30.0);
-    let checker = colregs::checker::CheckerParams::default();
-    let escape =
-        crate::baselines::escape::best_escape(problem, &settings.dynamic, &model).map(|e| e.min_separation_over_r);
-    let mut rows = Vec::with_capacity(4);
+    let case = Case {
+        name,
+        problem,
+        settings,
+        cruise: (route / settings.total_time_s).max(0.1),
+        max_time: flight.max_time_s.unwrap_or(3.0 * settings.total_time_s + 30.0),
+        checker: colregs::checker::CheckerParams::default(),
+        escape: crate::baselines::escape::best_escape(problem, &settings.dynamic, &flight.model)
+            .map(|e| e.min_separation_over_r),
+    };
     let variants: [(&'static str, Prediction, PlannerKind); 3] = [
         ("dgpmp2_frozen", Prediction::Frozen, PlannerKind::Dgpmp2),
         ("dgpmp2", Prediction::ConstantVelocity { growth_mps: 0.0 }, PlannerKind::Dgpmp2),
         ("dgpmp2_colregs", Prediction::ConstantVelocity { growth_mps: 0.0 }, PlannerKind::Colregs(Default::default())),
     ];
+    let mut rows = Vec::with_capacity(4);
     for (label, prediction, planner) in variants.into_iter().filter(|v| only.contains(&v.0)) {
+        rows.push(case.mission_row(&flight, label, prediction, planner)?);
+    }
+    if only.contains(&"dwa") {
+        rows.push(case.dwa_row());
+    }
+    Ok(rows)
+}
+
+/// One scenario of a closed-loop suite, and what every planner's row of it shares.
+struct Case<'a> {
+    name: &'a str,
+    problem: &'a Problem,
+    settings: &'a PlannerSettings,
+    /// The mission's cruise speed: the route over the scenario's duration.
+    cruise: f64,
+    /// When a mission gives up, seconds.
+    max_time: f64,
+    checker: colregs::checker::CheckerParams,
+    /// The escape oracle's best separation over `R`.
+    escape: Option<f64>,
+}
+
+impl Case<'_> {
+    /// The mission of one planner variant, measured.
+    fn mission_row(
+        &self,
+        flight: &Flight,
+        label: &'static str,
+        prediction: Prediction,
+        planner: PlannerKind,
+    ) -> Result<ClosedLoopRow, Error> {
+        let (problem, settings) = (self.problem, self.settings);
         let mut s = settings.clone();
         s.dynamic.prediction = prediction;
         let mut targets: Vec<Box<dyn TargetModel>> =
             problem.targets.iter().map(|t| Box::new(Scripted::new(*t, vec![])) as Box<dyn TargetModel>).collect();
         let m = MissionSettings {
-            replan_hz,
-            cruise_mps: cruise,
-            max_time_s: max_time,
-            horizon_s,
-            model,
+            replan_hz: flight.replan_hz,
+            cruise_mps: self.cruise,
+            max_time_s: self.max_time,
+            horizon_s: flight.horizon_s,
+            model: flight.model,
             planner,
-            waypoints: waypoints.clone(),
+            waypoints: flight.waypoints.clone(),
             ..Default::default()
         };
         let r = run(problem, &s, &mut targets, &m)?;
         let track: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
-        let report = colregs::checker::check(&dense(&track), &problem.targets, &settings.dynamic, &checker);
+        let report = colregs::checker::check(&dense(&track), &problem.targets, &settings.dynamic, &self.checker);
         let (p50, p99, _) = r.latency_summary();
-        rows.push(ClosedLoopRow {
-            scenario: name.to_string(),
+        Ok(ClosedLoopRow {
+            scenario: self.name.to_string(),
             planner: label,
             reached_goal: r.reached_goal,
             collided: r.collided,
@@ -166,33 +203,59 @@ pub fn closed_loop_with(
             replan_ms: r.replan_latency_ms.clone(),
             compliant: report.compliant,
             failures: report.verdicts.iter().flat_map(|v| v.failures.clone()).collect(),
-            escape_over_r: escape,
-        });
-    }
-    if !only.contains(&"dwa") {
-        return Ok(rows);
-    }
-    let params =
-        crate::baselines::dwa::DwaParams { v_max: cruise.max(0.5), max_time_s: max_time, ..Default::default() };
-    let (a, b) = (Vector2::new(problem.start[0], problem.start[1]), Vector2::new(problem.goal[0], problem.goal[1]));
-    let d = crate::baselines::dwa::run(a, b, &problem.targets, &params);
-    let report = colregs::checker::check(&dense(&d.track), &problem.targets, &settings.dynamic, &checker);
-    let sep = problem
-        .targets
-        .iter()
-        .map(|t| {
-            let r = settings.dynamic.safe_radius(t);
-            d.track.iter().map(|(ti, p)| (t.position_at(*ti) - p).norm() / r).fold(f64::INFINITY, f64::min)
+            escape_over_r: self.escape,
         })
-        .reduce(f64::min);
-    let per_window = d.compute_ms / d.cycles.max(1) as f64;
-    // DWA's hull: the perfect tracker's dimensions, heading along its track
+    }
+
+    /// The DWA baseline's run, measured the same way (DWA, Fox et al., plans among the targets
+    /// only; its track is measured against the land too).
+    fn dwa_row(&self) -> ClosedLoopRow {
+        let (problem, settings) = (self.problem, self.settings);
+        let params = crate::baselines::dwa::DwaParams {
+            v_max: self.cruise.max(0.5),
+            max_time_s: self.max_time,
+            ..Default::default()
+        };
+        let (a, b) = (Vector2::new(problem.start[0], problem.start[1]), Vector2::new(problem.goal[0], problem.goal[1]));
+        let d = crate::baselines::dwa::run(a, b, &problem.targets, &params);
+        let report = colregs::checker::check(&dense(&d.track), &problem.targets, &settings.dynamic, &self.checker);
+        let sep = problem
+            .targets
+            .iter()
+            .map(|t| {
+                let r = settings.dynamic.safe_radius(t);
+                d.track.iter().map(|(ti, p)| (t.position_at(*ti) - p).norm() / r).fold(f64::INFINITY, f64::min)
+            })
+            .reduce(f64::min);
+        let per_window = d.compute_ms / d.cycles.max(1) as f64;
+        let gap = dwa_hull_gap(&problem.targets, &d.track);
+        ClosedLoopRow {
+            scenario: self.name.to_string(),
+            planner: "dwa",
+            reached_goal: d.reached_goal,
+            collided: gap.is_some_and(|g| g <= 0.0),
+            min_hull_gap_m: gap,
+            min_separation_over_r: sep,
+            min_clearance_m: d.track.iter().map(|(_, p)| problem.sdf.value(p)).fold(f64::INFINITY, f64::min),
+            path_length_m: d.path_length_m,
+            mission_time_s: d.track.last().map_or(0.0, |x| x.0),
+            latency_ms: (per_window, per_window),
+            replan_ms: vec![per_window],
+            compliant: report.compliant,
+            failures: report.verdicts.iter().flat_map(|v| v.failures.clone()).collect(),
+            escape_over_r: self.escape,
+        }
+    }
+}
+
+/// The least hull-to-hull distance of DWA's track to the targets (its hull: the perfect tracker's
+/// dimensions, heading along its track).
+fn dwa_hull_gap(targets: &[planning::dynamic::Target], track: &[(f64, Vector2<f64>)]) -> Option<f64> {
     let (len, wid) = MissionSettings::default().own_dimensions_m;
-    let gap = problem
-        .targets
+    let track = dense(track);
+    targets
         .iter()
         .map(|t| {
-            let track = dense(&d.track);
             track
                 .iter()
                 .map(|(ti, x)| {
@@ -210,23 +273,5 @@ pub fn closed_loop_with(
                 })
                 .fold(f64::INFINITY, f64::min)
         })
-        .reduce(f64::min);
-    rows.push(ClosedLoopRow {
-        scenario: name.to_string(),
-        planner: "dwa",
-        reached_goal: d.reached_goal,
-        collided: gap.is_some_and(|g| g <= 0.0),
-        min_hull_gap_m: gap,
-        min_separation_over_r: sep,
-        // DWA (Fox et al.) plans among the targets only; its track is measured against the land
-        min_clearance_m: d.track.iter().map(|(_, p)| problem.sdf.value(p)).fold(f64::INFINITY, f64::min),
-        path_length_m: d.path_length_m,
-        mission_time_s: d.track.last().map_or(0.0, |x| x.0),
-        latency_ms: (per_window, per_window),
-        replan_ms: vec![per_window],
-        compliant: report.compliant,
-        failures: report.verdicts.iter().flat_map(|v| v.failures.clone()).collect(),
-        escape_over_r: escape,
-    });
-    Ok(rows)
+        .reduce(f64::min)
 }

@@ -10,10 +10,17 @@ use sim::ais::{AisDecoder, AisMessage, LocalFrame};
 use super::Output;
 
 /// The options of `dgpmp2 ais`.
-pub struct AisArgs<'a> {
-    pub file: &'a PathBuf,
+#[derive(clap::Args)]
+pub struct AisArgs {
+    /// The log (NMEA 0183 lines, with or without tag blocks).
+    pub file: PathBuf,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
     pub json: bool,
-    pub datum: Option<&'a str>,
+    /// Also give positions in the local frame of this datum, "LAT,LON" in degrees (east and
+    /// north metres).
+    #[arg(long, allow_hyphen_values = true)]
+    pub datum: Option<String>,
 }
 
 /// What the log says about one vessel.
@@ -34,9 +41,9 @@ fn opt<T: std::fmt::Display>(v: &Option<T>) -> String {
 }
 
 /// Runs `dgpmp2 ais`.
-pub fn run(a: AisArgs<'_>) -> Result<Output, String> {
-    let text = std::fs::read_to_string(a.file).map_err(|e| format!("{}: {e}", a.file.display()))?;
-    let frame = a.datum.map(super::parse_datum).transpose()?.map(|(lat, lon)| LocalFrame::new(lat, lon));
+pub fn run(a: &AisArgs) -> Result<Output, String> {
+    let text = std::fs::read_to_string(&a.file).map_err(|e| format!("{}: {e}", a.file.display()))?;
+    let frame = a.datum.as_deref().map(super::parse_datum).transpose()?.map(|(lat, lon)| LocalFrame::new(lat, lon));
     let (lines, timing) = timed_lines(&text);
     let mut decoder = AisDecoder::new();
     let mut vessels: BTreeMap<u32, Vessel> = BTreeMap::new();

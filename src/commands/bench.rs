@@ -3,8 +3,108 @@
 
 use std::path::PathBuf;
 
-use super::{Output, progress};
-use crate::{ModelKind, RandomKind};
+use clap::ValueEnum;
+
+use super::{ModelKind, Output, progress};
+
+/// The options of `dgpmp2 bench`.
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// Folder of scenario files (*.toml); not with --random.
+    pub suite: Option<PathBuf>,
+    /// Make and run a seeded random suite of this many encounters instead (1 to 100000).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub random: Option<u64>,
+    /// Seed of the random suite (the same seed gives the same suite).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The kind of random suite.
+    #[arg(long, value_enum, default_value_t = RandomKind::UnderWay)]
+    pub kind: RandomKind,
+    /// Plan D-GPMP2 from the paper's single initial guess, without the homotopy starts.
+    #[arg(long)]
+    pub single_start: bool,
+    /// Print a JSON array, one object per scenario and mode.
+    #[arg(long)]
+    pub json: bool,
+    /// Fly every scenario of the folder (or, with --random, encounters under way at the hull's
+    /// cruise speed) in closed loop (replanning while the ships move) with D-GPMP2 (frozen and
+    /// predicted), D-GPMP2-COLREGs and DWA instead.
+    #[arg(long)]
+    pub closed_loop: bool,
+    /// Closed loop: the own ship's model.
+    #[arg(long, value_enum, default_value_t = ModelKind::Perfect)]
+    pub model: ModelKind,
+    /// Closed loop: replans per second.
+    #[arg(long, default_value_t = 2.0)]
+    pub replan_hz: f64,
+    /// Closed loop: the longest look-ahead, seconds (default: the whole remaining route).
+    #[arg(long)]
+    pub horizon_s: Option<f64>,
+    /// Closed loop: time per plan interval, seconds (default: the scenario's intervals).
+    #[arg(long)]
+    pub interval_s: Option<f64>,
+    /// Closed loop: give up after this many seconds (default: three times the scenario's
+    /// duration plus 30 s).
+    #[arg(long)]
+    pub max_time: Option<f64>,
+    /// Closed loop: fly only these planners (comma-separated: dgpmp2_frozen, dgpmp2,
+    /// dgpmp2_colregs, dwa; default all).
+    #[arg(long, value_delimiter = ',')]
+    pub planners: Vec<String>,
+    /// With --random: run only the cases with these numbers (the number in a case's name, as
+    /// `under-way-1000013`, to fly a failure again), instead of the first N.
+    #[arg(long, value_delimiter = ',')]
+    pub case: Vec<u64>,
+    /// With --random: write the cases as scenario files (NAME.toml) into this folder instead of
+    /// running them (to fly one with `dgpmp2 sim --plot`); the cruise speed is --model's.
+    #[arg(long)]
+    pub write_scenarios: Option<PathBuf>,
+}
+
+/// Which seeded random suite `bench --random` makes (`planning::suite`).
+#[derive(Copy, Clone, PartialEq, Eq, ValueEnum)]
+pub enum RandomKind {
+    /// Under way at cruise speed at start and goal, 150 s, targets on true collision courses
+    /// from every bearing (the open loop cruises at 3 m/s, the closed loop at the hull's cruise).
+    UnderWay,
+    /// The same over 400 s at 10 m/s (at most the hull's cruise), targets kilometres away.
+    Long,
+    /// A long situation planned in one shot: 900 s at 8 m/s (at most the hull's cruise), one to
+    /// three targets on exact collision courses, each of a chosen encounter (head-on, crossing from
+    /// either side, overtaking, being overtaken: all five in turn), in 40 intervals.
+    Situation,
+    /// The easier suite of earlier tables: from rest to rest at 2–4 m/s, targets within 8 m of
+    /// a collision course (open loop only).
+    Rest,
+    /// Land across the straight line, no targets: islands, a peninsula, a fjord with a bend and a
+    /// mix in turn on 2.4 × 2.4 km (5 m cells, 20 m safety distance), 1.4–2 km from start to goal
+    /// at 3 m/s (the hull's cruise in closed loop), measured against the shortest safe route.
+    Archipelago,
+}
+
+/// Runs `dgpmp2 bench`: writes a random suite's scenarios, or flies the cases in closed loop, or
+/// plans them open loop.
+pub fn run(a: &BenchArgs) -> Result<Output, String> {
+    if let Some(dir) = &a.write_scenarios {
+        return match a.random {
+            Some(n) => write_scenarios(dir, n as usize, a.seed, &a.case, a.kind, a.model),
+            None => Err("--write-scenarios writes a random suite: give --random N".to_string()),
+        };
+    }
+    if !a.closed_loop {
+        let random = a.random.map(|n| (n as usize, a.seed, a.kind));
+        return run_open_loop(a.suite.as_ref(), random, a.single_start, a.json);
+    }
+    let horizon = super::Horizon { horizon_s: a.horizon_s, interval_s: a.interval_s, max_time_s: a.max_time };
+    let cases = match (&a.suite, a.random) {
+        (Some(dir), None) => Cases::Folder(dir),
+        (None, Some(_)) if !a.case.is_empty() => Cases::Numbered { numbers: &a.case, kind: a.kind },
+        (None, Some(n)) => Cases::Random { n: n as usize, seed: a.seed, kind: a.kind },
+        _ => return Err("give a scenario folder or --random N, not both".to_string()),
+    };
+    run_closed_loop(cases, a.model, a.replan_hz, horizon, a.single_start, &a.planners, a.json)
+}
 
 /// Random case `k` of a suite: its name, problem and settings, the own ship cruising at
 /// `cruise_mps` (the under-way kinds; the long kind at most 10 m/s).
@@ -169,7 +269,7 @@ pub fn run_open_loop(
                     "crossed_ahead": row.report.verdicts.iter().map(|v| v.crossed_ahead).collect::<Vec<_>>(),
                     "min_cpa_over_r": row.min_cpa_over_r(),
                     "shortest_route_m": shortest.get(&r.scenario),
-                    "failures": row.report.verdicts.iter().flat_map(|v| v.failures.clone()).collect::<Vec<_>>(),
+                    "failures": row.report.verdicts.iter().flat_map(|v| super::lines(&v.failures)).collect::<Vec<_>>(),
                 })
             })
             .collect();
@@ -386,7 +486,7 @@ pub fn run_closed_loop(
                     "min_clearance_m": r.min_clearance_m.is_finite().then_some(r.min_clearance_m),
                     "path_length_m": r.path_length_m, "mission_time_s": r.mission_time_s,
                     "latency_ms": { "p50": r.latency_ms.0, "p99": r.latency_ms.1 }, "compliant": r.compliant,
-                    "failures": r.failures, "escape_over_r": r.escape_over_r,
+                    "failures": super::lines(&r.failures), "escape_over_r": r.escape_over_r,
                 })
             })
             .collect();

@@ -6,22 +6,55 @@ use factorgraph::g2o::PoseGraph;
 use factorgraph::{Dogleg, GaussNewton, LevenbergMarquardt, Solution};
 
 use super::Output;
-use crate::{InitKind, OptimizerKind};
+use clap::ValueEnum;
 
 /// The options of `dgpmp2 g2o`.
-pub struct G2oArgs<'a> {
-    pub file: &'a PathBuf,
+#[derive(clap::Args)]
+pub struct G2oArgs {
+    /// The g2o file.
+    pub file: PathBuf,
+    /// Which optimiser.
+    #[arg(long, value_enum, default_value_t = OptimizerKind::Lm)]
     pub optimizer: OptimizerKind,
-    pub out: Option<&'a PathBuf>,
+    /// Write the optimised graph here (g2o).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
     pub json: bool,
+    /// Standard deviation of the prior that anchors the first pose (GTSAM's convention: 1e-3).
+    #[arg(long, default_value_t = 1e-3)]
     pub anchor_sigma: f64,
+    /// Where to start: the file's poses, or a LAGO estimate computed from the edges.
+    #[arg(long, value_enum, default_value_t = InitKind::File)]
     pub init: InitKind,
 }
 
+/// Where `g2o` starts.
+#[derive(Copy, Clone, ValueEnum)]
+pub enum InitKind {
+    /// The VERTEX_SE2 poses of the file.
+    File,
+    /// LAGO: linear orientation estimate with loop closures regularised by 2π, then positions.
+    Lago,
+}
+
+/// Which optimiser `g2o` runs.
+#[derive(Copy, Clone, ValueEnum)]
+pub enum OptimizerKind {
+    /// Levenberg-Marquardt (GTSAM's defaults).
+    Lm,
+    /// Gauss-Newton.
+    Gn,
+    /// Powell's dogleg (GTSAM's trust-region semantics and defaults).
+    Dogleg,
+}
+
 /// Runs `dgpmp2 g2o`.
-pub fn run(a: G2oArgs<'_>) -> Result<Output, String> {
+pub fn run(a: &G2oArgs) -> Result<Output, String> {
     let mut text = String::new();
     let G2oArgs { file, optimizer, out, json, anchor_sigma, init } = a;
+    let (optimizer, out, json, anchor_sigma, init) = (*optimizer, out.as_ref(), *json, *anchor_sigma, *init);
     let pg = PoseGraph::read(file).map_err(|e| e.to_string())?;
     for w in pg.warnings() {
         super::warn(&format!("{}: {w}", file.display()));

@@ -22,6 +22,8 @@ pub mod sim;
 use std::io::Write as _;
 use std::path::Path;
 
+use clap::ValueEnum;
+
 /// What a command produced: its standard output, and `failure` when the answer is honest but
 /// unsafe (an infeasible plan, a collision) and the user did not ask to accept that; `main` then
 /// exits with [`EXIT_UNSAFE`].
@@ -42,6 +44,11 @@ impl Output {
 /// Exit status of a run whose answer is unsafe (see [`Output::failure`]); errors exit with 1 and
 /// usage errors with 2.
 pub const EXIT_UNSAFE: u8 = 3;
+
+/// Each item's report line (`Display`), as JSON and text print them.
+pub fn lines<T: ToString>(items: &[T]) -> Vec<String> {
+    items.iter().map(ToString::to_string).collect()
+}
 
 /// CSV text of a header and rows (the csv crate quotes whatever needs quoting).
 pub fn csv_text(header: &[String], rows: impl Iterator<Item = Vec<String>>) -> Result<String, String> {
@@ -112,4 +119,40 @@ pub fn progress(len: usize, what: &str) -> indicatif::ProgressBar {
         bar.set_style(style);
     }
     bar
+}
+
+/// The own ship's model of `sim` and `bench --closed-loop`.
+#[derive(Copy, Clone, ValueEnum)]
+pub enum ModelKind {
+    /// Follows the plan exactly (the paper's "perfect autopilot").
+    Perfect,
+    /// The WAM-V 16's 3-DOF model (2.3 m/s) with line-of-sight guidance (also `3dof`).
+    #[value(name = "wamv", alias = "3dof")]
+    ThreeDof,
+    /// The Telemetron's 3-DOF model (8 × 3 m, 9.7 m/s) with its course and speed autopilot.
+    Telemetron,
+    /// The first-order kinematic course/speed model (0–15 m/s, 15 °/s).
+    Kinematic,
+}
+
+impl ModelKind {
+    /// The mission's own-ship model.
+    pub fn own_model(self) -> ::sim::mission::OwnModel {
+        match self {
+            ModelKind::Perfect => ::sim::mission::OwnModel::Perfect,
+            ModelKind::ThreeDof => ::sim::mission::OwnModel::ThreeDof(Default::default(), Default::default()),
+            ModelKind::Telemetron => ::sim::mission::OwnModel::Telemetron(Default::default()),
+            ModelKind::Kinematic => ::sim::mission::OwnModel::Kinematic,
+        }
+    }
+
+    /// Its name in output.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::Perfect => "perfect",
+            ModelKind::ThreeDof => "wamv",
+            ModelKind::Telemetron => "telemetron",
+            ModelKind::Kinematic => "kinematic",
+        }
+    }
 }

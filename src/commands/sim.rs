@@ -2,50 +2,86 @@
 
 use std::path::PathBuf;
 
+use super::ModelKind;
 use super::{Output, write_file};
-use crate::ModelKind;
 
 /// The options of `dgpmp2 sim`.
-pub struct SimArgs<'a> {
-    pub scenario: &'a PathBuf,
+#[derive(clap::Args)]
+pub struct SimArgs {
+    /// The scenario file (map, start, goal, planner settings, targets at constant velocity).
+    pub scenario: PathBuf,
+    /// The own ship's model.
+    #[arg(long, value_enum, default_value_t = ModelKind::Perfect)]
     pub model: ModelKind,
+    /// Replan with D-GPMP2-COLREGs instead of D-GPMP2.
+    #[arg(long)]
     pub colregs: bool,
-    pub ais: Option<&'a PathBuf>,
-    pub datum: Option<&'a str>,
+    /// Replay a recorded AIS stream (NMEA 0183) instead of the scenario's targets, timed by its
+    /// tag blocks' `c:` (UNIX seconds), else by its GNSS sentences' UTC time, else by the AIS
+    /// reports' UTC seconds (`dgpmp2 ais FILE` shows which). Needs --datum, or the scenario's
+    /// map.datum_deg.
+    #[arg(long)]
+    pub ais: Option<PathBuf>,
+    /// The local frame's datum for --ais, "LAT,LON" in degrees (south and west negative:
+    /// `--datum -33.86,151.2`); overrides the scenario's map.datum_deg.
+    #[arg(long, allow_hyphen_values = true)]
+    pub datum: Option<String>,
+    /// Feed the scenario's targets through simulated AIS broadcasts every this many seconds.
+    #[arg(long)]
     pub ais_interval: Option<f64>,
+    /// Replans per second.
+    #[arg(long, default_value_t = 10.0)]
     pub replan_hz: f64,
+    /// Give up after this many seconds.
+    #[arg(long, default_value_t = 300.0)]
     pub max_time: f64,
+    /// The goal is reached within this many metres (default: two hull lengths, at least 3 m).
+    #[arg(long)]
     pub goal_tolerance: Option<f64>,
-    pub horizon: super::Horizon,
-    pub plot: Option<&'a PathBuf>,
-    pub log: Option<&'a PathBuf>,
+    /// The longest look-ahead, seconds (default: the whole remaining route); beyond it each
+    /// plan ends at an intermediate goal on the route.
+    #[arg(long)]
+    pub horizon_s: Option<f64>,
+    /// Time per plan interval, seconds (default: the scenario's intervals over its duration).
+    #[arg(long)]
+    pub interval_s: Option<f64>,
+    /// Draw a storyboard of both vessels every 2 s, or at a spacing that keeps a long mission's marks readable (.png or .svg).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Write the log as CSV (t, own x, y, vx, vy, heading, speed, then each target's x, y).
+    #[arg(long)]
+    pub log: Option<PathBuf>,
+    /// Print one JSON object instead of a summary.
+    #[arg(long)]
     pub json: bool,
-    /// Exit 0 even after a collision (it is reported either way).
+    /// Exit 0 even when the own ship collides; it is reported either way. Without it a
+    /// collision exits 3.
+    #[arg(long)]
     pub allow_collision: bool,
 }
 
 /// Runs `dgpmp2 sim`.
-pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
+pub fn run(a: &SimArgs) -> Result<Output, String> {
     use sim::mission::{MissionSettings, PlannerKind};
     let mut out = String::new();
-    let mut scenario = planning::scenario::Scenario::load(a.scenario).map_err(|e| e.to_string())?;
+    let mut scenario = planning::scenario::Scenario::load(&a.scenario).map_err(|e| e.to_string())?;
     // the scenario's [mission] table, where the command line is silent
     let ms = scenario.mission;
     let horizon = super::Horizon {
-        horizon_s: a.horizon.horizon_s.or(ms.horizon_s),
-        interval_s: a.horizon.interval_s.or(ms.interval_s),
-        max_time_s: a.horizon.max_time_s,
+        horizon_s: a.horizon_s.or(ms.horizon_s),
+        interval_s: a.interval_s.or(ms.interval_s),
+        max_time_s: None,
     };
     horizon.apply(&mut scenario.settings)?;
     let p = &scenario.problem;
     let route = (p.goal - p.start).fixed_rows::<2>(0).norm();
     let mut replay_stats = None;
     // the command line's datum, else the scenario's
-    let datum = match a.datum {
+    let datum = match a.datum.as_deref() {
         Some(d) => Some(super::parse_datum(d)?),
         None => scenario.datum.map(|f| f.datum_deg()),
     };
-    let replay = match (a.ais, datum) {
+    let replay = match (a.ais.as_ref(), datum) {
         (Some(file), Some((lat, lon))) => {
             let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
             let (lines, stats) = sim::ais::replay::timed_lines(&text);
@@ -96,7 +132,7 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
     };
     let r = sim::mission::run(p, &scenario.settings, &mut targets, &settings).map_err(|e| e.to_string())?;
     let (p50, p99, max) = r.latency_summary();
-    if let Some(file) = a.log {
+    if let Some(file) = &a.log {
         let n = r.log.iter().map(|l| l.targets.len()).max().unwrap_or(0);
         let mut header: Vec<String> =
             ["t", "x", "y", "vx", "vy", "heading_deg", "speed_mps"].iter().map(|h| h.to_string()).collect();
@@ -120,7 +156,7 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
         let text = super::csv_text(&header, rows)?;
         write_file(file, &text)?;
     }
-    if let Some(file) = a.plot {
+    if let Some(file) = &a.plot {
         let own: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
         let n = p.targets.len().min(r.log.first().map_or(0, |l| l.targets.len()));
         let tracks: Vec<Vec<_>> =
@@ -170,7 +206,7 @@ pub fn run(a: SimArgs<'_>) -> Result<Output, String> {
                     "speed_change_frac": v.speed_change_frac,
                     "action_range_m": v.action_range_m,
                     "compliant": v.compliant,
-                    "failures": v.failures,
+                    "failures": super::lines(&v.failures),
                 })).collect::<Vec<_>>(),
             })
         });

@@ -5,10 +5,55 @@
 use nalgebra::Vector4;
 use planning::planner::{Plan, Planner, PlannerSettings, Problem, position};
 
-use super::ColregPlanner;
+use super::{ColregPlanner, EMERGENCY_COMMIT_S, EMERGENCY_RELEASE_RATIO, WarmStart};
 use crate::Error;
+use crate::checker::{Report, check};
 
 impl ColregPlanner {
+    /// Rule 2(b) / 17(b): where the rules' plan (`plan`, judged `report`) does not keep clear,
+    /// collision avoidance comes before the rules. Cheapest first: the plan being flown continued
+    /// (`flown`, when it was planned beside the seeds), then a plan from the COLREG plan itself
+    /// (the rules' factors off), then the homotopy set; it is taken where it is off land and
+    /// keeps the closest pass clearer. An emergency held on is left only for a rules' plan clear
+    /// by a margin (hysteresis), and not near a pass. Returns the plan, its report, whether it is
+    /// the emergency plan and the targets that made it one.
+    pub(super) fn emergency_step(
+        &self,
+        problem: &Problem,
+        warm: &WarmStart<'_>,
+        plan: Plan,
+        report: Report,
+        mut flown: Option<Result<Plan, Error>>,
+    ) -> Result<(Plan, Report, bool, Vec<usize>), Error> {
+        let (on_land, ratio) = self.danger(problem, &plan);
+        let (bar, enough) = match warm.hold_emergency {
+            true => (EMERGENCY_RELEASE_RATIO, EMERGENCY_RELEASE_RATIO),
+            false => (self.colregs.emergency_fraction, 1.0),
+        };
+        let committed = warm.hold_emergency
+            && plan
+                .targets
+                .iter()
+                .any(|r| r.time_of_min_s < EMERGENCY_COMMIT_S && r.min_separation_m < 2.0 * r.safe_radius_m);
+        if !(self.colregs.emergency && (on_land || ratio < bar || committed)) {
+            return Ok((plan, report, false, vec![]));
+        }
+        let continued = match flown.take() {
+            Some(done) => Some(done?),
+            None => warm.flown.map(|f| self.continue_flown(problem, f)).transpose()?,
+        };
+        let plain = self.emergency_plan(problem, continued, &plan.support)?;
+        // off land first, then the closest pass of a target a plan could keep clear of
+        let (plain_land, plain_ratio) = self.danger(problem, &plain);
+        let (plain_danger, rules_danger) = ((plain_land, -plain_ratio.min(enough)), (on_land, -ratio.min(enough)));
+        if plain_danger < rules_danger || (committed && plain_danger <= rules_danger) {
+            let endangering = self.endangered(problem, &plan);
+            let report = check(&plain.dense, &problem.targets, &self.settings.dynamic, &self.colregs.checker);
+            return Ok((plain, report, true, endangering));
+        }
+        Ok((plan, report, false, vec![]))
+    }
+
     /// The plain planner of the emergency plan (multi-start D-GPMP2 with this planner's settings).
     fn plain_planner(&self) -> Result<Planner, Error> {
         Ok(Planner::new(PlannerSettings { multi_start: true, ..self.settings.clone() })?)

@@ -26,33 +26,44 @@ pub struct HessianPattern {
     pub(super) max_cols: usize,
 }
 
-impl HessianPattern {
-    /// The pattern of a set of factors under an ordering.
-    pub fn new(factors: &[Box<dyn Factor>], ordering: &Ordering) -> Result<HessianPattern, Error> {
-        let nv = ordering.len();
-        let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); nv];
+/// Which block variables each factor touches, and the block structure of `H` below the diagonal.
+struct Incidence {
+    /// Each factor's variables (positions in the ordering), flattened (`start[f]..start[f + 1]`).
+    vars: Vec<u32>,
+    start: Vec<usize>,
+    /// Each factor's Jacobian columns.
+    cols: Vec<usize>,
+    /// Block rows below the diagonal of each block column, sorted.
+    neighbours: Vec<Vec<u32>>,
+    max_rows: usize,
+    max_cols: usize,
+}
+
+impl Incidence {
+    fn of(factors: &[Box<dyn Factor>], ordering: &Ordering) -> Result<Incidence, Error> {
+        let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); ordering.len()];
         // capacities up front: the pattern is rebuilt for every new graph (a fresh plan)
-        let mut factor_vars = Vec::with_capacity(factors.iter().map(|f| f.keys().len()).sum());
-        let mut factor_start = Vec::with_capacity(factors.len() + 1);
-        factor_start.push(0);
-        let mut factor_cols = Vec::with_capacity(factors.len());
+        let mut vars = Vec::with_capacity(factors.iter().map(|f| f.keys().len()).sum());
+        let mut start = Vec::with_capacity(factors.len() + 1);
+        start.push(0);
+        let mut cols_of = Vec::with_capacity(factors.len());
         let (mut max_rows, mut max_cols) = (0, 0);
         for f in factors {
             let mut cols = 0;
             for &k in f.keys() {
                 let p = ordering.position(k).ok_or(Error::MissingKey(k))?;
-                factor_vars.push(p as u32);
+                vars.push(p as u32);
                 cols += ordering.dim_at(p);
             }
-            let vars = &factor_vars[factor_start[factor_start.len() - 1]..];
-            for (i, &a) in vars.iter().enumerate() {
-                for &b in &vars[i + 1..] {
+            let fv = &vars[start[start.len() - 1]..];
+            for (i, &a) in fv.iter().enumerate() {
+                for &b in &fv[i + 1..] {
                     let (row, col) = if a > b { (a, b) } else { (b, a) };
                     neighbours[col as usize].push(row);
                 }
             }
-            factor_start.push(factor_vars.len());
-            factor_cols.push(cols);
+            start.push(vars.len());
+            cols_of.push(cols);
             max_rows = max_rows.max(f.residual_dim());
             max_cols = max_cols.max(cols);
         }
@@ -60,8 +71,19 @@ impl HessianPattern {
             n.sort_unstable();
             n.dedup();
         }
-        // Row offsets of each neighbour block inside its block column (past the diagonal block).
-        let acc: Vec<Vec<usize>> = neighbours
+        Ok(Incidence { vars, start, cols: cols_of, neighbours, max_rows, max_cols })
+    }
+
+    fn factor(&self, f: usize) -> &[u32] {
+        &self.vars[self.start[f]..self.start[f + 1]]
+    }
+
+    /// For each pair of a factor's variables, the row offset of their block inside its block
+    /// column (past the diagonal block), flattened per factor (`(offsets, start)`).
+    fn pair_offsets(&self, ordering: &Ordering) -> Result<(Vec<usize>, Vec<usize>), Error> {
+        // row offsets of each neighbour block inside its block column
+        let acc: Vec<Vec<usize>> = self
+            .neighbours
             .iter()
             .map(|n| {
                 let mut s = 0;
@@ -74,25 +96,31 @@ impl HessianPattern {
                     .collect()
             })
             .collect();
-        let pairs: usize = factor_start.windows(2).map(|w| (w[1] - w[0]) * (w[1] - w[0]).saturating_sub(1) / 2).sum();
+        let pairs: usize = self.start.windows(2).map(|w| (w[1] - w[0]) * (w[1] - w[0]).saturating_sub(1) / 2).sum();
         let mut pair_acc = Vec::with_capacity(pairs);
-        let mut pair_start = Vec::with_capacity(factors.len() + 1);
+        let mut pair_start = Vec::with_capacity(self.cols.len() + 1);
         pair_start.push(0);
-        for f in 0..factors.len() {
-            let vars = &factor_vars[factor_start[f]..factor_start[f + 1]];
+        for f in 0..self.cols.len() {
+            let vars = self.factor(f);
             for (i, &a) in vars.iter().enumerate() {
                 for &b in &vars[i + 1..] {
                     let (row, col) = if a > b { (a, b) } else { (b, a) };
-                    let n = &neighbours[col as usize];
+                    let n = &self.neighbours[col as usize];
                     let pos = n.binary_search(&row).map_err(|_| Error::InvalidProblem("internal: pattern".into()))?;
                     pair_acc.push(acc[col as usize][pos]);
                 }
             }
             pair_start.push(pair_acc.len());
         }
+        Ok((pair_acc, pair_start))
+    }
+
+    /// The scalar lower-triangle pattern of `H` in compressed columns: `(col_ptr, row_idx)`.
+    fn lower(&self, ordering: &Ordering) -> (Vec<usize>, Vec<usize>) {
         let n = ordering.total_dim();
         let mut col_ptr = Vec::with_capacity(n + 1);
-        let lower: usize = neighbours
+        let lower: usize = self
+            .neighbours
             .iter()
             .enumerate()
             .map(|(j, nb)| {
@@ -102,7 +130,7 @@ impl HessianPattern {
             .sum();
         let mut row_idx = Vec::with_capacity(lower);
         col_ptr.push(0);
-        for (j, nb) in neighbours.iter().enumerate() {
+        for (j, nb) in self.neighbours.iter().enumerate() {
             let (oj, dj) = (ordering.offset_at(j), ordering.dim_at(j));
             for c in 0..dj {
                 row_idx.extend(oj + c..oj + dj);
@@ -113,24 +141,55 @@ impl HessianPattern {
                 col_ptr.push(row_idx.len());
             }
         }
-        // Build the upper pattern (transpose of the lower neighbour lists).
-        let mut upper: Vec<Vec<usize>> = (0..nv).map(|j| vec![j]).collect();
-        for (c, nb) in neighbours.iter().enumerate() {
+        (col_ptr, row_idx)
+    }
+
+    /// The block upper triangle (faer's AMD reads it: block column `j` lists rows `i ≤ j`):
+    /// `(block_col_ptr, block_row_idx)`.
+    fn block_upper(&self) -> (Vec<usize>, Vec<usize>) {
+        let mut upper: Vec<Vec<usize>> = (0..self.neighbours.len()).map(|j| vec![j]).collect();
+        for (c, nb) in self.neighbours.iter().enumerate() {
             for &r in nb {
                 upper[r as usize].push(c);
             }
         }
-        // Where each factor's Jacobian products land: positions of lower-triangle entries of H.
-        // Block (row var, col var) entry (r, c) is at col_ptr[o_col + c] + (d_col − c) + acc + r
-        // (past the diagonal block's lower part); diagonal entries (r ≥ c) at col_ptr[o + c] + r − c.
-        let mut entries = Vec::with_capacity(factor_cols.iter().map(|c| c * (c + 1) / 2).sum());
-        let mut entry_start = Vec::with_capacity(factors.len() + 1);
+        let mut block_col_ptr = vec![0];
+        let mut block_row_idx = Vec::new();
+        for mut u in upper {
+            u.sort_unstable();
+            block_row_idx.extend(u);
+            block_col_ptr.push(block_row_idx.len());
+        }
+        (block_col_ptr, block_row_idx)
+    }
+}
+
+/// Where each factor's Jacobian products land, and where its Jacobian columns are in `g`.
+struct Scatter {
+    entries: Vec<(u32, u32, usize)>,
+    entry_start: Vec<usize>,
+    gpos: Vec<usize>,
+    factor_col_start: Vec<usize>,
+}
+
+impl Scatter {
+    /// Block (row var, col var) entry (r, c) is at `col_ptr[o_col + c] + (d_col − c) + acc + r`
+    /// (past the diagonal block's lower part); diagonal entries (r ≥ c) at `col_ptr[o + c] + r − c`.
+    fn of(
+        inc: &Incidence,
+        ordering: &Ordering,
+        col_ptr: &[usize],
+        (pair_acc, pair_start): (&[usize], &[usize]),
+    ) -> Scatter {
+        let nf = inc.cols.len();
+        let mut entries = Vec::with_capacity(inc.cols.iter().map(|c| c * (c + 1) / 2).sum());
+        let mut entry_start = Vec::with_capacity(nf + 1);
         entry_start.push(0);
-        let mut gpos = Vec::with_capacity(factor_cols.iter().sum());
-        let mut factor_col_start = Vec::with_capacity(factors.len() + 1);
+        let mut gpos = Vec::with_capacity(inc.cols.iter().sum());
+        let mut factor_col_start = Vec::with_capacity(nf + 1);
         factor_col_start.push(0);
-        for f in 0..factors.len() {
-            let vars = &factor_vars[factor_start[f]..factor_start[f + 1]];
+        for f in 0..nf {
+            let vars = inc.factor(f);
             let pairs = &pair_acc[pair_start[f]..pair_start[f + 1]];
             let mut pair = 0;
             let mut ca = 0;
@@ -162,25 +221,29 @@ impl HessianPattern {
             entry_start.push(entries.len());
             factor_col_start.push(gpos.len());
         }
-        // faer's AMD reads the upper triangle: block column j lists rows i ≤ j.
-        let mut block_col_ptr = vec![0];
-        let mut block_row_idx = Vec::new();
-        for mut u in upper {
-            u.sort_unstable();
-            block_row_idx.extend(u);
-            block_col_ptr.push(block_row_idx.len());
-        }
+        Scatter { entries, entry_start, gpos, factor_col_start }
+    }
+}
+
+impl HessianPattern {
+    /// The pattern of a set of factors under an ordering.
+    pub fn new(factors: &[Box<dyn Factor>], ordering: &Ordering) -> Result<HessianPattern, Error> {
+        let inc = Incidence::of(factors, ordering)?;
+        let (pair_acc, pair_start) = inc.pair_offsets(ordering)?;
+        let (col_ptr, row_idx) = inc.lower(ordering);
+        let scatter = Scatter::of(&inc, ordering, &col_ptr, (&pair_acc, &pair_start));
+        let (block_col_ptr, block_row_idx) = inc.block_upper();
         Ok(HessianPattern {
-            entries,
-            entry_start,
-            gpos,
-            factor_col_start,
+            entries: scatter.entries,
+            entry_start: scatter.entry_start,
+            gpos: scatter.gpos,
+            factor_col_start: scatter.factor_col_start,
             col_ptr,
             row_idx,
             block_col_ptr,
             block_row_idx,
-            max_rows,
-            max_cols,
+            max_rows: inc.max_rows,
+            max_cols: inc.max_cols,
         })
     }
 

@@ -32,7 +32,7 @@ mod solve;
 pub use goal_line::GoalLine;
 pub use graph::state_key;
 pub use parallel::plan_in_parallel;
-pub use plan::{Plan, TargetReport, Timings, closest_approach, infeasibilities, min_clearance};
+pub use plan::{Infeasibility, Plan, TargetReport, Timings, closest_approach, infeasibilities, min_clearance};
 pub use problem::{Problem, position};
 pub use settings::{ENCOUNTER_INTERVAL_S, PlannerSettings};
 pub use solve::{LIMIT_ROUND_ITERATIONS, LIMIT_ROUNDS};

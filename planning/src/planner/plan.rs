@@ -7,6 +7,7 @@ use super::position;
 use crate::dynamic::{DynamicModel, Target};
 use crate::obstacle::ShipBody;
 use crate::sdf::SignedDistanceField;
+use crate::vessel::LimitViolation;
 
 /// Time spent in each phase, milliseconds (the paper's Table 9).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -52,7 +53,7 @@ pub struct Plan {
     /// already inside `R` is reported only if the plan closes in again), or it asks the vessel
     /// for more than its limits (by more than [`LIMIT_TOLERANCE`](crate::vessel::LIMIT_TOLERANCE)).
     /// See [`Plan::feasible`].
-    pub infeasibilities: Vec<String>,
+    pub infeasibilities: Vec<Infeasibility>,
     /// How many stiffer rounds the vessel's limits took (0: the soft hinges held the plan, or no
     /// limits; [`LIMIT_ROUNDS`](super::LIMIT_ROUNDS) at most): where [`PlanRequest::limit_round`](super::PlanRequest::limit_round) from this plan
     /// starts them.
@@ -76,16 +77,61 @@ impl Plan {
     }
 }
 
+/// Why a plan is unsafe to follow, measured from its dense trajectory (`Display` gives the report
+/// line: what, where and when).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Infeasibility {
+    /// A hull circle's edge crosses land.
+    CrossesLand {
+        /// How far into land, metres.
+        depth_m: f64,
+        /// When, s.
+        t_s: f64,
+        /// The own ship's reference point then.
+        position: Vector2<f64>,
+    },
+    /// The plan enters a target's safe radius after being clear of it.
+    InsideSafeRadius {
+        /// The target's index in the problem.
+        target: usize,
+        /// The least separation once inside, metres.
+        separation_m: f64,
+        /// The target's safe radius `R`, metres.
+        safe_radius_m: f64,
+        /// When the least separation is, s.
+        t_s: f64,
+    },
+    /// The plan asks more of the vessel than its limits.
+    Limit(LimitViolation),
+}
+
+impl std::fmt::Display for Infeasibility {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Infeasibility::CrossesLand { depth_m, t_s, position } => write!(
+                f,
+                "crosses land: {depth_m:.2} m into it at t = {t_s:.1} s near ({:.1}, {:.1})",
+                position.x, position.y
+            ),
+            Infeasibility::InsideSafeRadius { target, separation_m, safe_radius_m, t_s } => write!(
+                f,
+                "inside the safe radius of target {target}: {separation_m:.2} m < R = {safe_radius_m:.2} m at t = {t_s:.1} s"
+            ),
+            Infeasibility::Limit(l) => l.fmt(f),
+        }
+    }
+}
+
 /// What makes a dense trajectory unsafe: land crossed (a hull circle's edge at negative clearance)
 /// and every target whose safe radius it enters after being clear of it (or from the start, when
-/// it starts clear). Each entry says what, where and when.
+/// it starts clear).
 pub fn infeasibilities(
     dense: &[(f64, Vector4<f64>)],
     sdf: &SignedDistanceField,
     body: &ShipBody,
     targets: &[Target],
     model: &DynamicModel,
-) -> Vec<String> {
+) -> Vec<Infeasibility> {
     land_and_targets(worst_clearance(dense, sdf, body), dense, targets, model)
 }
 
@@ -107,10 +153,10 @@ pub(super) fn land_and_targets(
     dense: &[(f64, Vector4<f64>)],
     targets: &[Target],
     model: &DynamicModel,
-) -> Vec<String> {
+) -> Vec<Infeasibility> {
     let mut out = Vec::new();
     if let Some((d, t, x)) = worst.filter(|w| w.0 < 0.0) {
-        out.push(format!("crosses land: {:.2} m into it at t = {t:.1} s near ({:.1}, {:.1})", -d, x[0], x[1]));
+        out.push(Infeasibility::CrossesLand { depth_m: -d, t_s: t, position: position(&x) });
     }
     for (k, target) in targets.iter().enumerate() {
         let r = model.safe_radius(target);
@@ -125,8 +171,8 @@ pub(super) fn land_and_targets(
                 inside = Some((sep, *t));
             }
         }
-        if let Some((sep, t)) = inside {
-            out.push(format!("inside the safe radius of target {k}: {sep:.2} m < R = {r:.2} m at t = {t:.1} s"));
+        if let Some((separation_m, t_s)) = inside {
+            out.push(Infeasibility::InsideSafeRadius { target: k, separation_m, safe_radius_m: r, t_s });
         }
     }
     out

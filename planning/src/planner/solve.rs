@@ -7,7 +7,7 @@ use std::time::Instant;
 use factorgraph::{FactorGraph, LevenbergMarquardt, Values};
 use nalgebra::Vector4;
 
-use super::plan::{land_and_targets, worst_clearance};
+use super::plan::{Infeasibility, land_and_targets, worst_clearance};
 use super::{Plan, PlanRequest, Planner, Problem, TargetReport, Timings, closest_approach, state_key};
 use crate::Error;
 
@@ -38,6 +38,17 @@ fn optimize_capped(
     Ok(solution?)
 }
 
+/// A solve's state between the vessel limits' rounds.
+struct Solved {
+    solution: factorgraph::Solution,
+    support: Vec<Vector4<f64>>,
+    dense: Vec<(f64, Vector4<f64>)>,
+    /// Iterations over every round so far.
+    iterations: usize,
+    /// The stiffer rounds kept.
+    limit_rounds: usize,
+}
+
 impl Planner {
     /// The plan of `request` (the graph, its extra factors, the start, then the vessel limits'
     /// stiffer rounds from `request.limit_round` on: module docs of [`crate::vessel`]; round `k`
@@ -45,11 +56,43 @@ impl Planner {
     pub(super) fn solve_request(&mut self, problem: &Problem, request: PlanRequest<'_>) -> Result<Plan, Error> {
         let PlanRequest { warm_start, extra_factors: extra, limit_round: first_round } = request;
         let t0 = Instant::now(); // build_graph_timed validates the problem
-        let n = self.settings.intervals;
         let (mut graph, dynamic_model_ms) = self.build_graph_timed(problem)?;
         for f in extra {
             graph.add_boxed(f)?;
         }
+        let values = self.start_values(problem, warm_start)?;
+        let limits_from = graph.len();
+        let limit_rounds = if self.settings.vessel.is_some() { first_round.min(LIMIT_ROUNDS) } else { 0 };
+        let stiffness = 0.1f64.powi(limit_rounds as i32);
+        self.add_limit_factors(&mut graph, stiffness)?;
+        let graph_ms = t0.elapsed().as_secs_f64() * 1e3;
+        let t1 = Instant::now();
+        // begun stiff, the solve is a stiffer round of the plan it starts from: a correction
+        let solution = match limit_rounds {
+            0 => self.lm.optimize(&graph, &values)?,
+            _ => optimize_capped(&mut self.lm, &graph, &values)?,
+        };
+        let support = self.support_of(&solution.values)?;
+        let dense = self.densify(&support, self.settings.total_time_s / self.settings.intervals as f64)?;
+        let iterations = solution.report.iterations;
+        let solved = Solved { solution, support, dense, iterations, limit_rounds };
+        let solved = self.stiffer_rounds(&mut graph, limits_from, stiffness, solved)?;
+        let optimize_ms = t1.elapsed().as_secs_f64() * 1e3;
+        let mut plan = self.measure(problem, solved);
+        plan.timings = Timings {
+            sdf_ms: 0.0,
+            dynamic_model_ms,
+            graph_ms,
+            optimize_ms,
+            total_ms: t0.elapsed().as_secs_f64() * 1e3,
+        };
+        Ok(plan)
+    }
+
+    /// The values the optimisation starts from: the warm start (one state per support point), or
+    /// the straight-line guess.
+    fn start_values(&self, problem: &Problem, warm_start: Option<&[Vector4<f64>]>) -> Result<Values, Error> {
+        let n = self.settings.intervals;
         let init = match warm_start {
             Some(w) if w.len() == n + 1 => w.to_vec(),
             Some(w) => {
@@ -64,50 +107,55 @@ impl Planner {
         for (i, x) in init.iter().enumerate() {
             values.insert(state_key(i), *x)?;
         }
-        let limits_from = graph.len();
-        let mut limit_rounds = if self.settings.vessel.is_some() { first_round.min(LIMIT_ROUNDS) } else { 0 };
-        let mut stiffness = 0.1f64.powi(limit_rounds as i32);
-        self.add_limit_factors(&mut graph, stiffness)?;
-        let graph_ms = t0.elapsed().as_secs_f64() * 1e3;
-        let t1 = Instant::now();
-        // begun stiff, the solve is a stiffer round of the plan it starts from: a correction
-        let mut solution = match limit_rounds {
-            0 => self.lm.optimize(&graph, &values)?,
-            _ => optimize_capped(&mut self.lm, &graph, &values)?,
-        };
-        let dt = self.settings.total_time_s / n as f64;
-        let support_of = |values: &Values| -> Result<Vec<Vector4<f64>>, Error> {
-            Ok((0..=n).map(|i| values.get::<Vector4<f64>>(state_key(i)).copied()).collect::<Result<_, _>>()?)
-        };
-        let mut support = support_of(&solution.values)?;
-        let mut dense = self.densify(&support, dt)?;
-        // the limits are soft: while the plan still asks more of the vessel than it has, stiffen
-        // them tenfold and solve again from where it is (the graph keeps its shape)
-        // (a stiffer round that leaves the plan further beyond the limits is not kept)
-        let mut iterations = solution.report.iterations;
-        if let Some(limits) = &self.settings.vessel {
-            let mut excess = crate::vessel::excess(&dense, limits);
-            let first = limit_rounds;
-            for round in first..LIMIT_ROUNDS {
-                if excess == 0.0 {
-                    break;
-                }
-                stiffness *= 0.1;
-                graph.truncate(limits_from);
-                self.add_limit_factors(&mut graph, stiffness)?;
-                let stiffer = optimize_capped(&mut self.lm, &graph, &solution.values)?;
-                iterations += stiffer.report.iterations;
-                let s = support_of(&stiffer.values)?;
-                let d = self.densify(&s, dt)?;
-                let e = crate::vessel::excess(&d, limits);
-                if e >= excess {
-                    break;
-                }
-                (solution, support, dense, excess) = (stiffer, s, d, e);
-                limit_rounds = round + 1;
+        Ok(values)
+    }
+
+    /// The support states of a solution.
+    fn support_of(&self, values: &Values) -> Result<Vec<Vector4<f64>>, Error> {
+        let n = self.settings.intervals;
+        Ok((0..=n).map(|i| values.get::<Vector4<f64>>(state_key(i)).copied()).collect::<Result<_, _>>()?)
+    }
+
+    /// The limits are soft: while the plan still asks more of the vessel than it has, stiffen them
+    /// tenfold and solve again from where it is (the graph keeps its shape; the limit factors from
+    /// `limits_from` on are replaced). A stiffer round that leaves the plan further beyond the
+    /// limits is not kept.
+    fn stiffer_rounds(
+        &mut self,
+        graph: &mut FactorGraph,
+        limits_from: usize,
+        mut stiffness: f64,
+        mut solved: Solved,
+    ) -> Result<Solved, Error> {
+        let Some(limits) = self.settings.vessel else { return Ok(solved) };
+        let dt = self.settings.total_time_s / self.settings.intervals as f64;
+        let mut excess = crate::vessel::excess(&solved.dense, &limits);
+        for round in solved.limit_rounds..LIMIT_ROUNDS {
+            if excess == 0.0 {
+                break;
             }
+            stiffness *= 0.1;
+            graph.truncate(limits_from);
+            self.add_limit_factors(graph, stiffness)?;
+            let stiffer = optimize_capped(&mut self.lm, graph, &solved.solution.values)?;
+            solved.iterations += stiffer.report.iterations;
+            let s = self.support_of(&stiffer.values)?;
+            let d = self.densify(&s, dt)?;
+            let e = crate::vessel::excess(&d, &limits);
+            if e >= excess {
+                break;
+            }
+            (solved.solution, solved.support, solved.dense, excess) = (stiffer, s, d, e);
+            solved.limit_rounds = round + 1;
         }
-        let optimize_ms = t1.elapsed().as_secs_f64() * 1e3;
+        Ok(solved)
+    }
+
+    /// The plan of a solve, measured from its dense trajectory (timings left for the caller).
+    fn measure(&self, problem: &Problem, solved: Solved) -> Plan {
+        let Solved { solution, support, dense, iterations, limit_rounds } = solved;
+        let n = self.settings.intervals;
+        let dt = self.settings.total_time_s / n as f64;
         let path_length_m =
             dense.windows(2).map(|w| (w[1].1.fixed_rows::<2>(0) - w[0].1.fixed_rows::<2>(0)).norm()).sum();
         let worst = worst_clearance(&dense, &problem.sdf, &problem.body);
@@ -127,10 +175,14 @@ impl Planner {
             .collect();
         let mut infeasibilities = land_and_targets(worst, &dense, &problem.targets, &self.settings.dynamic);
         if let Some(limits) = &self.settings.vessel {
-            infeasibilities.extend(crate::vessel::violations(&dense, limits, crate::vessel::LIMIT_TOLERANCE));
+            infeasibilities.extend(
+                crate::vessel::violations(&dense, limits, crate::vessel::LIMIT_TOLERANCE)
+                    .into_iter()
+                    .map(Infeasibility::Limit),
+            );
         }
         let r = solution.report;
-        Ok(Plan {
+        Plan {
             support_times: (0..=n).map(|i| i as f64 * dt).collect(),
             support,
             dense,
@@ -143,14 +195,8 @@ impl Planner {
             targets,
             infeasibilities,
             limit_rounds,
-            timings: Timings {
-                sdf_ms: 0.0,
-                dynamic_model_ms,
-                graph_ms,
-                optimize_ms,
-                total_ms: t0.elapsed().as_secs_f64() * 1e3,
-            },
-        })
+            timings: Timings::default(),
+        }
     }
 
     /// The dense trajectory: `dense_points_per_interval` GP-interpolated states per interval, plus

@@ -50,22 +50,23 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
-use nalgebra::{Vector2, Vector4};
+use nalgebra::Vector2;
 
-use crate::dynamic::{Normalization, Prediction, Target, TargetSize};
+use crate::dynamic::{Normalization, Prediction};
 use crate::geodesy::LocalFrame;
 use crate::map::{OccupancyGrid, Shape};
-use crate::obstacle::{BodyCircle, ShipBody};
 use crate::planner::{PlannerSettings, Problem};
 use crate::sdf::SignedDistanceField;
 use crate::{Error, limits};
 
+mod build;
 mod place;
 mod spec;
 
-use place::{Places, velocity};
+use build::{check_mission, ship_body, state, targets, waypoints};
+use place::Places;
 pub use spec::MissionSpec;
-use spec::{MapSpec, ScenarioFile, StateSpec};
+use spec::{MapSpec, ScenarioFile};
 
 /// A loaded, validated scenario: the map, its SDF, the problem and the planner settings.
 #[derive(Debug, Clone)]
@@ -137,96 +138,15 @@ impl Scenario {
 
         let settings = planner_settings(&f, (goal - start).norm())?;
 
-        let mut body = ShipBody { circles: Vec::new() };
-        for (i, c) in f.body.iter().enumerate() {
-            let field = |n: &str| format!("body[{i}].{n}");
-            let (lo, hi) = limits::HULL_M;
-            body.circles.push(BodyCircle {
-                forward_m: limits::check(&field("forward_m"), c.forward_m, (lo - hi, hi), "m")?,
-                left_m: limits::check(&field("left_m"), c.left_m, (lo - hi, hi), "m")?,
-                radius_m: limits::check(&field("radius_m"), c.radius_m, limits::HULL_M, "m")?,
-            });
-        }
-        if body.circles.is_empty() {
-            body = ShipBody::default();
-        }
-
-        // a position in the map and in the water
-        let in_water = |name: &str, p: Vector2<f64>| -> Result<Vector2<f64>, Error> {
-            let (lo, hi) = (sdf.origin(), sdf.extent());
-            if p.x < lo.x || p.x > hi.x || p.y < lo.y || p.y > hi.y {
-                return Err(Error::invalid(
-                    name,
-                    format!(
-                        "({:.1}, {:.1}) is outside the map [{}, {}] × [{}, {}] m",
-                        p.x, p.y, lo.x, hi.x, lo.y, hi.y
-                    ),
-                ));
-            }
-            let d = sdf.value(&p);
-            if d <= 0.0 {
-                return Err(Error::invalid(
-                    name,
-                    format!("({:.1}, {:.1}) is on land (signed distance {d:.2} m)", p.x, p.y),
-                ));
-            }
-            Ok(p)
-        };
-        let state = |name: &str, p: Vector2<f64>, s: &StateSpec| -> Result<Vector4<f64>, Error> {
-            let p = in_water(name, p)?;
-            let v = velocity(name, (s.vx_mps, s.vy_mps), (s.speed_mps, s.course_deg))?;
-            Ok(Vector4::new(p.x, p.y, v.x, v.y))
-        };
-        let start = state("start", start, &f.start)?;
-        let goal = state("goal", goal, &f.goal)?;
-        if !f.waypoints.is_empty() && !f.waypoints_deg.is_empty() {
-            return Err(Error::invalid("waypoints_deg", "give waypoints (metres) or waypoints_deg, not both"));
-        }
-        let mut waypoints = Vec::with_capacity(f.waypoints.len() + f.waypoints_deg.len());
-        for (k, &[x, y]) in f.waypoints.iter().enumerate() {
-            let field = format!("waypoints[{k}]");
-            waypoints.push(in_water(&field, places.position(&field, (Some(x), Some(y)), (None, None))?)?);
-        }
-        for (k, &[lat, lon]) in f.waypoints_deg.iter().enumerate() {
-            let field = format!("waypoints_deg[{k}]");
-            waypoints.push(in_water(&field, places.position(&field, (None, None), (Some(lat), Some(lon)))?)?);
-        }
-        let mut targets = Vec::new();
-        for (i, s) in f.targets.iter().enumerate() {
-            let field = format!("targets[{i}]");
-            let size = match (s.length_m, s.width_m, s.ais_a_m, s.ais_b_m, s.ais_c_m, s.ais_d_m) {
-                (Some(length), Some(width), None, None, None, None) => TargetSize::LengthWidth { length, width },
-                (None, None, Some(a), Some(b), Some(c), Some(d)) => TargetSize::Ais { a, b, c, d },
-                _ => {
-                    return Err(Error::invalid(
-                        format!("{field}.size"),
-                        "give either length_m and width_m, or all of ais_a_m, ais_b_m, ais_c_m, ais_d_m",
-                    ));
-                }
-            };
-            let position = places.position(&field, (s.x_m, s.y_m), (s.lat_deg, s.lon_deg))?;
-            let t = Target { position, speed_mps: s.speed_mps, course_deg: s.course_deg, size };
-            t.validate(&field)?;
-            targets.push(t);
-        }
+        let body = ship_body(&f)?;
+        let start = state(&sdf, "start", start, &f.start)?;
+        let goal = state(&sdf, "goal", goal, &f.goal)?;
+        let waypoints = waypoints(&f, &places, &sdf)?;
+        let targets = targets(&f, &places)?;
         let problem = Problem { sdf, body, start, goal, targets };
         problem.validate(&settings.dynamic)?;
         let ms = f.mission;
-        for (field, v, range) in [
-            ("mission.horizon_s", ms.horizon_s, limits::TOTAL_TIME_S),
-            ("mission.interval_s", ms.interval_s, (0.01, 1e4)),
-            ("mission.goal_tolerance_m", ms.goal_tolerance_m, (1e-3, 1e4)),
-            ("mission.tracking_margin_m", ms.tracking_margin_m, (0.0, 1e3)),
-            ("mission.length_m", ms.length_m, (0.1, 1e3)),
-            ("mission.width_m", ms.width_m, (0.1, 1e3)),
-        ] {
-            if let Some(v) = v {
-                limits::check(field, v, range, if field.ends_with("_s") { "s" } else { "m" })?;
-            }
-        }
-        if ms.length_m.is_some() != ms.width_m.is_some() {
-            return Err(Error::invalid("mission.length_m", "give the own hull's length_m and width_m together"));
-        }
+        check_mission(&ms)?;
         Ok(Scenario {
             name: f.name.clone().unwrap_or_else(|| default_name.to_string()),
             grid,

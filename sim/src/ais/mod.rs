@@ -326,6 +326,81 @@ impl Bits<'_> {
     }
 }
 
+/// Where a position report's fields begin in its type's layout (ITU-R M.1371).
+struct PositionLayout {
+    lon: usize,
+    lat: usize,
+    sog: usize,
+    cog: usize,
+    heading: usize,
+    second: usize,
+}
+
+/// Class A (types 1–3).
+const CLASS_A: PositionLayout = PositionLayout { lon: 61, lat: 89, sog: 50, cog: 116, heading: 128, second: 137 };
+/// Class B (types 18 and 19).
+const CLASS_B: PositionLayout = PositionLayout { lon: 57, lat: 85, sog: 46, cog: 112, heading: 124, second: 133 };
+
+impl Bits<'_> {
+    /// A position report of type `msg_type` from `mmsi` laid out as `at`.
+    fn position(&self, msg_type: u8, mmsi: u32, at: &PositionLayout) -> PositionReport {
+        let (lon_raw, lat_raw) = (self.i(at.lon, 28), self.i(at.lat, 27));
+        let (sog, cog, hdg) = (self.u(at.sog, 10), self.u(at.cog, 12), self.u(at.heading, 9));
+        PositionReport {
+            msg_type,
+            mmsi,
+            // 181° and 91° mean "not available"; anything else beyond ±180° / ±90° is no position
+            // either (and counted as such by the decoder)
+            lon_deg: (lon_raw.unsigned_abs() <= 180 * 600_000).then(|| lon_raw as f64 / 600_000.0),
+            lat_deg: (lat_raw.unsigned_abs() <= 90 * 600_000).then(|| lat_raw as f64 / 600_000.0),
+            lat_raw,
+            lon_raw,
+            sog_knots: (sog != 1023).then(|| sog as f64 / 10.0),
+            cog_deg: (cog < 3600).then(|| cog as f64 / 10.0),
+            heading_deg: (hdg < 360).then_some(hdg as u16),
+            second: self.u(at.second, 6) as u8,
+            status: None,
+            accuracy: false,
+        }
+    }
+
+    /// The AIS reference point's distances to bow, stern, port and starboard from bit `at` (none
+    /// where all are zero: not available).
+    fn dims(&self, at: usize) -> Option<[u16; 4]> {
+        let d = [self.u(at, 9), self.u(at + 9, 9), self.u(at + 18, 6), self.u(at + 24, 6)].map(|v| v as u16);
+        (d != [0; 4]).then_some(d)
+    }
+
+    /// Text from bit `at`, none where it is blank.
+    fn text_opt(&self, at: usize, chars: usize) -> Option<String> {
+        let s = self.text(at, chars);
+        (!s.is_empty()).then_some(s)
+    }
+}
+
+/// A static report with what every type gives; the rest filled by the caller.
+fn statics(
+    msg_type: u8,
+    mmsi: u32,
+    name: Option<String>,
+    callsign: Option<String>,
+    ship_type: Option<u8>,
+    dimensions: Option<[u16; 4]>,
+) -> StaticReport {
+    StaticReport {
+        msg_type,
+        mmsi,
+        name,
+        callsign,
+        ship_type,
+        dimensions,
+        draught_m: None,
+        destination: None,
+        imo: None,
+        part: None,
+    }
+}
+
 /// Decodes one reassembled message; empty for an unknown type or a message too short for its type.
 fn decode(bits: &[bool]) -> Vec<AisMessage> {
     if bits.len() < 38 {
@@ -344,77 +419,40 @@ fn decode(bits: &[bool]) -> Vec<AisMessage> {
     if bits.len() < need {
         return vec![];
     }
-    let position = |lon_at: usize, lat_at: usize, sog_at: usize, cog_at: usize, hdg_at: usize, sec_at: usize| {
-        let (lon_raw, lat_raw) = (b.i(lon_at, 28), b.i(lat_at, 27));
-        let (sog, cog, hdg) = (b.u(sog_at, 10), b.u(cog_at, 12), b.u(hdg_at, 9));
-        PositionReport {
-            msg_type,
-            mmsi,
-            // 181° and 91° mean "not available"; anything else beyond ±180° / ±90° is no position
-            // either (and counted as such by the decoder)
-            lon_deg: (lon_raw.unsigned_abs() <= 180 * 600_000).then(|| lon_raw as f64 / 600_000.0),
-            lat_deg: (lat_raw.unsigned_abs() <= 90 * 600_000).then(|| lat_raw as f64 / 600_000.0),
-            lat_raw,
-            lon_raw,
-            sog_knots: (sog != 1023).then(|| sog as f64 / 10.0),
-            cog_deg: (cog < 3600).then(|| cog as f64 / 10.0),
-            heading_deg: (hdg < 360).then_some(hdg as u16),
-            second: b.u(sec_at, 6) as u8,
-            status: None,
-            accuracy: false,
-        }
-    };
-    let dims = |at: usize| {
-        let d = [b.u(at, 9), b.u(at + 9, 9), b.u(at + 18, 6), b.u(at + 24, 6)].map(|v| v as u16);
-        (d != [0; 4]).then_some(d)
-    };
-    let blank = |s: String| (!s.is_empty()).then_some(s);
-    let statics = |name, callsign, ship_type, dimensions| StaticReport {
-        msg_type,
-        mmsi,
-        name,
-        callsign,
-        ship_type,
-        dimensions,
-        draught_m: None,
-        destination: None,
-        imo: None,
-        part: None,
-    };
     match msg_type {
         1..=3 => {
-            let mut p = position(61, 89, 50, 116, 128, 137);
+            let mut p = b.position(msg_type, mmsi, &CLASS_A);
             p.status = Some(b.u(38, 4) as u8);
             p.accuracy = bits[60];
             vec![AisMessage::Position(p)]
         }
-        18 => {
-            let mut p = position(57, 85, 46, 112, 124, 133);
+        18 | 19 => {
+            let mut p = b.position(msg_type, mmsi, &CLASS_B);
             p.accuracy = bits[56];
-            vec![AisMessage::Position(p)]
-        }
-        19 => {
-            let mut p = position(57, 85, 46, 112, 124, 133);
-            p.accuracy = bits[56];
-            let s = statics(blank(b.text(143, 20)), None, Some(b.u(263, 8) as u8), dims(271));
-            vec![AisMessage::Position(p), AisMessage::Static(s)]
+            let mut out = vec![AisMessage::Position(p)];
+            if msg_type == 19 {
+                let s = statics(msg_type, mmsi, b.text_opt(143, 20), None, Some(b.u(263, 8) as u8), b.dims(271));
+                out.push(AisMessage::Static(s));
+            }
+            out
         }
         5 => {
-            let mut s = statics(blank(b.text(112, 20)), blank(b.text(70, 7)), Some(b.u(232, 8) as u8), dims(240));
+            let ship_type = Some(b.u(232, 8) as u8);
+            let mut s = statics(msg_type, mmsi, b.text_opt(112, 20), b.text_opt(70, 7), ship_type, b.dims(240));
             s.imo = Some(b.u(40, 30));
             s.draught_m = Some(b.u(294, 8) as f64 / 10.0);
             // the destination ends at bit 422: a message cut at 420 (its `need`) has none
-            s.destination = (bits.len() >= 422).then(|| b.text(302, 20)).and_then(blank);
+            s.destination = (bits.len() >= 422).then(|| b.text_opt(302, 20)).flatten();
             vec![AisMessage::Static(s)]
         }
         24 => match b.u(38, 2) {
             0 if bits.len() >= 160 => {
-                let mut s = statics(blank(b.text(40, 20)), None, None, None);
+                let mut s = statics(msg_type, mmsi, b.text_opt(40, 20), None, None, None);
                 s.part = Some(0);
                 vec![AisMessage::Static(s)]
             }
             1 if bits.len() >= 162 => {
-                let mut s = statics(None, blank(b.text(90, 7)), Some(b.u(40, 8) as u8), dims(132));
+                let mut s = statics(msg_type, mmsi, None, b.text_opt(90, 7), Some(b.u(40, 8) as u8), b.dims(132));
                 s.part = Some(1);
                 vec![AisMessage::Static(s)]
             }

@@ -65,9 +65,13 @@
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::{DynamicModel, Target};
 
-use crate::encounter::{
-    ClassifierParams, Encounter, EncounterTracker, OwnShip, Tracked, bearing_deg, relative_deg, signed_deg, unit,
-};
+use crate::encounter::{ClassifierParams, Encounter, EncounterTracker, OwnShip, Tracked, bearing_deg, unit};
+
+mod failure;
+mod judge;
+
+pub use failure::RuleFailure;
+use judge::{hold_end, judge};
 
 /// The side of the own ship a target passes on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -214,8 +218,8 @@ pub struct Verdict {
     pub compliant: bool,
     /// The fraction of this encounter's checks passed.
     pub score: f64,
-    /// The checks that failed, in words.
-    pub failures: Vec<String>,
+    /// The checks that failed (`Display` gives each in words).
+    pub failures: Vec<RuleFailure>,
 }
 
 /// The verdicts on every target and the total score (the mean of the encounters' scores).
@@ -345,6 +349,14 @@ struct Timeline {
     safe_radius_m: f64,
 }
 
+/// Below this fraction of the reference speed the own ship is starting up: it has no course of
+/// its own yet (the classifier puts it on the reference course) and its course is not judged.
+const STARTING_UP_FRACTION: f64 = 0.2;
+
+/// From this fraction of the reference speed on the own ship is under way: a speed change counts
+/// from then (a start from rest is not one), and the stand-on hold keeps the speed it had then.
+const UNDER_WAY_FRACTION: f64 = 0.8;
+
 /// A target's constant-velocity position at a time (its course's sine and cosine taken once, not
 /// at every sample as [`Target::position_at`] would).
 fn track(target: &Target) -> impl Fn(f64) -> Vector2<f64> + '_ {
@@ -356,7 +368,8 @@ fn track(target: &Target) -> impl Fn(f64) -> Vector2<f64> + '_ {
 /// than a fifth of the reference speed), the reference course at the reference speed.
 fn own_at(x: &Vector4<f64>, (course0, speed0): (f64, f64)) -> OwnShip {
     let v = velocity(x);
-    let velocity = if v.norm() >= 0.2 * speed0 && v.norm() > 1e-6 { v } else { unit(course0) * speed0.max(1e-9) };
+    let velocity =
+        if v.norm() >= STARTING_UP_FRACTION * speed0 && v.norm() > 1e-6 { v } else { unit(course0) * speed0.max(1e-9) };
     OwnShip { position: position(x), velocity }
 }
 
@@ -393,243 +406,5 @@ fn timeline(
             Timeline { encounter: f.encounter, on, end: last, onset_range_m: f.onset_range_m, safe_radius_m: r }
         }
         None => Timeline { encounter: Encounter::NoRisk, on: 0, end: last, onset_range_m: 0.0, safe_radius_m: r },
-    }
-}
-
-/// The time-aligned closest approach to `target` over the run: `(metres, sample)`.
-fn closest(dense: &[(f64, Vector4<f64>)], target: &Target) -> (f64, usize) {
-    let at = track(target);
-    let (mut cpa_m, mut k_cpa) = (f64::INFINITY, 0);
-    for (k, (t, x)) in dense.iter().enumerate() {
-        let d = (position(x) - at(*t)).norm();
-        if d < cpa_m {
-            (cpa_m, k_cpa) = (d, k);
-        }
-    }
-    (cpa_m, k_cpa)
-}
-
-/// The range until which the stand-on vessel holds on for `target` ([`CheckerParams::hold_range_m`]),
-/// from the own velocity at the onset.
-fn hold_range(
-    dense: &[(f64, Vector4<f64>)],
-    target: &Target,
-    tl: &Timeline,
-    cpa_m: f64,
-    reference: (f64, f64),
-    params: &CheckerParams,
-) -> f64 {
-    let own = dense.get(tl.on).map_or(Vector2::zeros(), |d| own_at(&d.1, reference).velocity);
-    let relative = unit(target.course_deg) * target.speed_mps - own;
-    params.hold_range_m(tl.safe_radius_m, tl.onset_range_m, cpa_m, own.norm(), relative.norm())
-}
-
-/// The first sample from the onset at which the range is down to the hold range: the end of a
-/// stand-on vessel's hold.
-fn hold_end(
-    dense: &[(f64, Vector4<f64>)],
-    target: &Target,
-    tl: &Timeline,
-    reference: (f64, f64),
-    params: &CheckerParams,
-) -> usize {
-    let at = track(target);
-    let needed = hold_range(dense, target, tl, closest(dense, target).0, reference, params);
-    (tl.on..dense.len()).find(|&k| (position(&dense[k].1) - at(dense[k].0)).norm() <= needed).unwrap_or(dense.len())
-}
-
-fn course_of(v: Vector2<f64>) -> f64 {
-    bearing_deg(Vector2::zeros(), v)
-}
-
-fn judge(
-    dense: &[(f64, Vector4<f64>)],
-    target: &Target,
-    tl: &Timeline,
-    giving_way: &[&Timeline],
-    hold_end: Option<usize>,
-    reference: (f64, f64),
-    params: &CheckerParams,
-) -> Verdict {
-    let at = track(target);
-    let (r, encounter) = (tl.safe_radius_m, tl.encounter);
-    let risk = encounter != Encounter::NoRisk;
-    let (course0, speed0) = reference;
-    let start = dense.first().map_or(Vector4::zeros(), |d| d.1);
-    let range_at = |k: usize| (position(&dense[k].1) - at(dense[k].0)).norm();
-
-    // time-aligned closest approach over the whole run
-    let (cpa_m, k_cpa) = closest(dense, target);
-    let (tcpa_s, x_cpa) = dense.get(k_cpa).map_or((0.0, start), |d| (d.0, d.1));
-    let own_course_cpa = if velocity(&x_cpa).norm() > 1e-6 { course_of(velocity(&x_cpa)) } else { course0 };
-    let rel = relative_deg(bearing_deg(position(&x_cpa), at(tcpa_s)), own_course_cpa);
-    let pass_side = if rel > 0.0 && rel < 180.0 { Side::Starboard } else { Side::Port };
-
-    // crossing the target's track ahead of it while the encounter lasts: the sign of our lateral
-    // offset from its track changes where we are ahead of its beam
-    let u = unit(target.course_deg);
-    let lateral = |t: f64, x: &Vector4<f64>| {
-        let d = position(x) - at(t);
-        u.x * d.y - u.y * d.x
-    };
-    let mut crossed_ahead = false;
-    if risk && target.speed_mps > 0.0 && !dense.is_empty() {
-        for w in dense[tl.on..=tl.end].windows(2) {
-            let (l0, l1) = (lateral(w[0].0, &w[0].1), lateral(w[1].0, &w[1].1));
-            if l0 == 0.0 || l0.signum() != l1.signum() {
-                let along = (position(&w[1].1) - at(w[1].0)).dot(&u);
-                crossed_ahead |= along > 0.0;
-            }
-        }
-    }
-
-    // the manoeuvre from the onset to the CPA (or to the encounter's end when the CPA came first):
-    // course once moving (a fifth of the reference speed), speed once under way (a start from rest
-    // is not a speed change)
-    let (from, to) = if !risk || dense.is_empty() {
-        (0, k_cpa)
-    } else if k_cpa >= tl.on {
-        (tl.on, k_cpa)
-    } else {
-        (tl.on, tl.end)
-    };
-    let under_way_from = if speed0 <= 0.0 {
-        0
-    } else {
-        dense.iter().position(|d| velocity(&d.1).norm() >= 0.8 * speed0).unwrap_or(dense.len())
-    };
-    // a heading to port while to starboard of the route is a return to it, not an alteration to port
-    let (p0, route) = match (dense.first(), dense.last()) {
-        (Some(a), Some(b)) => (position(&a.1), position(&b.1) - position(&a.1)),
-        _ => (Vector2::zeros(), Vector2::zeros()),
-    };
-    let starboard_normal =
-        if route.norm() > 0.0 { Vector2::new(route.y, -route.x) / route.norm() } else { Vector2::zeros() };
-    // the stand-on vessel's course and speed at the onset, held until the hold range
-    let needed = hold_range(dense, target, tl, cpa_m, reference, params);
-    let own_on = dense.get(from).map(|d| own_at(&d.1, reference));
-    let (course_on, speed_on) = own_on.map_or((course0, speed0), |o| {
-        let s = o.velocity.norm();
-        (o.course_deg(), if s >= 0.8 * speed0 { s } else { speed0 })
-    });
-    // our side of the target's track at the onset
-    let lateral_on = dense.get(from).map_or(0.0, |d| lateral(d.0, &d.1));
-    let (mut starboard, mut port, mut port_near, mut speed_change, mut action_range) =
-        (0.0f64, 0.0f64, 0.0f64, 0.0f64, None);
-    let (mut hold_course, mut hold_speed) = (0.0f64, 0.0f64);
-    // the hold is excused in a run where we give way to another target before it ends (our course
-    // is then that manoeuvre's and the return from it), and ends where we may act for another
-    // target we stand on for
-    let hold_end = hold_end.unwrap_or(dense.len());
-    let excused = giving_way.iter().any(|o| o.on < hold_end);
-    for (k, (t, x)) in dense.iter().enumerate().take(to + 1).skip(from) {
-        let v = velocity(x).norm();
-        if v < 0.2 * speed0 || v < 1e-3 {
-            continue;
-        }
-        let course = course_of(velocity(x));
-        let dc = signed_deg(course, course0);
-        let under_way = k >= under_way_from && speed0 > 0.0;
-        let ds = if under_way { (v - speed0).abs() / speed0 } else { 0.0 };
-        let range = range_at(k);
-        starboard = starboard.max(dc);
-        let returning = (position(x) - p0).dot(&starboard_normal) > 0.25 * r;
-        if !returning {
-            port = port.max(-dc);
-            // on our port side as seen from the course held at the onset, and not while giving
-            // way to another target (that turn is that encounter's)
-            let bearing = relative_deg(bearing_deg(position(x), at(*t)), course_on);
-            if bearing > 180.0 && !giving_way.iter().any(|o| o.on <= k && k <= o.end) {
-                // once we are across its track (it passes astern of us), its turn to starboard
-                // (the give-way action 17(c) protects) opens away from us: the turn is navigation
-                if lateral(*t, x).signum() == lateral_on.signum() {
-                    port_near = port_near.max(-dc);
-                }
-            }
-        }
-        speed_change = speed_change.max(ds);
-        if action_range.is_none() && (dc.abs() >= params.action_onset_deg || ds >= 0.5 * params.min_speed_change_frac) {
-            action_range = Some(range);
-        }
-        if k < hold_end && !excused {
-            hold_course = hold_course.max(signed_deg(course, course_on).abs());
-            if under_way {
-                hold_speed = hold_speed.max((v - speed_on).abs() / speed_on);
-            }
-        }
-    }
-    let course_change = if starboard >= port { starboard } else { -port };
-
-    let mut checks: Vec<(bool, String)> = vec![(cpa_m >= r, format!("passed at {cpa_m:.1} m, inside R = {r:.1} m"))];
-    let hold = || {
-        (
-            hold_course <= params.hold_course_deg && hold_speed <= params.hold_speed_frac,
-            format!(
-                "standing on: course changed {hold_course:.0}° (allowed {:.0}°) or speed {:.0} % (allowed {:.0} %) before the range was down to {needed:.0} m (rule 17(a))",
-                params.hold_course_deg,
-                100.0 * hold_speed,
-                100.0 * params.hold_speed_frac
-            ),
-        )
-    };
-    match encounter {
-        Encounter::HeadOn => {
-            checks.push((pass_side == Side::Port, "head-on: the target passed on our starboard side".into()));
-            checks.push((starboard >= port, format!("head-on: altered {port:.0}° to port")));
-        }
-        Encounter::CrossingGiveWay => {
-            checks.push((!crossed_ahead, "crossing, giving way: crossed ahead of the target (rule 15)".into()))
-        }
-        Encounter::CrossingStandOn => {
-            checks.push(hold());
-            checks.push((
-                port_near < params.port_turn_deg,
-                format!("standing on: turned {port_near:.0}° to port for a target on the port side (rule 17(c))"),
-            ));
-        }
-        Encounter::BeingOvertaken => checks.push(hold()),
-        Encounter::Overtaking | Encounter::NoRisk => {}
-    }
-    // a CPA at the onset: the range only opened, there was nothing to give way to
-    if encounter.gives_way() && k_cpa > tl.on {
-        let apparent =
-            starboard.max(port) >= params.min_course_change_deg || speed_change >= params.min_speed_change_frac;
-        checks.push((
-            apparent,
-            format!(
-                "action not apparent: course change {course_change:.0}° (needs {:.0}°), speed change {:.0} %",
-                params.min_course_change_deg,
-                100.0 * speed_change
-            ),
-        ));
-        // the give-way vessel's early range (never beyond the first fifth of the closing from the
-        // onset: an encounter that begins close is acted on as early as it can be at its onset)
-        let needed = params.early_range_m(r, tl.onset_range_m, cpa_m);
-        let early = action_range.is_some_and(|d| d >= needed);
-        checks.push((
-            early,
-            match action_range {
-                Some(d) => format!("action late: begun at {d:.1} m (needs {needed:.1} m, rule 16)"),
-                None => "no action (rule 16)".into(),
-            },
-        ));
-    }
-    let passed = checks.iter().filter(|c| c.0).count();
-    let failures: Vec<String> = checks.iter().filter(|c| !c.0).map(|c| c.1.clone()).collect();
-    Verdict {
-        encounter,
-        onset_s: risk.then(|| dense[tl.on].0),
-        onset_range_m: risk.then_some(tl.onset_range_m),
-        safe_radius_m: r,
-        cpa_m,
-        tcpa_s,
-        pass_side,
-        crossed_ahead,
-        course_change_deg: course_change,
-        speed_change_frac: speed_change,
-        action_range_m: action_range,
-        compliant: failures.is_empty(),
-        score: passed as f64 / checks.len() as f64,
-        failures,
     }
 }

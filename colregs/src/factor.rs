@@ -80,7 +80,7 @@ impl ColregResidual {
 impl Residual1<1, 4> for ColregResidual {
     type V1 = Vector4<f64>;
     fn residual(&self, x: &Vector4<f64>, j: Option<&mut SMatrix<f64, 1, 4>>) -> Vector1<f64> {
-        let d = Vector2::new(x[0], x[1]) - self.centre;
+        let d = planning::state::position(x) - self.centre;
         let (u, n) = (self.along, Vector2::new(-self.along.y, self.along.x));
         let (s, l) = (d.dot(&u), d.dot(&n));
         let (m, wl) = (self.margin_m, self.window_m);
@@ -143,7 +143,7 @@ impl AlterationResidual {
 impl Residual1<1, 4> for AlterationResidual {
     type V1 = Vector4<f64>;
     fn residual(&self, x: &Vector4<f64>, j: Option<&mut SMatrix<f64, 1, 4>>) -> Vector1<f64> {
-        let v = Vector2::new(x[2], x[3]);
+        let v = planning::state::velocity(x);
         let stbd = Vector2::new(self.route.y, -self.route.x);
         let g = self.route * self.tan_min - stbd * self.side;
         let arg = g.dot(&v);

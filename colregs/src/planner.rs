@@ -42,10 +42,7 @@
 //! ([`PlanRequest::limit_round`]): from soft, each replan left the limits and the stiffer rounds
 //! pulled it back (some 25 iterations for a plan that hardly moved). `sim::mission` plans the
 //! seed afresh instead when an encounter begins or ends, which such a start would hold from its
-//! new alteration. Together, on 400 random WAM-V encounters, the median of the missions'
-//! 99th-percentile replan went 12.3 → 5.8 ms (seed 2: 12.6 → 2.8), with 380 against 386 passes
-//! outside R and 337 against 348 compliant; continuing at the stiffness the last plan ended with
-//! instead lost 25 of 200 compliant runs to alterations no longer apparent.
+//! new alteration (what both cost and saved: docs/DESIGN.md, "Measured choices").
 
 use std::sync::Mutex;
 

@@ -110,18 +110,18 @@ impl Target {
     /// Checks the numbers against [`limits`](crate::limits); the error names the field under
     /// `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<(), Error> {
-        use crate::limits::{self, check};
+        use crate::ranges::{self, check};
         let f = |n: &str| format!("{prefix}.{n}");
-        check(&f("x_m"), self.position.x, limits::COORDINATE_M, "m")?;
-        check(&f("y_m"), self.position.y, limits::COORDINATE_M, "m")?;
-        check(&f("speed_mps"), self.speed_mps, limits::SPEED_MPS, "m/s")?;
+        check(&f("x_m"), self.position.x, ranges::COORDINATE_M, "m")?;
+        check(&f("y_m"), self.position.y, ranges::COORDINATE_M, "m")?;
+        check(&f("speed_mps"), self.speed_mps, ranges::SPEED_MPS, "m/s")?;
         check(&f("course_deg"), self.course_deg, (-3600.0, 3600.0), "°")?;
         let parts: Vec<(&str, f64)> = match self.size {
             TargetSize::Ais { a, b, c, d } => vec![("ais_a_m", a), ("ais_b_m", b), ("ais_c_m", c), ("ais_d_m", d)],
             TargetSize::LengthWidth { length, width } => vec![("length_m", length), ("width_m", width)],
         };
         for (name, v) in parts {
-            check(&f(name), v, limits::TARGET_DIMENSION_M, "m")?;
+            check(&f(name), v, ranges::TARGET_DIMENSION_M, "m")?;
         }
         if self.size.length_plus_width() <= 0.0 {
             return Err(Error::invalid(f("size"), "the dimensions must not all be zero"));
@@ -260,7 +260,7 @@ impl DynamicModel {
     pub fn validate_target(&self, target: &Target, prefix: &str) -> Result<(), Error> {
         let r = self.safe_radius(target);
         let sigma_along = r * self.stretch(target.speed_mps).sqrt();
-        if !(r >= 1e-3 && sigma_along.is_finite() && sigma_along <= crate::limits::COORDINATE_M.1) {
+        if !(r >= 1e-3 && sigma_along.is_finite() && sigma_along <= crate::ranges::COORDINATE_M.1) {
             return Err(Error::invalid(
                 prefix,
                 format!(

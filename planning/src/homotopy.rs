@@ -21,10 +21,8 @@
 //! starts along the shortest route through the water ([`Planner::land_route`]; one that keeps the
 //! safety distance where there is one) too; the plan kept has the fewest violations (targets
 //! passed inside R, land touched), then one the vessel can fly, then one that keeps the safety
-//! distance from land, then the least final error. (Kept whenever it stayed off land, the plan
-//! from the straight line went the long way round an island, or bunched its states at a bend and
-//! sped past it: on 100 random archipelagos 4 plans were 10-43 % longer than the shortest safe
-//! route and 3 came within the safety distance, against none from the route.)
+//! distance from land, then the least final error (why the routes always compete there:
+//! docs/DESIGN.md, "Measured choices").
 
 use nalgebra::{Vector2, Vector4};
 
@@ -145,7 +143,8 @@ impl Planner {
             let f = u - k as f64;
             let (x, y) = (base[k], base[(k + 1).min(n)]);
             let p = position(&x) + (position(&y) - position(&x)) * f;
-            let v = Vector2::new(x[2], x[3]) + (Vector2::new(y[2], y[3]) - Vector2::new(x[2], x[3])) * f;
+            let (vx, vy) = (crate::state::velocity(&x), crate::state::velocity(&y));
+            let v = vx + (vy - vx) * f;
             (p, v)
         };
         let samples: Vec<(f64, Vector4<f64>)> = (0..=400)

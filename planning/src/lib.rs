@@ -2,10 +2,12 @@
 //!
 //! Maps ([`map`]), signed distance fields ([`sdf`]), the hull and the static-obstacle factor
 //! ([`obstacle`]), the paper's dynamic-obstacle model and factor ([`dynamic`]), both stacked per GP
-//! interval ([`interval`]), the D-GPMP2 planner ([`planner`]) with its multi-start ([`homotopy`]),
-//! scenario files (`scenario`, feature
-//! `scenario`), benchmark suites ([`suite`]) and plots (`plot`, feature `plot`) for surface vessels.
-//! Frame: x east, y north, metres, seconds; states `[x, y, vx, vy]`.
+//! interval ([`interval`]), the own hull's limits as factors ([`vessel`]), the D-GPMP2 planner
+//! ([`planner`]) with its multi-start ([`homotopy`]) and routes through the water ([`route`]),
+//! positions in latitude and longitude ([`geodesy`]), scenario files (`scenario`, feature
+//! `scenario`), benchmark suites ([`suite`]) and plots (`plot`, feature `plot`) for surface vessels;
+//! every input is checked against [`ranges`]. Frame: x east, y north, metres, seconds; states
+//! `[x, y, vx, vy]` ([`state`] names their parts).
 //!
 //! Features (both on by default): `plot` (plotters and a font), `scenario` (TOML files through serde
 //! and toml, and `image` for maps from PNG/PGM). A solver-only user sets `default-features = false`
@@ -52,16 +54,17 @@ pub mod dynamic;
 pub mod geodesy;
 pub mod homotopy;
 pub mod interval;
-pub mod limits;
 pub mod map;
 pub mod obstacle;
 pub mod planner;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod ranges;
 pub mod route;
 #[cfg(feature = "scenario")]
 pub mod scenario;
 pub mod sdf;
+pub mod state;
 pub mod suite;
 pub mod vessel;
 
@@ -104,4 +107,10 @@ impl Error {
     pub(crate) fn invalid(field: impl Into<String>, message: impl Into<String>) -> Error {
         Error::Invalid { field: field.into(), message: message.into() }
     }
+}
+
+/// The input ranges' old name ([`ranges`]; kept for one release).
+#[deprecated(note = "the input ranges are planning::ranges (planning::vessel has the hull's limits)")]
+pub mod limits {
+    pub use crate::ranges::*;
 }

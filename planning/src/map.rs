@@ -8,7 +8,7 @@ use std::path::Path;
 
 use nalgebra::Vector2;
 
-use crate::{Error, limits};
+use crate::{Error, ranges};
 
 /// A shape of land, in metres.
 #[derive(Debug, Clone, PartialEq)]
@@ -75,18 +75,18 @@ pub struct OccupancyGrid {
 }
 
 fn check_geometry(origin: &Vector2<f64>, cell: f64, rows: usize, cols: usize) -> Result<(), Error> {
-    limits::check("map.cell_m", cell, limits::CELL_M, "m")?;
-    limits::check("map.origin_x_m", origin.x, limits::COORDINATE_M, "m")?;
-    limits::check("map.origin_y_m", origin.y, limits::COORDINATE_M, "m")?;
+    ranges::check("map.cell_m", cell, ranges::CELL_M, "m")?;
+    ranges::check("map.origin_x_m", origin.x, ranges::COORDINATE_M, "m")?;
+    ranges::check("map.origin_y_m", origin.y, ranges::COORDINATE_M, "m")?;
     if rows < 2 || cols < 2 {
         return Err(Error::invalid(
             "map",
             format!("a map needs at least 2 × 2 cells, got {rows} rows × {cols} columns"),
         ));
     }
-    limits::check_product("map (rows × columns)", rows, cols, limits::MAX_MAP_CELLS)?;
+    ranges::check_product("map (rows × columns)", rows, cols, ranges::MAX_MAP_CELLS)?;
     for (field, o, n) in [("map.width_m", origin.x, cols), ("map.height_m", origin.y, rows)] {
-        limits::check(field, o + (n - 1) as f64 * cell, limits::COORDINATE_M, "m (the far edge)")?;
+        ranges::check(field, o + (n - 1) as f64 * cell, ranges::COORDINATE_M, "m (the far edge)")?;
     }
     Ok(())
 }
@@ -116,10 +116,10 @@ impl OccupancyGrid {
         check_geometry(&origin, cell, rows, cols)?;
         let vertices: usize =
             shapes.iter().map(|s| if let Shape::Polygon { points } = s { points.len() } else { 1 }).sum();
-        if vertices > limits::MAX_SHAPE_VERTICES {
+        if vertices > ranges::MAX_SHAPE_VERTICES {
             return Err(Error::invalid(
                 "map",
-                format!("{vertices} shapes and polygon vertices: the limit is {}", limits::MAX_SHAPE_VERTICES),
+                format!("{vertices} shapes and polygon vertices: the limit is {}", ranges::MAX_SHAPE_VERTICES),
             ));
         }
         let mut occupied = vec![false; rows * cols];
@@ -177,7 +177,7 @@ impl OccupancyGrid {
 
     /// From an image file (PNG or PGM): a pixel darker than `dark_below` (0–255 grey) is land. The
     /// image's top row is the north edge of the map. An image of more than
-    /// [`limits::MAX_MAP_CELLS`] pixels is refused before it is decoded. Feature `image`.
+    /// [`ranges::MAX_MAP_CELLS`] pixels is refused before it is decoded. Feature `image`.
     #[cfg(feature = "image")]
     pub fn from_image(path: &Path, origin: Vector2<f64>, cell: f64, dark_below: u8) -> Result<Self, Error> {
         let io = |e: &dyn std::fmt::Display| Error::Io { path: path.display().to_string(), message: e.to_string() };

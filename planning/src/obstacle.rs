@@ -34,7 +34,7 @@ impl BodyCircle {
     /// `∂centre/∂state` (2 × 4).
     #[inline]
     pub fn centre(&self, x: &Vector4<f64>) -> (Vector2<f64>, SMatrix<f64, 2, 4>) {
-        let p = Vector2::new(x[0], x[1]);
+        let p = crate::state::position(x);
         let mut j = SMatrix::<f64, 2, 4>::zeros();
         j[(0, 0)] = 1.0;
         j[(1, 1)] = 1.0;

@@ -5,8 +5,8 @@
 //! Both transforms come from one pass down and up the columns (each cell's distance along its
 //! column to the nearest cell of the other kind) and one pass along each row (the lower envelope of
 //! parabolas, run by run of one kind: every cell needs only its distance to the other kind, so the
-//! two transforms together cost about one). 500 × 500 cells take 1.4–3.2 ms on two vCPUs here,
-//! depending on how busy the VM's host is.
+//! two transforms together cost about one); linear in the cells (`cargo bench --bench planning`
+//! times a 500 × 500 map).
 //!
 //! `D` is the distance from a cell centre to the nearest land cell centre (zero on land), `D̄` the
 //! distance to the nearest water cell centre (zero on water), as gpmp2's `signedDistanceField2D`
@@ -29,8 +29,8 @@ use crate::map::OccupancyGrid;
 /// Distance used for `D` when a map has no land at all (gpmp2's examples use the same 1000 m).
 pub const NO_LAND_DISTANCE_M: f64 = 1000.0;
 
-/// Grids of at least this many cells split their passes over threads (starting one costs about
-/// 0.05 ms here).
+/// Grids of at least this many cells split their passes over threads (below it, starting a thread
+/// costs more than the pass).
 const PARALLEL_CELLS: usize = 200 * 200;
 
 /// The threads this machine runs at once (asked once: the answer reads system files).

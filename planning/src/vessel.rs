@@ -88,17 +88,17 @@ impl Default for VesselLimits {
 impl VesselLimits {
     /// Checks every number; the error names the field under `prefix`.
     pub fn validate(&self, prefix: &str) -> Result<(), Error> {
-        use crate::limits::{self, check};
+        use crate::ranges::{self, check};
         let f = |n: &str| format!("{prefix}.{n}");
-        let (_, vmax) = limits::SPEED_MPS;
+        let (_, vmax) = ranges::SPEED_MPS;
         check(&f("max_speed_mps"), self.max_speed_mps, (0.01, vmax), "m/s")?;
         check(&f("min_speed_mps"), self.min_speed_mps, (0.0, self.max_speed_mps), "m/s")?;
         check(&f("max_accel_mps2"), self.max_accel_mps2, (1e-3, 100.0), "m/s²")?;
         check(&f("max_yaw_rate_dps"), self.max_yaw_rate_dps, (1e-3, 360.0), "°/s")?;
         check(&f("min_turn_radius_m"), self.min_turn_radius_m, (0.0, 1e4), "m")?;
-        check(&f("speed_sigma_mps"), self.speed_sigma_mps, limits::SIGMA, "m/s")?;
-        check(&f("accel_sigma_mps2"), self.accel_sigma_mps2, limits::SIGMA, "m/s²")?;
-        check(&f("yaw_rate_sigma_dps"), self.yaw_rate_sigma_dps, limits::SIGMA, "°/s")?;
+        check(&f("speed_sigma_mps"), self.speed_sigma_mps, ranges::SIGMA, "m/s")?;
+        check(&f("accel_sigma_mps2"), self.accel_sigma_mps2, ranges::SIGMA, "m/s²")?;
+        check(&f("yaw_rate_sigma_dps"), self.yaw_rate_sigma_dps, ranges::SIGMA, "°/s")?;
         check(&f("margin"), self.margin, (0.0, 0.5), "")?;
         Ok(())
     }
@@ -143,7 +143,7 @@ pub struct Demands {
 impl Demands {
     /// Measures `dense` against `limits` (for the yaw-rate limit at each speed).
     pub fn of(dense: &[(f64, Vector4<f64>)], limits: &VesselLimits) -> Demands {
-        let vel = |x: &Vector4<f64>| Vector2::new(x[2], x[3]);
+        let vel = crate::state::velocity;
         let mut d = Demands {
             max_speed: (0.0, 0.0),
             min_speed: (f64::INFINITY, 0.0),

@@ -45,9 +45,22 @@ pub fn run(a: &AisArgs) -> Result<Output, String> {
     let text = std::fs::read_to_string(&a.file).map_err(|e| format!("{}: {e}", a.file.display()))?;
     let frame = a.datum.as_deref().map(super::parse_datum).transpose()?.map(|(lat, lon)| LocalFrame::new(lat, lon));
     let (lines, timing) = timed_lines(&text);
+    let (vessels, stats) = heard(&lines);
+    let log = Log { file: &a.file, stats, timing, duration: lines.last().map_or(0.0, |l| l.0), frame, vessels };
+    let mut out = String::new();
+    if a.json {
+        say!(out, "{}", log.json());
+    } else {
+        log.text(&mut out);
+    }
+    Ok(Output::answer(out))
+}
+
+/// The vessels a log's lines tell of, by MMSI, and the decoder's counts.
+fn heard(lines: &[(f64, String)]) -> (BTreeMap<u32, Vessel>, sim::ais::AisStats) {
     let mut decoder = AisDecoder::new();
     let mut vessels: BTreeMap<u32, Vessel> = BTreeMap::new();
-    for (t, line) in &lines {
+    for (t, line) in lines {
         for m in decoder.push_line(line) {
             let mmsi = match &m {
                 AisMessage::Position(p) => p.mmsi,
@@ -71,12 +84,38 @@ pub fn run(a: &AisArgs) -> Result<Output, String> {
             }
         }
     }
-    let s = decoder.stats();
-    let ais_sentences = s.lines - s.malformed - s.other_nmea - s.bad_checksum;
-    let duration = lines.last().map_or(0.0, |l| l.0);
-    let local = |p: (f64, f64)| frame.as_ref().map(|f| f.to_local(p.0, p.1));
-    let mut out = String::new();
-    if a.json {
+    (vessels, decoder.stats())
+}
+
+/// What `dgpmp2 ais` reports on one log.
+struct Log<'a> {
+    file: &'a std::path::Path,
+    stats: sim::ais::AisStats,
+    timing: sim::ais::replay::ReplayStats,
+    /// The last line's time, seconds.
+    duration: f64,
+    /// The local frame positions are also given in.
+    frame: Option<LocalFrame>,
+    vessels: BTreeMap<u32, Vessel>,
+}
+
+impl Log<'_> {
+    /// AIS sentences: every line that is none of the others.
+    fn ais_sentences(&self) -> usize {
+        let s = &self.stats;
+        s.lines - s.malformed - s.other_nmea - s.bad_checksum
+    }
+
+    /// A position in the local frame, where one is given.
+    fn local(&self, p: (f64, f64)) -> Option<nalgebra::Vector2<f64>> {
+        self.frame.as_ref().map(|f| f.to_local(p.0, p.1))
+    }
+
+    /// The JSON object of `ais --json`.
+    fn json(&self) -> serde_json::Value {
+        let (s, timing, duration, vessels) = (&self.stats, &self.timing, self.duration, &self.vessels);
+        let ais_sentences = self.ais_sentences();
+        let local = |p: (f64, f64)| self.local(p);
         let rows: Vec<_> = vessels
             .iter()
             .map(|(mmsi, v)| {
@@ -95,8 +134,8 @@ pub fn run(a: &AisArgs) -> Result<Output, String> {
                 })
             })
             .collect();
-        let j = serde_json::json!({
-            "file": a.file.display().to_string(),
+        serde_json::json!({
+            "file": self.file.display().to_string(),
             "lines": s.lines,
             "ais_sentences": ais_sentences,
             "other_nmea": s.other_nmea,
@@ -114,55 +153,66 @@ pub fn run(a: &AisArgs) -> Result<Output, String> {
                 "duration_s": duration,
             },
             "vessels": rows,
-        });
-        say!(out, "{j}");
-        return Ok(Output::answer(out));
+        })
     }
-    say!(out, "{}: {} lines over {duration:.1} s (timed by {})", a.file.display(), s.lines, timing.source.name());
-    say!(
-        out,
-        "AIS sentences {ais_sentences}, other NMEA {}, malformed {}, bad checksum {}, unknown type {}, dropped fragments {}, bad position {}; {} messages decoded",
-        s.other_nmea,
-        s.malformed,
-        s.bad_checksum,
-        s.unknown_type,
-        s.dropped_fragments,
-        s.bad_position,
-        s.decoded
-    );
-    if timing.bad_time > 0 {
-        say!(out, "{} lines left out: their tag block time (c:) is not a time in 1970-2100", timing.bad_time);
-    }
-    say!(
-        out,
-        "{:>10}  {:<20} {:>13} {:>5} {:>8} {:>8} {:>10} {:>11} {:>6} {:>6}{}",
-        "MMSI",
-        "name",
-        "A,B,C,D (m)",
-        "msgs",
-        "first s",
-        "last s",
-        "lat",
-        "lon",
-        "SOG kn",
-        "COG",
-        if frame.is_some() { "  east m   north m" } else { "" }
-    );
-    for (mmsi, v) in &vessels {
-        let dims = v.dimensions.map_or("-".into(), |d| format!("{},{},{},{}", d[0], d[1], d[2], d[3]));
-        let (lat, lon) =
-            v.position.map_or(("-".into(), "-".into()), |p| (format!("{:.5}", p.0), format!("{:.5}", p.1)));
-        let xy = v.position.and_then(local).map_or(String::new(), |p| format!(" {:>8.1} {:>9.1}", p.x, p.y));
+
+    /// The text report of `ais`: the counts, the timing and one line per vessel.
+    fn text(&self, out: &mut String) {
+        let (s, timing, duration, vessels, frame) =
+            (&self.stats, &self.timing, self.duration, &self.vessels, &self.frame);
+        let ais_sentences = self.ais_sentences();
+        let local = |p: (f64, f64)| self.local(p);
         say!(
             out,
-            "{mmsi:>10}  {:<20} {dims:>13} {:>5} {:>8.1} {:>8.1} {lat:>10} {lon:>11} {:>6} {:>6}{xy}",
-            opt(&v.name),
-            v.messages,
-            v.first_s,
-            v.last_s,
-            opt(&v.sog_knots),
-            opt(&v.cog_deg)
+            "{}: {} lines over {duration:.1} s (timed by {})",
+            self.file.display(),
+            s.lines,
+            timing.source.name()
         );
+        say!(
+            out,
+            "AIS sentences {ais_sentences}, other NMEA {}, malformed {}, bad checksum {}, unknown type {}, dropped fragments {}, bad position {}; {} messages decoded",
+            s.other_nmea,
+            s.malformed,
+            s.bad_checksum,
+            s.unknown_type,
+            s.dropped_fragments,
+            s.bad_position,
+            s.decoded
+        );
+        if timing.bad_time > 0 {
+            say!(out, "{} lines left out: their tag block time (c:) is not a time in 1970-2100", timing.bad_time);
+        }
+        say!(
+            out,
+            "{:>10}  {:<20} {:>13} {:>5} {:>8} {:>8} {:>10} {:>11} {:>6} {:>6}{}",
+            "MMSI",
+            "name",
+            "A,B,C,D (m)",
+            "msgs",
+            "first s",
+            "last s",
+            "lat",
+            "lon",
+            "SOG kn",
+            "COG",
+            if frame.is_some() { "  east m   north m" } else { "" }
+        );
+        for (mmsi, v) in vessels {
+            let dims = v.dimensions.map_or("-".into(), |d| format!("{},{},{},{}", d[0], d[1], d[2], d[3]));
+            let (lat, lon) =
+                v.position.map_or(("-".into(), "-".into()), |p| (format!("{:.5}", p.0), format!("{:.5}", p.1)));
+            let xy = v.position.and_then(local).map_or(String::new(), |p| format!(" {:>8.1} {:>9.1}", p.x, p.y));
+            say!(
+                out,
+                "{mmsi:>10}  {:<20} {dims:>13} {:>5} {:>8.1} {:>8.1} {lat:>10} {lon:>11} {:>6} {:>6}{xy}",
+                opt(&v.name),
+                v.messages,
+                v.first_s,
+                v.last_s,
+                opt(&v.sog_knots),
+                opt(&v.cog_deg)
+            );
+        }
     }
-    Ok(Output::answer(out))
 }

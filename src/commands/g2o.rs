@@ -53,91 +53,109 @@ pub enum OptimizerKind {
 /// Runs `dgpmp2 g2o`.
 pub fn run(a: &G2oArgs) -> Result<Output, String> {
     let mut text = String::new();
-    let G2oArgs { file, optimizer, out, json, anchor_sigma, init } = a;
-    let (optimizer, out, json, anchor_sigma, init) = (*optimizer, out.as_ref(), *json, *anchor_sigma, *init);
-    let pg = PoseGraph::read(file).map_err(|e| e.to_string())?;
+    let pg = PoseGraph::read(&a.file).map_err(|e| e.to_string())?;
     for w in pg.warnings() {
-        super::warn(&format!("{}: {w}", file.display()));
+        super::warn(&format!("{}: {w}", a.file.display()));
     }
-    let graph = pg.factor_graph(Some(anchor_sigma)).map_err(|e| e.to_string())?;
+    let graph = pg.factor_graph(Some(a.anchor_sigma)).map_err(|e| e.to_string())?;
     let t_init = std::time::Instant::now();
-    let initial = match init {
-        InitKind::File => pg.initial_values(),
-        InitKind::Lago => match &pg {
-            PoseGraph::Planar(g) => g.lago_initial(),
-            PoseGraph::Spatial(_) => {
-                return Err(format!(
-                    "{}: --init lago is for 2-D graphs; this one is 3-D (use --init file)",
-                    file.display()
-                ));
-            }
-        },
-    }
-    .map_err(|e| e.to_string())?;
+    let initial = initial_values(&pg, a)?;
     let init_ms = t_init.elapsed().as_secs_f64() * 1e3;
-    let result: Solution = match optimizer {
+    let result: Solution = match a.optimizer {
         OptimizerKind::Lm => LevenbergMarquardt::default().optimize(&graph, &initial),
         OptimizerKind::Gn => GaussNewton::default().optimize(&graph, &initial),
         OptimizerKind::Dogleg => Dogleg::default().optimize(&graph, &initial),
     }
     .map_err(|e| e.to_string())?;
-    let r = &result.report;
-    if let Some(path) = out {
+    if let Some(path) = &a.out {
         pg.write(path, &result.values).map_err(|e| e.to_string())?;
     }
-    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
-    let dimension = match pg {
-        PoseGraph::Planar(_) => "SE(2)",
-        PoseGraph::Spatial(_) => "SE(3)",
-    };
-    if json {
-        let v = serde_json::json!({
-            "file": file.display().to_string(),
-            "optimizer": match optimizer { OptimizerKind::Lm => "lm", OptimizerKind::Gn => "gn", OptimizerKind::Dogleg => "dogleg" },
-            "init": match init { InitKind::File => "file", InitKind::Lago => "lago" },
-            "init_ms": init_ms,
-            "dimension": dimension,
-            "poses": pg.vertex_count(),
-            "edges": pg.edge_count(),
-            "warnings": pg.warnings(),
-            "iterations": r.iterations,
-            "linear_solves": r.linear_solves,
-            "initial_error": r.initial_error,
-            "final_error": r.final_error,
-            "converged": r.stop_reason.converged(),
-            "stop_reason": format!("{:?}", r.stop_reason),
-            "time_ms": ms(r.times.total),
-            "timings_ms": {
-                "symbolic": ms(r.times.symbolic),
-                "linearize": ms(r.times.linearize),
-                "solve": ms(r.times.solve),
-                "error": ms(r.times.error),
-            },
-        });
-        say!(text, "{v}");
+    if a.json {
+        say!(text, "{}", json_of(a, &pg, &result.report, init_ms));
     } else {
-        say!(text, "{}: {} poses, {} edges ({dimension})", file.display(), pg.vertex_count(), pg.edge_count());
-        if let InitKind::Lago = init {
-            say!(text, "LAGO initial estimate in {init_ms:.1} ms");
-        }
-        say!(
-            text,
-            "iterations {} ({} linear solves), error {:.6} -> {:.6}, stopped: {:?}",
-            r.iterations,
-            r.linear_solves,
-            r.initial_error,
-            r.final_error,
-            r.stop_reason
-        );
-        say!(
-            text,
-            "time {:.1} ms (symbolic {:.1}, linearize {:.1}, solve {:.1}, error {:.1})",
-            ms(r.times.total),
-            ms(r.times.symbolic),
-            ms(r.times.linearize),
-            ms(r.times.solve),
-            ms(r.times.error)
-        );
+        text_of(&mut text, a, &pg, &result.report, init_ms);
     }
     Ok(Output::answer(text))
+}
+
+/// Where the optimisation starts: the file's poses or a LAGO estimate (2-D only).
+fn initial_values(pg: &PoseGraph, a: &G2oArgs) -> Result<factorgraph::Values, String> {
+    match a.init {
+        InitKind::File => pg.initial_values(),
+        InitKind::Lago => match pg {
+            PoseGraph::Planar(g) => g.lago_initial(),
+            PoseGraph::Spatial(_) => {
+                return Err(format!(
+                    "{}: --init lago is for 2-D graphs; this one is 3-D (use --init file)",
+                    a.file.display()
+                ));
+            }
+        },
+    }
+    .map_err(|e| e.to_string())
+}
+
+fn ms(d: std::time::Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+fn dimension(pg: &PoseGraph) -> &'static str {
+    match pg {
+        PoseGraph::Planar(_) => "SE(2)",
+        PoseGraph::Spatial(_) => "SE(3)",
+    }
+}
+
+/// The JSON object of `g2o --json`.
+fn json_of(a: &G2oArgs, pg: &PoseGraph, r: &factorgraph::OptimizationReport, init_ms: f64) -> serde_json::Value {
+    serde_json::json!({
+        "file": a.file.display().to_string(),
+        "optimizer": match a.optimizer { OptimizerKind::Lm => "lm", OptimizerKind::Gn => "gn", OptimizerKind::Dogleg => "dogleg" },
+        "init": match a.init { InitKind::File => "file", InitKind::Lago => "lago" },
+        "init_ms": init_ms,
+        "dimension": dimension(pg),
+        "poses": pg.vertex_count(),
+        "edges": pg.edge_count(),
+        "warnings": pg.warnings(),
+        "iterations": r.iterations,
+        "linear_solves": r.linear_solves,
+        "initial_error": r.initial_error,
+        "final_error": r.final_error,
+        "converged": r.stop_reason.converged(),
+        "stop_reason": format!("{:?}", r.stop_reason),
+        "time_ms": ms(r.times.total),
+        "timings_ms": {
+            "symbolic": ms(r.times.symbolic),
+            "linearize": ms(r.times.linearize),
+            "solve": ms(r.times.solve),
+            "error": ms(r.times.error),
+        },
+    })
+}
+
+/// The text report of `g2o`.
+fn text_of(text: &mut String, a: &G2oArgs, pg: &PoseGraph, r: &factorgraph::OptimizationReport, init_ms: f64) {
+    let dimension = dimension(pg);
+    say!(text, "{}: {} poses, {} edges ({dimension})", a.file.display(), pg.vertex_count(), pg.edge_count());
+    if let InitKind::Lago = a.init {
+        say!(text, "LAGO initial estimate in {init_ms:.1} ms");
+    }
+    say!(
+        text,
+        "iterations {} ({} linear solves), error {:.6} -> {:.6}, stopped: {:?}",
+        r.iterations,
+        r.linear_solves,
+        r.initial_error,
+        r.final_error,
+        r.stop_reason
+    );
+    say!(
+        text,
+        "time {:.1} ms (symbolic {:.1}, linearize {:.1}, solve {:.1}, error {:.1})",
+        ms(r.times.total),
+        ms(r.times.symbolic),
+        ms(r.times.linearize),
+        ms(r.times.solve),
+        ms(r.times.error)
+    );
 }

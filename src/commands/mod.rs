@@ -99,12 +99,12 @@ impl Horizon {
     /// duration without one).
     pub fn apply(&self, settings: &mut planning::planner::PlannerSettings) -> Result<(), String> {
         if let Some(dt) = self.interval_s {
-            planning::limits::check("--interval-s", dt, (0.01, 1e4), "s").map_err(|e| e.to_string())?;
+            planning::ranges::check("--interval-s", dt, (0.01, 1e4), "s").map_err(|e| e.to_string())?;
             if let Some(h) = self.horizon_s.filter(|h| *h < dt) {
                 return Err(format!("--horizon-s {h} is shorter than one interval (--interval-s {dt})"));
             }
             let h = self.horizon_s.unwrap_or(settings.total_time_s).min(settings.total_time_s);
-            let (lo, hi) = planning::limits::INTERVALS;
+            let (lo, hi) = planning::ranges::INTERVALS;
             settings.intervals = ((h / dt).ceil() as usize).clamp(lo, hi);
         }
         Ok(())

@@ -62,7 +62,6 @@ pub struct SimArgs {
 
 /// Runs `dgpmp2 sim`.
 pub fn run(a: &SimArgs) -> Result<Output, String> {
-    use sim::mission::{MissionSettings, PlannerKind};
     let mut out = String::new();
     let mut scenario = planning::scenario::Scenario::load(&a.scenario).map_err(|e| e.to_string())?;
     // the scenario's [mission] table, where the command line is silent
@@ -73,41 +72,89 @@ pub fn run(a: &SimArgs) -> Result<Output, String> {
         max_time_s: None,
     };
     horizon.apply(&mut scenario.settings)?;
-    let p = &scenario.problem;
-    let route = (p.goal - p.start).fixed_rows::<2>(0).norm();
-    let mut replay_stats = None;
     // the command line's datum, else the scenario's
     let datum = match a.datum.as_deref() {
         Some(d) => Some(super::parse_datum(d)?),
         None => scenario.datum.map(|f| f.datum_deg()),
     };
-    let replay = match (a.ais.as_ref(), datum) {
-        (Some(file), Some((lat, lon))) => {
-            let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
-            let (lines, stats) = sim::ais::replay::timed_lines(&text);
-            if stats.bad_time > 0 {
-                super::warn(&format!(
-                    "{}: {} of {} lines left out: their tag block time (c:) is not a time in 1970-2100",
-                    file.display(),
-                    stats.bad_time,
-                    stats.lines
-                ));
-            }
-            if lines.is_empty() {
-                return Err(format!(
-                    "{}: no line to replay ({} read, {} with a bad time)",
-                    file.display(),
-                    stats.lines,
-                    stats.bad_time
-                ));
-            }
-            replay_stats = Some(stats);
-            Some((lines, sim::ais::LocalFrame::new(lat, lon)))
+    let (replay, replay_stats) = match (a.ais.as_ref(), datum) {
+        (Some(file), Some(datum)) => {
+            let (lines, stats) = replay_of(file)?;
+            (Some((lines, sim::ais::LocalFrame::new(datum.0, datum.1))), Some(stats))
         }
         (Some(_), None) => return Err("--ais needs --datum LAT,LON (or the scenario's map.datum_deg)".into()),
-        _ => None,
+        _ => (None, None),
     };
-    let settings = MissionSettings {
+    let settings = mission_settings(a, &scenario, horizon, replay);
+    let p = &scenario.problem;
+    let mut targets: Vec<Box<dyn sim::target::TargetModel>> = if settings.ais_replay.is_some() {
+        vec![]
+    } else {
+        p.targets
+            .iter()
+            .map(|t| Box::new(sim::target::Scripted::new(*t, vec![])) as Box<dyn sim::target::TargetModel>)
+            .collect()
+    };
+    let r = sim::mission::run(p, &scenario.settings, &mut targets, &settings).map_err(|e| e.to_string())?;
+    if let Some(file) = &a.log {
+        write_file(file, &log_csv(&r)?)?;
+    }
+    if let Some(file) = &a.plot {
+        storyboard(file, a.model, &scenario, &r)?;
+    }
+    // the checker's verdict on the flown track, for targets whose motion the scenario gives
+    let verdicts = if settings.ais_replay.is_none() && !p.targets.is_empty() {
+        let track: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
+        let checker = colregs::checker::CheckerParams::default();
+        Some(colregs::checker::check(&sim::bench::dense(&track), &p.targets, &scenario.settings.dynamic, &checker))
+    } else {
+        None
+    };
+    if a.json {
+        say!(out, "{}", json_of(a, &scenario, &r, verdicts.as_ref(), replay_stats));
+    } else {
+        text_of(&mut out, &scenario, &r);
+    }
+    let failure = (r.collided && !a.allow_collision)
+        .then(|| format!("the own ship collided (closest {:.2} m; --allow-collision exits 0)", r.min_separation_m));
+    Ok(Output { stdout: out, failure })
+}
+
+/// A recorded AIS log's lines with their times (lines with a bad tag block time are left out,
+/// with a warning); an error if none is left.
+fn replay_of(file: &std::path::Path) -> Result<(Vec<(f64, String)>, sim::ais::replay::ReplayStats), String> {
+    let text = std::fs::read_to_string(file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let (lines, stats) = sim::ais::replay::timed_lines(&text);
+    if stats.bad_time > 0 {
+        super::warn(&format!(
+            "{}: {} of {} lines left out: their tag block time (c:) is not a time in 1970-2100",
+            file.display(),
+            stats.bad_time,
+            stats.lines
+        ));
+    }
+    if lines.is_empty() {
+        return Err(format!(
+            "{}: no line to replay ({} read, {} with a bad time)",
+            file.display(),
+            stats.lines,
+            stats.bad_time
+        ));
+    }
+    Ok((lines, stats))
+}
+
+/// The mission's settings: the command line's, else the scenario's `[mission]` table's.
+fn mission_settings(
+    a: &SimArgs,
+    scenario: &planning::scenario::Scenario,
+    horizon: super::Horizon,
+    replay: Option<(Vec<(f64, String)>, sim::ais::LocalFrame)>,
+) -> sim::mission::MissionSettings {
+    use sim::mission::{MissionSettings, PlannerKind};
+    let (ms, p) = (scenario.mission, &scenario.problem);
+    let route = (p.goal - p.start).fixed_rows::<2>(0).norm();
+    MissionSettings {
         replan_hz: a.replan_hz,
         max_time_s: a.max_time,
         goal_tolerance_m: a.goal_tolerance.or(ms.goal_tolerance_m),
@@ -121,143 +168,144 @@ pub fn run(a: &SimArgs) -> Result<Output, String> {
         ais_interval_s: a.ais_interval,
         ais_replay: replay,
         ..Default::default()
-    };
-    let mut targets: Vec<Box<dyn sim::target::TargetModel>> = if settings.ais_replay.is_some() {
-        vec![]
-    } else {
-        p.targets
+    }
+}
+
+/// The mission's log as CSV (t, own x, y, vx, vy, heading, speed, then each target's x, y).
+fn log_csv(r: &sim::mission::MissionResult) -> Result<String, String> {
+    let n = r.log.iter().map(|l| l.targets.len()).max().unwrap_or(0);
+    let mut header: Vec<String> =
+        ["t", "x", "y", "vx", "vy", "heading_deg", "speed_mps"].iter().map(|h| h.to_string()).collect();
+    for k in 0..n {
+        header.push(format!("target{k}_x"));
+        header.push(format!("target{k}_y"));
+    }
+    let rows = r.log.iter().map(|l| {
+        let mut row: Vec<String> = [l.t, l.own.x, l.own.y, l.velocity.x, l.velocity.y, l.heading_deg, l.speed_mps]
             .iter()
-            .map(|t| Box::new(sim::target::Scripted::new(*t, vec![])) as Box<dyn sim::target::TargetModel>)
-            .collect()
-    };
-    let r = sim::mission::run(p, &scenario.settings, &mut targets, &settings).map_err(|e| e.to_string())?;
-    let (p50, p99, max) = r.latency_summary();
-    if let Some(file) = &a.log {
-        let n = r.log.iter().map(|l| l.targets.len()).max().unwrap_or(0);
-        let mut header: Vec<String> =
-            ["t", "x", "y", "vx", "vy", "heading_deg", "speed_mps"].iter().map(|h| h.to_string()).collect();
+            .map(|v| v.to_string())
+            .collect();
         for k in 0..n {
-            header.push(format!("target{k}_x"));
-            header.push(format!("target{k}_y"));
-        }
-        let rows = r.log.iter().map(|l| {
-            let mut row: Vec<String> = [l.t, l.own.x, l.own.y, l.velocity.x, l.velocity.y, l.heading_deg, l.speed_mps]
-                .iter()
-                .map(|v| v.to_string())
-                .collect();
-            for k in 0..n {
-                match l.targets.get(k) {
-                    Some(q) => row.extend([q.x.to_string(), q.y.to_string()]),
-                    None => row.extend([String::new(), String::new()]),
-                }
+            match l.targets.get(k) {
+                Some(q) => row.extend([q.x.to_string(), q.y.to_string()]),
+                None => row.extend([String::new(), String::new()]),
             }
-            row
-        });
-        let text = super::csv_text(&header, rows)?;
-        write_file(file, &text)?;
-    }
-    if let Some(file) = &a.plot {
-        let own: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
-        let n = p.targets.len().min(r.log.first().map_or(0, |l| l.targets.len()));
-        let tracks: Vec<Vec<_>> =
-            (0..n).map(|k| r.log.iter().map(|l| l.targets.get(k).copied().unwrap_or_default()).collect()).collect();
-        let radii: Vec<f64> = p.targets.iter().take(n).map(|t| scenario.settings.dynamic.safe_radius(t)).collect();
-        let model = match a.model {
-            ModelKind::Perfect => "perfect tracker",
-            ModelKind::ThreeDof => "3-DOF WAM-V",
-            ModelKind::Telemetron => "3-DOF Telemetron",
-            ModelKind::Kinematic => "kinematic model",
-        };
-        let mut input = planning::plot::Storyboard {
-            title: String::new(),
-            sdf: &p.sdf,
-            own: &own,
-            targets: &tracks,
-            safe_radii: &radii,
-            every_s: 2.0,
-            goal: nalgebra::Vector2::new(p.goal[0], p.goal[1]),
-        };
-        input.title = format!("{}: closed loop, {model}, every {} s", scenario.name, input.mark_every_s());
-        planning::plot::plot_storyboard(file, &input).map_err(|e| e.to_string())?;
-    }
-    // the checker's verdict on the flown track, for targets whose motion the scenario gives
-    let verdicts = if settings.ais_replay.is_none() && !p.targets.is_empty() {
-        let track: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
-        let checker = colregs::checker::CheckerParams::default();
-        Some(colregs::checker::check(&sim::bench::dense(&track), &p.targets, &scenario.settings.dynamic, &checker))
-    } else {
-        None
+        }
+        row
+    });
+    super::csv_text(&header, rows)
+}
+
+/// The mission's storyboard.
+fn storyboard(
+    file: &std::path::Path,
+    model: ModelKind,
+    scenario: &planning::scenario::Scenario,
+    r: &sim::mission::MissionResult,
+) -> Result<(), String> {
+    let p = &scenario.problem;
+    let own: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
+    let n = p.targets.len().min(r.log.first().map_or(0, |l| l.targets.len()));
+    let tracks: Vec<Vec<_>> =
+        (0..n).map(|k| r.log.iter().map(|l| l.targets.get(k).copied().unwrap_or_default()).collect()).collect();
+    let radii: Vec<f64> = p.targets.iter().take(n).map(|t| scenario.settings.dynamic.safe_radius(t)).collect();
+    let model = match model {
+        ModelKind::Perfect => "perfect tracker",
+        ModelKind::ThreeDof => "3-DOF WAM-V",
+        ModelKind::Telemetron => "3-DOF Telemetron",
+        ModelKind::Kinematic => "kinematic model",
     };
-    if a.json {
-        let colregs_json = verdicts.as_ref().map(|rep| {
-            serde_json::json!({
-                "compliant": rep.compliant,
-                "score": rep.score,
-                "verdicts": rep.verdicts.iter().map(|v| serde_json::json!({
-                    "encounter": v.encounter.name(),
-                    "onset_s": v.onset_s,
-                    "onset_range_m": v.onset_range_m,
-                    "safe_radius_m": v.safe_radius_m,
-                    "cpa_m": v.cpa_m,
-                    "tcpa_s": v.tcpa_s,
-                    "pass_side": v.pass_side.name(),
-                    "crossed_ahead": v.crossed_ahead,
-                    "course_change_deg": v.course_change_deg,
-                    "speed_change_frac": v.speed_change_frac,
-                    "action_range_m": v.action_range_m,
-                    "compliant": v.compliant,
-                    "failures": super::lines(&v.failures),
-                })).collect::<Vec<_>>(),
-            })
-        });
-        let v = serde_json::json!({
-            "scenario": scenario.name,
-            "colregs": colregs_json,
-            "model": a.model.name(),
-            "planner": if a.colregs { "D-GPMP2-COLREGs" } else { "D-GPMP2" },
-            "reached_goal": r.reached_goal,
-            "goal_tolerance_m": r.goal_tolerance_m,
-            "collided": r.collided,
-            "min_hull_separation_m": r.min_hull_separation_m,
-            "min_separation_m": r.min_separation_m,
-            "min_separation_over_r": r.min_separation_over_r,
-            "path_length_m": r.path_length_m,
-            "mission_time_s": r.mission_time_s,
-            "min_clearance_m": r.min_clearance_m,
-            "replans": r.replan_latency_ms.len(),
-            "max_plan_horizon_s": r.max_plan_horizon_s,
-            "failed_replans": r.failed_replans,
-            "replan_latency_ms": { "p50": p50, "p99": p99, "max": max },
-            "ais": r.ais.map(|s| serde_json::json!({
-                "lines": s.lines, "decoded": s.decoded, "malformed": s.malformed,
-                "bad_checksum": s.bad_checksum, "unknown_type": s.unknown_type,
-                "dropped_fragments": s.dropped_fragments, "bad_position": s.bad_position,
-                "bad_time": replay_stats.map(|x| x.bad_time),
-            })),
-        });
-        say!(out, "{v}");
-    } else {
-        say!(
-            out,
-            "{}: goal {} in {:.1} s, path {:.1} m, min separation {:.1} m ({:.2} R, hulls {:.1} m apart), clearance to land {:.1} m{}",
-            scenario.name,
-            if r.reached_goal { "reached" } else { "NOT reached" },
-            r.mission_time_s,
-            r.path_length_m,
-            r.min_separation_m,
-            r.min_separation_over_r,
-            r.min_hull_separation_m,
-            r.min_clearance_m,
-            if r.collided { ", COLLIDED" } else { "" }
-        );
-        say!(
-            out,
-            "{} replans ({} failed), latency p50 {p50:.2} ms, p99 {p99:.2} ms, max {max:.2} ms",
-            r.replan_latency_ms.len(),
-            r.failed_replans
-        );
-    }
-    let failure = (r.collided && !a.allow_collision)
-        .then(|| format!("the own ship collided (closest {:.2} m; --allow-collision exits 0)", r.min_separation_m));
-    Ok(Output { stdout: out, failure })
+    let mut input = planning::plot::Storyboard {
+        title: String::new(),
+        sdf: &p.sdf,
+        own: &own,
+        targets: &tracks,
+        safe_radii: &radii,
+        every_s: 2.0,
+        goal: nalgebra::Vector2::new(p.goal[0], p.goal[1]),
+    };
+    input.title = format!("{}: closed loop, {model}, every {} s", scenario.name, input.mark_every_s());
+    planning::plot::plot_storyboard(file, &input).map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// The JSON object of `sim --json`.
+fn json_of(
+    a: &SimArgs,
+    scenario: &planning::scenario::Scenario,
+    r: &sim::mission::MissionResult,
+    verdicts: Option<&colregs::checker::Report>,
+    replay_stats: Option<sim::ais::replay::ReplayStats>,
+) -> serde_json::Value {
+    let (p50, p99, max) = r.latency_summary();
+    let colregs_json = verdicts.map(|rep| {
+        serde_json::json!({
+            "compliant": rep.compliant,
+            "score": rep.score,
+            "verdicts": rep.verdicts.iter().map(|v| serde_json::json!({
+                "encounter": v.encounter.name(),
+                "onset_s": v.onset_s,
+                "onset_range_m": v.onset_range_m,
+                "safe_radius_m": v.safe_radius_m,
+                "cpa_m": v.cpa_m,
+                "tcpa_s": v.tcpa_s,
+                "pass_side": v.pass_side.name(),
+                "crossed_ahead": v.crossed_ahead,
+                "course_change_deg": v.course_change_deg,
+                "speed_change_frac": v.speed_change_frac,
+                "action_range_m": v.action_range_m,
+                "compliant": v.compliant,
+                "failures": super::lines(&v.failures),
+            })).collect::<Vec<_>>(),
+        })
+    });
+    serde_json::json!({
+        "scenario": scenario.name,
+        "colregs": colregs_json,
+        "model": a.model.name(),
+        "planner": if a.colregs { "D-GPMP2-COLREGs" } else { "D-GPMP2" },
+        "reached_goal": r.reached_goal,
+        "goal_tolerance_m": r.goal_tolerance_m,
+        "collided": r.collided,
+        "min_hull_separation_m": r.min_hull_separation_m,
+        "min_separation_m": r.min_separation_m,
+        "min_separation_over_r": r.min_separation_over_r,
+        "path_length_m": r.path_length_m,
+        "mission_time_s": r.mission_time_s,
+        "min_clearance_m": r.min_clearance_m,
+        "replans": r.replan_latency_ms.len(),
+        "max_plan_horizon_s": r.max_plan_horizon_s,
+        "failed_replans": r.failed_replans,
+        "replan_latency_ms": { "p50": p50, "p99": p99, "max": max },
+        "ais": r.ais.map(|s| serde_json::json!({
+            "lines": s.lines, "decoded": s.decoded, "malformed": s.malformed,
+            "bad_checksum": s.bad_checksum, "unknown_type": s.unknown_type,
+            "dropped_fragments": s.dropped_fragments, "bad_position": s.bad_position,
+            "bad_time": replay_stats.map(|x| x.bad_time),
+        })),
+    })
+}
+
+/// The text summary of `sim`.
+fn text_of(out: &mut String, scenario: &planning::scenario::Scenario, r: &sim::mission::MissionResult) {
+    let (p50, p99, max) = r.latency_summary();
+    say!(
+        out,
+        "{}: goal {} in {:.1} s, path {:.1} m, min separation {:.1} m ({:.2} R, hulls {:.1} m apart), clearance to land {:.1} m{}",
+        scenario.name,
+        if r.reached_goal { "reached" } else { "NOT reached" },
+        r.mission_time_s,
+        r.path_length_m,
+        r.min_separation_m,
+        r.min_separation_over_r,
+        r.min_hull_separation_m,
+        r.min_clearance_m,
+        if r.collided { ", COLLIDED" } else { "" }
+    );
+    say!(
+        out,
+        "{} replans ({} failed), latency p50 {p50:.2} ms, p99 {p99:.2} ms, max {max:.2} ms",
+        r.replan_latency_ms.len(),
+        r.failed_replans
+    );
 }

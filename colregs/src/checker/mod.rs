@@ -64,6 +64,7 @@
 
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::{DynamicModel, Target};
+use planning::state::{position, velocity};
 
 use crate::encounter::{ClassifierParams, Encounter, EncounterTracker, OwnShip, Tracked, bearing_deg, unit};
 
@@ -231,14 +232,6 @@ pub struct Report {
     pub score: f64,
     /// Every verdict compliant.
     pub compliant: bool,
-}
-
-fn position(x: &Vector4<f64>) -> Vector2<f64> {
-    Vector2::new(x[0], x[1])
-}
-
-fn velocity(x: &Vector4<f64>) -> Vector2<f64> {
-    Vector2::new(x[2], x[3])
 }
 
 /// Checks a dense trajectory against constant-velocity targets (module docs for the rules).

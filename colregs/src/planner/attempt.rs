@@ -13,6 +13,14 @@ use crate::checker::check;
 use crate::encounter::{Encounter, Geometry, OwnShip, Tracked, UNDER_WAY_MPS, unit};
 use crate::factor::Rule;
 
+/// A stand-on seed holds until the straight line is down to this fraction of the checker's hold
+/// range: the smoothed turn begins a little before the seed's corner.
+const HOLD_MARGIN: f64 = 0.85;
+
+/// A give-way seed turns no later than where the straight line comes within this multiple of the
+/// early range (plus R): a margin for the smooth turn to reach the checker's onset angle.
+const EARLY_MARGIN: f64 = 1.15;
+
 /// A velocity held until a time: `(until s, velocity)`.
 type Held = (f64, Vector2<f64>);
 
@@ -93,8 +101,7 @@ impl Approach<'_> {
             // targets to stand on for, until the first may be acted for
             let hold = (0..problem.targets.len())
                 .filter(|&j| duties[j] == Duty::StandOn && !tracked[j].hold_excused)
-                // a margin: the smoothed turn begins a little before the seed's corner
-                .map(|j| self.until(j, 0.85 * self.hold_range(j)))
+                .map(|j| self.until(j, HOLD_MARGIN * self.hold_range(j)))
                 .reduce(f64::min)
                 .filter(|_| on_route)
                 .unwrap_or(0.0);
@@ -106,7 +113,7 @@ impl Approach<'_> {
             // not before the risk arises (acting sooner changes the encounter the checker sees at
             // the onset), and a margin for the smooth turn to reach the checker's onset angle
             let r = self.planner.settings.dynamic.safe_radius(&problem.targets[k]);
-            let latest = self.until(k, 1.15 * self.early(k) + r);
+            let latest = self.until(k, EARLY_MARGIN * self.early(k) + r);
             let arises = tracked[k].arises_in_s.min(latest);
             // and the route's course and speed held until then, or until the risk of another
             // target arises (a one-shot plan sees the risks coming; the encounter is the one it is

@@ -59,10 +59,8 @@ impl ColregPlanner {
         Ok(Planner::new(PlannerSettings { multi_start: true, ..self.settings.clone() })?)
     }
 
-    /// Plain D-GPMP2 from the plan being flown (a receding-horizon caller's warm start). (Begun
-    /// with the limits at their stiffest, as the kept seed is, it was a correction too small for
-    /// the emergencies: on 200 random WAM-V encounters one pass fell to 0.94 R and 4 fewer runs
-    /// complied.)
+    /// Plain D-GPMP2 from the plan being flown (a receding-horizon caller's warm start), with the
+    /// limits soft at first (why not stiff: docs/DESIGN.md, "Measured choices").
     pub(super) fn continue_flown(&self, problem: &Problem, flown: &[Vector4<f64>]) -> Result<Plan, Error> {
         Ok(self.plain_planner()?.plan(problem, Some(flown))?)
     }

@@ -11,11 +11,9 @@
 //! - **central differences** along the retraction: for prototyping, or for code that runs on `f64`
 //!   only.
 //!
-//! The dual numbers are this crate's own [`Dual`] (a value and a fixed `[f64; N]`), not num-dual's:
-//! num-dual 0.15 holds derivatives as an `Option` of a nalgebra matrix, a branch in every
-//! operation, and measured on the Pose2 between residual with six derivatives (2·10⁶ evaluations,
-//! inputs varying so nothing is hoisted) it took 144–185 ns per evaluation against 68–79 ns here,
-//! 2.1–2.6× slower.
+//! The dual numbers are this crate's own [`Dual`] (a value and a fixed `[f64; N]`: every operation
+//! a fixed-length loop, no allocation, no branch on whether derivatives are present), not
+//! num-dual's (why: docs/DESIGN.md, "Measured choices").
 //!
 //! ```
 //! use factorgraph::autodiff::{AutoResidual2, Real};

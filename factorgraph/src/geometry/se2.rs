@@ -4,8 +4,7 @@
 //! Both retract on the right through the exponential map: `x ⊕ δ = x · Exp(δ)`, `local(x, y) =
 //! Log(x⁻¹ y)`, tangent order `(ρx, ρy, θ)` for `Pose2` as in GTSAM. Prior and between factors use
 //! the exact Jacobians of `Log`, i.e. the inverse right Jacobian `Jr⁻¹` (GTSAM approximates it by
-//! the identity). Measured on the standard pose graphs, this chart converges in fewer iterations
-//! than the first-order chart `x · Pose2(δ)` (M3500: 5 against 6) and reaches GTSAM's final errors.
+//! the identity; why this chart: docs/DESIGN.md, "Measured choices").
 
 use std::fmt;
 use std::ops::Mul;

@@ -15,9 +15,7 @@ use crate::Error;
 /// faer picks its supernodal factorisation when the flops per stored entry of `L` exceed this times
 /// its own constant (its default is 1). Half of its default: a factor graph's variables are dense
 /// blocks of 3 or 6 columns, which make supernodes at least that wide, so the supernodal kernel pays
-/// off earlier than faer's scalar rule assumes. Measured: parking-garage (SE(3)) 93 → 30 ms of
-/// solves per optimisation, M3500 34 → 29 ms; intel, nearly a chain, stays simplicial; sphere2500
-/// and city10000 were supernodal already.
+/// off earlier than faer's scalar rule assumes (measured: docs/DESIGN.md, "Measured choices").
 const SUPERNODAL_THRESHOLD: f64 = 0.5;
 
 /// faer's sparse Cholesky under a block AMD ordering.

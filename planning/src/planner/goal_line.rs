@@ -30,7 +30,7 @@ impl GoalLine {
     /// The line through `goal` along its velocity; `None` for a goal at rest (or a velocity that
     /// is not finite), which has no line.
     pub fn new(goal: Vector4<f64>) -> Option<GoalLine> {
-        let v = Vector2::new(goal[2], goal[3]);
+        let v = crate::state::velocity(&goal);
         let speed = v.norm();
         (speed > 1e-6 && speed.is_finite()).then(|| {
             let u = v / speed;

@@ -74,11 +74,11 @@ impl Planner {
         let taus: Vec<f64> =
             (1..=s.interpolation_points).map(|j| j as f64 * dt / (s.interpolation_points + 1) as f64).collect();
         let interps = taus.iter().map(|&tau| self.prior.interpolator(dt, tau)).collect::<Result<Vec<_>, _>>()?;
-        crate::limits::check_product(
+        crate::ranges::check_product(
             "planner states × targets (risk fields)",
             n * (taus.len() + 1) + 1,
             problem.targets.len(),
-            crate::limits::MAX_RISK_FIELDS,
+            crate::ranges::MAX_RISK_FIELDS,
         )?;
         // every target's field at every support and interpolated time, in time order (the dynamic
         // model, timed as one phase)

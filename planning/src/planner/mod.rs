@@ -35,7 +35,7 @@ pub use parallel::plan_in_parallel;
 pub use plan::{Infeasibility, Plan, TargetReport, Timings, closest_approach, infeasibilities, min_clearance};
 pub use problem::{Problem, position};
 pub use settings::{ENCOUNTER_INTERVAL_S, PlannerSettings};
-pub use solve::{LIMIT_ROUND_ITERATIONS, LIMIT_ROUNDS};
+pub use solve::{LIMIT_ROUND_ITERATIONS, LIMIT_ROUNDS, STIFFENING};
 
 /// The GPMP2 planner. It keeps its optimiser between calls, so re-planning a problem of the same
 /// shape reuses the ordering and the symbolic factorisation.

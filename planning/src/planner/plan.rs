@@ -198,7 +198,7 @@ pub fn closest_approach(dense: &[(f64, Vector4<f64>)], target: &Target) -> (f64,
     let v = target.velocity(); // once, not a sine and cosine per point
     dense
         .iter()
-        .map(|(t, x)| ((Vector2::new(x[0], x[1]) - (target.position + v * *t)).norm(), *t))
+        .map(|(t, x)| ((position(x) - (target.position + v * *t)).norm(), *t))
         .fold((f64::INFINITY, 0.0), |a, b| if b.0 < a.0 { b } else { a })
 }
 

@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use nalgebra::{Vector2, Vector4};
+use nalgebra::Vector4;
 
 use crate::Error;
 use crate::dynamic::{DynamicModel, Target};
@@ -29,11 +29,11 @@ impl Problem {
     /// Checks the start, goal, hull and targets against [`limits`](crate::limits) (and each
     /// target's field under `model`); the error names the field.
     pub fn validate(&self, model: &DynamicModel) -> Result<(), Error> {
-        use crate::limits::{self, check};
+        use crate::ranges::{self, check};
         for (name, x) in [("start", &self.start), ("goal", &self.goal)] {
-            check(&format!("{name}.x_m"), x[0], limits::COORDINATE_M, "m")?;
-            check(&format!("{name}.y_m"), x[1], limits::COORDINATE_M, "m")?;
-            let (lo, hi) = limits::SPEED_MPS;
+            check(&format!("{name}.x_m"), x[0], ranges::COORDINATE_M, "m")?;
+            check(&format!("{name}.y_m"), x[1], ranges::COORDINATE_M, "m")?;
+            let (lo, hi) = ranges::SPEED_MPS;
             check(&format!("{name}.vx_mps"), x[2], (-hi, hi), "m/s")?;
             check(&format!("{name}.vy_mps"), x[3], (-hi, hi), "m/s")?;
             check(&format!("{name} speed"), x.fixed_rows::<2>(2).norm(), (lo, hi), "m/s")?;
@@ -41,16 +41,16 @@ impl Problem {
         if self.body.circles.is_empty() || self.body.circles.len() > 100 {
             return Err(Error::invalid("body", format!("{} hull circles: give 1 to 100", self.body.circles.len())));
         }
-        let (lo, hi) = limits::HULL_M;
+        let (lo, hi) = ranges::HULL_M;
         for (i, c) in self.body.circles.iter().enumerate() {
-            check(&format!("body[{i}].radius_m"), c.radius_m, limits::HULL_M, "m")?;
+            check(&format!("body[{i}].radius_m"), c.radius_m, ranges::HULL_M, "m")?;
             check(&format!("body[{i}].forward_m"), c.forward_m, (lo - hi, hi), "m")?;
             check(&format!("body[{i}].left_m"), c.left_m, (lo - hi, hi), "m")?;
         }
-        if self.targets.len() > limits::MAX_TARGETS {
+        if self.targets.len() > ranges::MAX_TARGETS {
             return Err(Error::invalid(
                 "targets",
-                format!("{} targets: the limit is {}", self.targets.len(), limits::MAX_TARGETS),
+                format!("{} targets: the limit is {}", self.targets.len(), ranges::MAX_TARGETS),
             ));
         }
         for (k, t) in self.targets.iter().enumerate() {
@@ -62,7 +62,4 @@ impl Problem {
     }
 }
 
-/// `Vector2` of the position part of a state.
-pub fn position(x: &Vector4<f64>) -> Vector2<f64> {
-    Vector2::new(x[0], x[1])
-}
+pub use crate::state::position;

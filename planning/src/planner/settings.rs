@@ -83,14 +83,14 @@ impl PlannerSettings {
     /// Checks every number against [`limits`](crate::limits); the error names the setting, its
     /// value and the allowed range.
     pub fn validate(&self) -> Result<(), Error> {
-        use crate::limits::{self, check, check_count, check_product};
-        check("planner.total_time_s", self.total_time_s, limits::TOTAL_TIME_S, "s")?;
-        check("planner.qc", self.qc, limits::QC, "m²/s³")?;
-        check("planner.boundary_sigma", self.boundary_sigma, limits::SIGMA, "")?;
-        check("planner.obstacle_sigma", self.obstacle_sigma, limits::SIGMA, "m")?;
-        check("planner.dynamic_sigma", self.dynamic_sigma, limits::SIGMA, "")?;
-        check("planner.safety_distance_m", self.safety_distance_m, limits::HULL_M, "m")?;
-        let n = check_count("planner.intervals", self.intervals, limits::INTERVALS)?;
+        use crate::ranges::{self, check, check_count, check_product};
+        check("planner.total_time_s", self.total_time_s, ranges::TOTAL_TIME_S, "s")?;
+        check("planner.qc", self.qc, ranges::QC, "m²/s³")?;
+        check("planner.boundary_sigma", self.boundary_sigma, ranges::SIGMA, "")?;
+        check("planner.obstacle_sigma", self.obstacle_sigma, ranges::SIGMA, "m")?;
+        check("planner.dynamic_sigma", self.dynamic_sigma, ranges::SIGMA, "")?;
+        check("planner.safety_distance_m", self.safety_distance_m, ranges::HULL_M, "m")?;
+        let n = check_count("planner.intervals", self.intervals, ranges::INTERVALS)?;
         // the GP prior's information grows as 1/Δt³: a step shorter than a millisecond leaves the
         // factor graph's noise range
         check(
@@ -99,15 +99,15 @@ impl PlannerSettings {
             (1e-3, 1e5),
             "s",
         )?;
-        let k = check_count("planner.interpolation_points", self.interpolation_points, limits::INTERPOLATION_POINTS)?;
+        let k = check_count("planner.interpolation_points", self.interpolation_points, ranges::INTERPOLATION_POINTS)?;
         let dense = check_count(
             "planner.dense_points_per_interval",
             self.dense_points_per_interval,
-            limits::DENSE_POINTS_PER_INTERVAL,
+            ranges::DENSE_POINTS_PER_INTERVAL,
         )?;
-        check_product("planner.intervals × (interpolation_points + 1)", n, k + 1, limits::MAX_PLAN_STATES)?;
-        check_product("planner.intervals × dense_points_per_interval", n, dense, limits::MAX_PLAN_STATES)?;
-        check_count("planner.lm_max_iterations", self.lm.common.max_iterations, limits::LM_ITERATIONS)?;
+        check_product("planner.intervals × (interpolation_points + 1)", n, k + 1, ranges::MAX_PLAN_STATES)?;
+        check_product("planner.intervals × dense_points_per_interval", n, dense, ranges::MAX_PLAN_STATES)?;
+        check_count("planner.lm_max_iterations", self.lm.common.max_iterations, ranges::LM_ITERATIONS)?;
         // the optimiser's own checks, under the scenario file's names
         self.lm.validate().map_err(|e| match e {
             factorgraph::Error::OutOfRange { what, value, allowed } => Error::invalid(
@@ -117,12 +117,12 @@ impl PlannerSettings {
             other => Error::Graph(other),
         })?;
         let d = &self.dynamic;
-        check("dynamic_model.zeta", d.zeta, limits::ZETA, "")?;
-        check("dynamic_model.a", d.a, limits::STRETCH_A, "")?;
-        check("dynamic_model.eta", d.eta, limits::STRETCH_RATE, "s/m")?;
-        check("dynamic_model.b", d.b, limits::STRETCH_RATE, "s/m")?;
+        check("dynamic_model.zeta", d.zeta, ranges::ZETA, "")?;
+        check("dynamic_model.a", d.a, ranges::STRETCH_A, "")?;
+        check("dynamic_model.eta", d.eta, ranges::STRETCH_RATE, "s/m")?;
+        check("dynamic_model.b", d.b, ranges::STRETCH_RATE, "s/m")?;
         if let crate::dynamic::Prediction::ConstantVelocity { growth_mps } = d.prediction {
-            check("dynamic_model.growth_mps", growth_mps, limits::GROWTH_MPS, "m/s")?;
+            check("dynamic_model.growth_mps", growth_mps, ranges::GROWTH_MPS, "m/s")?;
         }
         if let Some(v) = &self.vessel {
             v.validate("vessel")?;
@@ -140,7 +140,7 @@ pub const ENCOUNTER_INTERVAL_S: f64 = 10.0;
 
 impl PlannerSettings {
     /// These settings with intervals no longer than [`ENCOUNTER_INTERVAL_S`] when `problem` has
-    /// targets (at most [`limits::MAX_PLAN_STATES`](crate::limits::MAX_PLAN_STATES) states);
+    /// targets (at most [`ranges::MAX_PLAN_STATES`](crate::ranges::MAX_PLAN_STATES) states);
     /// unchanged without targets, or when the intervals are short already: the default of one-shot
     /// `dgpmp2 plan` and `bench`.
     ///
@@ -165,7 +165,7 @@ impl PlannerSettings {
         if problem.targets.is_empty() || wanted.is_nan() || wanted <= self.intervals as f64 {
             return self.clone();
         }
-        let most = crate::limits::MAX_PLAN_STATES / (self.interpolation_points.max(self.dense_points_per_interval) + 1);
+        let most = crate::ranges::MAX_PLAN_STATES / (self.interpolation_points.max(self.dense_points_per_interval) + 1);
         PlannerSettings { intervals: (wanted as usize).min(most).max(self.intervals), ..self.clone() }
     }
 }

@@ -18,12 +18,11 @@ pub const LIMIT_ROUNDS: usize = 2;
 /// Most Levenberg-Marquardt iterations of each stiffer round ([`LIMIT_ROUNDS`]), and of a plan begun
 /// stiff from a receding-horizon caller's last plan ([`PlanRequest::limit_round`](super::PlanRequest::limit_round)): such a round
 /// corrects the plan it starts from, it does not solve the plan again (as a real-time iteration
-/// scheme does a few iterations per sample). Uncapped (the planner's 50), a WAM-V replan took up to
-/// 70 iterations (20 ms) for plans that hardly moved: on 400 random WAM-V encounters in closed loop,
-/// 398 passes outside R and a p99 of 9.8 ms over every replan uncapped, 400 and 6.7 ms with the
-/// stiffer rounds capped; the WAM-V Imazu cases' worst mission p99 12.1 ms uncapped, 8.7 ms with
-/// the warm replans capped as well.
+/// scheme does a few iterations per sample; why ten: docs/DESIGN.md, "Measured choices").
 pub const LIMIT_ROUND_ITERATIONS: usize = 10;
+
+/// Each stiffer round multiplies the vessel limits' hinge sigmas by this (round `k`: `STIFFENING^k`).
+pub const STIFFENING: f64 = 0.1;
 
 /// One stiffer round's optimisation ([`LIMIT_ROUND_ITERATIONS`] at most).
 fn optimize_capped(
@@ -52,7 +51,7 @@ struct Solved {
 impl Planner {
     /// The plan of `request` (the graph, its extra factors, the start, then the vessel limits'
     /// stiffer rounds from `request.limit_round` on: module docs of [`crate::vessel`]; round `k`
-    /// has the hinges' sigmas times `0.1ᵏ`).
+    /// has the hinges' sigmas times [`STIFFENING`]`ᵏ`).
     pub(super) fn solve_request(&mut self, problem: &Problem, request: PlanRequest<'_>) -> Result<Plan, Error> {
         let PlanRequest { warm_start, extra_factors: extra, limit_round: first_round } = request;
         let t0 = Instant::now(); // build_graph_timed validates the problem
@@ -63,7 +62,7 @@ impl Planner {
         let values = self.start_values(problem, warm_start)?;
         let limits_from = graph.len();
         let limit_rounds = if self.settings.vessel.is_some() { first_round.min(LIMIT_ROUNDS) } else { 0 };
-        let stiffness = 0.1f64.powi(limit_rounds as i32);
+        let stiffness = STIFFENING.powi(limit_rounds as i32);
         self.add_limit_factors(&mut graph, stiffness)?;
         let graph_ms = t0.elapsed().as_secs_f64() * 1e3;
         let t1 = Instant::now();
@@ -134,7 +133,7 @@ impl Planner {
             if excess == 0.0 {
                 break;
             }
-            stiffness *= 0.1;
+            stiffness *= STIFFENING;
             graph.truncate(limits_from);
             self.add_limit_factors(graph, stiffness)?;
             let stiffer = optimize_capped(&mut self.lm, graph, &solved.solution.values)?;

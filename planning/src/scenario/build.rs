@@ -9,18 +9,18 @@ use super::spec::{MissionSpec, ScenarioFile, StateSpec};
 use crate::dynamic::{Target, TargetSize};
 use crate::obstacle::{BodyCircle, ShipBody};
 use crate::sdf::SignedDistanceField;
-use crate::{Error, limits};
+use crate::{Error, ranges};
 
 /// The own hull's circles from `[[body]]` (the default hull without any).
 pub(super) fn ship_body(f: &ScenarioFile) -> Result<ShipBody, Error> {
     let mut body = ShipBody { circles: Vec::new() };
     for (i, c) in f.body.iter().enumerate() {
         let field = |n: &str| format!("body[{i}].{n}");
-        let (lo, hi) = limits::HULL_M;
+        let (lo, hi) = ranges::HULL_M;
         body.circles.push(BodyCircle {
-            forward_m: limits::check(&field("forward_m"), c.forward_m, (lo - hi, hi), "m")?,
-            left_m: limits::check(&field("left_m"), c.left_m, (lo - hi, hi), "m")?,
-            radius_m: limits::check(&field("radius_m"), c.radius_m, limits::HULL_M, "m")?,
+            forward_m: ranges::check(&field("forward_m"), c.forward_m, (lo - hi, hi), "m")?,
+            left_m: ranges::check(&field("left_m"), c.left_m, (lo - hi, hi), "m")?,
+            radius_m: ranges::check(&field("radius_m"), c.radius_m, ranges::HULL_M, "m")?,
         });
     }
     Ok(if body.circles.is_empty() { ShipBody::default() } else { body })
@@ -101,7 +101,7 @@ pub(super) fn targets(f: &ScenarioFile, places: &Places) -> Result<Vec<Target>, 
 /// The `[mission]` table's numbers within their ranges, the hull's length and width together.
 pub(super) fn check_mission(ms: &MissionSpec) -> Result<(), Error> {
     for (field, v, range) in [
-        ("mission.horizon_s", ms.horizon_s, limits::TOTAL_TIME_S),
+        ("mission.horizon_s", ms.horizon_s, ranges::TOTAL_TIME_S),
         ("mission.interval_s", ms.interval_s, (0.01, 1e4)),
         ("mission.goal_tolerance_m", ms.goal_tolerance_m, (1e-3, 1e4)),
         ("mission.tracking_margin_m", ms.tracking_margin_m, (0.0, 1e3)),
@@ -109,7 +109,7 @@ pub(super) fn check_mission(ms: &MissionSpec) -> Result<(), Error> {
         ("mission.width_m", ms.width_m, (0.1, 1e3)),
     ] {
         if let Some(v) = v {
-            limits::check(field, v, range, if field.ends_with("_s") { "s" } else { "m" })?;
+            ranges::check(field, v, range, if field.ends_with("_s") { "s" } else { "m" })?;
         }
     }
     if ms.length_m.is_some() != ms.width_m.is_some() {

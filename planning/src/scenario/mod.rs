@@ -57,7 +57,7 @@ use crate::geodesy::LocalFrame;
 use crate::map::{OccupancyGrid, Shape};
 use crate::planner::{PlannerSettings, Problem};
 use crate::sdf::SignedDistanceField;
-use crate::{Error, limits};
+use crate::{Error, ranges};
 
 mod build;
 mod place;
@@ -93,13 +93,13 @@ pub struct Scenario {
 }
 
 fn cells(field: &str, length_m: f64, cell: f64) -> Result<usize, Error> {
-    let (lo, hi) = limits::COORDINATE_M;
-    let length_m = limits::check(field, length_m, (cell, hi - lo), "m")?;
+    let (lo, hi) = ranges::COORDINATE_M;
+    let length_m = ranges::check(field, length_m, (cell, hi - lo), "m")?;
     let n = (length_m / cell).round();
-    if n > limits::MAX_MAP_CELLS as f64 {
+    if n > ranges::MAX_MAP_CELLS as f64 {
         return Err(Error::invalid(
             field,
-            format!("{length_m} m is {n} cells of {cell} m: more than the limit of {} cells", limits::MAX_MAP_CELLS),
+            format!("{length_m} m is {n} cells of {cell} m: more than the limit of {} cells", ranges::MAX_MAP_CELLS),
         ));
     }
     if (n * cell - length_m).abs() > 1e-6 * length_m.max(1.0) {
@@ -218,7 +218,7 @@ fn planner_settings(f: &ScenarioFile, route_m: f64) -> Result<PlannerSettings, E
     if let Some(v) = &f.vessel {
         let d = crate::vessel::VesselLimits::default();
         if let Some(cruise) = v.cruise_speed_mps {
-            limits::check("vessel.cruise_speed_mps", cruise, (0.01, v.max_speed_mps), "m/s")?;
+            ranges::check("vessel.cruise_speed_mps", cruise, (0.01, v.max_speed_mps), "m/s")?;
             if p.total_time_s.is_some() {
                 return Err(Error::invalid(
                     "vessel.cruise_speed_mps",
@@ -245,13 +245,13 @@ fn planner_settings(f: &ScenarioFile, route_m: f64) -> Result<PlannerSettings, E
 
 /// The map's occupancy grid: its image (relative to `base`) or its shapes.
 fn map_grid(m: &MapSpec, base: &Path) -> Result<OccupancyGrid, Error> {
-    let cell = limits::check("map.cell_m", m.cell_m, limits::CELL_M, "m")?;
-    let coordinate = |field: &str, v: f64| limits::check(field, v, limits::COORDINATE_M, "m");
+    let cell = ranges::check("map.cell_m", m.cell_m, ranges::CELL_M, "m")?;
+    let coordinate = |field: &str, v: f64| ranges::check(field, v, ranges::COORDINATE_M, "m");
     let origin = Vector2::new(coordinate("map.origin_x_m", m.origin_x_m)?, coordinate("map.origin_y_m", m.origin_y_m)?);
     let mut shapes = Vec::new();
     for (i, c) in m.circles.iter().enumerate() {
         let field = |n: &str| format!("map.circles[{i}].{n}");
-        let r = limits::check(&field("radius_m"), c.radius_m, (0.0, limits::COORDINATE_M.1), "m")?;
+        let r = ranges::check(&field("radius_m"), c.radius_m, (0.0, ranges::COORDINATE_M.1), "m")?;
         if r <= 0.0 {
             return Err(Error::invalid(field("radius_m"), format!("must be positive, got {r}")));
         }

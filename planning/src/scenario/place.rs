@@ -6,7 +6,7 @@
 use nalgebra::Vector2;
 
 use crate::geodesy::LocalFrame;
-use crate::{Error, limits};
+use crate::{Error, ranges};
 
 /// Latitudes a datum may have, degrees (the east/north plane is undefined at the poles).
 const DATUM_LAT_DEG: (f64, f64) = (-89.9, 89.9);
@@ -22,8 +22,8 @@ impl Places {
         let frame = match datum_deg {
             None => None,
             Some([lat, lon]) => {
-                limits::check("map.datum_deg[0] (latitude)", lat, DATUM_LAT_DEG, "degrees")?;
-                limits::check("map.datum_deg[1] (longitude)", lon, (-180.0, 180.0), "degrees")?;
+                ranges::check("map.datum_deg[0] (latitude)", lat, DATUM_LAT_DEG, "degrees")?;
+                ranges::check("map.datum_deg[1] (longitude)", lon, (-180.0, 180.0), "degrees")?;
                 Some(LocalFrame::new(lat, lon))
             }
         };
@@ -41,8 +41,8 @@ impl Places {
         match (x, y, lat, lon) {
             (Some(x), Some(y), None, None) => Ok(Vector2::new(finite("x_m", x)?, finite("y_m", y)?)),
             (None, None, Some(lat), Some(lon)) => {
-                let lat = limits::check(&format!("{field}.lat_deg"), lat, (-90.0, 90.0), "degrees")?;
-                let lon = limits::check(&format!("{field}.lon_deg"), lon, (-180.0, 180.0), "degrees")?;
+                let lat = ranges::check(&format!("{field}.lat_deg"), lat, (-90.0, 90.0), "degrees")?;
+                let lon = ranges::check(&format!("{field}.lon_deg"), lon, (-180.0, 180.0), "degrees")?;
                 let frame = self.frame.as_ref().ok_or_else(|| {
                     Error::invalid(
                         format!("{field}.lat_deg"),
@@ -76,8 +76,8 @@ pub(super) fn velocity(
             Ok(Vector2::new(finite("vx_mps", vx.unwrap_or(0.0))?, finite("vy_mps", vy.unwrap_or(0.0))?))
         }
         (None, None, Some(speed), Some(course)) => {
-            let speed = limits::check(&format!("{field}.speed_mps"), speed, limits::SPEED_MPS, "m/s")?;
-            let c = limits::check(&format!("{field}.course_deg"), course, (-360.0, 360.0), "degrees")?.to_radians();
+            let speed = ranges::check(&format!("{field}.speed_mps"), speed, ranges::SPEED_MPS, "m/s")?;
+            let c = ranges::check(&format!("{field}.course_deg"), course, (-360.0, 360.0), "degrees")?.to_radians();
             Ok(Vector2::new(c.sin(), c.cos()) * speed)
         }
         _ => Err(Error::invalid(

@@ -125,7 +125,7 @@ pub fn archipelago_case(
     cruise_mps: f64,
     base: &PlannerSettings,
 ) -> Result<(String, Problem, PlannerSettings, Archipelago), Error> {
-    crate::limits::check("cruise_mps", cruise_mps, (0.1, crate::limits::SPEED_MPS.1), "m/s")?;
+    crate::ranges::check("cruise_mps", cruise_mps, (0.1, crate::ranges::SPEED_MPS.1), "m/s")?;
     base.validate()?;
     let land = LANDS[(seed % LANDS.len() as u64) as usize];
     let mut rng = SplitMix64::new(seed ^ 0x00a4_c41b_e1a6);

@@ -271,7 +271,7 @@ pub fn situation_encounter(
     cruise_mps: f64,
     base: &PlannerSettings,
 ) -> Result<(String, Problem, PlannerSettings, Vec<Made>), Error> {
-    crate::limits::check("cruise_mps", cruise_mps, crate::limits::SPEED_MPS, "m/s")?;
+    crate::ranges::check("cruise_mps", cruise_mps, crate::ranges::SPEED_MPS, "m/s")?;
     base.validate()?;
     let total = 900.0;
     let mut rng = SplitMix64::new(seed ^ 0x0051_7a71_0a5e);
@@ -316,7 +316,7 @@ fn random_under_way(
     intervals: usize,
     base: &PlannerSettings,
 ) -> Result<(Problem, PlannerSettings), Error> {
-    crate::limits::check("cruise_mps", cruise_mps, crate::limits::SPEED_MPS, "m/s")?;
+    crate::ranges::check("cruise_mps", cruise_mps, crate::ranges::SPEED_MPS, "m/s")?;
     base.validate()?;
     let mut rng = SplitMix64::new(seed);
     let heading = rng.uniform(0.0, std::f64::consts::TAU);

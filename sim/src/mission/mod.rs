@@ -22,6 +22,7 @@ use nalgebra::{Vector2, Vector4};
 use planning::dynamic::{DynamicModel, Target};
 use planning::planner::{PlannerSettings, Problem};
 use planning::route::Route;
+use planning::state::{position, velocity};
 
 use crate::mission::picture::Picture;
 use crate::own_ship::Hull;
@@ -398,9 +399,7 @@ impl<'a> Mission<'a> {
         self.followed
             .as_ref()
             .map(|fl| fl.at(self.t))
-            .filter(|x| {
-                (Vector2::new(x[0], x[1]) - own.position).norm() <= self.settings.replan_from_plan_m && within_speed(x)
-            })
+            .filter(|x| (position(x) - own.position).norm() <= self.settings.replan_from_plan_m && within_speed(x))
             .unwrap_or(Vector4::new(own.position.x, own.position.y, v.x, v.y))
     }
 
@@ -466,8 +465,8 @@ impl<'a> Mission<'a> {
         match (&mut self.vessel, &self.followed) {
             (None, Some(f)) => {
                 let x = f.at(self.t + dt);
-                self.own = ShipState::new(Vector2::new(x[0], x[1]), Vector2::new(x[2], x[3]));
-                if Vector2::new(x[2], x[3]).norm() == 0.0 {
+                self.own = ShipState::new(position(&x), velocity(&x));
+                if velocity(&x).norm() == 0.0 {
                     self.own.heading = (x[0] - before.x).atan2(x[1] - before.y);
                 }
             }

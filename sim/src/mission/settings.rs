@@ -88,10 +88,8 @@ pub struct MissionSettings {
     /// ([`PlannerSettings::free_arrival`](planning::planner::PlannerSettings::free_arrival): it
     /// ends on the goal's line at or before the goal), so that a detour is flown within the hull's
     /// speed (default true). Held to arrive when the remaining distance at the cruise speed
-    /// takes it, every detour asked for more than the cruise, and a WAM-V cruising at 85 % of its
-    /// top speed was planned at up to 3.5 m/s of its 2.3 in emergencies: it fell behind its plan
-    /// half a metre a second (on 400 random encounters, 398 / 381 / 335 clear of contact /
-    /// outside R / compliant held, 400 / 396 / 360 free).
+    /// takes it, every detour asks for more than the cruise (measured: docs/DESIGN.md, "Measured
+    /// choices").
     pub free_arrival: bool,
     /// With a hull model, plan each target whose safe radius is smaller than its half-diagonal plus
     /// the own hull's grown until it covers both ([`planning::dynamic::DynamicModel::grown`]), so
@@ -101,9 +99,8 @@ pub struct MissionSettings {
     pub plan_for_hull_size: bool,
     /// With a hull model, plan every target's safe radius this much larger, metres (default 1):
     /// the hull flies its plan within a metre or two, not on it, and a plan that passes at R
-    /// exactly is flown inside it (on 400 random WAM-V encounters, with the limits' stiffer rounds
-    /// uncapped, 394 outside R without it and 398 with it; the perfect tracker plans R itself, as
-    /// the paper).
+    /// exactly is flown inside it (the perfect tracker plans R itself, as the paper; measured:
+    /// docs/DESIGN.md, "Measured choices").
     pub tracking_margin_m: f64,
     /// Replan from the previous plan's state for now while the ship is within this distance of
     /// it, metres (else from the ship's measured state).
@@ -152,12 +149,9 @@ impl Default for MissionSettings {
 }
 
 /// The default longest interval of a plan without a given horizon, seconds
-/// ([`MissionSettings::max_interval_s`]): 200 s ahead in 40 intervals. Measured on the long Imazu
-/// routes (`scenarios/encounters_long*`, D-GPMP2-COLREGs): at 10 s (400 s ahead) 9 of the 12
-/// Telemetron and 11 of the 12 WAM-V runs were compliant, at 7.5 s 10 Telemetron runs, at 5 s all 12
-/// on both hulls, as with the tuned horizons of the README. A horizon far beyond the classifier's
-/// 300 s lets the plan edge round a target before its risk arises, by less than an apparent
-/// alteration.
+/// ([`MissionSettings::max_interval_s`]): 200 s ahead in 40 intervals, short enough to resolve an
+/// encounter, and not so far beyond the classifier's 300 s that the plan edges round a target
+/// before its risk arises (measured: docs/DESIGN.md, "Measured choices").
 pub const MAX_INTERVAL_S: f64 = 5.0;
 
 /// The default goal tolerance in hull lengths ([`MissionSettings::goal_tolerance_m`]).
@@ -177,25 +171,25 @@ impl MissionSettings {
     /// assert!(e.to_string().contains("max_time_s"), "{e}");
     /// ```
     pub fn validate(&self) -> Result<(), crate::Error> {
-        use planning::limits::check;
+        use planning::ranges::check;
         check("mission.dt_s", self.dt_s, (1e-3, 10.0), "s")?;
         check("mission.replan_hz (--replan-hz)", self.replan_hz, (1e-3, 1.0 / self.dt_s), "Hz")?;
         check("mission.max_time_s (--max-time)", self.max_time_s, (self.dt_s, self.dt_s * MAX_STEPS), "s")?;
         if let Some(tol) = self.goal_tolerance_m {
             check("mission.goal_tolerance_m (--goal-tolerance)", tol, (1e-3, 1e4), "m")?;
         }
-        check("mission.cruise_mps", self.cruise_mps, (1e-3, planning::limits::SPEED_MPS.1), "m/s")?;
-        check("mission.min_horizon_s", self.min_horizon_s, planning::limits::TOTAL_TIME_S, "s")?;
+        check("mission.cruise_mps", self.cruise_mps, (1e-3, planning::ranges::SPEED_MPS.1), "m/s")?;
+        check("mission.min_horizon_s", self.min_horizon_s, planning::ranges::TOTAL_TIME_S, "s")?;
         if let Some(h) = self.horizon_s {
-            check("mission.horizon_s (--horizon-s)", h, (self.min_horizon_s, planning::limits::TOTAL_TIME_S.1), "s")?;
+            check("mission.horizon_s (--horizon-s)", h, (self.min_horizon_s, planning::ranges::TOTAL_TIME_S.1), "s")?;
         }
         for (k, w) in self.waypoints.iter().enumerate() {
-            let (lo, hi) = planning::limits::COORDINATE_M;
+            let (lo, hi) = planning::ranges::COORDINATE_M;
             check(&format!("mission.waypoints[{k}].x"), w.x, (lo, hi), "m")?;
             check(&format!("mission.waypoints[{k}].y"), w.y, (lo, hi), "m")?;
         }
         if let Some(dt) = self.max_interval_s {
-            check("mission.max_interval_s", dt, (1e-2, planning::limits::TOTAL_TIME_S.1), "s")?;
+            check("mission.max_interval_s", dt, (1e-2, planning::ranges::TOTAL_TIME_S.1), "s")?;
         }
         check("mission.own_dimensions_m (length)", self.own_dimensions_m.0, (0.0, 1e3), "m")?;
         check("mission.own_dimensions_m (width)", self.own_dimensions_m.1, (0.0, 1e3), "m")?;

@@ -4,6 +4,7 @@
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::{DynamicModel, Target};
 use planning::planner::{Plan, Problem};
+use planning::state::{position, velocity};
 
 /// The plan being followed, with absolute times.
 pub(super) struct Followed {
@@ -44,13 +45,13 @@ impl Followed {
 
     /// `(t, position, velocity)` samples in absolute time, for the autopilot.
     pub(super) fn path(&self) -> Vec<(f64, Vector2<f64>, Vector2<f64>)> {
-        self.plan.dense.iter().map(|(t, x)| (self.t0 + t, Vector2::new(x[0], x[1]), Vector2::new(x[2], x[3]))).collect()
+        self.plan.dense.iter().map(|(t, x)| (self.t0 + t, position(x), velocity(x))).collect()
     }
 }
 
 /// State `x` carried on `dt` seconds at its own velocity (a plan continued beyond its end).
 fn coast(x: Vector4<f64>, dt: f64) -> Vector4<f64> {
-    let v = Vector2::new(x[2], x[3]);
+    let v = velocity(&x);
     let p = x.xy() + v * dt;
     Vector4::new(p.x, p.y, v.x, v.y)
 }
@@ -116,7 +117,7 @@ impl SeedPlan {
                 let k = (s.floor().max(0.0) as usize).min(m - 1);
                 let (a, b) = (self.support[k], self.support[(k + 1).min(self.support.len() - 1)]);
                 let u = (s - k as f64).clamp(0.0, 1.0);
-                let (pa, va, pb, vb) = (a.xy(), Vector2::new(a[2], a[3]), b.xy(), Vector2::new(b[2], b[3]));
+                let (pa, va, pb, vb) = (position(&a), velocity(&a), position(&b), velocity(&b));
                 let (u2, u3) = (u * u, u * u * u);
                 let pos = pa * (2.0 * u3 - 3.0 * u2 + 1.0)
                     + va * (dt * (u3 - 2.0 * u2 + u))

@@ -193,10 +193,8 @@ pub struct Autopilot {
 
 impl Default for Autopilot {
     /// `Δ` = 12 m (2.5 WAM-V lengths), `kp_psi` = 2500 N m/rad (the differential thrust saturates
-    /// beyond about 8° of heading error), `kd_psi` = 1000 N m s/rad: swept over lookaheads of
-    /// 4–16 m and heading gains of 400–2500 on the crossing plans of `sim/tests/limits.rs`, the
-    /// WAM-V's worst distance from its plan went from 3.6 m (6 m, 600, 700) to 1.8 m, and in closed
-    /// loop on 200 random encounters the one contact and five of nine passes inside R went away.
+    /// beyond about 8° of heading error), `kd_psi` = 1000 N m s/rad (how they were chosen:
+    /// docs/DESIGN.md, "Measured choices").
     fn default() -> Self {
         Autopilot { lookahead_m: 12.0, k_along: 0.3, lead_s: 2.0, kp_u: 300.0, kp_psi: 2500.0, kd_psi: 1000.0 }
     }

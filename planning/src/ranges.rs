@@ -1,4 +1,5 @@
-//! The limits a user can rely on: every number that enters the planner (a scenario field, a setting,
+//! The input ranges a user can rely on (not the hull's limits: those are [`crate::vessel`]): every
+//! number that enters the planner (a scenario field, a setting,
 //! a problem) is checked against these before anything is allocated or optimised, and a value
 //! outside them is an [`Error::Invalid`] naming the field, the value and the allowed range.
 //!
@@ -8,9 +9,9 @@
 //! stay finite, and the memory a plan asks for stays within about 1 GB.
 //!
 //! ```
-//! use planning::limits;
-//! assert!(limits::check("planner.total_time_s", 100.0, limits::TOTAL_TIME_S, "s").is_ok());
-//! let e = limits::check("planner.total_time_s", 1e-300, limits::TOTAL_TIME_S, "s").unwrap_err();
+//! use planning::ranges;
+//! assert!(ranges::check("planner.total_time_s", 100.0, ranges::TOTAL_TIME_S, "s").is_ok());
+//! let e = ranges::check("planner.total_time_s", 1e-300, ranges::TOTAL_TIME_S, "s").unwrap_err();
 //! assert_eq!(e.to_string(), "planner.total_time_s: 1e-300 s is outside the allowed range [0.001, 1e6] s");
 //! ```
 

@@ -6,7 +6,7 @@
 //! ([`planner`]) with its multi-start ([`homotopy`]) and routes through the water ([`route`]),
 //! positions in latitude and longitude ([`geodesy`]), scenario files (`scenario`, feature
 //! `scenario`), benchmark suites ([`suite`]) and plots (`plot`, feature `plot`) for surface vessels;
-//! every input is checked against [`ranges`]. Frame: x east, y north, metres, seconds; states
+//! every input is checked against [`ranges`]; [`rng`] has the seeded random numbers. Frame: x east, y north, metres, seconds; states
 //! `[x, y, vx, vy]` ([`state`] names their parts).
 //!
 //! Features (both on by default): `plot` (plotters and a font), `scenario` (TOML files through serde
@@ -60,6 +60,7 @@ pub mod planner;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod ranges;
+pub mod rng;
 pub mod route;
 #[cfg(feature = "scenario")]
 pub mod scenario;

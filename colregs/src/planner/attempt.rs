@@ -4,8 +4,8 @@
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::Target;
 use planning::planner::{PlanRequest, Planner, Problem, position};
+use planning::rng::SplitMix64;
 use planning::route::Route;
-use planning::suite::SplitMix64;
 
 use super::{Attempt, Candidate, ColregPlanner, Duty};
 use crate::Error;

@@ -31,18 +31,25 @@ pub enum Cases<'a> {
     },
 }
 
+/// How the cases are flown: the own ship's model, the replan rate, the horizon, D-GPMP2 without
+/// its homotopy starts, and which planners (empty: all).
+pub struct Flying<'a> {
+    /// The own ship's model.
+    pub model: ModelKind,
+    /// Replans per second.
+    pub replan_hz: f64,
+    /// The receding horizon's options.
+    pub horizon: crate::commands::Horizon,
+    /// D-GPMP2 from the paper's single initial guess.
+    pub single_start: bool,
+    /// The planners to fly (`sim::bench::PLANNERS` names).
+    pub planners: &'a [String],
+}
+
 /// Runs `dgpmp2 bench --closed-loop` on a folder of scenarios or a random suite.
-pub fn run_closed_loop(
-    cases: Cases<'_>,
-    model: ModelKind,
-    replan_hz: f64,
-    horizon: crate::commands::Horizon,
-    single_start: bool,
-    planners: &[String],
-    json: bool,
-) -> Result<Output, String> {
+pub fn run_closed_loop(cases: Cases<'_>, how: &Flying<'_>, json: bool) -> Result<Output, String> {
     let mut out = String::new();
-    let rows = fly_all(cases, model, replan_hz, horizon, single_start, planners)?;
+    let rows = fly_all(cases, how)?;
     if json {
         say!(out, "{}", json_of(&rows));
         return Ok(Output::answer(out));
@@ -54,14 +61,8 @@ pub fn run_closed_loop(
 }
 
 /// Flies every case with each planner asked for.
-fn fly_all(
-    cases: Cases<'_>,
-    model: ModelKind,
-    replan_hz: f64,
-    horizon: crate::commands::Horizon,
-    single_start: bool,
-    planners: &[String],
-) -> Result<Vec<ClosedLoopRow>, String> {
+fn fly_all(cases: Cases<'_>, how: &Flying<'_>) -> Result<Vec<ClosedLoopRow>, String> {
+    let Flying { model, replan_hz, horizon, single_start, planners } = *how;
     let own = model.own_model();
     let only: Vec<&str> =
         if planners.is_empty() { sim::bench::PLANNERS.to_vec() } else { planners.iter().map(|p| p.as_str()).collect() };

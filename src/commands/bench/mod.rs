@@ -8,7 +8,7 @@ use clap::ValueEnum;
 mod closed_loop;
 mod open_loop;
 
-pub use closed_loop::{Cases, run_closed_loop};
+pub use closed_loop::{Cases, Flying, run_closed_loop};
 pub use open_loop::run_open_loop;
 
 use super::{ModelKind, Output};
@@ -109,7 +109,9 @@ pub fn run(a: &BenchArgs) -> Result<Output, String> {
         (None, Some(n)) => Cases::Random { n: n as usize, seed: a.seed, kind: a.kind },
         _ => return Err("give a scenario folder or --random N, not both".to_string()),
     };
-    run_closed_loop(cases, a.model, a.replan_hz, horizon, a.single_start, &a.planners, a.json)
+    let how =
+        Flying { model: a.model, replan_hz: a.replan_hz, horizon, single_start: a.single_start, planners: &a.planners };
+    run_closed_loop(cases, &how, a.json)
 }
 
 /// Random case `k` of a suite: its name, problem and settings, the own ship cruising at

@@ -39,7 +39,7 @@
 //!
 //! A receding-horizon caller warm-starts the kept seed from its own last plan ([`WarmStart`]),
 //! with the vessel's limits at their stiffest from the start
-//! ([`PlanRequest::limit_round`]): from soft, each replan left the limits and the stiffer rounds
+//! ([`PlanRequest::limit_round`](planning::planner::PlanRequest::limit_round)): from soft, each replan left the limits and the stiffer rounds
 //! pulled it back (some 25 iterations for a plan that hardly moved). `sim::mission` plans the
 //! seed afresh instead when an encounter begins or ends, which such a start would hold from its
 //! new alteration (what both cost and saved: docs/DESIGN.md, "Measured choices").
@@ -64,7 +64,18 @@ mod rules;
 /// many seconds.
 pub const ONSET_STEP_S: f64 = 1.0;
 
-/// Settings of D-GPMP2-COLREGs on top of the planner's.
+/// Settings of D-GPMP2-COLREGs on top of the planner's. Defaults:
+///
+/// | field | default | the paper |
+/// |---|---|---|
+/// | `checker` | [`CheckerParams::default`] | (the checker is this crate's) |
+/// | `seeds`, `seed` | 4 seeds from 0 | k seeds |
+/// | `psi_range_deg` | 30° to 50° (an apparent alteration) | a feasible region per encounter |
+/// | `use_factor` | **true** (the COLREG factors hold the side) | false: initialisation only |
+/// | `factor_sigma_m`, `margin_factor`, `window_factor` | 1 m, 1 R, 3 R | — |
+/// | `offset_factor` | 4 R | — |
+/// | `alteration_sigma_mps` | 0.05 m/s | — |
+/// | `emergency`, `emergency_fraction`, `emergency_within_s` | **on**, any pass inside R, at any time | no emergency plan |
 #[derive(Debug, Clone, PartialEq)]
 pub struct ColregSettings {
     /// Classification and compliance thresholds.
@@ -122,8 +133,7 @@ impl Default for ColregSettings {
 
 /// [`ColregSettings::emergency_within_s`] for a planner that replans (`sim::mission`): only a pass
 /// inside R within 40 s is an immediate danger (rule 2(b)); a later one the next replans can still
-/// mend by the rules. Sought at any time, the emergency took the WAM-V Imazu runs from 12
-/// compliant to 8.
+/// mend by the rules (measured: docs/DESIGN.md, "Measured choices").
 pub const REPLANNING_EMERGENCY_WITHIN_S: f64 = 40.0;
 
 /// While an emergency is held ([`WarmStart::hold_emergency`]), the rules' plan must keep this

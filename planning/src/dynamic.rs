@@ -162,7 +162,10 @@ pub enum Prediction {
     },
 }
 
-/// Parameters of the model (the defaults are documented in the module).
+/// Parameters of the model. Defaults: ζ = 2, η = 0.2, A = 2, B = 0.15 (the paper's),
+/// [`Normalization::UnitPeak`], **[`Prediction::ConstantVelocity`] without growth** (the paper's
+/// is [`Prediction::Frozen`]: set it to reproduce the paper's tables), and no stretching with the
+/// prediction.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DynamicModel {
     /// Safe-radius scale `ζ` (the paper uses 2).

@@ -143,6 +143,9 @@ impl LevenbergMarquardt {
     }
 
     /// Optimises `graph` from `initial`.
+    ///
+    /// `&mut self`: the optimiser keeps its workspace (the ordering and the symbolic factorisation,
+    /// reused when the next graph has the same structure) and calls its `FnMut` callback.
     pub fn optimize(&mut self, graph: &FactorGraph, initial: &Values) -> Result<Solution, Error> {
         let p = self.params;
         p.validate()?;

@@ -5,8 +5,25 @@ use factorgraph::LevenbergMarquardtParams;
 use crate::Error;
 use crate::dynamic::DynamicModel;
 
-/// Planner settings. The defaults are gpmp2's batch planner with its LM setting (`λ₀ = 100`, relative
-/// tolerance `1e-2`, at most 50 iterations) and the paper's lake problem (T = 100 s, N = 20).
+/// Planner settings. The defaults are gpmp2's batch planner with its LM setting and the paper's
+/// lake problem, except where the table says otherwise:
+///
+/// | field | default | the paper / gpmp2 |
+/// |---|---|---|
+/// | `total_time_s` | 100 s | the lake problem |
+/// | `intervals` | 20 | the lake problem |
+/// | `interpolation_points` | 5 | gpmp2 |
+/// | `qc` | 1 m²/s³ | gpmp2 |
+/// | `boundary_sigma` | 1e-4 | gpmp2 |
+/// | `obstacle_sigma` | 0.05 m | gpmp2 |
+/// | `safety_distance_m` | 20 m | the lake problem |
+/// | `dense_points_per_interval` | 20 | (the dense trajectory measured) |
+/// | `dynamic_sigma` | 0.5 | the paper's likelihood weight |
+/// | `dynamic` | [`DynamicModel::default`]: ζ = 2, η = 0.2, A = 2, B = 0.15, unit-peak Gaussians, **constant-velocity prediction** | the paper freezes each target at its current position ([`Prediction::Frozen`](crate::dynamic::Prediction::Frozen)) |
+/// | `lm` | λ₀ = 100, λ ≤ 1e12, relative tolerance 1e-2, at most 50 iterations | gpmp2's (λ ≤ 1e5, GTSAM's bound) |
+/// | `vessel` | `None` (a point that can do anything) | the same |
+/// | `multi_start` | **true** (the homotopy set and the routes round the land compete) | false (one initial guess) |
+/// | `free_arrival` | false (the goal held at the end time) | the same |
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlannerSettings {
     /// Duration of the trajectory, seconds.

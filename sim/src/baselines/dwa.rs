@@ -118,7 +118,6 @@ pub fn run(start: Vector2<f64>, goal: Vector2<f64>, targets: &[Target], params: 
     let mut t = 0.0;
     let mut track = vec![(0.0, pos)];
     let (mut length, mut min_sep, mut compute, mut cycles) = (0.0, f64::INFINITY, 0.0, 0);
-    let steps = (p.predict_s / p.dt_s).round().max(1.0) as usize;
     let reached = loop {
         for tg in targets {
             min_sep = min_sep.min((tg.position_at(t) - pos).norm());
@@ -130,49 +129,8 @@ pub fn run(start: Vector2<f64>, goal: Vector2<f64>, targets: &[Target], params: 
             break false;
         }
         let clock = Instant::now();
-        // the dynamic window
-        let (v_lo, v_hi) = ((v - p.accel * p.dt_s).max(0.0), (v + p.accel * p.dt_s).min(p.v_max));
-        let (w_lo, w_hi) = ((w - p.w_accel * p.dt_s).max(-p.w_max), (w + p.w_accel * p.dt_s).min(p.w_max));
-        let nv = ((v_hi - v_lo) / p.v_res).floor() as usize;
-        let nw = ((w_hi - w_lo) / p.w_res).floor() as usize;
-        let mut candidates = Vec::with_capacity((nv + 1) * (nw + 1));
-        for i in 0..=nv {
-            for j in 0..=nw {
-                let (cv, cw) = (v_lo + i as f64 * p.v_res, w_lo + j as f64 * p.w_res);
-                let (mut q, mut h, mut clear) = (pos, heading, f64::INFINITY);
-                for k in 1..=steps {
-                    h += cw * p.dt_s;
-                    q += Vector2::new(h.sin(), h.cos()) * (cv * p.dt_s);
-                    let tk = t + k as f64 * p.dt_s;
-                    for tg in targets {
-                        let u = course_to_unit(tg.course_deg);
-                        let d = stretched_distance(q, tg.position_at(tk), u, tg.speed_mps, p.stretch_per_mps);
-                        clear = clear.min(d - p.safe_radius_m);
-                    }
-                }
-                let to_goal = goal - q;
-                let err = (to_goal.x.atan2(to_goal.y) - h + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                    - std::f64::consts::PI;
-                let clear = if targets.is_empty() { p.clearance_cap_m } else { clear.min(p.clearance_cap_m) };
-                candidates.push((cv, cw, std::f64::consts::PI - err.abs(), clear, cv));
-            }
-        }
-        let norm = |f: fn(&(f64, f64, f64, f64, f64)) -> f64| {
-            let s: f64 = candidates.iter().map(f).sum();
-            if s > 0.0 { s } else { 1.0 }
-        };
-        let (sh, sc, sv) = (norm(|c| c.2), norm(|c| c.3), norm(|c| c.4));
-        // admissible rollouts keep clear; if none does, the one that comes least close
-        let admissible: Vec<_> = candidates.iter().copied().filter(|c| c.3 > 0.0).collect();
-        let fallback = candidates.iter().copied().max_by(|a, b| a.3.total_cmp(&b.3));
-        let candidates = admissible;
-        let best = candidates.iter().max_by(|a, b| {
-            let score = |c: &(f64, f64, f64, f64, f64)| {
-                p.heading_gain * c.2 / sh + p.clearance_gain * c.3 / sc + p.speed_gain * c.4 / sv
-            };
-            score(a).total_cmp(&score(b))
-        });
-        (v, w) = best.or(fallback.as_ref()).map_or((v_lo, 0.0), |c| (c.0, c.1));
+        let window = Window { pos, heading, t, v, w };
+        (v, w) = window.choose(&window.rollouts(goal, targets, p), p);
         compute += clock.elapsed().as_secs_f64() * 1e3;
         cycles += 1;
         // move for one interval at (v, w), finely enough for the separation measure
@@ -197,5 +155,89 @@ pub fn run(start: Vector2<f64>, goal: Vector2<f64>, targets: &[Target], params: 
         min_separation_m: min_sep,
         compute_ms: compute,
         cycles,
+    }
+}
+
+/// One cycle's state: where the ship is, its heading, the time and its speed and turn rate.
+struct Window {
+    pos: Vector2<f64>,
+    heading: f64,
+    t: f64,
+    v: f64,
+    w: f64,
+}
+
+/// One candidate `(v, w)` of the dynamic window, rolled out: how well it heads for the goal, its
+/// clearance from the targets' stretched safe discs (capped), and its speed.
+#[derive(Clone, Copy)]
+struct Rollout {
+    v: f64,
+    w: f64,
+    heading: f64,
+    clearance: f64,
+    speed: f64,
+}
+
+impl Window {
+    /// The speeds and turn rates reachable in one interval.
+    fn bounds(&self, p: &DwaParams) -> ((f64, f64), (f64, f64)) {
+        let v = ((self.v - p.accel * p.dt_s).max(0.0), (self.v + p.accel * p.dt_s).min(p.v_max));
+        let w = ((self.w - p.w_accel * p.dt_s).max(-p.w_max), (self.w + p.w_accel * p.dt_s).min(p.w_max));
+        (v, w)
+    }
+
+    /// Every candidate of the window, each rolled out over `predict_s` against the targets'
+    /// motion.
+    fn rollouts(&self, goal: Vector2<f64>, targets: &[Target], p: &DwaParams) -> Vec<Rollout> {
+        let steps = (p.predict_s / p.dt_s).round().max(1.0) as usize;
+        let ((v_lo, v_hi), (w_lo, w_hi)) = self.bounds(p);
+        let nv = ((v_hi - v_lo) / p.v_res).floor() as usize;
+        let nw = ((w_hi - w_lo) / p.w_res).floor() as usize;
+        let mut candidates = Vec::with_capacity((nv + 1) * (nw + 1));
+        for i in 0..=nv {
+            for j in 0..=nw {
+                let (cv, cw) = (v_lo + i as f64 * p.v_res, w_lo + j as f64 * p.w_res);
+                let (mut q, mut h, mut clear) = (self.pos, self.heading, f64::INFINITY);
+                for k in 1..=steps {
+                    h += cw * p.dt_s;
+                    q += Vector2::new(h.sin(), h.cos()) * (cv * p.dt_s);
+                    let tk = self.t + k as f64 * p.dt_s;
+                    for tg in targets {
+                        let u = course_to_unit(tg.course_deg);
+                        let d = stretched_distance(q, tg.position_at(tk), u, tg.speed_mps, p.stretch_per_mps);
+                        clear = clear.min(d - p.safe_radius_m);
+                    }
+                }
+                let to_goal = goal - q;
+                let err = (to_goal.x.atan2(to_goal.y) - h + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                    - std::f64::consts::PI;
+                let clearance = if targets.is_empty() { p.clearance_cap_m } else { clear.min(p.clearance_cap_m) };
+                candidates.push(Rollout {
+                    v: cv,
+                    w: cw,
+                    heading: std::f64::consts::PI - err.abs(),
+                    clearance,
+                    speed: cv,
+                });
+            }
+        }
+        candidates
+    }
+
+    /// The best admissible rollout (one that keeps clear) by the weighted, normalised heading,
+    /// clearance and speed; if none keeps clear, the one that comes least close.
+    fn choose(&self, candidates: &[Rollout], p: &DwaParams) -> (f64, f64) {
+        let norm = |f: fn(&Rollout) -> f64| {
+            let s: f64 = candidates.iter().map(f).sum();
+            if s > 0.0 { s } else { 1.0 }
+        };
+        let (sh, sc, sv) = (norm(|c| c.heading), norm(|c| c.clearance), norm(|c| c.speed));
+        let fallback = candidates.iter().copied().max_by(|a, b| a.clearance.total_cmp(&b.clearance));
+        let score = |c: &Rollout| {
+            p.heading_gain * c.heading / sh + p.clearance_gain * c.clearance / sc + p.speed_gain * c.speed / sv
+        };
+        let best = candidates.iter().filter(|c| c.clearance > 0.0).max_by(|a, b| score(a).total_cmp(&score(b)));
+        let v_lo = self.bounds(p).0.0;
+        best.or(fallback.as_ref()).map_or((v_lo, 0.0), |c| (c.v, c.w))
     }
 }

@@ -42,7 +42,21 @@ pub enum PlannerKind {
     Colregs(colregs::planner::ColregSettings),
 }
 
-/// Mission settings.
+/// Mission settings. Defaults:
+///
+/// | field | default |
+/// |---|---|
+/// | `replan_hz`, `dt_s`, `max_time_s` | 10 Hz (the paper's ROS mission), 0.05 s steps, 300 s |
+/// | `goal_tolerance_m` | two hull lengths, at least 3 m |
+/// | `cruise_mps`, `min_horizon_s` | 2 m/s, 1 s |
+/// | `horizon_s`, `max_interval_s` | the whole remaining route, in intervals of at most [`MAX_INTERVAL_S`] (5 s) |
+/// | `waypoints` | none (the straight line, or the shortest route round the land) |
+/// | `own_dimensions_m` | 4.88 × 2.44 m (the WAM-V 16) |
+/// | `plan_with_hull_limits`, `free_arrival`, `plan_for_hull_size` | on (for a hull model; the perfect tracker plans a point, as the paper) |
+/// | `tracking_margin_m`, `replan_from_plan_m` | 1 m, 3 m |
+/// | `model`, `planner` | the perfect tracker, D-GPMP2 |
+/// | `ais_interval_s`, `appears_s`, `ais_replay` | none (targets known exactly from the start) |
+/// | `log_every` | every second step |
 #[derive(Debug, Clone, PartialEq)]
 pub struct MissionSettings {
     /// Replans per second (default 10).

@@ -69,6 +69,24 @@ fn an_ais_replay_drives_the_picture() {
     assert_eq!(v["collided"], false, "{v}");
     assert!(v["ais"]["decoded"].as_u64().unwrap() >= 20, "{v}");
     assert_eq!(v["ais"]["bad_checksum"].as_u64().unwrap() + v["ais"]["malformed"].as_u64().unwrap(), 1, "{v}");
+    // the vessel is judged as a scripted target is, against where it went, and named
+    let c = &v["colregs"];
+    assert_eq!((c["vessels_heard"].as_u64(), c["came_into_risk"].as_u64()), (Some(1), Some(1)), "{v}");
+    let verdict = &c["verdicts"][0];
+    assert_eq!(verdict["mmsi"], 235_000_009, "{v}");
+    assert_eq!(verdict["name"], "REPLAY", "{v}");
+    assert_eq!(verdict["encounter"], "head_on", "{v}");
+    assert_eq!((verdict["length_m"].as_f64(), verdict["safe_radius_m"].as_f64()), (Some(6.0), Some(9.0)), "{v}");
+    // its CPA is the mission's own time-aligned closest approach to the same reports
+    let (cpa, sep) = (verdict["cpa_m"].as_f64().unwrap(), v["min_separation_m"].as_f64().unwrap());
+    assert!((cpa - sep).abs() < 0.5, "CPA {cpa} against the mission's {sep}: {v}");
+    // the text names it too, and the storyboard draws it
+    let png = std::env::temp_dir().join(format!("dgpmp2-{}-replay.png", std::process::id()));
+    let args = ["sim", scenario.to_str().unwrap(), "--ais", file.to_str().unwrap(), "--datum", "50.3,-4.1"];
+    let out = run(&[&args[..], &["--plot", png.to_str().unwrap()]].concat());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("1 came into risk") && text.contains("235000009 REPLAY: head_on"), "{text}");
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
     // errors name what is wrong
     let out = run(&["sim", scenario.to_str().unwrap(), "--ais", file.to_str().unwrap()]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--datum"));

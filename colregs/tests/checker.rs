@@ -229,3 +229,36 @@ fn a_port_turn_while_giving_way_to_another_target_is_that_encounters() {
     assert!(failed(&r, |f| matches!(f, RuleFailure::HeadOnAlteredToPort { .. })), "{r:?}");
     assert!(!r.verdicts[1].failures.iter().any(port_turn), "{r:?}");
 }
+
+#[test]
+fn a_recorded_track_is_judged_where_it_went_not_where_it_was_heading() {
+    use colregs::checker::{Motion, TrackSample, check_motions};
+    // north at 3 m/s; a head-on target that turns off to the east at t = 30 s, 120 m ahead
+    let own = track(Vector2::zeros(), &[(0.0, 0.0, 3.0), (100.0, 0.0, 3.0)]);
+    let head_on = target(Vector2::new(0.0, 150.0), 50.0, 180.0, 3.0);
+    let samples: Vec<TrackSample> = (0..=100)
+        .map(|k| {
+            let t = k as f64;
+            let (position, velocity) = if t <= 30.0 {
+                (head_on.position_at(t), head_on.velocity())
+            } else {
+                (head_on.position_at(30.0) + Vector2::new(3.0 * (t - 30.0), 0.0), Vector2::new(3.0, 0.0))
+            };
+            TrackSample { t_s: t, position, velocity }
+        })
+        .collect();
+    let (model, params) = (DynamicModel::default(), CheckerParams::default());
+    let guessed = check(&own, &[head_on], &model, &params);
+    let recorded = check_motions(&own, &[Motion::Recorded { size: head_on.size, samples }], &model, &params);
+    // dead-reckoned it runs us down; as it sailed it passed well clear
+    assert!(guessed.verdicts[0].cpa_m < 1.0, "{guessed:?}");
+    assert!(recorded.verdicts[0].cpa_m > 50.0, "{recorded:?}");
+    assert_eq!(recorded.verdicts[0].encounter, Encounter::HeadOn, "{recorded:?}");
+    // and a recorded constant-velocity track is judged as the constant velocity is
+    let straight: Vec<TrackSample> = (0..=100)
+        .map(|k| TrackSample { t_s: k as f64, position: head_on.position_at(k as f64), velocity: head_on.velocity() })
+        .collect();
+    let same = check_motions(&own, &[Motion::Recorded { size: head_on.size, samples: straight }], &model, &params);
+    assert!((same.verdicts[0].cpa_m - guessed.verdicts[0].cpa_m).abs() < 1e-6);
+    assert_eq!(same.verdicts[0].encounter, guessed.verdicts[0].encounter);
+}

@@ -85,6 +85,7 @@ pub fn run(a: &SimArgs) -> Result<Output, String> {
         (Some(_), None) => return Err("--ais needs --datum LAT,LON (or the scenario's map.datum_deg)".into()),
         _ => (None, None),
     };
+    let recorded = replay.as_ref().map(|(lines, frame)| sim::ais::recorded::recorded_vessels(lines, frame));
     let settings = mission_settings(a, &scenario, horizon, replay);
     let p = &scenario.problem;
     let mut targets: Vec<Box<dyn sim::target::TargetModel>> = if settings.ais_replay.is_some() {
@@ -99,21 +100,17 @@ pub fn run(a: &SimArgs) -> Result<Output, String> {
     if let Some(file) = &a.log {
         write_file(file, &log_csv(&r)?)?;
     }
+    let judged = judge_run(&scenario, &r, recorded.as_deref());
     if let Some(file) = &a.plot {
-        storyboard(file, a.model, &scenario, &r)?;
+        storyboard(file, a.model, &scenario, &r, judged.as_ref())?;
     }
-    // the checker's verdict on the flown track, for targets whose motion the scenario gives
-    let verdicts = if settings.ais_replay.is_none() && !p.targets.is_empty() {
-        let track: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
-        let checker = colregs::checker::CheckerParams::default();
-        Some(colregs::checker::check(&sim::bench::dense(&track), &p.targets, &scenario.settings.dynamic, &checker))
-    } else {
-        None
-    };
     if a.json {
-        say!(out, "{}", json_of(a, &scenario, &r, verdicts.as_ref(), replay_stats));
+        say!(out, "{}", json_of(a, &scenario, &r, judged.as_ref(), replay_stats));
     } else {
         text_of(&mut out, &scenario, &r);
+        if let Some(j) = judged.as_ref().filter(|j| j.replayed.is_some()) {
+            traffic_text(&mut out, j);
+        }
     }
     let failure = (r.collided && !a.allow_collision)
         .then(|| format!("the own ship collided (closest {:.2} m; --allow-collision exits 0)", r.min_separation_m));
@@ -202,13 +199,27 @@ fn storyboard(
     model: ModelKind,
     scenario: &planning::scenario::Scenario,
     r: &sim::mission::MissionResult,
+    judged: Option<&Judged>,
 ) -> Result<(), String> {
     let p = &scenario.problem;
     let own: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
-    let n = p.targets.len().min(r.log.first().map_or(0, |l| l.targets.len()));
-    let tracks: Vec<Vec<_>> =
-        (0..n).map(|k| r.log.iter().map(|l| l.targets.get(k).copied().unwrap_or_default()).collect()).collect();
-    let radii: Vec<f64> = p.targets.iter().take(n).map(|t| scenario.settings.dynamic.safe_radius(t)).collect();
+    let (tracks, radii): (Vec<Vec<_>>, Vec<f64>) = match judged.filter(|j| j.replayed.is_some()) {
+        // a replay's traffic that came into risk, where it went at the log's times
+        Some(j) => j
+            .motions
+            .iter()
+            .map(|m| {
+                let track = r.log.iter().map(|l| m.position(l.t)).collect();
+                (track, scenario.settings.dynamic.safe_radius(&m.at(0.0)))
+            })
+            .unzip(),
+        None => {
+            let n = p.targets.len().min(r.log.first().map_or(0, |l| l.targets.len()));
+            let tracks =
+                (0..n).map(|k| r.log.iter().map(|l| l.targets.get(k).copied().unwrap_or_default()).collect()).collect();
+            (tracks, p.targets.iter().take(n).map(|t| scenario.settings.dynamic.safe_radius(t)).collect())
+        }
+    };
     let model = match model {
         ModelKind::Perfect => "perfect tracker",
         ModelKind::ThreeDof => "3-DOF WAM-V",
@@ -234,30 +245,47 @@ fn json_of(
     a: &SimArgs,
     scenario: &planning::scenario::Scenario,
     r: &sim::mission::MissionResult,
-    verdicts: Option<&colregs::checker::Report>,
+    judged: Option<&Judged>,
     replay_stats: Option<sim::ais::replay::ReplayStats>,
 ) -> serde_json::Value {
     let (p50, p99, max) = r.latency_summary();
-    let colregs_json = verdicts.map(|rep| {
-        serde_json::json!({
-            "compliant": rep.compliant,
-            "score": rep.score,
-            "verdicts": rep.verdicts.iter().map(|v| serde_json::json!({
-                "encounter": v.encounter.name(),
-                "onset_s": v.onset_s,
-                "onset_range_m": v.onset_range_m,
-                "safe_radius_m": v.safe_radius_m,
-                "cpa_m": v.cpa_m,
-                "tcpa_s": v.tcpa_s,
-                "pass_side": v.pass_side.name(),
-                "crossed_ahead": v.crossed_ahead,
-                "course_change_deg": v.course_change_deg,
-                "speed_change_frac": v.speed_change_frac,
-                "action_range_m": v.action_range_m,
-                "compliant": v.compliant,
-                "failures": super::lines(&v.failures),
-            })).collect::<Vec<_>>(),
-        })
+    let colregs_json = judged.map(|j| {
+        let rep = &j.report;
+        let mut verdicts: Vec<serde_json::Value> = rep
+            .verdicts
+            .iter()
+            .map(|v| {
+                serde_json::json!({
+                    "encounter": v.encounter.name(),
+                    "onset_s": v.onset_s,
+                    "onset_range_m": v.onset_range_m,
+                    "safe_radius_m": v.safe_radius_m,
+                    "cpa_m": v.cpa_m,
+                    "tcpa_s": v.tcpa_s,
+                    "pass_side": v.pass_side.name(),
+                    "crossed_ahead": v.crossed_ahead,
+                    "course_change_deg": v.course_change_deg,
+                    "speed_change_frac": v.speed_change_frac,
+                    "action_range_m": v.action_range_m,
+                    "compliant": v.compliant,
+                    "failures": super::lines(&v.failures),
+                })
+            })
+            .collect();
+        // a replay's verdicts name the vessel: MMSI, name and size as heard
+        for (v, vessel) in verdicts.iter_mut().zip(j.replayed.iter().flatten()) {
+            let size = vessel.size(sim::ais::UNKNOWN_SIZE);
+            v["mmsi"] = vessel.mmsi.into();
+            v["name"] = vessel.name.clone().into();
+            v["length_m"] = size.length().into();
+            v["dimensions_m"] = vessel.dimensions.map(|d| d.to_vec()).into();
+        }
+        let mut c = serde_json::json!({ "compliant": rep.compliant, "score": rep.score, "verdicts": verdicts });
+        if let Some(vessels) = &j.replayed {
+            c["vessels_heard"] = j.heard.into();
+            c["came_into_risk"] = vessels.len().into();
+        }
+        c
     });
     serde_json::json!({
         "scenario": scenario.name,
@@ -308,4 +336,73 @@ fn text_of(out: &mut String, scenario: &planning::scenario::Scenario, r: &sim::m
         r.replan_latency_ms.len(),
         r.failed_replans
     );
+}
+
+/// The checker's verdicts on the flown track: on a scenario's targets (at their constant
+/// velocity), or on a replay's traffic (each vessel that came into risk, judged against its
+/// reported track, the closest approaches first).
+struct Judged {
+    report: colregs::checker::Report,
+    /// Per verdict, the motion judged against.
+    motions: Vec<colregs::checker::Motion>,
+    /// A replay's vessels, one per verdict.
+    replayed: Option<Vec<sim::ais::recorded::RecordedVessel>>,
+    /// How many vessels the replay heard with a position.
+    heard: usize,
+}
+
+/// [`Judged`] for a run (`recorded`: a replay's vessels); none without targets.
+fn judge_run(
+    scenario: &planning::scenario::Scenario,
+    r: &sim::mission::MissionResult,
+    recorded: Option<&[sim::ais::recorded::RecordedVessel]>,
+) -> Option<Judged> {
+    use colregs::checker::{CheckerParams, Motion, Report, check_motions};
+    let p = &scenario.problem;
+    let track: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
+    let dense = sim::bench::dense(&track);
+    let (model, checker) = (&scenario.settings.dynamic, CheckerParams::default());
+    let Some(vessels) = recorded else {
+        if p.targets.is_empty() {
+            return None;
+        }
+        let motions: Vec<Motion> = p.targets.iter().map(|t| Motion::Constant(*t)).collect();
+        let report = check_motions(&dense, &motions, model, &checker);
+        return Some(Judged { report, motions, replayed: None, heard: 0 });
+    };
+    let motions: Vec<Motion> = vessels.iter().map(|v| v.motion(sim::ais::UNKNOWN_SIZE)).collect();
+    let all = check_motions(&dense, &motions, model, &checker);
+    let mut risk: Vec<usize> =
+        (0..vessels.len()).filter(|&k| all.verdicts[k].encounter != colregs::encounter::Encounter::NoRisk).collect();
+    risk.sort_by(|&a, &b| all.verdicts[a].cpa_m.total_cmp(&all.verdicts[b].cpa_m));
+    let verdicts: Vec<_> = risk.iter().map(|&k| all.verdicts[k].clone()).collect();
+    let score =
+        if verdicts.is_empty() { 1.0 } else { verdicts.iter().map(|v| v.score).sum::<f64>() / verdicts.len() as f64 };
+    let report = Report { compliant: verdicts.iter().all(|v| v.compliant), score, verdicts };
+    Some(Judged {
+        report,
+        motions: risk.iter().map(|&k| motions[k].clone()).collect(),
+        replayed: Some(risk.iter().map(|&k| vessels[k].clone()).collect()),
+        heard: vessels.len(),
+    })
+}
+
+/// A replay's traffic in the text report: how many vessels came into risk, and each of them.
+fn traffic_text(out: &mut String, j: &Judged) {
+    let vessels = j.replayed.as_deref().unwrap_or_default();
+    say!(out, "AIS traffic: {} vessels heard, {} came into risk (closest first)", j.heard, vessels.len());
+    for (v, vessel) in j.report.verdicts.iter().zip(vessels) {
+        let verdict = if v.compliant { "compliant".to_string() } else { super::lines(&v.failures).join("; ") };
+        say!(
+            out,
+            "  {} {}: {}, CPA {:.1} m at {:.1} s (R {:.1} m), passes on our {} side: {verdict}",
+            vessel.mmsi,
+            vessel.name.as_deref().unwrap_or("-"),
+            v.encounter.name(),
+            v.cpa_m,
+            v.tcpa_s,
+            v.safe_radius_m,
+            v.pass_side.name()
+        );
+    }
 }

@@ -2,17 +2,17 @@
 //! the onset to the closest approach, and which rules that breaks.
 
 use nalgebra::{Vector2, Vector4};
-use planning::dynamic::Target;
 
 use super::{
-    CheckerParams, RuleFailure, STARTING_UP_FRACTION, Side, Timeline, UNDER_WAY_FRACTION, Verdict, own_at, position,
-    track, velocity,
+    CheckerParams, Motion, RuleFailure, STARTING_UP_FRACTION, Side, Timeline, Track, UNDER_WAY_FRACTION, Verdict,
+    own_at, position, velocity,
 };
 use crate::encounter::{Encounter, bearing_deg, relative_deg, signed_deg, unit};
 
 /// The time-aligned closest approach to `target` over the run: `(metres, sample)`.
-fn closest(dense: &[(f64, Vector4<f64>)], target: &Target) -> (f64, usize) {
-    let at = track(target);
+fn closest(dense: &[(f64, Vector4<f64>)], target: &Motion) -> (f64, usize) {
+    let track = target.track();
+    let at = |t: f64| track.at(t);
     let (mut cpa_m, mut k_cpa) = (f64::INFINITY, 0);
     for (k, (t, x)) in dense.iter().enumerate() {
         let d = (position(x) - at(*t)).norm();
@@ -27,14 +27,16 @@ fn closest(dense: &[(f64, Vector4<f64>)], target: &Target) -> (f64, usize) {
 /// from the own velocity at the onset.
 fn hold_range(
     dense: &[(f64, Vector4<f64>)],
-    target: &Target,
+    target: &Motion,
     tl: &Timeline,
     cpa_m: f64,
     reference: (f64, f64),
     params: &CheckerParams,
 ) -> f64 {
     let own = dense.get(tl.on).map_or(Vector2::zeros(), |d| own_at(&d.1, reference).velocity);
-    let relative = unit(target.course_deg) * target.speed_mps - own;
+    // the target's velocity at the onset
+    let tg = target.at(dense.get(tl.on).map_or(0.0, |d| d.0));
+    let relative = unit(tg.course_deg) * tg.speed_mps - own;
     params.hold_range_m(tl.safe_radius_m, tl.onset_range_m, cpa_m, own.norm(), relative.norm())
 }
 
@@ -42,12 +44,13 @@ fn hold_range(
 /// stand-on vessel's hold.
 pub(super) fn hold_end(
     dense: &[(f64, Vector4<f64>)],
-    target: &Target,
+    target: &Motion,
     tl: &Timeline,
     reference: (f64, f64),
     params: &CheckerParams,
 ) -> usize {
-    let at = track(target);
+    let track = target.track();
+    let at = |t: f64| track.at(t);
     let needed = hold_range(dense, target, tl, closest(dense, target).0, reference, params);
     (tl.on..dense.len()).find(|&k| (position(&dense[k].1) - at(dense[k].0)).norm() <= needed).unwrap_or(dense.len())
 }
@@ -64,8 +67,9 @@ struct Pass {
     side: Side,
 }
 
-fn pass(dense: &[(f64, Vector4<f64>)], target: &Target, course0: f64) -> Pass {
-    let at = track(target);
+fn pass(dense: &[(f64, Vector4<f64>)], target: &Motion, course0: f64) -> Pass {
+    let track = target.track();
+    let at = |t: f64| track.at(t);
     let start = dense.first().map_or(Vector4::zeros(), |d| d.1);
     let (cpa_m, k_cpa) = closest(dense, target);
     let (tcpa_s, x_cpa) = dense.get(k_cpa).map_or((0.0, start), |d| (d.0, d.1));
@@ -75,25 +79,28 @@ fn pass(dense: &[(f64, Vector4<f64>)], target: &Target, course0: f64) -> Pass {
     Pass { cpa_m, k_cpa, tcpa_s, side }
 }
 
-/// Our lateral offset from the target's track at time `t` (positive: to its left).
-fn lateral(target: &Target, t: f64, x: &Vector4<f64>) -> f64 {
-    let u = unit(target.course_deg);
-    let d = position(x) - track(target)(t);
+/// Our lateral offset from the target's track at time `t` (positive: to its left of its course
+/// then).
+fn lateral(track: &Track<'_>, t: f64, x: &Vector4<f64>) -> f64 {
+    let tg = track.target_at(t);
+    let u = unit(tg.course_deg);
+    let d = position(x) - tg.position;
     u.x * d.y - u.y * d.x
 }
 
 /// Whether we crossed the target's track ahead of it while the encounter lasted: the sign of our
 /// lateral offset from its track changes where we are ahead of its beam.
-fn crossed_ahead(dense: &[(f64, Vector4<f64>)], target: &Target, tl: &Timeline) -> bool {
-    if tl.encounter == Encounter::NoRisk || target.speed_mps <= 0.0 || dense.is_empty() {
+fn crossed_ahead(dense: &[(f64, Vector4<f64>)], target: &Motion, tl: &Timeline) -> bool {
+    if tl.encounter == Encounter::NoRisk || target.at_rest() || dense.is_empty() {
         return false;
     }
-    let (at, u) = (track(target), unit(target.course_deg));
+    let track = target.track();
     let mut crossed = false;
     for w in dense[tl.on..=tl.end].windows(2) {
-        let (l0, l1) = (lateral(target, w[0].0, &w[0].1), lateral(target, w[1].0, &w[1].1));
+        let (l0, l1) = (lateral(&track, w[0].0, &w[0].1), lateral(&track, w[1].0, &w[1].1));
         if l0 == 0.0 || l0.signum() != l1.signum() {
-            let along = (position(&w[1].1) - at(w[1].0)).dot(&u);
+            let tg = track.target_at(w[1].0);
+            let along = (position(&w[1].1) - tg.position).dot(&unit(tg.course_deg));
             crossed |= along > 0.0;
         }
     }
@@ -142,7 +149,7 @@ struct Frame {
 
 fn frame(
     dense: &[(f64, Vector4<f64>)],
-    target: &Target,
+    target: &Motion,
     tl: &Timeline,
     k_cpa: usize,
     (course0, speed0): (f64, f64),
@@ -170,14 +177,14 @@ fn frame(
         let s = o.velocity.norm();
         (o.course_deg(), if s >= UNDER_WAY_FRACTION * speed0 { s } else { speed0 })
     });
-    let lateral_on = dense.get(from).map_or(0.0, |d| lateral(target, d.0, &d.1));
+    let lateral_on = dense.get(from).map_or(0.0, |d| lateral(&target.track(), d.0, &d.1));
     Frame { from, to, under_way_from, start, starboard_normal, course_on, speed_on, lateral_on }
 }
 
 #[allow(clippy::too_many_arguments)]
 fn manoeuvre(
     dense: &[(f64, Vector4<f64>)],
-    target: &Target,
+    target: &Motion,
     tl: &Timeline,
     giving_way: &[&Timeline],
     hold_end: Option<usize>,
@@ -186,7 +193,8 @@ fn manoeuvre(
     pass: &Pass,
 ) -> Manoeuvre {
     let (course0, speed0) = reference;
-    let at = track(target);
+    let track = target.track();
+    let at = |t: f64| track.at(t);
     let f = frame(dense, target, tl, pass.k_cpa, reference);
     let mut m = Manoeuvre {
         starboard_deg: 0.0,
@@ -223,7 +231,7 @@ fn manoeuvre(
             // give-way action 17(c) protects) opens away from us: the turn is navigation
             if bearing > 180.0
                 && !giving_way.iter().any(|o| o.on <= k && k <= o.end)
-                && lateral(target, *t, x).signum() == f.lateral_on.signum()
+                && lateral(&track, *t, x).signum() == f.lateral_on.signum()
             {
                 m.port_near_deg = m.port_near_deg.max(-dc);
             }
@@ -306,7 +314,7 @@ fn checks(
 /// The verdict on one target ([`check`](super::check)).
 pub(super) fn judge(
     dense: &[(f64, Vector4<f64>)],
-    target: &Target,
+    target: &Motion,
     tl: &Timeline,
     giving_way: &[&Timeline],
     hold_end: Option<usize>,

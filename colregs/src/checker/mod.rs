@@ -70,9 +70,12 @@ use crate::encounter::{ClassifierParams, Encounter, EncounterTracker, OwnShip, T
 
 mod failure;
 mod judge;
+mod motion;
 
 pub use failure::RuleFailure;
 use judge::{hold_end, judge};
+use motion::Track;
+pub use motion::{Motion, TrackSample};
 
 /// The side of the own ship a target passes on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -255,9 +258,32 @@ pub fn check(
     model: &DynamicModel,
     params: &CheckerParams,
 ) -> Report {
+    let motions: Vec<Motion> = targets.iter().map(|t| Motion::Constant(*t)).collect();
+    check_motions(dense, &motions, model, params)
+}
+
+/// [`check`] against targets that moved as given ([`Motion`]): at constant velocity, or as an AIS
+/// track recorded them (a replay is judged against where each vessel went).
+///
+/// ```
+/// use colregs::checker::{check, check_motions, CheckerParams, Motion};
+/// use nalgebra::{Vector2, Vector4};
+/// use planning::dynamic::{DynamicModel, Target, TargetSize};
+/// let dense: Vec<_> = (0..=100).map(|k| (k as f64, Vector4::new(0.0, 3.0 * k as f64, 0.0, 3.0))).collect();
+/// let t = Target { position: Vector2::new(0.0, 300.0), speed_mps: 3.0, course_deg: 180.0,
+///                  size: TargetSize::LengthWidth { length: 6.0, width: 3.0 } };
+/// let (model, params) = (DynamicModel::default(), CheckerParams::default());
+/// assert_eq!(check_motions(&dense, &[Motion::Constant(t)], &model, &params), check(&dense, &[t], &model, &params));
+/// ```
+pub fn check_motions(
+    dense: &[(f64, Vector4<f64>)],
+    targets: &[Motion],
+    model: &DynamicModel,
+    params: &CheckerParams,
+) -> Report {
+    let radius = |m: &Motion| model.safe_radius(&m.at(0.0));
     let reference = reference(dense);
-    let timelines: Vec<Timeline> =
-        targets.iter().map(|t| timeline(dense, t, model.safe_radius(t), reference, params)).collect();
+    let timelines: Vec<Timeline> = targets.iter().map(|t| timeline(dense, t, radius(t), reference, params)).collect();
     // when each stand-on encounter's hold ends (the vessel may act for that target from then on)
     let hold_ends: Vec<Option<usize>> = targets
         .iter()
@@ -278,9 +304,7 @@ pub fn check(
         .iter()
         .zip(&timelines)
         .map(|(t, tl)| match tl.encounter {
-            Encounter::NoRisk if !unaltered.is_empty() => {
-                timeline(&unaltered, t, model.safe_radius(t), reference, params)
-            }
+            Encounter::NoRisk if !unaltered.is_empty() => timeline(&unaltered, t, radius(t), reference, params),
             _ => *tl,
         })
         .collect();
@@ -350,13 +374,6 @@ const STARTING_UP_FRACTION: f64 = 0.2;
 /// from then (a start from rest is not one), and the stand-on hold keeps the speed it had then.
 const UNDER_WAY_FRACTION: f64 = 0.8;
 
-/// A target's constant-velocity position at a time (its course's sine and cosine taken once, not
-/// at every sample as [`Target::position_at`] would).
-fn track(target: &Target) -> impl Fn(f64) -> Vector2<f64> + '_ {
-    let v = target.velocity();
-    move |t| target.position + v * t
-}
-
 /// The own ship at a sample as the classifier sees it: its velocity, or while starting up (slower
 /// than a fifth of the reference speed), the reference course at the reference speed.
 fn own_at(x: &Vector4<f64>, (course0, speed0): (f64, f64)) -> OwnShip {
@@ -368,17 +385,17 @@ fn own_at(x: &Vector4<f64>, (course0, speed0): (f64, f64)) -> OwnShip {
 
 fn timeline(
     dense: &[(f64, Vector4<f64>)],
-    target: &Target,
+    target: &Motion,
     r: f64,
     reference: (f64, f64),
     params: &CheckerParams,
 ) -> Timeline {
-    let at = track(target);
+    let track = target.track();
     let mut tracker = EncounterTracker::new();
     let mut first: Option<(usize, Tracked)> = None;
     let last = dense.len().saturating_sub(1);
     for (k, (t, x)) in dense.iter().enumerate() {
-        let now = Target { position: at(*t), ..*target };
+        let now = track.target_at(*t);
         let tracked = tracker.update(0, *t, &own_at(x, reference), &now, r, &params.classifier);
         match first {
             None if tracked.encounter != Encounter::NoRisk => first = Some((k, tracked)),

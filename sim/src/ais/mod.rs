@@ -21,6 +21,7 @@ use nalgebra::Vector2;
 use planning::dynamic::{Target, TargetSize};
 
 pub mod nmea;
+pub mod recorded;
 pub mod replay;
 
 /// The local frame of AIS positions (`planning::geodesy`, shared with the scenarios' latitudes).
@@ -507,13 +508,7 @@ pub struct TargetTable {
 impl TargetTable {
     /// An empty table in `frame`, dropping tracks after `timeout_s` seconds of silence.
     pub fn new(frame: LocalFrame, timeout_s: f64) -> TargetTable {
-        TargetTable {
-            frame,
-            timeout_s,
-            default_size: TargetSize::LengthWidth { length: 6.0, width: 3.0 },
-            tracks: HashMap::new(),
-            dims: HashMap::new(),
-        }
+        TargetTable { frame, timeout_s, default_size: UNKNOWN_SIZE, tracks: HashMap::new(), dims: HashMap::new() }
     }
 
     /// Merges one message heard at `now_s`. A position report without a position is ignored; one
@@ -584,6 +579,9 @@ impl TargetTable {
         out
     }
 }
+
+/// The size taken for a vessel whose dimensions have not been heard: 6 × 3 m.
+pub const UNKNOWN_SIZE: TargetSize = TargetSize::LengthWidth { length: 6.0, width: 3.0 };
 
 /// Writes AIS bit fields most significant bit first.
 #[derive(Default)]

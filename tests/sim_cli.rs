@@ -192,3 +192,72 @@ fn the_telemetron_gives_way_by_the_rules_to_crossings_that_arise_kilometres_ahea
         assert_eq!(v["colregs"]["compliant"], true, "{case}: {}", v["colregs"]["verdicts"]);
     }
 }
+
+#[test]
+fn a_real_ais_recording_is_judged_against_where_each_vessel_went() {
+    use sim::ais::{AisDecoder, AisMessage, LocalFrame};
+    // the Danish Maritime Authority's feed (data/ais/README.md), timed by its receiver stamps
+    let log = root().join("data/ais/dma_stream_example.nmea");
+    let scenario = root().join("scenarios/replays/oresund.toml");
+    let a = json(&["ais", log.to_str().unwrap(), "--json"]);
+    assert_eq!(a["timing"]["source"], "gatehouse", "{}", a["timing"]);
+    assert!((a["timing"]["duration_s"].as_f64().unwrap() - 27.5).abs() < 0.1, "{}", a["timing"]);
+    let csv = std::env::temp_dir().join(format!("dgpmp2-{}-oresund.csv", std::process::id()));
+    let args = ["sim", scenario.to_str().unwrap(), "--ais", log.to_str().unwrap(), "--colregs", "--json"];
+    let v = json(&[&args[..], &["--log", csv.to_str().unwrap()]].concat());
+    assert_eq!((v["reached_goal"].as_bool(), v["collided"].as_bool()), (Some(true), Some(false)), "{v}");
+    let c = &v["colregs"];
+    assert_eq!(c["vessels_heard"], 1390, "{c}");
+    let verdicts = c["verdicts"].as_array().unwrap();
+    assert!(!verdicts.is_empty(), "{c}");
+    // the ferry coming north, head-on: passed port to port outside R, by the rules
+    let first = &verdicts[0];
+    assert_eq!((first["mmsi"].as_u64(), first["encounter"].as_str()), (Some(265_861_000), Some("head_on")), "{c}");
+    assert_eq!((first["pass_side"].as_str(), first["compliant"].as_bool()), (Some("port"), Some(true)), "{c}");
+    assert!(first["cpa_m"].as_f64().unwrap() >= first["safe_radius_m"].as_f64().unwrap(), "{c}");
+    // every verdict's CPA is the own track's time-aligned closest approach to that vessel's reports
+    // (linear between them, dead-reckoned beyond), computed here from the log and the recording
+    let own: Vec<(f64, f64, f64)> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').take(3).map(|x| x.parse().unwrap()).collect();
+            (f[0], f[1], f[2])
+        })
+        .collect();
+    let (lines, _) = sim::ais::replay::timed_lines(&std::fs::read_to_string(&log).unwrap());
+    let frame = LocalFrame::new(56.03, 12.63);
+    for verdict in verdicts {
+        let mmsi = verdict["mmsi"].as_u64().unwrap() as u32;
+        let mut decoder = AisDecoder::new();
+        let mut reports: Vec<(f64, nalgebra::Vector2<f64>, nalgebra::Vector2<f64>)> = vec![];
+        for (t, line) in &lines {
+            for m in decoder.push_line(line) {
+                if let AisMessage::Position(p) = m
+                    && p.mmsi == mmsi
+                    && let (Some(lat), Some(lon)) = (p.lat_deg, p.lon_deg)
+                {
+                    let course = p.cog_deg.or(p.heading_deg.map(f64::from)).unwrap_or(0.0).to_radians();
+                    let speed = p.sog_knots.unwrap_or(0.0) * 1852.0 / 3600.0;
+                    let v = nalgebra::Vector2::new(course.sin(), course.cos()) * speed;
+                    reports.push((*t, frame.to_local(lat, lon), v));
+                }
+            }
+        }
+        reports.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let at = |t: f64| {
+            let k = reports.partition_point(|r| r.0 <= t);
+            match (k.checked_sub(1).map(|i| reports[i]), reports.get(k)) {
+                (Some(a), Some(b)) if b.0 > a.0 => a.1 + (b.1 - a.1) * ((t - a.0) / (b.0 - a.0)),
+                (Some(a), _) => a.1 + a.2 * (t - a.0),
+                (None, Some(b)) => b.1 + b.2 * (t - b.0),
+                (None, None) => unreachable!("a vessel judged has reports"),
+            }
+        };
+        let cpa =
+            own.iter().map(|&(t, x, y)| (nalgebra::Vector2::new(x, y) - at(t)).norm()).fold(f64::INFINITY, f64::min);
+        let judged = verdict["cpa_m"].as_f64().unwrap();
+        assert!((judged - cpa).abs() < 1.0, "{mmsi}: CPA {judged:.2} m judged, {cpa:.2} m from its reports");
+    }
+}

@@ -48,6 +48,44 @@ pub fn is_sentence_name(name: &str) -> bool {
     ok && (name.len() == 5 || (name.starts_with('P') && name.len() <= 9))
 }
 
+/// The receiver time of a GateHouse `$PGHP,1,…` timestamp sentence (the proprietary sentence that
+/// precedes each AIS sentence in GateHouse base-station feeds, the Danish Maritime Authority's among
+/// them): `$PGHP,1,YYYY,M,D,h,m,s,ms,…` as UNIX seconds; `None` for any other line, a bad
+/// checksum or a date outside 1970–2099.
+///
+/// ```
+/// let t = sim::ais::nmea::gatehouse_time("$PGHP,1,2010,6,11,11,46,11,390,231,45,992190934,1,2B*5B");
+/// assert_eq!(t, Some(1_276_256_771.39)); // 2010-06-11 11:46:11.390 UTC
+/// assert_eq!(sim::ais::nmea::gatehouse_time("$PGHP,1,2010,6,11,11,46,11,390,231,45,992190934,1,2B*00"), None);
+/// ```
+pub fn gatehouse_time(line: &str) -> Option<f64> {
+    let data = checked_body(line).ok()?;
+    let f: Vec<&str> = data.split(',').collect();
+    if f.first() != Some(&"PGHP") || f.get(1) != Some(&"1") {
+        return None;
+    }
+    let num = |k: usize| f.get(k).and_then(|v| v.trim().parse::<i64>().ok());
+    let (y, mo, d, h, mi, s, ms) = (num(2)?, num(3)?, num(4)?, num(5)?, num(6)?, num(7)?, num(8).unwrap_or(0));
+    let ok = (1970..2100).contains(&y)
+        && (1..=12).contains(&mo)
+        && (1..=31).contains(&d)
+        && (0..24).contains(&h)
+        && (0..60).contains(&mi)
+        && (0..=60).contains(&s)
+        && (0..1000).contains(&ms);
+    ok.then(|| (days_from_civil(y, mo, d) * 86_400 + h * 3600 + mi * 60 + s) as f64 + ms as f64 / 1000.0)
+}
+
+/// Days from 1970-01-01 to a proleptic Gregorian date (Howard Hinnant's algorithm).
+fn days_from_civil(y: i64, m: i64, d: i64) -> i64 {
+    let y = if m <= 2 { y - 1 } else { y };
+    let era = y.div_euclid(400);
+    let yoe = y - era * 400;
+    let doy = (153 * (m + if m > 2 { -3 } else { 9 }) + 2) / 5 + d - 1;
+    let doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+    era * 146_097 + doe - 719_468
+}
+
 /// `hhmmss[.ss]` as seconds of the day.
 fn time_of_day(field: &str) -> Option<f64> {
     if field.len() < 6 || !field.is_char_boundary(6) {

@@ -3,13 +3,18 @@
 //! source the log has:
 //!
 //! 1. tag blocks' `c:` fields (UNIX seconds), when any line has a valid one ([`TimeSource::Tags`]);
-//! 2. otherwise the UTC time of day of GNSS sentences (`RMC`, `GGA`, `GLL`, `ZDA`) recorded with the
+//! 2. otherwise GateHouse `$PGHP` timestamp sentences (the receiver time a GateHouse base-station
+//!    feed, such as the Danish Maritime Authority's, puts before each AIS sentence;
+//!    [`TimeSource::Gatehouse`]);
+//! 3. otherwise the UTC time of day of GNSS sentences (`RMC`, `GGA`, `GLL`, `ZDA`) recorded with the
 //!    AIS, unwrapped across midnight ([`TimeSource::NmeaTime`]);
-//! 3. otherwise the UTC second of the AIS position reports themselves, unwrapped across minutes
+//! 4. otherwise the UTC second of the AIS position reports themselves, unwrapped across minutes
 //!    (each second read in the minute nearest the clock, so a gap of 30 s or more between reports
 //!    cannot be told from a late one); a report stamped behind the clock (a vessel's late fix)
 //!    does not move it back ([`TimeSource::AisSecond`]);
-//! 4. only if the log carries no time at all, one second per line ([`TimeSource::LineOrder`]).
+//!    (an aggregated feed, its reports' seconds from many receivers and delays, is stretched by
+//!    this: prefer a log with receiver times);
+//! 5. only if the log carries no time at all, one second per line ([`TimeSource::LineOrder`]).
 //!
 //! A `c:` that is not a number, not finite, or outside 1970–2100 is not a time: that line is counted
 //! in [`ReplayStats::bad_time`] and left out, never allowed to shift the rest of the stream (a first
@@ -22,6 +27,8 @@ use crate::ais::{AisDecoder, AisMessage};
 pub enum TimeSource {
     /// Tag blocks' `c:` fields.
     Tags,
+    /// GateHouse `$PGHP` receiver timestamps.
+    Gatehouse,
     /// GNSS sentences' UTC time of day.
     NmeaTime,
     /// AIS position reports' UTC second.
@@ -32,10 +39,11 @@ pub enum TimeSource {
 }
 
 impl TimeSource {
-    /// `tags`, `nmea_time`, `ais_second` or `line_order`.
+    /// `tags`, `gatehouse`, `nmea_time`, `ais_second` or `line_order`.
     pub fn name(&self) -> &'static str {
         match self {
             TimeSource::Tags => "tags",
+            TimeSource::Gatehouse => "gatehouse",
             TimeSource::NmeaTime => "nmea_time",
             TimeSource::AisSecond => "ais_second",
             TimeSource::LineOrder => "line_order",
@@ -132,6 +140,9 @@ pub fn timed_lines(text: &str) -> (Vec<(f64, String)>, ReplayStats) {
     let marks: Vec<Option<f64>> = if stats.tagged > 0 {
         stats.source = TimeSource::Tags;
         tags.iter().map(|t| if let Tag::Valid(c) = t { Some(*c) } else { None }).collect()
+    } else if lines.iter().any(|l| crate::ais::nmea::gatehouse_time(l).is_some()) {
+        stats.source = TimeSource::Gatehouse;
+        lines.iter().map(|l| crate::ais::nmea::gatehouse_time(l)).collect()
     } else {
         let nmea: Vec<Option<f64>> = lines.iter().map(|l| crate::ais::nmea::utc_time_of_day(l)).collect();
         if nmea.iter().any(Option::is_some) {
@@ -172,7 +183,7 @@ pub fn timed_lines(text: &str) -> (Vec<(f64, String)>, ReplayStats) {
         }
         out.push((clock - first, line.to_string()));
     }
-    // tag times need not be in file order; the others are monotone already
+    // tag and receiver times need not be in file order; the others are monotone already
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
     (out, stats)
 }

@@ -30,6 +30,14 @@ use crate::own_ship::{CRUISE_FRACTION, ShipState};
 use crate::target::TargetModel;
 
 pub mod picture;
+
+/// A target that cannot come within [`RELEVANCE_RADII`] of its safe radius in this long (or the
+/// plan's horizon, if longer) is left out of the plan (`Mission::replan`): longer than the
+/// encounter classifier's risk window, so that no encounter begins unseen.
+pub const RELEVANCE_S: f64 = 600.0;
+
+/// The margin, in safe radii, of [`RELEVANCE_S`].
+pub const RELEVANCE_RADII: f64 = 10.0;
 mod replanner;
 mod result;
 mod route;
@@ -273,11 +281,11 @@ impl<'a> Mission<'a> {
             return;
         }
         let progress = self.route.as_mut().map(|r| r.advance(self.own.position));
-        let (p, ps, piece) = self.situation(&seen.picture, dist, progress);
+        let (p, ps, piece, relevant) = self.situation(&seen.picture, dist, progress);
         let horizon = ps.total_time_s;
         self.measured.max_plan_horizon = self.measured.max_plan_horizon.max(horizon);
         // a target new to the picture: plan afresh (the old plan may run straight at it)
-        let known: Vec<usize> = seen.picture.iter().map(|x| x.0).collect();
+        let known: Vec<usize> = relevant.iter().map(|x| x.0).collect();
         let picture_changed = known != self.last_known;
         self.last_known = known;
         let n = ps.intervals;
@@ -297,7 +305,7 @@ impl<'a> Mission<'a> {
             t_s: self.t,
             problem: &p,
             settings: &ps,
-            picture: &seen.picture,
+            picture: &relevant,
             picture_changed,
             flown: flown.as_deref(),
             route: piece.as_ref(),
@@ -308,7 +316,7 @@ impl<'a> Mission<'a> {
         match result {
             Ok(plan) => {
                 self.followed = Some(Followed { t0: self.t, plan });
-                for (k, _) in &seen.picture {
+                for (k, _) in &relevant {
                     self.measured.replan_after[*k].get_or_insert(self.t);
                 }
             }
@@ -324,7 +332,7 @@ impl<'a> Mission<'a> {
         picture: &[(usize, Target)],
         dist: f64,
         progress: Option<(f64, f64)>,
-    ) -> (Problem, PlannerSettings, Option<Route>) {
+    ) -> (Problem, PlannerSettings, Option<Route>, Vec<(usize, Target)>) {
         let (s, f, ps) = (self.settings, &self.fixed, &self.planner_settings);
         let own = &self.own;
         // the remaining distance at the cruise speed, or at the mean of the present and goal speeds
@@ -341,7 +349,6 @@ impl<'a> Mission<'a> {
         let mut horizon = (way_left / pace).max(s.min_horizon_s);
         let mut p = self.problem.clone();
         p.start = self.start_state();
-        p.targets = self.planned_targets(picture);
         // a goal to be reached faster than the hull cruises is reached at its cruise speed
         if let Some(l) = &ps.vessel {
             let cap = CRUISE_FRACTION * l.max_speed_mps;
@@ -381,7 +388,27 @@ impl<'a> Mission<'a> {
         // the goal's line short of it, and round a bend that line runs back past the ship (which
         // then stays where it is); the goal moves on along the route at every replan
         let free_arrival = ps.free_arrival && !(route.is_some() && to_s.is_finite());
-        (p, PlannerSettings { total_time_s: horizon, free_arrival, ..ps.clone() }, piece)
+        let relevant = self.relevant(picture, pace, horizon);
+        p.targets = self.planned_targets(&relevant);
+        (p, PlannerSettings { total_time_s: horizon, free_arrival, ..ps.clone() }, piece, relevant)
+    }
+
+    /// The targets of the picture that could come near while the ship plans: one farther than
+    /// both could close in [`RELEVANCE_S`] (or the plan's horizon, if longer), each heading
+    /// straight at the other at its speed (ours at least the pace), plus [`RELEVANCE_RADII`] of its
+    /// safe radius, is left out (a live or recorded feed hears every vessel of a coast: hundreds,
+    /// beyond what a plan takes, `planning::ranges::MAX_TARGETS`).
+    fn relevant(&self, picture: &[(usize, Target)], pace: f64, horizon: f64) -> Vec<(usize, Target)> {
+        let (own, model) = (&self.own, &self.planner_settings.dynamic);
+        let (speed, window) = (own.velocity().norm().max(pace), horizon.max(RELEVANCE_S));
+        picture
+            .iter()
+            .filter(|(_, t)| {
+                let closing = (speed + t.speed_mps) * window + RELEVANCE_RADII * model.safe_radius(t);
+                (t.position - own.position).norm() <= closing
+            })
+            .copied()
+            .collect()
     }
 
     /// A replan's start: where the plan has the ship now while it tracks it (the tracking error is

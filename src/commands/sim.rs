@@ -206,7 +206,7 @@ fn storyboard(
     let (tracks, radii): (Vec<Vec<_>>, Vec<f64>) = match judged.filter(|j| j.replayed.is_some()) {
         // a replay's traffic that came into risk, where it went at the log's times
         Some(j) => j
-            .motions
+            .drawn
             .iter()
             .map(|m| {
                 let track = r.log.iter().map(|l| m.position(l.t)).collect();
@@ -343,13 +343,20 @@ fn text_of(out: &mut String, scenario: &planning::scenario::Scenario, r: &sim::m
 /// reported track, the closest approaches first).
 struct Judged {
     report: colregs::checker::Report,
-    /// Per verdict, the motion judged against.
-    motions: Vec<colregs::checker::Motion>,
+    /// What the storyboard draws: the motions judged and, for a replay, the other vessels that
+    /// passed within [`NEAR_M`], the closest first, [`MAX_DRAWN`] at most.
+    drawn: Vec<colregs::checker::Motion>,
     /// A replay's vessels, one per verdict.
     replayed: Option<Vec<sim::ais::recorded::RecordedVessel>>,
     /// How many vessels the replay heard with a position.
     heard: usize,
 }
+
+/// A replay's vessels that pass within this of the own ship are drawn in its storyboard, metres.
+const NEAR_M: f64 = 1000.0;
+
+/// At most this many of a replay's vessels are drawn.
+const MAX_DRAWN: usize = 12;
 
 /// [`Judged`] for a run (`recorded`: a replay's vessels); none without targets.
 fn judge_run(
@@ -368,7 +375,7 @@ fn judge_run(
         }
         let motions: Vec<Motion> = p.targets.iter().map(|t| Motion::Constant(*t)).collect();
         let report = check_motions(&dense, &motions, model, &checker);
-        return Some(Judged { report, motions, replayed: None, heard: 0 });
+        return Some(Judged { report, drawn: motions, replayed: None, heard: 0 });
     };
     let motions: Vec<Motion> = vessels.iter().map(|v| v.motion(sim::ais::UNKNOWN_SIZE)).collect();
     let all = check_motions(&dense, &motions, model, &checker);
@@ -379,9 +386,13 @@ fn judge_run(
     let score =
         if verdicts.is_empty() { 1.0 } else { verdicts.iter().map(|v| v.score).sum::<f64>() / verdicts.len() as f64 };
     let report = Report { compliant: verdicts.iter().all(|v| v.compliant), score, verdicts };
+    // the traffic near the route is drawn too, closest first
+    let mut near: Vec<usize> = (0..vessels.len()).filter(|&k| all.verdicts[k].cpa_m <= NEAR_M).collect();
+    near.sort_by(|&a, &b| all.verdicts[a].cpa_m.total_cmp(&all.verdicts[b].cpa_m));
+    let drawn = risk.iter().chain(near.iter().filter(|k| !risk.contains(k))).take(MAX_DRAWN);
     Some(Judged {
         report,
-        motions: risk.iter().map(|&k| motions[k].clone()).collect(),
+        drawn: drawn.map(|&k| motions[k].clone()).collect(),
         replayed: Some(risk.iter().map(|&k| vessels[k].clone()).collect()),
         heard: vessels.len(),
     })

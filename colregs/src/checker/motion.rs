@@ -28,12 +28,14 @@ pub struct TrackSample {
 /// assert_eq!(m.position(5.0), Vector2::new(5.0, 0.0)); // between reports: linear
 /// assert_eq!(m.position(12.0), Vector2::new(12.0, 0.0)); // after the last: dead-reckoned
 /// assert_eq!(m.at(5.0).course_deg, 90.0);
+/// let none = Motion::Recorded { size: TargetSize::LengthWidth { length: 6.0, width: 3.0 }, samples: vec![] };
+/// assert_eq!((none.position(3.0), none.at(3.0).speed_mps), (Vector2::zeros(), 0.0)); // no panic
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum Motion {
     /// At constant velocity from its state at `t = 0`.
     Constant(Target),
-    /// As recorded: samples in time order (at least one). Between two samples the position is
+    /// As recorded: samples in time order (without any, at rest at the origin). Between two samples the position is
     /// interpolated linearly and the velocity is the earlier one's; before the first and after the
     /// last the nearest sample is dead-reckoned.
     Recorded {
@@ -73,10 +75,15 @@ impl Motion {
     }
 }
 
-/// The last sample at or before `t` (the first one before them all); `samples` is not empty.
+/// The last sample at or before `t` (the first one before them all; at rest at the origin without
+/// any, as [`Track::at`] places it).
 fn sample_before(samples: &[TrackSample], t: f64) -> TrackSample {
     let k = samples.partition_point(|s| s.t_s <= t);
-    samples[k.saturating_sub(1).min(samples.len() - 1)]
+    samples.get(k.saturating_sub(1)).copied().unwrap_or(TrackSample {
+        t_s: t,
+        position: Vector2::zeros(),
+        velocity: Vector2::zeros(),
+    })
 }
 
 /// [`Motion::track`].

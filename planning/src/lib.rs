@@ -4,13 +4,13 @@
 //! ([`obstacle`]), the paper's dynamic-obstacle model and factor ([`dynamic`]), both stacked per GP
 //! interval ([`interval`]), the own hull's limits as factors ([`vessel`]), the D-GPMP2 planner
 //! ([`planner`]) with its multi-start ([`homotopy`]) and routes through the water ([`route`]),
-//! positions in latitude and longitude ([`geodesy`]), scenario files (`scenario`, feature
+//! positions in latitude and longitude ([`geodesy`]), land from GeoJSON coastlines (`coastline`, feature `geojson`), scenario files (`scenario`, feature
 //! `scenario`), benchmark suites ([`suite`]) and plots (`plot`, feature `plot`) for surface vessels;
 //! every input is checked against [`ranges`]; [`rng`] has the seeded random numbers. Frame: x east, y north, metres, seconds; states
 //! `[x, y, vx, vy]` ([`state`] names their parts).
 //!
 //! Features (both on by default): `plot` (plotters and a font), `scenario` (TOML files through serde
-//! and toml, and `image` for maps from PNG/PGM). A solver-only user sets `default-features = false`
+//! and toml, `image` for maps from PNG/PGM and `geojson` for vector coastlines). A solver-only user sets `default-features = false`
 //! and builds only `factorgraph`, `gp`, nalgebra, thiserror and `rand_xoshiro` beside this crate.
 //!
 //! Around an island, past a ship crossing from starboard (a TOML scenario file says the same with
@@ -50,6 +50,8 @@ pub use nalgebra;
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
 
+#[cfg(feature = "geojson")]
+pub mod coastline;
 pub mod dynamic;
 pub mod geodesy;
 pub mod homotopy;

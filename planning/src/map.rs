@@ -32,6 +32,24 @@ pub enum Shape {
         /// The vertices in order (metres); the last joins the first.
         points: Vec<Vector2<f64>>,
     },
+    /// Closed rings filled together by the even-odd rule: a polygon with holes (its outline, then
+    /// each hole), as a chart's land polygons come (`planning::coastline`).
+    Rings {
+        /// Each ring's vertices in order (metres); each ring's last vertex joins its first.
+        rings: Vec<Vec<Vector2<f64>>>,
+    },
+}
+
+/// The x at which each edge of `ring` crosses the horizontal line at `y` (an edge crosses when its
+/// ends lie on either side, the lower end counted as above: the even-odd rule's half-open test).
+fn ring_crossings(ring: &[Vector2<f64>], y: f64, out: &mut Vec<f64>) {
+    let n = ring.len();
+    for i in 0..n {
+        let (a, b) = (ring[i], ring[(i + n - 1) % n]);
+        if (a.y > y) != (b.y > y) {
+            out.push((b.x - a.x) * (y - a.y) / (b.y - a.y) + a.x);
+        }
+    }
 }
 
 impl Shape {
@@ -40,17 +58,22 @@ impl Shape {
         match self {
             Shape::Circle { centre, radius } => (p - centre).norm_squared() <= radius * radius,
             Shape::Rectangle { min, max } => p.x >= min.x && p.x <= max.x && p.y >= min.y && p.y <= max.y,
-            Shape::Polygon { points } => {
-                let mut inside = false;
-                let n = points.len();
-                for i in 0..n {
-                    let (a, b) = (points[i], points[(i + n - 1) % n]);
-                    if (a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x {
-                        inside = !inside;
-                    }
+            Shape::Polygon { .. } | Shape::Rings { .. } => {
+                let mut crossings = Vec::new();
+                for ring in self.rings() {
+                    ring_crossings(ring, p.y, &mut crossings);
                 }
-                inside
+                crossings.iter().filter(|&&x| p.x < x).count() % 2 == 1
             }
+        }
+    }
+
+    /// The rings of a polygon (one) or of `Rings`; none for a circle or a rectangle.
+    fn rings(&self) -> &[Vec<Vector2<f64>>] {
+        match self {
+            Shape::Polygon { points } => std::slice::from_ref(points),
+            Shape::Rings { rings } => rings,
+            _ => &[],
         }
     }
 }
@@ -114,8 +137,7 @@ impl OccupancyGrid {
         shapes: &[Shape],
     ) -> Result<Self, Error> {
         check_geometry(&origin, cell, rows, cols)?;
-        let vertices: usize =
-            shapes.iter().map(|s| if let Shape::Polygon { points } = s { points.len() } else { 1 }).sum();
+        let vertices: usize = shapes.iter().map(|s| s.rings().iter().map(Vec::len).sum::<usize>().max(1)).sum();
         if vertices > ranges::MAX_SHAPE_VERTICES {
             return Err(Error::invalid(
                 "map",
@@ -130,8 +152,10 @@ impl OccupancyGrid {
             let (min, max) = match shape {
                 Shape::Circle { centre, radius } => (centre.add_scalar(-radius), centre.add_scalar(*radius)),
                 Shape::Rectangle { min, max } => (*min, *max),
-                Shape::Polygon { points } => points
+                Shape::Polygon { .. } | Shape::Rings { .. } => shape
+                    .rings()
                     .iter()
+                    .flatten()
                     .fold((Vector2::repeat(f64::INFINITY), Vector2::repeat(f64::NEG_INFINITY)), |(lo, hi), p| {
                         (lo.inf(p), hi.sup(p))
                     }),
@@ -142,15 +166,11 @@ impl OccupancyGrid {
                 let row = &mut occupied[r * cols..(r + 1) * cols];
                 let y = y_at(r);
                 match shape {
-                    Shape::Polygon { points } => {
+                    Shape::Polygon { .. } | Shape::Rings { .. } => {
                         // a cell centre is inside when an odd number of crossings lie at or left of it
                         crossings.clear();
-                        let n = points.len();
-                        for i in 0..n {
-                            let (a, b) = (points[i], points[(i + n - 1) % n]);
-                            if (a.y > y) != (b.y > y) {
-                                crossings.push((b.x - a.x) * (y - a.y) / (b.y - a.y) + a.x);
-                            }
+                        for ring in shape.rings() {
+                            ring_crossings(ring, y, &mut crossings);
                         }
                         crossings.sort_by(f64::total_cmp);
                         for pair in crossings.chunks_exact(2) {
@@ -236,6 +256,9 @@ mod tests {
             // whole-cell coordinates too, so that edges and vertices fall on cell centres
             proptest::collection::vec(prop_oneof![point(), point().prop_map(|p| p.map(f64::round))], 3..9)
                 .prop_map(|points| Shape::Polygon { points }),
+            // an outline with holes (which may stick out of it or overlap one another)
+            proptest::collection::vec(proptest::collection::vec(point(), 3..7), 1..4)
+                .prop_map(|rings| Shape::Rings { rings }),
         ]
     }
 

@@ -77,3 +77,24 @@ fn the_shipped_charts_carry_their_datum() {
         assert_eq!(s.datum.unwrap().datum_deg(), datum, "{name}");
     }
 }
+
+/// Land from a vector coastline (`[map] geojson`, OpenStreetMap polygons in WGS84) with start and
+/// goal in latitude and longitude: planned as the raster charts are.
+#[test]
+fn across_the_vaxholm_archipelago_from_geojson_polygons() {
+    check("vaxholm_vector.toml");
+    let s = load("vaxholm_vector.toml");
+    let frame = s.datum.unwrap();
+    let start = frame.to_local(59.382047, 18.277190);
+    assert!((position(&s.problem.start) - start).norm() < 1e-6, "the start is where its latitude and longitude are");
+    // the same polygons through roaring-landmask's own raster test (`data/charts/vaxholm_archipelago.png`,
+    // which also asks its coarser mask) agree cell for cell on most of the chart: a flipped axis, a
+    // swapped longitude and latitude or a misplaced datum would agree on about half of it
+    let raster = load("vaxholm_archipelago.toml");
+    let (a, b) = (s.grid.cells(), raster.grid.cells());
+    assert_eq!((s.grid.rows(), s.grid.cols()), (raster.grid.rows(), raster.grid.cols()));
+    let agree = a.iter().zip(b).filter(|(x, y)| x == y).count() as f64 / a.len() as f64;
+    let land = a.iter().filter(|&&x| x).count() as f64 / a.len() as f64;
+    println!("vector and raster Vaxholm agree on {:.1} % of the cells; land {:.1} %", 100.0 * agree, 100.0 * land);
+    assert!(agree > 0.9, "{agree}");
+}

@@ -127,12 +127,12 @@ impl Scenario {
         let f: ScenarioFile =
             toml::from_str(text).map_err(|e| Error::Parse { path: "<scenario>".into(), message: e.to_string() })?;
         let m = &f.map;
-        let grid = map_grid(m, base)?;
+        let places = Places::new(m.datum_deg)?;
+        let grid = map_grid(m, base, places.frame.as_ref())?;
         let t = Instant::now();
         let sdf = Arc::new(SignedDistanceField::from_grid(&grid));
         let sdf_ms = t.elapsed().as_secs_f64() * 1e3;
 
-        let places = Places::new(m.datum_deg)?;
         let start = places.position("start", (f.start.x_m, f.start.y_m), (f.start.lat_deg, f.start.lon_deg))?;
         let goal = places.position("goal", (f.goal.x_m, f.goal.y_m), (f.goal.lat_deg, f.goal.lon_deg))?;
 
@@ -243,8 +243,9 @@ fn planner_settings(f: &ScenarioFile, route_m: f64) -> Result<PlannerSettings, E
     Ok(settings)
 }
 
-/// The map's occupancy grid: its image (relative to `base`) or its shapes.
-fn map_grid(m: &MapSpec, base: &Path) -> Result<OccupancyGrid, Error> {
+/// The map's occupancy grid: its image (relative to `base`) or its shapes and GeoJSON land
+/// (projected at the datum `frame`).
+fn map_grid(m: &MapSpec, base: &Path, frame: Option<&LocalFrame>) -> Result<OccupancyGrid, Error> {
     let cell = ranges::check("map.cell_m", m.cell_m, ranges::CELL_M, "m")?;
     let coordinate = |field: &str, v: f64| ranges::check(field, v, ranges::COORDINATE_M, "m");
     let origin = Vector2::new(coordinate("map.origin_x_m", m.origin_x_m)?, coordinate("map.origin_y_m", m.origin_y_m)?);
@@ -274,16 +275,40 @@ fn map_grid(m: &MapSpec, base: &Path) -> Result<OccupancyGrid, Error> {
         if p.points_m.len() < 3 {
             return Err(Error::invalid(field, "a polygon needs at least 3 points"));
         }
-        let mut pts = Vec::with_capacity(p.points_m.len());
-        for q in &p.points_m {
-            pts.push(Vector2::new(coordinate(&field, q[0])?, coordinate(&field, q[1])?));
+        let ring = |field: &str, points: &[[f64; 2]]| -> Result<Vec<Vector2<f64>>, Error> {
+            points.iter().map(|q| Ok(Vector2::new(coordinate(field, q[0])?, coordinate(field, q[1])?))).collect()
+        };
+        let outline = ring(&field, &p.points_m)?;
+        if p.holes_m.is_empty() {
+            shapes.push(Shape::Polygon { points: outline });
+            continue;
         }
-        shapes.push(Shape::Polygon { points: pts });
+        let mut rings = vec![outline];
+        for (k, h) in p.holes_m.iter().enumerate() {
+            let field = format!("map.polygons[{i}].holes_m[{k}]");
+            if h.len() < 3 {
+                return Err(Error::invalid(field, "a hole needs at least 3 points"));
+            }
+            rings.push(ring(&field, h)?);
+        }
+        shapes.push(Shape::Rings { rings });
+    }
+    if let Some(file) = &m.geojson {
+        let frame = frame.ok_or_else(|| {
+            Error::invalid(
+                "map.geojson",
+                "longitudes and latitudes need the map's datum: map.datum_deg = [latitude, longitude]",
+            )
+        })?;
+        let path = base.join(file);
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| Error::Io { path: path.display().to_string(), message: e.to_string() })?;
+        shapes.extend(crate::coastline::land_from_geojson(&text, frame)?);
     }
     let grid = match &m.image {
         Some(img) => {
             if !shapes.is_empty() {
-                return Err(Error::invalid("map.image", "give either an image or shapes, not both"));
+                return Err(Error::invalid("map.image", "give either an image or shapes and GeoJSON land, not both"));
             }
             let g = OccupancyGrid::from_image(&base.join(img), origin, cell, m.dark_below.unwrap_or(128))?;
             for (field, given, n) in [("map.width_m", m.width_m, g.cols()), ("map.height_m", m.height_m, g.rows())] {

@@ -118,6 +118,8 @@ pub(super) struct MapSpec {
     #[serde(default)]
     pub(super) origin_y_m: f64,
     pub(super) image: Option<String>,
+    /// A GeoJSON file of land polygons in WGS84 longitude/latitude (with `datum_deg`).
+    pub(super) geojson: Option<String>,
     /// `[latitude, longitude]` of the local frame's origin (x east, y north), degrees.
     pub(super) datum_deg: Option<[f64; 2]>,
     pub(super) dark_below: Option<u8>,
@@ -150,6 +152,9 @@ pub(super) struct RectangleShape {
 #[serde(deny_unknown_fields)]
 pub(super) struct PolygonShape {
     pub(super) points_m: Vec<[f64; 2]>,
+    /// Rings cut out of the polygon (filled by the even-odd rule with its outline).
+    #[serde(default)]
+    pub(super) holes_m: Vec<Vec<[f64; 2]>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -414,9 +414,11 @@ pub fn scenario_toml(
                 "[[map.rectangles]]\nx_min_m = {:?}\nx_max_m = {:?}\ny_min_m = {:?}\ny_max_m = {:?}\n\n",
                 min.x, max.x, min.y, max.y
             ),
-            Shape::Polygon { points } => {
-                let pts: Vec<String> = points.iter().map(|p| format!("[{:?}, {:?}]", p.x, p.y)).collect();
-                format!("[[map.polygons]]\npoints_m = [{}]\n\n", pts.join(", "))
+            Shape::Polygon { points } => format!("[[map.polygons]]\npoints_m = {}\n\n", toml_points(points)),
+            Shape::Rings { rings } => {
+                let holes: Vec<String> = rings.iter().skip(1).map(|r| toml_points(r)).collect();
+                let outline = rings.first().map_or("[]".into(), |r| toml_points(r));
+                format!("[[map.polygons]]\npoints_m = {outline}\nholes_m = [{}]\n\n", holes.join(", "))
             }
         };
     }
@@ -444,4 +446,10 @@ pub fn scenario_toml(
         };
     }
     Ok(out)
+}
+
+/// `[[x, y], ...]` in TOML.
+fn toml_points(points: &[Vector2<f64>]) -> String {
+    let pts: Vec<String> = points.iter().map(|p| format!("[{:?}, {:?}]", p.x, p.y)).collect();
+    format!("[{}]", pts.join(", "))
 }

@@ -31,13 +31,8 @@ use crate::target::TargetModel;
 
 pub mod picture;
 
-/// A target that cannot come within [`RELEVANCE_RADII`] of its safe radius in this long (or the
-/// plan's horizon, if longer) is left out of the plan (`Mission::replan`): longer than the
-/// encounter classifier's risk window, so that no encounter begins unseen.
-pub const RELEVANCE_S: f64 = 600.0;
-
-/// The margin, in safe radii, of [`RELEVANCE_S`].
-pub const RELEVANCE_RADII: f64 = 10.0;
+pub use relevance::{RELEVANCE_RADII, RELEVANCE_S};
+mod relevance;
 mod replanner;
 mod result;
 mod route;
@@ -393,22 +388,10 @@ impl<'a> Mission<'a> {
         (p, PlannerSettings { total_time_s: horizon, free_arrival, ..ps.clone() }, piece, relevant)
     }
 
-    /// The targets of the picture that could come near while the ship plans: one farther than
-    /// both could close in [`RELEVANCE_S`] (or the plan's horizon, if longer), each heading
-    /// straight at the other at its speed (ours at least the pace), plus [`RELEVANCE_RADII`] of its
-    /// safe radius, is left out (a live or recorded feed hears every vessel of a coast: hundreds,
-    /// beyond what a plan takes, `planning::ranges::MAX_TARGETS`).
+    /// The targets of the picture that could come near while the ship plans ([`relevance`]).
     fn relevant(&self, picture: &[(usize, Target)], pace: f64, horizon: f64) -> Vec<(usize, Target)> {
-        let (own, model) = (&self.own, &self.planner_settings.dynamic);
-        let (speed, window) = (own.velocity().norm().max(pace), horizon.max(RELEVANCE_S));
-        picture
-            .iter()
-            .filter(|(_, t)| {
-                let closing = (speed + t.speed_mps) * window + RELEVANCE_RADII * model.safe_radius(t);
-                (t.position - own.position).norm() <= closing
-            })
-            .copied()
-            .collect()
+        let speed = self.own.velocity().norm().max(pace);
+        relevance::relevant(picture, self.own.position, speed, horizon, &self.planner_settings.dynamic)
     }
 
     /// A replan's start: where the plan has the ship now while it tracks it (the tracking error is

@@ -31,6 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             safety_distance_m: 0.0,
             targets: &problem.targets,
             model: &settings.dynamic,
+            fairways: &[],
         };
         plot_plan(std::path::Path::new(&format!("{out}_{label}.png")), &input)?;
     }

@@ -32,6 +32,7 @@ pub struct ReadmeDoctests;
 pub mod checker;
 pub mod encounter;
 pub mod factor;
+pub mod fairway;
 pub mod planner;
 mod seed;
 pub mod suite;

@@ -44,10 +44,11 @@
 //! seed afresh instead when an encounter begins or ends, which such a start would hold from its
 //! new alteration (what both cost and saved: docs/DESIGN.md, "Measured choices").
 
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use nalgebra::{Vector2, Vector4};
 use planning::dynamic::Target;
+use planning::fairway::Fairway;
 use planning::planner::{Plan, Planner, PlannerSettings, Problem, position};
 use planning::route::Route;
 
@@ -291,6 +292,8 @@ pub struct ColregPlanner {
     /// The planner of the seeds planned on the calling thread: kept between plans, so a
     /// receding-horizon caller's replans reuse its symbolic factorisation.
     planner: Mutex<Planner>,
+    /// The chart's narrow channels, traffic lanes and separation zones (rules 9, 10).
+    fairways: Vec<Arc<Fairway>>,
 }
 
 /// One seed's attempt: its candidate, its plan, the checker's report and the seed trajectory.
@@ -357,7 +360,19 @@ impl ColregPlanner {
     pub fn new(settings: PlannerSettings, colregs: ColregSettings) -> Result<ColregPlanner, Error> {
         colregs.validate()?;
         let planner = Mutex::new(Planner::new(settings.clone())?);
-        Ok(ColregPlanner { settings, colregs, planner })
+        Ok(ColregPlanner { settings, colregs, planner, fairways: Vec::new() })
+    }
+
+    /// The planner that also keeps rules 9 and 10 in `fairways` (a chart's narrow channels, traffic
+    /// lanes and separation zones: [`crate::fairway`]).
+    pub fn with_fairways(mut self, fairways: &[Fairway]) -> ColregPlanner {
+        self.fairways = fairways.iter().cloned().map(Arc::new).collect();
+        self
+    }
+
+    /// The fairways it keeps the rules in.
+    pub fn fairways(&self) -> impl Iterator<Item = &Fairway> {
+        self.fairways.iter().map(|f| f.as_ref())
     }
 
     /// Plans next with `settings` and `colregs` (checked): a receding-horizon caller's next

@@ -4,7 +4,7 @@
 //! ([`obstacle`]), the paper's dynamic-obstacle model and factor ([`dynamic`]), both stacked per GP
 //! interval ([`interval`]), the own hull's limits as factors ([`vessel`]), the D-GPMP2 planner
 //! ([`planner`]) with its multi-start ([`homotopy`]) and routes through the water ([`route`]),
-//! positions in latitude and longitude ([`geodesy`]), land from GeoJSON coastlines (`coastline`, feature `geojson`), scenario files (`scenario`, feature
+//! positions in latitude and longitude ([`geodesy`]), land from GeoJSON coastlines (`coastline`, feature `geojson`), narrow channels and traffic lanes ([`fairway`]), scenario files (`scenario`, feature
 //! `scenario`), benchmark suites ([`suite`]) and plots (`plot`, feature `plot`) for surface vessels;
 //! every input is checked against [`ranges`]; [`rng`] has the seeded random numbers. Frame: x east, y north, metres, seconds; states
 //! `[x, y, vx, vy]` ([`state`] names their parts).
@@ -53,6 +53,7 @@ pub struct ReadmeDoctests;
 #[cfg(feature = "geojson")]
 pub mod coastline;
 pub mod dynamic;
+pub mod fairway;
 pub mod geodesy;
 pub mod homotopy;
 pub mod interval;

@@ -11,6 +11,7 @@ use plotters::prelude::*;
 
 use crate::Error;
 use crate::dynamic::{DynamicModel, RiskField, Target};
+use crate::fairway::Fairway;
 use crate::planner::Plan;
 use crate::sdf::SignedDistanceField;
 
@@ -39,6 +40,8 @@ pub struct PlotInput<'a> {
     pub targets: &'a [Target],
     /// The dynamic-obstacle model the plan used.
     pub model: &'a DynamicModel,
+    /// Narrow channels, traffic lanes and separation zones (their edges and centreline are drawn).
+    pub fairways: &'a [Fairway],
 }
 
 /// Points of the ellipse where the field's Mahalanobis distance is `k`.
@@ -126,6 +129,9 @@ fn draw<DB: DrawingBackend>(
     blocks: usize,
 ) -> Result<(), Error> {
     let mut chart = map_chart(&root, &input.title, input.sdf, input.safety_distance_m, None, blocks, path)?;
+    for (k, f) in input.fairways.iter().enumerate() {
+        draw_fairway(&mut chart, f, k == 0, path)?;
+    }
     let total = input.plan.support_times.last().copied().unwrap_or(0.0);
     for (k, t) in input.targets.iter().enumerate() {
         draw_target(&mut chart, input, k, t, total, path)?;
@@ -183,6 +189,56 @@ fn draw_target<DB: DrawingBackend>(
         )))
         .map_err(&e)?;
     chart.draw_series(std::iter::once(Circle::new((a.x, a.y), 5, magenta.filled()))).map_err(&e)?;
+    Ok(())
+}
+
+/// A fairway: its two edges (each vertex moved half the width along the mean of its segments'
+/// normals) and its centreline with the direction of travel or flow at its end.
+fn draw_fairway<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    f: &Fairway,
+    label: bool,
+    path: &Path,
+) -> Result<(), Error> {
+    let e = err(path);
+    let violet = RGBColor(110, 40, 170);
+    let line = f.centreline();
+    let normal = |k: usize| {
+        let d = line[(k + 1).min(line.len() - 1)] - line[k.saturating_sub(1)];
+        nalgebra::Vector2::new(d.y, -d.x) / d.norm()
+    };
+    for side in [1.0, -1.0] {
+        let edge = (0..line.len()).map(|k| {
+            let p = line[k] + normal(k) * (side * 0.5 * f.width_m());
+            (p.x, p.y)
+        });
+        chart
+            .draw_series(std::iter::once(PathElement::new(edge.collect::<Vec<_>>(), violet.stroke_width(2))))
+            .map_err(&e)?;
+    }
+    let centre = chart
+        .draw_series(std::iter::once(PathElement::new(
+            line.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>(),
+            violet.mix(0.6).stroke_width(1),
+        )))
+        .map_err(&e)?;
+    if label {
+        centre
+            .label(format!("{} (edges, centreline)", f.kind().name().replace('_', " ")))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], violet.stroke_width(2)));
+    }
+    // an arrowhead at the centreline's end: its direction (a lane's flow)
+    let (b, a) = (line[line.len() - 1], line[line.len() - 2]);
+    let dir = (b - a) / (b - a).norm();
+    let size = (0.15 * f.width_m()).max(5.0);
+    let side = nalgebra::Vector2::new(-dir.y, dir.x) * (0.5 * size);
+    let back = b - dir * size;
+    chart
+        .draw_series(std::iter::once(Polygon::new(
+            vec![(b.x, b.y), ((back + side).x, (back + side).y), ((back - side).x, (back - side).y)],
+            violet.filled(),
+        )))
+        .map_err(&e)?;
     Ok(())
 }
 

@@ -26,6 +26,8 @@ pub const CELL_M: (f64, f64) = (1e-3, 1e4);
 /// Any coordinate (map origin and extent, start, goal, targets, shapes), metres from the origin:
 /// 10,000 km (use a local frame: the planner's frame is flat).
 pub const COORDINATE_M: (f64, f64) = (-1e7, 1e7);
+/// A fairway's width, metres (a narrow channel is tens of metres, a traffic lane a few kilometres).
+pub const FAIRWAY_WIDTH_M: (f64, f64) = (1.0, 1e5);
 /// Most vertices of all polygons of a map together, and most shapes.
 pub const MAX_SHAPE_VERTICES: usize = 100_000;
 /// Intervals of a plan.

@@ -78,6 +78,9 @@ pub struct Flight {
     pub max_time_s: Option<f64>,
     /// [`MissionSettings::waypoints`] (a scenario's `waypoints`; empty: the mission finds its route).
     pub waypoints: Vec<Vector2<f64>>,
+    /// [`MissionSettings::fairways`] (a scenario's `[[fairways]]`): D-GPMP2-COLREGs keeps rules 9
+    /// and 10 in them, and every planner's track is judged by them.
+    pub fairways: Vec<planning::fairway::Fairway>,
 }
 
 /// The names of the planners a closed-loop benchmark flies, in the order of its rows.
@@ -87,7 +90,7 @@ pub const PLANNERS: [&str; 4] = ["dgpmp2_frozen", "dgpmp2", "dgpmp2_colregs", "d
 ///
 /// ```no_run
 /// let s = planning::scenario::Scenario::load("scenarios/missions/ros_mission.toml")?;
-/// let flight = sim::bench::Flight { model: sim::mission::OwnModel::Perfect, replan_hz: 10.0, horizon_s: None, max_time_s: None, waypoints: vec![] };
+/// let flight = sim::bench::Flight { model: sim::mission::OwnModel::Perfect, replan_hz: 10.0, horizon_s: None, max_time_s: None, waypoints: vec![], fairways: vec![] };
 /// let rows = sim::bench::closed_loop(&s.name, &s.problem, &s.settings, flight)?;
 /// assert_eq!(rows.len(), 4);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -106,7 +109,7 @@ pub fn closed_loop(
 ///
 /// ```no_run
 /// let s = planning::scenario::Scenario::load("scenarios/missions/ros_mission.toml")?;
-/// let flight = sim::bench::Flight { model: sim::mission::OwnModel::Perfect, replan_hz: 10.0, horizon_s: None, max_time_s: None, waypoints: vec![] };
+/// let flight = sim::bench::Flight { model: sim::mission::OwnModel::Perfect, replan_hz: 10.0, horizon_s: None, max_time_s: None, waypoints: vec![], fairways: vec![] };
 /// let rows = sim::bench::closed_loop_with(&s.name, &s.problem, &s.settings, flight, &["dgpmp2_colregs"])?;
 /// assert_eq!(rows[0].planner, "dgpmp2_colregs");
 /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -142,7 +145,7 @@ pub fn closed_loop_with(
         rows.push(case.mission_row(&flight, label, prediction, planner)?);
     }
     if only.contains(&"dwa") {
-        rows.push(case.dwa_row());
+        rows.push(case.dwa_row(&flight.fairways));
     }
     Ok(rows)
 }
@@ -183,11 +186,12 @@ impl Case<'_> {
             model: flight.model,
             planner,
             waypoints: flight.waypoints.clone(),
+            fairways: flight.fairways.clone(),
             ..Default::default()
         };
         let r = run(problem, &s, &mut targets, &m)?;
         let track: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
-        let report = colregs::checker::check(&dense(&track), &problem.targets, &settings.dynamic, &self.checker);
+        let (compliant, failures) = self.judge(&dense(&track), &flight.fairways);
         let (p50, p99, _) = r.latency_summary();
         Ok(ClosedLoopRow {
             scenario: self.name.to_string(),
@@ -201,15 +205,28 @@ impl Case<'_> {
             mission_time_s: r.mission_time_s,
             latency_ms: (p50, p99),
             replan_ms: r.replan_latency_ms.clone(),
-            compliant: report.compliant,
-            failures: report.verdicts.iter().flat_map(|v| v.failures.clone()).collect(),
+            compliant,
+            failures,
             escape_over_r: self.escape,
         })
     }
 
+    /// The checker's verdict on a flown track: every target's, and rules 9 and 10 in `fairways`.
+    fn judge(
+        &self,
+        track: &[(f64, nalgebra::Vector4<f64>)],
+        fairways: &[planning::fairway::Fairway],
+    ) -> (bool, Vec<colregs::checker::RuleFailure>) {
+        let report = colregs::checker::check(track, &self.problem.targets, &self.settings.dynamic, &self.checker);
+        let lanes = colregs::fairway::judge_fairways(track, fairways);
+        let mut failures: Vec<_> = report.verdicts.iter().flat_map(|v| v.failures.clone()).collect();
+        failures.extend(lanes.iter().filter(|f| !f.compliant).map(colregs::checker::RuleFailure::from));
+        (report.compliant && lanes.iter().all(|f| f.compliant), failures)
+    }
+
     /// The DWA baseline's run, measured the same way (DWA, Fox et al., plans among the targets
     /// only; its track is measured against the land too).
-    fn dwa_row(&self) -> ClosedLoopRow {
+    fn dwa_row(&self, fairways: &[planning::fairway::Fairway]) -> ClosedLoopRow {
         let (problem, settings) = (self.problem, self.settings);
         let params = crate::baselines::dwa::DwaParams {
             v_max: self.cruise.max(0.5),
@@ -218,7 +235,7 @@ impl Case<'_> {
         };
         let (a, b) = (Vector2::new(problem.start[0], problem.start[1]), Vector2::new(problem.goal[0], problem.goal[1]));
         let d = crate::baselines::dwa::run(a, b, &problem.targets, &params);
-        let report = colregs::checker::check(&dense(&d.track), &problem.targets, &settings.dynamic, &self.checker);
+        let (compliant, failures) = self.judge(&dense(&d.track), fairways);
         let sep = problem
             .targets
             .iter()
@@ -241,8 +258,8 @@ impl Case<'_> {
             mission_time_s: d.track.last().map_or(0.0, |x| x.0),
             latency_ms: (per_window, per_window),
             replan_ms: vec![per_window],
-            compliant: report.compliant,
-            failures: report.verdicts.iter().flat_map(|v| v.failures.clone()).collect(),
+            compliant,
+            failures,
             escape_over_r: self.escape,
         }
     }

@@ -156,3 +156,30 @@ impl ModelKind {
         }
     }
 }
+
+/// One fairway's verdict (rules 9 and 10) as JSON, for `plan` and `sim`.
+pub fn fairway_json(f: &colregs::fairway::FairwayVerdict) -> serde_json::Value {
+    serde_json::json!({
+        "name": f.name,
+        "kind": f.kind,
+        "rule": f.rule,
+        "inside_s": f.inside_s,
+        "wrong_s": f.wrong_s,
+        "compliant": f.compliant,
+    })
+}
+
+/// One fairway's verdict as a line of text: what it is, the time in it and against its rule.
+pub fn fairway_line(k: usize, f: &colregs::fairway::FairwayVerdict) -> String {
+    let what = match f.kind {
+        "narrow_channel" => "on the port half",
+        "traffic_lane" => "against the flow",
+        _ => "not crossing",
+    };
+    let name = f.name.as_deref().map(|n| format!(" ({n})")).unwrap_or_default();
+    let verdict = if f.compliant { "compliant" } else { "not compliant" };
+    format!(
+        "fairway {k}{name}: {}, rule {}: {:.0} s inside, {:.0} s {what}: {verdict}",
+        f.kind, f.rule, f.inside_s, f.wrong_s
+    )
+}

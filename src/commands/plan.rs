@@ -58,6 +58,7 @@ pub fn run(a: &PlanArgs) -> Result<Output, String> {
             safety_distance_m: scenario.settings.safety_distance_m,
             targets: &scenario.problem.targets,
             model: &scenario.settings.dynamic,
+            fairways: &scenario.fairways,
         };
         planning::plot::plot_plan(file, &input).map_err(|e| e.to_string())?;
     }
@@ -80,6 +81,8 @@ pub fn run(a: &PlanArgs) -> Result<Output, String> {
 struct Planned {
     plan: planning::planner::Plan,
     report: colregs::checker::Report,
+    /// Rules 9 and 10 on the scenario's fairways, judged on the plan.
+    fairways: Vec<colregs::fairway::FairwayVerdict>,
     chosen: Option<(colregs::planner::Candidate, usize)>,
     planner_name: &'static str,
 }
@@ -110,7 +113,8 @@ fn plan_scenario(
         }
         Some(c) => {
             let planner = colregs::planner::ColregPlanner::new(scenario.settings.clone(), c.clone())
-                .map_err(|e| e.to_string())?;
+                .map_err(|e| e.to_string())?
+                .with_fairways(&scenario.fairways);
             let t = std::time::Instant::now();
             let res = planner.plan(&scenario.problem).map_err(|e| e.to_string())?;
             let mut plan = res.plan;
@@ -119,7 +123,8 @@ fn plan_scenario(
         }
     };
     let planner_name = if colregs.is_some() { "D-GPMP2-COLREGs" } else { "D-GPMP2" };
-    Ok(Planned { plan, report, chosen, planner_name })
+    let fairways = colregs::fairway::judge_fairways(&plan.dense, &scenario.fairways);
+    Ok(Planned { plan, report, fairways, chosen, planner_name })
 }
 
 /// The dense trajectory as CSV (`t,x,y,vx,vy`, and with the map's datum each point's latitude and
@@ -144,7 +149,7 @@ fn csv_of(scenario: &planning::scenario::Scenario, plan: &planning::planner::Pla
 
 /// The JSON object of `plan --json`.
 fn json_of(scenario: &planning::scenario::Scenario, planned: &Planned) -> serde_json::Value {
-    let Planned { plan, report, chosen, planner_name } = planned;
+    let Planned { plan, report, fairways, chosen, planner_name } = planned;
     let t = &plan.timings;
     serde_json::json!({
         "scenario": scenario.name,
@@ -158,7 +163,7 @@ fn json_of(scenario: &planning::scenario::Scenario, planned: &Planned) -> serde_
         "infeasibilities": super::lines(&plan.infeasibilities),
         "support_states": plan.support.len(),
         "planner": planner_name,
-        "colregs_compliant": report.compliant,
+        "colregs_compliant": report.compliant && fairways.iter().all(|f| f.compliant),
         "colregs_score": report.score,
         "seed": chosen.as_ref().map(|c| c.0.seed),
         "seeds": chosen.as_ref().map(|c| c.1),
@@ -178,6 +183,7 @@ fn json_of(scenario: &planning::scenario::Scenario, planned: &Planned) -> serde_
             "score": v.score,
             "failures": super::lines(&v.failures),
         })).collect::<Vec<_>>(),
+        "fairways": fairways.iter().map(super::fairway_json).collect::<Vec<_>>(),
         "timings_ms": {
             "sdf": t.sdf_ms,
             "dynamic_model": t.dynamic_model_ms,
@@ -190,7 +196,7 @@ fn json_of(scenario: &planning::scenario::Scenario, planned: &Planned) -> serde_
 
 /// The text summary of `plan`.
 fn text_of(out: &mut String, scenario: &planning::scenario::Scenario, planned: &Planned) {
-    let Planned { plan, report, chosen, planner_name } = planned;
+    let Planned { plan, report, fairways, chosen, planner_name } = planned;
     let t = &plan.timings;
     let (s, g) = (scenario.problem.start, scenario.problem.goal);
     say!(
@@ -233,6 +239,9 @@ fn text_of(out: &mut String, scenario: &planning::scenario::Scenario, planned: &
                 v.course_change_deg
             );
         }
+    }
+    for (k, f) in fairways.iter().enumerate() {
+        say!(out, "{}", super::fairway_line(k, f));
     }
     if let Some((c, k)) = &chosen {
         say!(out, "{planner_name}: seed {} of {k} (waypoint angle {:.1}°)", c.seed, c.psi_deg);

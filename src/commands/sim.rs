@@ -158,6 +158,7 @@ fn mission_settings(
         tracking_margin_m: ms.tracking_margin_m.unwrap_or(MissionSettings::default().tracking_margin_m),
         horizon_s: horizon.horizon_s,
         waypoints: scenario.waypoints.clone(),
+        fairways: scenario.fairways.clone(),
         own_dimensions_m: ms.length_m.zip(ms.width_m).unwrap_or(MissionSettings::default().own_dimensions_m),
         cruise_mps: (route / scenario.settings.total_time_s).max(0.1),
         model: a.model.own_model(),
@@ -287,9 +288,12 @@ fn json_of(
         }
         c
     });
+    let track: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
+    let fairways = colregs::fairway::judge_fairways(&sim::bench::dense(&track), &scenario.fairways);
     serde_json::json!({
         "scenario": scenario.name,
         "colregs": colregs_json,
+        "fairways": fairways.iter().map(super::fairway_json).collect::<Vec<_>>(),
         "model": a.model.name(),
         "planner": if a.colregs { "D-GPMP2-COLREGs" } else { "D-GPMP2" },
         "reached_goal": r.reached_goal,
@@ -336,6 +340,11 @@ fn text_of(out: &mut String, scenario: &planning::scenario::Scenario, r: &sim::m
         r.replan_latency_ms.len(),
         r.failed_replans
     );
+    let track: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
+    let fairways = colregs::fairway::judge_fairways(&sim::bench::dense(&track), &scenario.fairways);
+    for (k, f) in fairways.iter().enumerate() {
+        say!(out, "{}", super::fairway_line(k, f));
+    }
 }
 
 /// The checker's verdicts on the flown track: on a scenario's targets (at their constant

@@ -58,6 +58,23 @@ pub enum RuleFailure {
     },
     /// Giving way: no action at all (rule 16).
     NoAction,
+    /// In a fairway, too long against its rule (rule 9(a) or 10: `crate::fairway`).
+    Fairway {
+        /// The rule: `9(a)`, `10(b)(i)` or `10(e)`.
+        rule: &'static str,
+        /// The fairway's kind: `narrow_channel`, `traffic_lane` or `separation_zone`.
+        kind: &'static str,
+        /// Time against the rule, seconds.
+        wrong_s: f64,
+        /// Time in the fairway, seconds.
+        inside_s: f64,
+    },
+}
+
+impl From<&crate::fairway::FairwayVerdict> for RuleFailure {
+    fn from(v: &crate::fairway::FairwayVerdict) -> RuleFailure {
+        RuleFailure::Fairway { rule: v.rule, kind: v.kind, wrong_s: v.wrong_s, inside_s: v.inside_s }
+    }
 }
 
 impl fmt::Display for RuleFailure {
@@ -95,6 +112,14 @@ impl fmt::Display for RuleFailure {
                 write!(f, "action late: begun at {range_m:.1} m (needs {needed_m:.1} m, rule 16)")
             }
             RuleFailure::NoAction => write!(f, "no action (rule 16)"),
+            RuleFailure::Fairway { rule, kind, wrong_s, inside_s } => {
+                let what = match kind {
+                    "narrow_channel" => "on the port half of the narrow channel",
+                    "traffic_lane" => "against the traffic lane's flow",
+                    _ => "in the separation zone, not crossing it",
+                };
+                write!(f, "{wrong_s:.0} s of {inside_s:.0} s {what} (rule {rule})")
+            }
         }
     }
 }
@@ -133,6 +158,10 @@ mod tests {
                 "action late: begun at 120.0 m (needs 300.0 m, rule 16)",
             ),
             (RuleFailure::NoAction, "no action (rule 16)"),
+            (
+                RuleFailure::Fairway { rule: "9(a)", kind: "narrow_channel", wrong_s: 337.2, inside_s: 385.0 },
+                "337 s of 385 s on the port half of the narrow channel (rule 9(a))",
+            ),
         ];
         for (failure, text) in cases {
             assert_eq!(failure.to_string(), text);

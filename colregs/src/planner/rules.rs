@@ -1,5 +1,6 @@
 //! The COLREG factors of one seed of D-GPMP2-COLREGs: the side of each give-way pass, the apparent
-//! alteration along the avoidance leg, rule 17(c)'s no turn to port and the stand-on hold.
+//! alteration along the avoidance leg, rule 17(c)'s no turn to port, the stand-on hold, and the
+//! duties of rules 9 and 10 in the chart's fairways.
 
 use factorgraph::Factor;
 use nalgebra::Vector2;
@@ -9,6 +10,7 @@ use planning::planner::{Planner, Problem, position, state_key};
 use super::{ColregPlanner, Duty};
 use crate::Error;
 use crate::factor::{AlterationResidual, ColregResidual, HoldResidual, Rule};
+use crate::fairway::{FairwayDuty, FairwayResidual};
 
 impl ColregPlanner {
     /// One stacked factor per interval with a COLREG row per constrained target (head-on: pass on its
@@ -30,10 +32,16 @@ impl ColregPlanner {
                 _ => None,
             })
             .collect();
-        if rules.is_empty() && leg.is_none() && hold_until.is_none() && no_port.is_none() {
+        let (from, to) = (position(&problem.start), position(&problem.goal));
+        let fairways: Vec<FairwayResidual> = self
+            .fairways
+            .iter()
+            .map(|f| FairwayResidual::new(f.clone(), FairwayDuty::for_route(f, from, to)))
+            .collect();
+        if rules.is_empty() && leg.is_none() && hold_until.is_none() && no_port.is_none() && fairways.is_empty() {
             return Ok(vec![]);
         }
-        let route = position(&problem.goal) - position(&problem.start);
+        let route = to - from;
         let s = &self.settings;
         let times = planner.support_times();
         let dt = times.get(1).copied().unwrap_or(s.total_time_s);
@@ -76,6 +84,11 @@ impl ColregPlanner {
                 for axis in [held / held.norm(), Vector2::new(-held.y, held.x) / held.norm()] {
                     rows.push((Box::new(HoldResidual::new(axis, axis.dot(&held))), c.alteration_sigma_mps));
                 }
+            }
+            // rules 9 and 10: the duty in each fairway (metres of position or m/s of velocity)
+            for f in &fairways {
+                let sigma = if f.on_position() { c.factor_sigma_m } else { c.alteration_sigma_mps };
+                rows.push((Box::new(f.clone()), sigma));
             }
             rows
         };

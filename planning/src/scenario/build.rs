@@ -7,6 +7,7 @@ use nalgebra::{Vector2, Vector4};
 use super::place::{Places, velocity};
 use super::spec::{MissionSpec, ScenarioFile, StateSpec};
 use crate::dynamic::{Target, TargetSize};
+use crate::fairway::{Fairway, FairwayKind};
 use crate::obstacle::{BodyCircle, ShipBody};
 use crate::sdf::SignedDistanceField;
 use crate::{Error, ranges};
@@ -73,6 +74,46 @@ pub(super) fn waypoints(
         waypoints.push(in_water(sdf, &field, places.position(&field, (None, None), (Some(lat), Some(lon)))?)?);
     }
     Ok(waypoints)
+}
+
+/// The fairways (`[[fairways]]`), each checked; errors name `fairways[k]`.
+pub(super) fn fairways(f: &ScenarioFile, places: &Places) -> Result<Vec<Fairway>, Error> {
+    let mut out = Vec::with_capacity(f.fairways.len());
+    for (k, w) in f.fairways.iter().enumerate() {
+        let field = format!("fairways[{k}]");
+        let kind = FairwayKind::from_name(&w.kind).ok_or_else(|| {
+            Error::invalid(
+                format!("{field}.kind"),
+                format!("{:?} is not one of narrow_channel, traffic_lane, separation_zone", w.kind),
+            )
+        })?;
+        if !w.centreline_m.is_empty() && !w.centreline_deg.is_empty() {
+            return Err(Error::invalid(
+                format!("{field}.centreline_deg"),
+                "give centreline_m or centreline_deg, not both",
+            ));
+        }
+        let mut line = Vec::with_capacity(w.centreline_m.len() + w.centreline_deg.len());
+        for (i, &[x, y]) in w.centreline_m.iter().enumerate() {
+            line.push(places.position(&format!("{field}.centreline_m[{i}]"), (Some(x), Some(y)), (None, None))?);
+        }
+        for (i, &[lat, lon]) in w.centreline_deg.iter().enumerate() {
+            line.push(places.position(
+                &format!("{field}.centreline_deg[{i}]"),
+                (None, None),
+                (Some(lat), Some(lon)),
+            )?);
+        }
+        let fairway = Fairway::new(kind, line, w.width_m).map_err(|e| match e {
+            Error::Invalid { field: f, message } => Error::invalid(f.replacen("fairway", &field, 1), message),
+            other => other,
+        })?;
+        out.push(match &w.name {
+            Some(n) => fairway.named(n.clone()),
+            None => fairway,
+        });
+    }
+    Ok(out)
 }
 
 /// The targets, each with its size (length and width, or the four AIS distances) and checked.

@@ -45,6 +45,16 @@
 //! lat_deg = 59.698
 //! lon_deg = 10.624
 //! ```
+//!
+//! Fairways ([`crate::fairway`]) are strips about a centreline, in metres or in degrees:
+//!
+//! ```toml
+//! [[fairways]]
+//! name = "Drøbaksundet"
+//! kind = "narrow_channel"              # or traffic_lane (one way, along the centreline), separation_zone
+//! width_m = 500.0
+//! centreline_m = [[0.0, -3000.0], [100.0, 3000.0]]   # or centreline_deg = [[lat, lon], ...]
+//! ```
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -53,6 +63,7 @@ use std::time::Instant;
 use nalgebra::Vector2;
 
 use crate::dynamic::{Normalization, Prediction};
+use crate::fairway::Fairway;
 use crate::geodesy::LocalFrame;
 use crate::map::{OccupancyGrid, Shape};
 use crate::planner::{PlannerSettings, Problem};
@@ -63,7 +74,7 @@ mod build;
 mod place;
 mod spec;
 
-use build::{check_mission, ship_body, state, targets, waypoints};
+use build::{check_mission, fairways, ship_body, state, targets, waypoints};
 use place::Places;
 pub use spec::MissionSpec;
 use spec::{MapSpec, ScenarioFile};
@@ -90,6 +101,9 @@ pub struct Scenario {
     /// The map's datum (`map.datum_deg`): where latitudes and longitudes are projected, and how a
     /// position in metres is told as one (`None` when the file gives none).
     pub datum: Option<LocalFrame>,
+    /// Narrow channels, traffic lanes and separation zones (`[[fairways]]`; rules 9 and 10, which
+    /// D-GPMP2-COLREGs plans by and its checker judges).
+    pub fairways: Vec<Fairway>,
 }
 
 fn cells(field: &str, length_m: f64, cell: f64) -> Result<usize, Error> {
@@ -143,6 +157,7 @@ impl Scenario {
         let goal = state(&sdf, "goal", goal, &f.goal)?;
         let waypoints = waypoints(&f, &places, &sdf)?;
         let targets = targets(&f, &places)?;
+        let fairways = fairways(&f, &places)?;
         let problem = Problem { sdf, body, start, goal, targets };
         problem.validate(&settings.dynamic)?;
         let ms = f.mission;
@@ -156,6 +171,7 @@ impl Scenario {
             mission: ms,
             waypoints,
             datum: places.frame,
+            fairways,
         })
     }
 }

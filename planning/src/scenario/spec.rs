@@ -27,6 +27,22 @@ pub(super) struct ScenarioFile {
     /// The route's waypoints as `[latitude, longitude]`, degrees (with `map.datum_deg`).
     #[serde(default)]
     pub(super) waypoints_deg: Vec<[f64; 2]>,
+    #[serde(default)]
+    pub(super) fairways: Vec<FairwaySpec>,
+}
+
+/// A `[[fairways]]` table: a narrow channel, a traffic lane or a separation zone.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct FairwaySpec {
+    pub(super) name: Option<String>,
+    pub(super) kind: String,
+    pub(super) width_m: f64,
+    #[serde(default)]
+    pub(super) centreline_m: Vec<[f64; 2]>,
+    /// `[latitude, longitude]`, degrees (with `map.datum_deg`).
+    #[serde(default)]
+    pub(super) centreline_deg: Vec<[f64; 2]>,
 }
 
 /// How a closed-loop mission on this scenario flies (read by `sim`; every field optional, a

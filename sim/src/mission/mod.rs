@@ -64,7 +64,10 @@ pub fn run(
     targets: &mut [Box<dyn TargetModel>],
     settings: &MissionSettings,
 ) -> Result<MissionResult, crate::Error> {
-    let replanner = settings.planner.replanner()?;
+    let replanner: Box<dyn Replanner> = match &settings.planner {
+        PlannerKind::Colregs(c) => Box::new(ColregReplanner::new(c.clone())?.with_fairways(&settings.fairways)),
+        PlannerKind::Dgpmp2 => settings.planner.replanner()?,
+    };
     Ok(Mission::new(problem, planner_settings, targets, settings, replanner)?.fly())
 }
 

@@ -5,10 +5,10 @@ use nalgebra::Vector2;
 use planning::dynamic::{DynamicModel, Target};
 
 /// A target that the ship cannot bring within [`RELEVANCE_RADII`] of its safe radius in this long
-/// (or the plan's horizon, if longer) is left out of the plan (`Mission::replan`): six times the
+/// (or the plan's horizon, if longer) is left out of the plan (`Mission::replan`): three times the
 /// encounter classifier's risk window, so that no encounter begins unseen and a plan sees a target
-/// well before the rules ask for action (at 600 s the WAM-V's long Imazu 17 altered 27° of the 30°
-/// an apparent alteration needs).
+/// well before the rules ask for action (with 600 s, and every target heading straight at us, the
+/// WAM-V's long Imazu 17 altered 27° of the 30° an apparent alteration needs).
 pub const RELEVANCE_S: f64 = 900.0;
 
 /// The margin, in safe radii, of [`RELEVANCE_S`].

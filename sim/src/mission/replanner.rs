@@ -129,6 +129,8 @@ pub struct ColregReplanner {
     emergency_for: Vec<usize>,
     /// Kept between replans (its planner's symbolic factorisation with it).
     planner: Option<ColregPlanner>,
+    /// Where rules 9 and 10 apply.
+    fairways: Vec<planning::fairway::Fairway>,
 }
 
 impl ColregReplanner {
@@ -148,7 +150,15 @@ impl ColregReplanner {
             seed_plan: None,
             emergency_for: vec![],
             planner: None,
+            fairways: vec![],
         })
+    }
+
+    /// The replanner that also keeps rules 9 and 10 in `fairways` (`colregs::fairway`).
+    pub fn with_fairways(mut self, fairways: &[planning::fairway::Fairway]) -> ColregReplanner {
+        self.fairways = fairways.to_vec();
+        self.planner = None;
+        self
     }
 }
 
@@ -200,7 +210,7 @@ impl Replanner for ColregReplanner {
                 planner.reconfigure(s.settings.clone(), c)?;
                 planner
             }
-            None => ColregPlanner::new(s.settings.clone(), c)?,
+            None => ColregPlanner::new(s.settings.clone(), c)?.with_fairways(&self.fairways),
         };
         let out = self.planner.insert(planner).plan_tracked(p, tracked, warm)?;
         self.seed = Some((active, out.candidates[out.chosen].seed));

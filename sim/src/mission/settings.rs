@@ -91,6 +91,9 @@ pub struct MissionSettings {
     /// goal comes closer to land than the planner's safety distance, the shortest route through
     /// the water ([`planning::planner::Planner::land_route`]), else the straight line.
     pub waypoints: Vec<nalgebra::Vector2<f64>>,
+    /// The chart's narrow channels, traffic lanes and separation zones: D-GPMP2-COLREGs keeps
+    /// rules 9 and 10 in them (`colregs::fairway`; scenario `[[fairways]]`).
+    pub fairways: Vec<planning::fairway::Fairway>,
     /// The own ship's length and width for the collision test, metres (the WAM-V 16's,
     /// 4.88 × 2.44 m); a hull model uses its own instead.
     pub own_dimensions_m: (f64, f64),
@@ -146,6 +149,7 @@ impl Default for MissionSettings {
             horizon_s: None,
             max_interval_s: Some(MAX_INTERVAL_S),
             waypoints: vec![],
+            fairways: vec![],
             own_dimensions_m: (4.88, 2.44),
             plan_with_hull_limits: true,
             free_arrival: true,

@@ -67,25 +67,28 @@ fn fly_all(cases: Cases<'_>, how: &Flying<'_>) -> Result<Vec<ClosedLoopRow>, Str
     let only: Vec<&str> =
         if planners.is_empty() { sim::bench::PLANNERS.to_vec() } else { planners.iter().map(|p| p.as_str()).collect() };
     let mut rows = Vec::new();
-    let mut fly = |name: &str,
-                   problem: &planning::planner::Problem,
-                   settings: &mut planning::planner::PlannerSettings,
-                   horizon: crate::commands::Horizon,
-                   waypoints: Vec<nalgebra::Vector2<f64>>| {
-        horizon.apply(settings)?;
-        settings.multi_start &= !single_start;
-        let flight = sim::bench::Flight {
-            model: own,
-            replan_hz,
-            horizon_s: horizon.horizon_s,
-            max_time_s: horizon.max_time_s,
-            waypoints,
+    let mut fly =
+        |name: &str,
+         problem: &planning::planner::Problem,
+         settings: &mut planning::planner::PlannerSettings,
+         horizon: crate::commands::Horizon,
+         (waypoints, fairways): (Vec<nalgebra::Vector2<f64>>, Vec<planning::fairway::Fairway>)| {
+            horizon.apply(settings)?;
+            settings.multi_start &= !single_start;
+            let flight = sim::bench::Flight {
+                model: own,
+                replan_hz,
+                horizon_s: horizon.horizon_s,
+                max_time_s: horizon.max_time_s,
+                waypoints,
+                fairways,
+            };
+            rows.extend(
+                sim::bench::closed_loop_with(name, problem, settings, flight, &only)
+                    .map_err(|e| format!("{name}: {e}"))?,
+            );
+            Ok::<(), String>(())
         };
-        rows.extend(
-            sim::bench::closed_loop_with(name, problem, settings, flight, &only).map_err(|e| format!("{name}: {e}"))?,
-        );
-        Ok::<(), String>(())
-    };
     let bar = match cases {
         Cases::Folder(dir) => {
             let files = planning::scenario::scenario_files(dir).map_err(|e| e.to_string())?;
@@ -102,7 +105,7 @@ fn fly_all(cases: Cases<'_>, how: &Flying<'_>) -> Result<Vec<ClosedLoopRow>, Str
                     interval_s: horizon.interval_s.or(s.mission.interval_s),
                     max_time_s: horizon.max_time_s,
                 };
-                fly(&s.name, &s.problem, &mut s.settings, h, s.waypoints.clone())?;
+                fly(&s.name, &s.problem, &mut s.settings, h, (s.waypoints.clone(), s.fairways.clone()))?;
                 bar.inc(1);
             }
             bar
@@ -120,7 +123,7 @@ fn fly_all(cases: Cases<'_>, how: &Flying<'_>) -> Result<Vec<ClosedLoopRow>, Str
             let bar = progress(numbers.len(), "random encounters in closed loop");
             for &number in &numbers {
                 let (name, problem, mut settings) = numbered_case(kind, number, cruise)?;
-                fly(&name, &problem, &mut settings, horizon, vec![])?;
+                fly(&name, &problem, &mut settings, horizon, (vec![], vec![]))?;
                 bar.inc(1);
             }
             bar

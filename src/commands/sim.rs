@@ -235,6 +235,7 @@ fn storyboard(
         safe_radii: &radii,
         every_s: 2.0,
         goal: nalgebra::Vector2::new(p.goal[0], p.goal[1]),
+        fairways: &scenario.fairways,
     };
     input.title = format!("{}: closed loop, {model}, every {} s", scenario.name, input.mark_every_s());
     planning::plot::plot_storyboard(file, &input).map_err(|e| e.to_string())?;

@@ -5,25 +5,27 @@
 //! goal, against the fairway's direction `u` where the route's midpoint lies nearest):
 //! - a narrow channel: keep to its starboard side (rule 9(a)), at least a quarter of its width right
 //!   of the centreline in the direction we travel it (`σ = sign(r̂·u)` over the whole channel);
-//! - a traffic lane whose flow the route follows (`r̂·u ≥ cos 60°`): no velocity against the flow
-//!   (rule 10(b)(i)); one it crosses (`|r̂·u| < cos 60°`): cross at right angles (10(c), the
-//!   velocity within 20° of the lane's normal); one it would sail against: keep out of it;
+//! - a traffic lane whose flow the route follows (`r̂·u ≥ cos 45°`): the velocity within 45° of the
+//!   flow (rule 10(b)(i), (iii)); one it crosses (`|r̂·u| < cos 45°`): cross at right angles (10(c),
+//!   the velocity within 20° of the lane's normal); one it would sail against: keep out of it;
 //! - a separation zone: keep out (10(e)) unless crossing it, then at right angles.
 //!
 //! With the state's station (offset `l` right of the centreline, direction `u`, `n = ∂l/∂p`: the
 //! right normal, or outside a bend the unit vector from its vertex)
 //! and `h(x) = max(0, x)`, each [`FairwayResidual`] is a hinge: keep starboard `e = h(m − σ l)`
-//! (`∂e/∂p = −σ n`); with the flow `e = h(−v·u)` (`∂e/∂v = −u`); cross
-//! `e = h(|v·u| − sin 20° |v|)`; keep out `e = h(1.1 w/2 − |l|)` (10 % beyond the edge) (`∂e/∂p = −sign(l) n`), times a window
+//! (`∂e/∂p = −σ n`); with the flow `e = h(cos 45° |v| − v·u)`; cross
+//! `e = h(|v·u| − tan 20° σ v·n̂)` (`n̂` the right normal, `σ` the side crossed to: within 20° of
+//! the normal and never back); keep out `e = h(1.1 w/2 − |l|)` (10 % beyond the edge) (`∂e/∂p = −sign(l) n`), times a window
 //! that fades in over the fairway's first width along the centreline and out over its last (a
-//! smoothstep: a step where the strip begins jerks the plan) and, for the velocity duties, over the
-//! outer fifth of each half across. Checked against central differences in the tests.
+//! smoothstep: a step where the strip begins jerks the plan) and, for the velocity duties, over a
+//! fifth of the half width beyond each edge. Checked against central differences in the tests.
 //!
 //! The judge ([`judge_fairways`]) times the track inside each fairway and the part of it that breaks
 //! the rule: on the port half of a channel in our direction of travel (more than
 //! [`CHANNEL_PORT_FRACTION`] of the time in it fails rule 9(a): a vessel joins from either side and
-//! may have to overtake or give way), in a lane heading more than 120° off the flow, or in a
-//! separation zone not crossing it (more than [`LANE_WRONG_FRACTION`] fails rule 10).
+//! may have to overtake or give way), in a lane heading neither within 45° of the flow nor across
+//! it (60° to 120° off the flow), or in a separation zone not crossing it (more than
+//! [`LANE_WRONG_FRACTION`] fails rule 10).
 
 use std::sync::Arc;
 
@@ -32,9 +34,14 @@ use nalgebra::{SMatrix, Vector1, Vector2, Vector4};
 use planning::fairway::{Fairway, FairwayKind};
 use planning::state::{position, velocity};
 
-/// The cosine of the widest angle between a route and a lane's flow for the route to follow it
-/// (and of the narrowest for it to cross): 60°.
-pub const FOLLOW_COS: f64 = 0.5;
+/// The cosine of the widest angle between a route (or a heading) and a lane's flow for it to
+/// follow the lane: 45° (rule 10(b)(iii): join and leave "at as small an angle to the general
+/// direction of traffic flow as practicable").
+pub const FOLLOW_COS: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+/// The cosine of the narrowest angle between a heading and a lane's flow for the judge to call it
+/// crossing: 60° (30° off the normal; the planner aims within [`CROSSING_TOLERANCE_DEG`]).
+pub const CROSSING_COS: f64 = 0.5;
 
 /// A crossing's velocity may lie this far off the fairway's normal, degrees (rule 10(c): "as
 /// nearly as practicable at right angles").
@@ -52,6 +59,10 @@ pub const LANE_WRONG_FRACTION: f64 = 0.1;
 /// settles on its zero: at the edge itself the track would be judged inside).
 pub const KEEP_OUT_MARGIN: f64 = 0.1;
 
+/// The velocity duties fade out over this many half widths beyond the strip's edge (within it
+/// they hold in full: a gap at the edge between two strips would let a plan run along it).
+const FADE: f64 = 0.2;
+
 /// Slower than this the direction of travel is not judged, m/s.
 const UNDER_WAY_MPS: f64 = 0.3;
 
@@ -66,10 +77,14 @@ pub enum FairwayDuty {
         /// The least offset to starboard, metres.
         margin_m: f64,
     },
-    /// Rule 10(b)(i): no velocity against the lane's flow.
+    /// Rule 10(b)(i): the velocity within 45° of the lane's flow.
     WithFlow,
-    /// Rules 10(c), 10(e)(i): cross at right angles.
-    Cross,
+    /// Rules 10(c), 10(e)(i): cross at right angles, to the right of the fairway's direction
+    /// (`side = 1`) or to its left (`−1`).
+    Cross {
+        /// `1`: towards the right of the centreline's direction; `−1`: the left.
+        side: f64,
+    },
     /// A lane the route would sail against, a separation zone it runs along: keep out.
     KeepOut,
 }
@@ -85,13 +100,14 @@ impl FairwayDuty {
     /// let north = FairwayDuty::for_route(&lane, Vector2::new(0.0, 0.0), Vector2::new(200.0, 4000.0));
     /// let east = FairwayDuty::for_route(&lane, Vector2::new(-2000.0, 2000.0), Vector2::new(2000.0, 2500.0));
     /// let south = FairwayDuty::for_route(&lane, Vector2::new(0.0, 4000.0), Vector2::new(0.0, 0.0));
-    /// assert_eq!((north, east, south), (FairwayDuty::WithFlow, FairwayDuty::Cross, FairwayDuty::KeepOut));
+    /// assert_eq!((north, east, south), (FairwayDuty::WithFlow, FairwayDuty::Cross { side: 1.0 }, FairwayDuty::KeepOut));
     /// # Ok::<(), planning::Error>(())
     /// ```
     pub fn for_route(fairway: &Fairway, start: Vector2<f64>, goal: Vector2<f64>) -> FairwayDuty {
         let r = goal - start;
         let r = if r.norm() > 0.0 { r / r.norm() } else { Vector2::new(0.0, 1.0) };
-        let c = r.dot(&fairway.station(0.5 * (start + goal)).direction);
+        let mid = fairway.station(0.5 * (start + goal));
+        let c = r.dot(&mid.direction);
         match fairway.kind() {
             FairwayKind::NarrowChannel => {
                 let line = fairway.centreline();
@@ -102,7 +118,9 @@ impl FairwayDuty {
             FairwayKind::TrafficLane if c >= FOLLOW_COS => FairwayDuty::WithFlow,
             FairwayKind::TrafficLane if c <= -FOLLOW_COS => FairwayDuty::KeepOut,
             FairwayKind::SeparationZone if c.abs() >= FOLLOW_COS => FairwayDuty::KeepOut,
-            FairwayKind::TrafficLane | FairwayKind::SeparationZone => FairwayDuty::Cross,
+            FairwayKind::TrafficLane | FairwayKind::SeparationZone => {
+                FairwayDuty::Cross { side: if r.dot(&mid.right()) >= 0.0 { 1.0 } else { -1.0 } }
+            }
         }
     }
 }
@@ -156,17 +174,16 @@ impl Residual1<1, 4> for FairwayResidual {
                 if arg > 0.0 { (arg, -n * sense, Vector2::zeros()) } else { zero }
             }
             FairwayDuty::WithFlow => {
-                let arg = -v.dot(&u);
-                if arg > 0.0 { (arg, Vector2::zeros(), -u) } else { zero }
+                let speed = v.norm();
+                let arg = FOLLOW_COS * speed - v.dot(&u);
+                if arg > 0.0 && speed > 0.0 { (arg, Vector2::zeros(), v * (FOLLOW_COS / speed) - u) } else { zero }
             }
-            FairwayDuty::Cross => {
-                let (k, along, speed) = (CROSSING_TOLERANCE_DEG.to_radians().sin(), v.dot(&u), v.norm());
-                let arg = along.abs() - k * speed;
-                if arg > 0.0 && speed > 0.0 {
-                    (arg, Vector2::zeros(), u * along.signum() - v * (k / speed))
-                } else {
-                    zero
-                }
+            FairwayDuty::Cross { side } => {
+                // within the tolerance of the normal, and across (never back)
+                let across = st.right() * side;
+                let (k, along) = (CROSSING_TOLERANCE_DEG.to_radians().tan(), v.dot(&u));
+                let arg = along.abs() - k * v.dot(&across);
+                if arg > 0.0 { (arg, Vector2::zeros(), u * along.signum() - across * k) } else { zero }
             }
             FairwayDuty::KeepOut => {
                 let side = if st.offset_m >= 0.0 { 1.0 } else { -1.0 };
@@ -185,9 +202,9 @@ impl Residual1<1, 4> for FairwayResidual {
         let (w_across, dw_across) = match self.duty {
             FairwayDuty::KeepOut => (if st.offset_m.abs() < half * (1.0 + KEEP_OUT_MARGIN) { 1.0 } else { 0.0 }, 0.0),
             FairwayDuty::KeepStarboard { .. } => (if st.offset_m.abs() < 2.0 * half { 1.0 } else { 0.0 }, 0.0),
-            FairwayDuty::WithFlow | FairwayDuty::Cross => {
-                let (w, dw) = smoothstep((half - st.offset_m.abs()) / (0.2 * half));
-                (w, -dw * st.offset_m.signum() / (0.2 * half))
+            FairwayDuty::WithFlow | FairwayDuty::Cross { .. } => {
+                let (w, dw) = smoothstep((half * (1.0 + FADE) - st.offset_m.abs()) / (FADE * half));
+                (w, -dw * st.offset_m.signum() / (FADE * half))
             }
         };
         let w = w_along * w_across;
@@ -219,7 +236,8 @@ pub struct FairwayVerdict {
     pub rule: &'static str,
     /// Time inside the fairway, seconds.
     pub inside_s: f64,
-    /// Of it, the time against the rule (port half, against the flow, along the zone), seconds.
+    /// Of it, the time against the rule (on the port half; neither with the flow nor across it;
+    /// along the zone), seconds.
     pub wrong_s: f64,
     /// Whether the rule was kept (module docs).
     pub compliant: bool,
@@ -256,10 +274,11 @@ pub fn judge_fairways(track: &[(f64, Vector4<f64>)], fairways: &[Fairway]) -> Ve
                     continue;
                 }
                 let c = v.dot(&st.direction) / v.norm();
+                let crossing = c.abs() <= CROSSING_COS;
                 let wrong = match f.kind() {
                     FairwayKind::NarrowChannel => c.signum() * st.offset_m < 0.0,
-                    FairwayKind::TrafficLane => c < -FOLLOW_COS,
-                    FairwayKind::SeparationZone => c.abs() > FOLLOW_COS,
+                    FairwayKind::TrafficLane => !(crossing || c >= FOLLOW_COS),
+                    FairwayKind::SeparationZone => !crossing,
                 };
                 if wrong {
                     wrong_s += dt;
@@ -299,7 +318,8 @@ mod tests {
             FairwayDuty::KeepStarboard { sense: 1.0, margin_m: 75.0 },
             FairwayDuty::KeepStarboard { sense: -1.0, margin_m: 75.0 },
             FairwayDuty::WithFlow,
-            FairwayDuty::Cross,
+            FairwayDuty::Cross { side: 1.0 },
+            FairwayDuty::Cross { side: -1.0 },
             FairwayDuty::KeepOut,
         ];
         let states = [

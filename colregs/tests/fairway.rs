@@ -104,3 +104,15 @@ fn a_route_across_the_scheme_crosses_at_right_angles() {
     }
     assert!(worst < 22.0, "the crossing heading is {worst:.1}° off the lanes' normal");
 }
+
+#[test]
+fn the_shipped_scheme_is_crossed_at_right_angles_and_not_obliquely() {
+    // scenarios/fairways/tss_crossing.toml: the route runs 50° off the lanes' flow
+    let s = Scenario::load(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios/fairways/tss_crossing.toml"))
+        .unwrap();
+    let plain = Planner::new(s.settings.clone()).unwrap().plan(&s.problem, None).unwrap();
+    assert!(judge_fairways(&plain.dense, &s.fairways).iter().all(|f| !f.compliant), "the straight line is oblique");
+    let (plan, report, v) = colregs_plan(&s);
+    assert!(plan.feasible() && report.compliant, "{:?}", plan.infeasibilities);
+    assert!(v.iter().all(|f| f.compliant && f.wrong_s == 0.0), "{v:?}");
+}

@@ -173,7 +173,7 @@ pub fn fairway_json(f: &colregs::fairway::FairwayVerdict) -> serde_json::Value {
 pub fn fairway_line(k: usize, f: &colregs::fairway::FairwayVerdict) -> String {
     let what = match f.kind {
         "narrow_channel" => "on the port half",
-        "traffic_lane" => "against the flow",
+        "traffic_lane" => "neither with the flow nor across it",
         _ => "not crossing",
     };
     let name = f.name.as_deref().map(|n| format!(" ({n})")).unwrap_or_default();

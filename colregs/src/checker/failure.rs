@@ -115,7 +115,7 @@ impl fmt::Display for RuleFailure {
             RuleFailure::Fairway { rule, kind, wrong_s, inside_s } => {
                 let what = match kind {
                     "narrow_channel" => "on the port half of the narrow channel",
-                    "traffic_lane" => "against the traffic lane's flow",
+                    "traffic_lane" => "in the traffic lane neither with its flow nor across it",
                     _ => "in the separation zone, not crossing it",
                 };
                 write!(f, "{wrong_s:.0} s of {inside_s:.0} s {what} (rule {rule})")

@@ -50,6 +50,7 @@ pub use nalgebra;
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
 
+pub mod behaviour;
 #[cfg(feature = "geojson")]
 pub mod coastline;
 pub mod dynamic;

@@ -9,7 +9,6 @@ use planning::planner::{PlannerSettings, Problem};
 
 use crate::Error;
 use crate::mission::{MissionSettings, OwnModel, PlannerKind, run};
-use crate::target::{Scripted, TargetModel};
 
 /// One planner's closed-loop run on one scenario.
 #[derive(Debug, Clone, PartialEq)]
@@ -64,6 +63,32 @@ pub fn dense(track: &[(f64, Vector2<f64>)]) -> Vec<(f64, Vector4<f64>)> {
         .collect()
 }
 
+/// The targets' motions to judge a run by: a target that holds its course and speed at constant
+/// velocity, one that manoeuvres ([`planning::behaviour`]) as the log recorded it.
+pub fn motions(
+    log: &[crate::mission::LogRow],
+    targets: &[planning::dynamic::Target],
+    behaviours: &[planning::behaviour::TargetBehaviour],
+) -> Vec<colregs::checker::Motion> {
+    use colregs::checker::{Motion, TrackSample};
+    targets
+        .iter()
+        .enumerate()
+        .map(|(k, t)| {
+            if behaviours.get(k).is_none_or(|b| b.is_constant()) {
+                return Motion::Constant(*t);
+            }
+            let track: Vec<(f64, Vector2<f64>)> =
+                log.iter().filter_map(|row| row.targets.get(k).map(|p| (row.t, *p))).collect();
+            let samples = dense(&track)
+                .into_iter()
+                .map(|(t_s, x)| TrackSample { t_s, position: x.xy(), velocity: Vector2::new(x[2], x[3]) })
+                .collect();
+            Motion::Recorded { size: t.size, samples }
+        })
+        .collect()
+}
+
 /// How a closed-loop benchmark flies: the own ship's model, replans per second, the longest
 /// planning horizon (`None`: the whole remaining route) and the route's waypoints.
 #[derive(Debug, Clone, PartialEq)]
@@ -81,6 +106,9 @@ pub struct Flight {
     /// [`MissionSettings::fairways`] (a scenario's `[[fairways]]`): D-GPMP2-COLREGs keeps rules 9
     /// and 10 in them, and every planner's track is judged by them.
     pub fairways: Vec<planning::fairway::Fairway>,
+    /// How each target moves (a scenario's `target_behaviours`; empty: all at constant velocity);
+    /// a run is judged against what they did. DWA plans among them at constant velocity.
+    pub behaviours: Vec<planning::behaviour::TargetBehaviour>,
 }
 
 /// The names of the planners a closed-loop benchmark flies, in the order of its rows.
@@ -90,7 +118,7 @@ pub const PLANNERS: [&str; 4] = ["dgpmp2_frozen", "dgpmp2", "dgpmp2_colregs", "d
 ///
 /// ```no_run
 /// let s = planning::scenario::Scenario::load("scenarios/missions/ros_mission.toml")?;
-/// let flight = sim::bench::Flight { model: sim::mission::OwnModel::Perfect, replan_hz: 10.0, horizon_s: None, max_time_s: None, waypoints: vec![], fairways: vec![] };
+/// let flight = sim::bench::Flight { model: sim::mission::OwnModel::Perfect, replan_hz: 10.0, horizon_s: None, max_time_s: None, waypoints: vec![], fairways: vec![], behaviours: vec![] };
 /// let rows = sim::bench::closed_loop(&s.name, &s.problem, &s.settings, flight)?;
 /// assert_eq!(rows.len(), 4);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -109,7 +137,7 @@ pub fn closed_loop(
 ///
 /// ```no_run
 /// let s = planning::scenario::Scenario::load("scenarios/missions/ros_mission.toml")?;
-/// let flight = sim::bench::Flight { model: sim::mission::OwnModel::Perfect, replan_hz: 10.0, horizon_s: None, max_time_s: None, waypoints: vec![], fairways: vec![] };
+/// let flight = sim::bench::Flight { model: sim::mission::OwnModel::Perfect, replan_hz: 10.0, horizon_s: None, max_time_s: None, waypoints: vec![], fairways: vec![], behaviours: vec![] };
 /// let rows = sim::bench::closed_loop_with(&s.name, &s.problem, &s.settings, flight, &["dgpmp2_colregs"])?;
 /// assert_eq!(rows[0].planner, "dgpmp2_colregs");
 /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -176,8 +204,7 @@ impl Case<'_> {
         let (problem, settings) = (self.problem, self.settings);
         let mut s = settings.clone();
         s.dynamic.prediction = prediction;
-        let mut targets: Vec<Box<dyn TargetModel>> =
-            problem.targets.iter().map(|t| Box::new(Scripted::new(*t, vec![])) as Box<dyn TargetModel>).collect();
+        let mut targets = crate::target::models(&problem.targets, &flight.behaviours);
         let m = MissionSettings {
             replan_hz: flight.replan_hz,
             cruise_mps: self.cruise,
@@ -191,7 +218,8 @@ impl Case<'_> {
         };
         let r = run(problem, &s, &mut targets, &m)?;
         let track: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
-        let (compliant, failures) = self.judge(&dense(&track), &flight.fairways);
+        let motions = motions(&r.log, &problem.targets, &flight.behaviours);
+        let (compliant, failures) = self.judge(&dense(&track), &motions, &flight.fairways);
         let (p50, p99, _) = r.latency_summary();
         Ok(ClosedLoopRow {
             scenario: self.name.to_string(),
@@ -215,9 +243,10 @@ impl Case<'_> {
     fn judge(
         &self,
         track: &[(f64, nalgebra::Vector4<f64>)],
+        motions: &[colregs::checker::Motion],
         fairways: &[planning::fairway::Fairway],
     ) -> (bool, Vec<colregs::checker::RuleFailure>) {
-        let report = colregs::checker::check(track, &self.problem.targets, &self.settings.dynamic, &self.checker);
+        let report = colregs::checker::check_motions(track, motions, &self.settings.dynamic, &self.checker);
         let lanes = colregs::fairway::judge_fairways(track, fairways);
         let mut failures: Vec<_> = report.verdicts.iter().flat_map(|v| v.failures.clone()).collect();
         failures.extend(lanes.iter().filter(|f| !f.compliant).map(colregs::checker::RuleFailure::from));
@@ -235,7 +264,8 @@ impl Case<'_> {
         };
         let (a, b) = (Vector2::new(problem.start[0], problem.start[1]), Vector2::new(problem.goal[0], problem.goal[1]));
         let d = crate::baselines::dwa::run(a, b, &problem.targets, &params);
-        let (compliant, failures) = self.judge(&dense(&d.track), fairways);
+        let constant: Vec<_> = problem.targets.iter().map(|t| colregs::checker::Motion::Constant(*t)).collect();
+        let (compliant, failures) = self.judge(&dense(&d.track), &constant, fairways);
         let sep = problem
             .targets
             .iter()

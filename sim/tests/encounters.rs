@@ -13,8 +13,15 @@ fn fly(number: u64) -> ClosedLoopRow {
     let cruise = sim::own_ship::CRUISE_FRACTION * top;
     let (name, problem, settings) =
         planning::suite::under_way_encounter(number, cruise, &PlannerSettings::default()).unwrap();
-    let flight =
-        Flight { model: wamv, replan_hz: 2.0, horizon_s: None, max_time_s: None, waypoints: vec![], fairways: vec![] };
+    let flight = Flight {
+        model: wamv,
+        replan_hz: 2.0,
+        horizon_s: None,
+        max_time_s: None,
+        waypoints: vec![],
+        fairways: vec![],
+        behaviours: vec![],
+    };
     closed_loop_with(&name, &problem, &settings, flight, &["dgpmp2_colregs"]).unwrap().remove(0)
 }
 

@@ -91,10 +91,7 @@ pub fn run(a: &SimArgs) -> Result<Output, String> {
     let mut targets: Vec<Box<dyn sim::target::TargetModel>> = if settings.ais_replay.is_some() {
         vec![]
     } else {
-        p.targets
-            .iter()
-            .map(|t| Box::new(sim::target::Scripted::new(*t, vec![])) as Box<dyn sim::target::TargetModel>)
-            .collect()
+        sim::target::models(&p.targets, &scenario.target_behaviours)
     };
     let r = sim::mission::run(p, &scenario.settings, &mut targets, &settings).map_err(|e| e.to_string())?;
     if let Some(file) = &a.log {
@@ -383,7 +380,8 @@ fn judge_run(
         if p.targets.is_empty() {
             return None;
         }
-        let motions: Vec<Motion> = p.targets.iter().map(|t| Motion::Constant(*t)).collect();
+        // judged against what the targets did: a manoeuvring target against its flown track
+        let motions = sim::bench::motions(&r.log, &p.targets, &scenario.target_behaviours);
         let report = check_motions(&dense, &motions, model, &checker);
         return Some(Judged { report, drawn: motions, replayed: None, heard: 0 });
     };

@@ -4,8 +4,10 @@
 
 use nalgebra::{Vector2, Vector4};
 
+use super::behaviour::BehaviourSpec;
 use super::place::{Places, velocity};
 use super::spec::{MissionSpec, ScenarioFile, StateSpec};
+use crate::behaviour::TargetBehaviour;
 use crate::dynamic::{Target, TargetSize};
 use crate::fairway::{Fairway, FairwayKind};
 use crate::obstacle::{BodyCircle, ShipBody};
@@ -116,9 +118,11 @@ pub(super) fn fairways(f: &ScenarioFile, places: &Places) -> Result<Vec<Fairway>
     Ok(out)
 }
 
-/// The targets, each with its size (length and width, or the four AIS distances) and checked.
-pub(super) fn targets(f: &ScenarioFile, places: &Places) -> Result<Vec<Target>, Error> {
+/// The targets, each with its size (length and width, or the four AIS distances) and checked, and
+/// how each moves in a simulation.
+pub(super) fn targets(f: &ScenarioFile, places: &Places) -> Result<(Vec<Target>, Vec<TargetBehaviour>), Error> {
     let mut targets = Vec::new();
+    let mut behaviours = Vec::new();
     for (i, s) in f.targets.iter().enumerate() {
         let field = format!("targets[{i}]");
         let size = match (s.length_m, s.width_m, s.ais_a_m, s.ais_b_m, s.ais_c_m, s.ais_d_m) {
@@ -135,8 +139,11 @@ pub(super) fn targets(f: &ScenarioFile, places: &Places) -> Result<Vec<Target>, 
         let t = Target { position, speed_mps: s.speed_mps, course_deg: s.course_deg, size };
         t.validate(&field)?;
         targets.push(t);
+        let spec =
+            BehaviourSpec { changes: &s.changes, route_m: &s.route_m, route_deg: &s.route_deg, reaction: s.reaction };
+        behaviours.push(spec.build(&field, places)?);
     }
-    Ok(targets)
+    Ok((targets, behaviours))
 }
 
 /// The `[mission]` table's numbers within their ranges, the hull's length and width together.

@@ -62,6 +62,7 @@ use std::time::Instant;
 
 use nalgebra::Vector2;
 
+use crate::behaviour::TargetBehaviour;
 use crate::dynamic::{Normalization, Prediction};
 use crate::fairway::Fairway;
 use crate::geodesy::LocalFrame;
@@ -70,6 +71,7 @@ use crate::planner::{PlannerSettings, Problem};
 use crate::sdf::SignedDistanceField;
 use crate::{Error, ranges};
 
+mod behaviour;
 mod build;
 mod place;
 mod spec;
@@ -104,6 +106,9 @@ pub struct Scenario {
     /// Narrow channels, traffic lanes and separation zones (`[[fairways]]`; rules 9 and 10, which
     /// D-GPMP2-COLREGs plans by and its checker judges).
     pub fairways: Vec<Fairway>,
+    /// How each target moves in a simulation beyond its state at the start, one per
+    /// `problem.targets` ([`crate::behaviour`]: course changes, a route, its own action for us).
+    pub target_behaviours: Vec<TargetBehaviour>,
 }
 
 fn cells(field: &str, length_m: f64, cell: f64) -> Result<usize, Error> {
@@ -156,7 +161,7 @@ impl Scenario {
         let start = state(&sdf, "start", start, &f.start)?;
         let goal = state(&sdf, "goal", goal, &f.goal)?;
         let waypoints = waypoints(&f, &places, &sdf)?;
-        let targets = targets(&f, &places)?;
+        let (targets, target_behaviours) = targets(&f, &places)?;
         let fairways = fairways(&f, &places)?;
         let problem = Problem { sdf, body, start, goal, targets };
         problem.validate(&settings.dynamic)?;
@@ -172,6 +177,7 @@ impl Scenario {
             waypoints,
             datum: places.frame,
             fairways,
+            target_behaviours,
         })
     }
 }

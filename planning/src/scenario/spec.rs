@@ -108,6 +108,14 @@ pub(super) struct TargetSpec {
     pub(super) ais_b_m: Option<f64>,
     pub(super) ais_c_m: Option<f64>,
     pub(super) ais_d_m: Option<f64>,
+    /// How it moves in a simulation beyond its state at the start (`crate::behaviour`).
+    #[serde(default)]
+    pub(super) changes: Vec<crate::behaviour::CourseChange>,
+    #[serde(default)]
+    pub(super) route_m: Vec<[f64; 2]>,
+    #[serde(default)]
+    pub(super) route_deg: Vec<[f64; 2]>,
+    pub(super) reaction: Option<crate::behaviour::Reaction>,
 }
 
 #[derive(Debug, Default, Deserialize)]

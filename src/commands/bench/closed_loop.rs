@@ -60,6 +60,9 @@ pub fn run_closed_loop(cases: Cases<'_>, how: &Flying<'_>, json: bool) -> Result
     Ok(Output::answer(out))
 }
 
+/// A scenario's route, fairways and target behaviours (none for a random case).
+type Chart = (Vec<nalgebra::Vector2<f64>>, Vec<planning::fairway::Fairway>, Vec<planning::behaviour::TargetBehaviour>);
+
 /// Flies every case with each planner asked for.
 fn fly_all(cases: Cases<'_>, how: &Flying<'_>) -> Result<Vec<ClosedLoopRow>, String> {
     let Flying { model, replan_hz, horizon, single_start, planners } = *how;
@@ -67,28 +70,27 @@ fn fly_all(cases: Cases<'_>, how: &Flying<'_>) -> Result<Vec<ClosedLoopRow>, Str
     let only: Vec<&str> =
         if planners.is_empty() { sim::bench::PLANNERS.to_vec() } else { planners.iter().map(|p| p.as_str()).collect() };
     let mut rows = Vec::new();
-    let mut fly =
-        |name: &str,
-         problem: &planning::planner::Problem,
-         settings: &mut planning::planner::PlannerSettings,
-         horizon: crate::commands::Horizon,
-         (waypoints, fairways): (Vec<nalgebra::Vector2<f64>>, Vec<planning::fairway::Fairway>)| {
-            horizon.apply(settings)?;
-            settings.multi_start &= !single_start;
-            let flight = sim::bench::Flight {
-                model: own,
-                replan_hz,
-                horizon_s: horizon.horizon_s,
-                max_time_s: horizon.max_time_s,
-                waypoints,
-                fairways,
-            };
-            rows.extend(
-                sim::bench::closed_loop_with(name, problem, settings, flight, &only)
-                    .map_err(|e| format!("{name}: {e}"))?,
-            );
-            Ok::<(), String>(())
+    let mut fly = |name: &str,
+                   problem: &planning::planner::Problem,
+                   settings: &mut planning::planner::PlannerSettings,
+                   horizon: crate::commands::Horizon,
+                   (waypoints, fairways, behaviours): Chart| {
+        horizon.apply(settings)?;
+        settings.multi_start &= !single_start;
+        let flight = sim::bench::Flight {
+            model: own,
+            replan_hz,
+            horizon_s: horizon.horizon_s,
+            max_time_s: horizon.max_time_s,
+            waypoints,
+            fairways,
+            behaviours,
         };
+        rows.extend(
+            sim::bench::closed_loop_with(name, problem, settings, flight, &only).map_err(|e| format!("{name}: {e}"))?,
+        );
+        Ok::<(), String>(())
+    };
     let bar = match cases {
         Cases::Folder(dir) => {
             let files = planning::scenario::scenario_files(dir).map_err(|e| e.to_string())?;
@@ -105,7 +107,13 @@ fn fly_all(cases: Cases<'_>, how: &Flying<'_>) -> Result<Vec<ClosedLoopRow>, Str
                     interval_s: horizon.interval_s.or(s.mission.interval_s),
                     max_time_s: horizon.max_time_s,
                 };
-                fly(&s.name, &s.problem, &mut s.settings, h, (s.waypoints.clone(), s.fairways.clone()))?;
+                fly(
+                    &s.name,
+                    &s.problem,
+                    &mut s.settings,
+                    h,
+                    (s.waypoints.clone(), s.fairways.clone(), s.target_behaviours.clone()),
+                )?;
                 bar.inc(1);
             }
             bar
@@ -123,7 +131,7 @@ fn fly_all(cases: Cases<'_>, how: &Flying<'_>) -> Result<Vec<ClosedLoopRow>, Str
             let bar = progress(numbers.len(), "random encounters in closed loop");
             for &number in &numbers {
                 let (name, problem, mut settings) = numbered_case(kind, number, cruise)?;
-                fly(&name, &problem, &mut settings, horizon, (vec![], vec![]))?;
+                fly(&name, &problem, &mut settings, horizon, (vec![], vec![], vec![]))?;
                 bar.inc(1);
             }
             bar

@@ -43,11 +43,6 @@ impl ColregPlanner {
         }
         let route = to - from;
         let s = &self.settings;
-        let times = planner.support_times();
-        let dt = times.get(1).copied().unwrap_or(s.total_time_s);
-        let taus: Vec<f64> =
-            (1..=s.interpolation_points).map(|j| j as f64 * dt / (s.interpolation_points + 1) as f64).collect();
-        let interps = taus.iter().map(|&tau| planner.interpolator(tau)).collect::<Result<Vec<_>, _>>()?;
         let c = &self.colregs;
         let rows_at = |t: f64| -> Vec<(PointResidual, f64)> {
             let mut rows: Vec<(PointResidual, f64)> = rules
@@ -92,21 +87,34 @@ impl ColregPlanner {
             }
             rows
         };
-        let n = s.intervals;
-        let mut out: Vec<Box<dyn Factor>> = Vec::with_capacity(n + 1);
-        for (i, &ti) in times.iter().enumerate() {
-            let mut points = vec![(None, rows_at(ti))];
-            let keys = if i < n {
-                points.extend(interps.iter().zip(&taus).map(|(it, tau)| (Some(*it), rows_at(ti + tau))));
-                vec![state_key(i), state_key(i + 1)]
-            } else {
-                vec![state_key(i)]
-            };
-            let f = IntervalFactor::new(keys, points)?;
-            if f.residual_dim() > 0 {
-                out.push(Box::new(f));
-            }
-        }
-        Ok(out)
+        stack(planner, &rows_at)
     }
+}
+
+/// One [`IntervalFactor`] per interval of `planner`'s plan with the rows `rows_at` gives at its
+/// support time and at each interpolated time (the last support state's alone); intervals without
+/// a row are left out.
+fn stack(planner: &Planner, rows_at: &dyn Fn(f64) -> Vec<(PointResidual, f64)>) -> Result<Vec<Box<dyn Factor>>, Error> {
+    let s = planner.settings();
+    let times = planner.support_times();
+    let dt = times.get(1).copied().unwrap_or(s.total_time_s);
+    let taus: Vec<f64> =
+        (1..=s.interpolation_points).map(|j| j as f64 * dt / (s.interpolation_points + 1) as f64).collect();
+    let interps = taus.iter().map(|&tau| planner.interpolator(tau)).collect::<Result<Vec<_>, _>>()?;
+    let n = s.intervals;
+    let mut out: Vec<Box<dyn Factor>> = Vec::with_capacity(n + 1);
+    for (i, &ti) in times.iter().enumerate() {
+        let mut points = vec![(None, rows_at(ti))];
+        let keys = if i < n {
+            points.extend(interps.iter().zip(&taus).map(|(it, tau)| (Some(*it), rows_at(ti + tau))));
+            vec![state_key(i), state_key(i + 1)]
+        } else {
+            vec![state_key(i)]
+        };
+        let f = IntervalFactor::new(keys, points)?;
+        if f.residual_dim() > 0 {
+            out.push(Box::new(f));
+        }
+    }
+    Ok(out)
 }

@@ -39,6 +39,9 @@ enum Command {
     /// EDGE_SE3:QUAT) from its initial guess.
     #[command(allow_negative_numbers = true)]
     G2o(commands::g2o::G2oArgs),
+    /// Self-play: vessels on a circle, each bound for the point opposite, all running the planner
+    /// and seeing one another only as targets; report each vessel as `sim` reports the own ship.
+    Selfplay(commands::selfplay::SelfplayArgs),
 }
 
 fn main() -> ExitCode {
@@ -49,6 +52,7 @@ fn main() -> ExitCode {
         Command::Sim(a) => commands::sim::run(a),
         Command::Ais(a) => commands::ais::run(a),
         Command::G2o(a) => commands::g2o::run(a),
+        Command::Selfplay(a) => commands::selfplay::run(a),
     };
     let error = |message: &str| {
         let _ = writeln!(std::io::stderr(), "error: {message}");

@@ -7,7 +7,9 @@
 //!   ([`mission::picture`]: the truth, simulated AIS or a recorded stream);
 //! - [`own_ship`]: the hull models a mission flies (the WAM-V, the Telemetron, a kinematic model)
 //!   behind the [`Hull`](own_ship::Hull) trait, with line-of-sight guidance;
-//! - [`target`]: how the targets move (scripted course and speed changes);
+//! - [`target`]: how the targets move (scripted course and speed changes, routes, their own
+//!   action for us: `planning::behaviour`);
+//! - [`selfplay`]: several vessels that all run a planner and see one another as targets;
 //! - [`ais`]: AIS decoding (NMEA 0183, [`ais::nmea`]), the target table, the local frame
 //!   ([`ais::geodesy`]) and the timing of recorded logs ([`ais::replay`]);
 //! - [`contact`]: hull contact between rectangles, what "collided" means;
@@ -59,6 +61,7 @@ pub mod bench;
 pub mod contact;
 pub mod mission;
 pub mod own_ship;
+pub mod selfplay;
 pub mod target;
 
 /// Errors of a simulation; each names what is wrong.

@@ -17,6 +17,7 @@ pub mod ais;
 pub mod bench;
 pub mod g2o;
 pub mod plan;
+pub mod selfplay;
 pub mod sim;
 
 use std::io::Write as _;

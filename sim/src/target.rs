@@ -78,7 +78,7 @@ impl TargetModel for Scripted {
     }
 }
 
-/// A scenario target's motion ([`planning::scenario::behaviour`]): its course and speed changes,
+/// A scenario target's motion ([`planning::behaviour`]): its course and speed changes,
 /// or a route of waypoints it steers for in turn at its speed, and its own action for the own ship
 /// (a turn when the own ship comes within a range ahead of its beam, held until the own ship is
 /// abaft its beam and opening, then the course or route resumed).

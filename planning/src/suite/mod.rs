@@ -253,23 +253,7 @@ pub fn situation_encounter(
     while targets.len() < n_targets {
         let kind = MADE[(seed as usize + targets.len()) % MADE.len()];
         let tm = rng.uniform(0.25, 0.75) * total;
-        let meet = a + dir * (cruise_mps * tm);
-        // the target's course relative to ours (clockwise, degrees) and its speed
-        let (relative, speed) = match kind {
-            Made::HeadOn => (180.0 + rng.uniform(-6.0, 6.0), rng.uniform(3.0, 10.0)),
-            Made::CrossingFromStarboard => (-rng.uniform(30.0, 150.0), rng.uniform(2.0, 10.0)),
-            Made::CrossingFromPort => (rng.uniform(30.0, 150.0), rng.uniform(2.0, 10.0)),
-            Made::Overtaken => (rng.uniform(-10.0, 10.0), rng.uniform(0.3, 0.6) * cruise_mps),
-            Made::Overtaking => (rng.uniform(-10.0, 10.0), (rng.uniform(1.4, 1.9) * cruise_mps).min(20.0)),
-        };
-        let len = rng.uniform(5.0, 60.0);
-        let t = Target {
-            position: Vector2::zeros(),
-            speed_mps: speed,
-            course_deg: (heading.to_degrees() + relative).rem_euclid(360.0),
-            size: TargetSize::LengthWidth { length: len, width: 0.25 * len },
-        };
-        let t = Target { position: meet - t.velocity() * tm, ..t };
+        let t = made_target(&mut rng, kind, (a, dir, heading), cruise_mps, tm, 60.0);
         if (t.position - a).norm() >= 1.2 * base.dynamic.safe_radius(&t) {
             targets.push(t);
             made.push(kind);
@@ -277,6 +261,78 @@ pub fn situation_encounter(
     }
     let (problem, settings) = open_water((a, b, dir), cruise_mps, targets, (total, 40), base)?;
     Ok((format!("situation-{seed}"), problem, settings, made))
+}
+
+/// A target of `kind` on an exact collision course with an own ship sailing from `a` along `dir`
+/// (course `heading`, radians) at `cruise_mps`: where the own ship is at `tm` seconds, it is too;
+/// 5 m to `max_len_m` long, a quarter as wide.
+fn made_target(
+    rng: &mut SplitMix64,
+    kind: Made,
+    (a, dir, heading): (Vector2<f64>, Vector2<f64>, f64),
+    cruise_mps: f64,
+    tm: f64,
+    max_len_m: f64,
+) -> Target {
+    let meet = a + dir * (cruise_mps * tm);
+    // the target's course relative to ours (clockwise, degrees) and its speed
+    let (relative, speed) = match kind {
+        Made::HeadOn => (180.0 + rng.uniform(-6.0, 6.0), rng.uniform(3.0, 10.0)),
+        Made::CrossingFromStarboard => (-rng.uniform(30.0, 150.0), rng.uniform(2.0, 10.0)),
+        Made::CrossingFromPort => (rng.uniform(30.0, 150.0), rng.uniform(2.0, 10.0)),
+        Made::Overtaken => (rng.uniform(-10.0, 10.0), rng.uniform(0.3, 0.6) * cruise_mps),
+        Made::Overtaking => (rng.uniform(-10.0, 10.0), (rng.uniform(1.4, 1.9) * cruise_mps).min(20.0)),
+    };
+    let len = rng.uniform(5.0, max_len_m);
+    let t = Target {
+        position: Vector2::zeros(),
+        speed_mps: speed,
+        course_deg: (heading.to_degrees() + relative).rem_euclid(360.0),
+        size: TargetSize::LengthWidth { length: len, width: 0.25 * len },
+    };
+    Target { position: meet - t.velocity() * tm, ..t }
+}
+
+/// A seeded case of dense traffic: the own ship 600 s straight on a random course at `cruise_mps`,
+/// under way at both ends, among 5 to 20 targets 5-120 m long, each on an exact collision course
+/// (where the own ship is at a random time in the middle 60 % of the run) of a random kind of
+/// [`Made`], at least two of them overtaking us; each starts at least 1.5 `R` away. 60 intervals
+/// of 10 s.
+///
+/// ```
+/// use planning::suite::{dense_encounter, Made};
+/// let base = planning::planner::PlannerSettings::default();
+/// let (name, p, s, made) = dense_encounter(7, 3.0, &base)?;
+/// assert_eq!(name, "dense-7");
+/// assert!((5..=20).contains(&p.targets.len()) && s.intervals == 60);
+/// assert!(made.iter().filter(|m| **m == Made::Overtaking).count() >= 2);
+/// # Ok::<(), planning::Error>(())
+/// ```
+pub fn dense_encounter(
+    seed: u64,
+    cruise_mps: f64,
+    base: &PlannerSettings,
+) -> Result<(String, Problem, PlannerSettings, Vec<Made>), Error> {
+    crate::ranges::check("cruise_mps", cruise_mps, crate::ranges::SPEED_MPS, "m/s")?;
+    base.validate()?;
+    let total = 600.0;
+    let mut rng = SplitMix64::new(seed ^ 0x00de_05e0_7a4f);
+    let heading = rng.uniform(0.0, std::f64::consts::TAU);
+    let dir = Vector2::new(heading.sin(), heading.cos());
+    let (a, b) = (Vector2::zeros(), dir * (cruise_mps * total));
+    let n_targets = 5 + (rng.next_u64() % 16) as usize;
+    let (mut targets, mut made) = (Vec::with_capacity(n_targets), Vec::with_capacity(n_targets));
+    while targets.len() < n_targets {
+        let kind = if targets.len() < 2 { Made::Overtaking } else { MADE[(rng.next_u64() % 5) as usize] };
+        let tm = rng.uniform(0.2, 0.8) * total;
+        let t = made_target(&mut rng, kind, (a, dir, heading), cruise_mps, tm, 120.0);
+        if (t.position - a).norm() >= 1.5 * base.dynamic.safe_radius(&t) {
+            targets.push(t);
+            made.push(kind);
+        }
+    }
+    let (problem, settings) = open_water((a, b, dir), cruise_mps, targets, (total, 60), base)?;
+    Ok((format!("dense-{seed}"), problem, settings, made))
 }
 
 fn random_under_way(

@@ -80,6 +80,9 @@ pub enum RandomKind {
     /// three targets on exact collision courses, each of a chosen encounter (head-on, crossing from
     /// either side, overtaking, being overtaken: all five in turn), in 40 intervals.
     Situation,
+    /// Dense traffic: 600 s straight at 3 m/s (the hull's cruise in closed loop) among 5 to 20
+    /// targets 5-120 m long on exact collision courses, of every kind, at least two overtaking us.
+    Dense,
     /// The easier suite of earlier tables: from rest to rest at 2–4 m/s, targets within 8 m of
     /// a collision course (open loop only).
     Rest,
@@ -142,6 +145,9 @@ pub fn numbered_case(
         RandomKind::Long => planning::suite::long_route_encounter(case, cruise_mps.min(10.0), &base),
         RandomKind::Situation => planning::suite::situation_encounter(case, cruise_mps.min(SITUATION_MPS), &base)
             .map(|(name, p, s, _)| (name, p, s)),
+        RandomKind::Dense => {
+            planning::suite::dense_encounter(case, cruise_mps, &base).map(|(name, p, s, _)| (name, p, s))
+        }
         RandomKind::Rest => Ok(planning::suite::random_encounter(case, &base)),
         RandomKind::Archipelago => {
             planning::suite::archipelago_case(case, cruise_mps, &base).map(|(name, p, s, _)| (name, p, s))
@@ -159,7 +165,7 @@ fn perfect_cruise(kind: RandomKind) -> f64 {
     match kind {
         RandomKind::Long => 10.0,
         RandomKind::Situation => SITUATION_MPS,
-        RandomKind::UnderWay | RandomKind::Rest | RandomKind::Archipelago => 3.0,
+        RandomKind::UnderWay | RandomKind::Rest | RandomKind::Archipelago | RandomKind::Dense => 3.0,
     }
 }
 

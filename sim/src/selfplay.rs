@@ -127,6 +127,27 @@ pub fn fly(vessels: &[Vessel], settings: &MissionSettings) -> Result<Vec<VesselR
     for (((p, targets), ps), own) in problems.iter().zip(seen.iter_mut()).zip(&planner_settings).zip(&owned) {
         flying.push(Some(Mission::new(p, ps, targets, own, own.planner.replanner()?)?));
     }
+    let done = lockstep(flying, &states, vessels);
+    Ok(done
+        .into_iter()
+        .enumerate()
+        .filter_map(|(i, r)| r.map(|r| (i, r)))
+        .map(|(i, mission)| {
+            let others: Vec<&Vessel> = vessels.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, v)| v).collect();
+            let report = judge(&mission.log, &others, &planner_settings[i]);
+            VesselResult { mission, report }
+        })
+        .collect())
+}
+
+/// Steps the missions together to their ends (module docs): each observes, replans and measures
+/// at `t`, then all advance, then each one's new state is published to `states` for the others;
+/// each result where its mission ended.
+fn lockstep(
+    mut flying: Vec<Option<Mission<'_>>>,
+    states: &[Arc<Mutex<Target>>],
+    vessels: &[Vessel],
+) -> Vec<Option<MissionResult>> {
     let mut done: Vec<Option<MissionResult>> = vec![None; vessels.len()];
     while flying.iter().any(Option::is_some) {
         for (k, slot) in flying.iter_mut().enumerate() {
@@ -156,16 +177,7 @@ pub fn fly(vessels: &[Vessel], settings: &MissionSettings) -> Result<Vec<VesselR
             }
         }
     }
-    Ok(done
-        .into_iter()
-        .enumerate()
-        .filter_map(|(i, r)| r.map(|r| (i, r)))
-        .map(|(i, mission)| {
-            let others: Vec<&Vessel> = vessels.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, v)| v).collect();
-            let report = judge(&mission.log, &others, &planner_settings[i]);
-            VesselResult { mission, report }
-        })
-        .collect())
+    done
 }
 
 /// A vessel at state `x` as the others see it.

@@ -56,26 +56,39 @@ impl Scripted {
 
 impl TargetModel for Scripted {
     fn step(&mut self, t: f64, dt: f64, _own: &ShipState) {
-        let mut t = t;
-        let end = t + dt;
-        // integrate piecewise, switching exactly at change times
-        while let Some(c) = self.changes.get(self.next).copied() {
-            if c.at_s > end {
-                break;
-            }
-            let h = (c.at_s - t).max(0.0);
-            self.target.position += self.target.velocity() * h;
-            t += h;
-            self.target.speed_mps = c.speed_mps;
-            self.target.course_deg = c.course_deg;
-            self.next += 1;
-        }
-        self.target.position += self.target.velocity() * (end - t);
+        let (target, changes) = (&mut self.target, &self.changes);
+        integrate(target, changes, &mut self.next, (t, dt), |target, c| {
+            target.speed_mps = c.speed_mps;
+            target.course_deg = c.course_deg;
+        });
     }
 
     fn now(&self) -> Target {
         self.target
     }
+}
+
+/// Moves `target` from `t` to `t + dt` at its velocity, applying the `changes` from `next` on that
+/// fall due, each exactly at its time (`apply` sets what it changes).
+fn integrate(
+    target: &mut Target,
+    changes: &[Change],
+    next: &mut usize,
+    (t, dt): (f64, f64),
+    mut apply: impl FnMut(&mut Target, &Change),
+) {
+    let (mut t, end) = (t, t + dt);
+    while let Some(c) = changes.get(*next) {
+        if c.at_s > end {
+            break;
+        }
+        let h = (c.at_s - t).max(0.0);
+        target.position += target.velocity() * h;
+        t += h;
+        apply(target, c);
+        *next += 1;
+    }
+    target.position += target.velocity() * (end - t);
 }
 
 /// A scenario target's motion ([`planning::behaviour`]): its course and speed changes,
@@ -180,22 +193,15 @@ impl TargetModel for Behaved {
         }
         // its course and speed changes, exactly at their times (while acting, the course taken
         // is the one resumed)
-        let (mut t, end) = (t, t + dt);
-        while let Some(c) = self.changes.get(self.next).copied() {
-            if c.at_s > end {
-                break;
+        let (acting, mut course) = (self.acting, self.course_deg);
+        integrate(&mut self.target, &self.changes, &mut self.next, (t, dt), |target, c| {
+            target.speed_mps = c.speed_mps;
+            course = c.course_deg;
+            if !acting {
+                target.course_deg = c.course_deg;
             }
-            let h = (c.at_s - t).max(0.0);
-            self.target.position += self.target.velocity() * h;
-            t += h;
-            self.target.speed_mps = c.speed_mps;
-            self.course_deg = c.course_deg;
-            if !self.acting {
-                self.target.course_deg = c.course_deg;
-            }
-            self.next += 1;
-        }
-        self.target.position += self.target.velocity() * (end - t);
+        });
+        self.course_deg = course;
     }
 
     fn now(&self) -> Target {

@@ -69,6 +69,15 @@ pub fn run(a: &SelfplayArgs) -> Result<Output, String> {
         ..Default::default()
     };
     let out = sim::selfplay::fly(&vessels, &settings).map_err(|e| e.to_string())?;
+    let (text, n, clear, apart) = report(&out, a.json);
+    let unsafe_run = clear < n || apart < n;
+    let failure = unsafe_run.then(|| "a vessel collided or came inside R".to_string());
+    Ok(Output { stdout: text, failure })
+}
+
+/// The report of a scene, one JSON object or text lines, and how many vessels, how many kept
+/// clear of contact and how many kept R.
+fn report(out: &[sim::selfplay::VesselResult], json: bool) -> (String, usize, usize, usize) {
     let mut text = String::new();
     let rows: Vec<serde_json::Value> = out
         .iter()
@@ -98,7 +107,7 @@ pub fn run(a: &SelfplayArgs) -> Result<Output, String> {
         count(&|v| v.mission.min_separation_over_r >= 1.0),
         count(&|v| v.report.compliant),
     );
-    if a.json {
+    if json {
         let summary = serde_json::json!({
             "vessels": n, "reached_goal": arrived, "no_collision": clear, "separation_ge_r": apart,
             "compliant": compliant, "per_vessel": rows,
@@ -121,7 +130,5 @@ pub fn run(a: &SelfplayArgs) -> Result<Output, String> {
         }
         say!(text, "{n} vessels: goal {arrived}, no collision {clear}, separation >= R {apart}, compliant {compliant}");
     }
-    let unsafe_run = clear < n || apart < n;
-    let failure = unsafe_run.then(|| "a vessel collided or came inside R".to_string());
-    Ok(Output { stdout: text, failure })
+    (text, n, clear, apart)
 }

@@ -241,13 +241,8 @@ pub fn situation_encounter(
     cruise_mps: f64,
     base: &PlannerSettings,
 ) -> Result<(String, Problem, PlannerSettings, Vec<Made>), Error> {
-    crate::ranges::check("cruise_mps", cruise_mps, crate::ranges::SPEED_MPS, "m/s")?;
-    base.validate()?;
     let total = 900.0;
-    let mut rng = SplitMix64::new(seed ^ 0x0051_7a71_0a5e);
-    let heading = rng.uniform(0.0, std::f64::consts::TAU);
-    let dir = Vector2::new(heading.sin(), heading.cos());
-    let (a, b) = (Vector2::zeros(), dir * (cruise_mps * total));
+    let (mut rng, (a, b, dir, heading)) = straight_run(seed ^ 0x0051_7a71_0a5e, cruise_mps, total, base)?;
     let n_targets = 1 + (rng.next_u64() % 3) as usize;
     let (mut targets, mut made) = (Vec::with_capacity(n_targets), Vec::with_capacity(n_targets));
     while targets.len() < n_targets {
@@ -261,6 +256,26 @@ pub fn situation_encounter(
     }
     let (problem, settings) = open_water((a, b, dir), cruise_mps, targets, (total, 40), base)?;
     Ok((format!("situation-{seed}"), problem, settings, made))
+}
+
+/// A straight run: its start, end, unit direction and course (radians).
+type Run = (Vector2<f64>, Vector2<f64>, Vector2<f64>, f64);
+
+/// The own ship's straight run of a one-shot suite: the seeded generator, and from the origin on a
+/// random course at `cruise_mps` for `total` seconds its start, end, direction and course
+/// (radians); the speed and `base` checked.
+fn straight_run(
+    seed: u64,
+    cruise_mps: f64,
+    total: f64,
+    base: &PlannerSettings,
+) -> Result<(SplitMix64, Run), Error> {
+    crate::ranges::check("cruise_mps", cruise_mps, crate::ranges::SPEED_MPS, "m/s")?;
+    base.validate()?;
+    let mut rng = SplitMix64::new(seed);
+    let heading = rng.uniform(0.0, std::f64::consts::TAU);
+    let dir = Vector2::new(heading.sin(), heading.cos());
+    Ok((rng, (Vector2::zeros(), dir * (cruise_mps * total), dir, heading)))
 }
 
 /// A target of `kind` on an exact collision course with an own ship sailing from `a` along `dir`
@@ -313,13 +328,8 @@ pub fn dense_encounter(
     cruise_mps: f64,
     base: &PlannerSettings,
 ) -> Result<(String, Problem, PlannerSettings, Vec<Made>), Error> {
-    crate::ranges::check("cruise_mps", cruise_mps, crate::ranges::SPEED_MPS, "m/s")?;
-    base.validate()?;
     let total = 600.0;
-    let mut rng = SplitMix64::new(seed ^ 0x00de_05e0_7a4f);
-    let heading = rng.uniform(0.0, std::f64::consts::TAU);
-    let dir = Vector2::new(heading.sin(), heading.cos());
-    let (a, b) = (Vector2::zeros(), dir * (cruise_mps * total));
+    let (mut rng, (a, b, dir, heading)) = straight_run(seed ^ 0x00de_05e0_7a4f, cruise_mps, total, base)?;
     let n_targets = 5 + (rng.next_u64() % 16) as usize;
     let (mut targets, mut made) = (Vec::with_capacity(n_targets), Vec::with_capacity(n_targets));
     while targets.len() < n_targets {

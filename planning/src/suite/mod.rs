@@ -264,12 +264,7 @@ type Run = (Vector2<f64>, Vector2<f64>, Vector2<f64>, f64);
 /// The own ship's straight run of a one-shot suite: the seeded generator, and from the origin on a
 /// random course at `cruise_mps` for `total` seconds its start, end, direction and course
 /// (radians); the speed and `base` checked.
-fn straight_run(
-    seed: u64,
-    cruise_mps: f64,
-    total: f64,
-    base: &PlannerSettings,
-) -> Result<(SplitMix64, Run), Error> {
+fn straight_run(seed: u64, cruise_mps: f64, total: f64, base: &PlannerSettings) -> Result<(SplitMix64, Run), Error> {
     crate::ranges::check("cruise_mps", cruise_mps, crate::ranges::SPEED_MPS, "m/s")?;
     base.validate()?;
     let mut rng = SplitMix64::new(seed);

@@ -110,6 +110,12 @@ impl FactorGraph {
         &self.factors
     }
 
+    /// The factors, moved out (how [`Isam2::update`](crate::isam2::Isam2::update) takes a graph of
+    /// new factors).
+    pub fn into_factors(self) -> Vec<Box<dyn Factor>> {
+        self.factors
+    }
+
     /// Every key any factor touches, ascending.
     pub fn keys(&self) -> Vec<Key> {
         let mut k: Vec<Key> = self.factors.iter().flat_map(|f| f.keys().iter().copied()).collect();

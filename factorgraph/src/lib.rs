@@ -48,6 +48,7 @@ pub mod factor;
 pub mod g2o;
 pub mod geometry;
 pub mod graph;
+pub mod isam2;
 pub mod jacobian;
 pub mod key;
 pub mod linear;

@@ -31,6 +31,12 @@ trait Store: Send + Sync {
     fn retract_one(&mut self, index: usize, delta: &[f64]);
     /// `other[io] ⊖ self[index]`.
     fn local_one(&self, index: usize, other: &dyn Store, io: usize, out: &mut [f64]);
+    /// An empty store of the same type.
+    fn empty_like(&self) -> Box<dyn Store>;
+    /// Appends `other[index]` (a store of the same type).
+    fn push_from(&mut self, other: &dyn Store, index: usize);
+    /// Removes element `index`, moving the last one into its place.
+    fn swap_remove(&mut self, index: usize);
 }
 
 struct TypedStore<T: Variable> {
@@ -77,6 +83,15 @@ impl<T: Variable> Store for TypedStore<T> {
     }
     fn local_one(&self, index: usize, other: &dyn Store, io: usize, out: &mut [f64]) {
         self.vals[index].local(&downcast::<T>(other).vals[io], out);
+    }
+    fn empty_like(&self) -> Box<dyn Store> {
+        Box::new(TypedStore::<T> { vals: Vec::new() })
+    }
+    fn push_from(&mut self, other: &dyn Store, index: usize) {
+        self.vals.push(downcast::<T>(other).vals[index].clone());
+    }
+    fn swap_remove(&mut self, index: usize) {
+        self.vals.swap_remove(index);
     }
 }
 
@@ -175,6 +190,67 @@ impl Values {
             return Err(Error::NonFinite(format!("the value given for {key}")));
         }
         *self.get_mut::<T>(key)? = value;
+        Ok(())
+    }
+
+    /// Adds `other`'s variable under `key` (of whatever type) under the same key; an error if
+    /// `other` lacks it or `self` has it.
+    ///
+    /// ```
+    /// use factorgraph::{Pose2, Values, X};
+    /// let mut a = Values::new();
+    /// a.insert(X(0), Pose2::new(1.0, 2.0, 0.5))?;
+    /// let mut b = Values::new();
+    /// b.insert_from(&a, X(0))?;
+    /// assert_eq!(b.get::<Pose2>(X(0))?.x(), 1.0);
+    /// assert!(b.insert_from(&a, X(0)).is_err());
+    /// # Ok::<(), factorgraph::Error>(())
+    /// ```
+    pub fn insert_from(&mut self, other: &Values, key: Key) -> Result<(), Error> {
+        let from = other.slot(key)?;
+        if self.slots.contains_key(&key) {
+            return Err(Error::DuplicateKey(key));
+        }
+        let tid = other.store_types[from.store as usize];
+        let source = other.stores[from.store as usize].as_ref();
+        let store = match self.store_types.iter().position(|t| *t == tid) {
+            Some(s) => s,
+            None => {
+                self.stores.push(source.empty_like());
+                self.store_types.push(tid);
+                self.store_keys.push(Vec::new());
+                self.stores.len() - 1
+            }
+        };
+        let index = self.store_keys[store].len();
+        self.stores[store].push_from(source, from.index as usize);
+        self.store_keys[store].push(key);
+        self.slots.insert(key, Slot { store: store as u32, index: index as u32 });
+        Ok(())
+    }
+
+    /// Removes the variable under `key` (GTSAM's `Values::erase`); an error if it is absent.
+    ///
+    /// ```
+    /// use factorgraph::{Pose2, Values, X};
+    /// let mut v = Values::new();
+    /// v.insert(X(0), Pose2::identity())?;
+    /// v.insert(X(1), Pose2::new(1.0, 0.0, 0.0))?;
+    /// v.remove(X(0))?;
+    /// assert_eq!(v.keys(), vec![X(1)]);
+    /// assert_eq!(v.get::<Pose2>(X(1))?.x(), 1.0);
+    /// assert!(v.remove(X(0)).is_err());
+    /// # Ok::<(), factorgraph::Error>(())
+    /// ```
+    pub fn remove(&mut self, key: Key) -> Result<(), Error> {
+        let slot = self.slot(key)?;
+        let (store, index) = (slot.store as usize, slot.index as usize);
+        self.stores[store].swap_remove(index);
+        self.store_keys[store].swap_remove(index);
+        self.slots.remove(&key);
+        if let Some(&moved) = self.store_keys[store].get(index) {
+            self.slots.insert(moved, slot);
+        }
         Ok(())
     }
 

@@ -8,6 +8,8 @@ use factorgraph::{Dogleg, GaussNewton, LevenbergMarquardt, Solution};
 use super::Output;
 use clap::ValueEnum;
 
+mod incremental;
+
 /// The options of `dgpmp2 g2o`.
 #[derive(clap::Args)]
 pub struct G2oArgs {
@@ -28,6 +30,21 @@ pub struct G2oArgs {
     /// Where to start: the file's poses, or a LAGO estimate computed from the edges.
     #[arg(long, value_enum, default_value_t = InitKind::File)]
     pub init: InitKind,
+    /// Feed the graph to iSAM2 pose by pose instead (each step adds a pose, initialised by
+    /// odometry from the current estimate, and the edges that end at it) and report the steps'
+    /// times and the final error.
+    #[arg(long)]
+    pub incremental: bool,
+    /// With --incremental: relinearise a variable whose delta exceeds this (GTSAM's 0.1).
+    #[arg(long, default_value_t = 0.1, requires = "incremental")]
+    pub relinearize_threshold: f64,
+    /// With --incremental: consider relinearising every this many steps (GTSAM's 10).
+    #[arg(long, default_value_t = 10, requires = "incremental")]
+    pub relinearize_skip: usize,
+    /// With --incremental: write one line per step (step, milliseconds, variables relinearised,
+    /// re-eliminated and solved) as CSV.
+    #[arg(long, requires = "incremental")]
+    pub steps_csv: Option<PathBuf>,
 }
 
 /// Where `g2o` starts.
@@ -56,6 +73,9 @@ pub fn run(a: &G2oArgs) -> Result<Output, String> {
     let pg = PoseGraph::read(&a.file).map_err(|e| e.to_string())?;
     for w in pg.warnings() {
         super::warn(&format!("{}: {w}", a.file.display()));
+    }
+    if a.incremental {
+        return incremental::run(a, &pg);
     }
     let graph = pg.factor_graph(Some(a.anchor_sigma)).map_err(|e| e.to_string())?;
     let t_init = std::time::Instant::now();

@@ -34,6 +34,7 @@
 //! # Ok::<(), factorgraph::Error>(())
 //! ```
 
+pub mod harness;
 mod hessian;
 mod ordering;
 mod tree;
@@ -114,7 +115,7 @@ impl Isam2Params {
     /// Whether a variable `key` with delta `d` is due for relinearisation.
     fn exceeds(&self, key: Key, d: &DVector<f64>) -> bool {
         match &self.relinearize_threshold {
-            RelinearizeThreshold::Uniform(t) => d.amax() > *t,
+            RelinearizeThreshold::Uniform(t) => d.amax() >= *t && d.amax() > 0.0,
             RelinearizeThreshold::PerSymbol(list) => match key.chr().and_then(|c| list.iter().find(|(s, _)| *s == c)) {
                 Some((_, ts)) => d.iter().enumerate().any(|(i, v)| v.abs() > ts.get(i).copied().unwrap_or(0.0)),
                 None => d.amax() > 0.0,
@@ -215,7 +216,7 @@ impl Isam2 {
         self.check_input(&new_factors, new_values, remove)?;
         // fluid relinearisation (Alg. 5): the variables whose delta moved beyond the threshold
         self.updates += 1;
-        let relin: Vec<Key> = if (self.updates - 1).is_multiple_of(self.params.relinearize_skip) {
+        let relin: Vec<Key> = if self.updates.is_multiple_of(self.params.relinearize_skip) {
             let mut r: Vec<Key> =
                 self.delta.iter().filter(|(k, d)| self.params.exceeds(**k, d)).map(|(k, _)| *k).collect();
             r.sort_unstable();
@@ -353,12 +354,12 @@ impl Isam2 {
             };
             if h.keys.iter().all(|k| in_top.contains_key(k)) {
                 structure.push(h.keys.clone());
-                gathered.push(h.clone());
+                gathered.push(h);
             }
         }
-        let orphan_factors: Vec<(usize, Hessian)> = orphans
+        let orphan_factors: Vec<(usize, &Hessian)> = orphans
             .iter()
-            .map(|&o| (o, self.tree.get(o).cached.clone().expect("an orphan has a parent, so a cached factor"))) // ok: not a root
+            .map(|&o| (o, self.tree.get(o).cached.as_ref().expect("an orphan has a parent, so a cached factor"))) // ok: not a root
             .collect();
         structure.extend(orphan_factors.iter().map(|(_, h)| h.keys.clone()));
         let last: KeyMap<()> = new_factors
@@ -372,7 +373,7 @@ impl Isam2 {
         for k in &affected {
             dims.insert(*k, self.theta.dim(*k)?);
         }
-        let new_top = tree::eliminate(&order, &dims, gathered, orphan_factors)?;
+        let new_top = tree::eliminate(&order, &dims, &gathered, &orphan_factors)?;
         let t2 = Instant::now();
         // nothing fails from here: commit
         let cliques = new_top.cliques.len();

@@ -47,8 +47,6 @@ struct Conditional {
     r: DMatrix<f64>,
     t: DMatrix<f64>,
     d: DVector<f64>,
-    /// The factor on `sep` it passed up.
-    produced: Option<Hessian>,
 }
 
 /// The Bayes tree: cliques in an arena, the clique of each variable, the roots.
@@ -165,32 +163,32 @@ impl BayesTree {
         ids
     }
 
-    /// Solves the tree for `delta` from the roots down: a clique is solved when it is new
-    /// (`fresh`) or its parent's frontals moved by more than `wildfire` in some component; below
-    /// a clique solved without such a change nothing moves (partial back-substitution, Alg. 7).
-    /// Returns the number of variables solved.
+    /// Solves the tree for `delta` from the roots down (partial back-substitution, Alg. 7, as
+    /// GTSAM's `optimizeWildfire`): a clique is solved when it is new (`fresh`) or a variable of
+    /// its separator moved by at least `wildfire` in some component; the children of a clique
+    /// solved are visited. Returns the number of variables solved.
     pub fn solve(&self, fresh: &[bool], wildfire: f64, delta: &mut KeyMap<DVector<f64>>) -> usize {
         let mut solved = 0;
-        let mut stack: Vec<(CliqueId, bool)> = self.roots.iter().map(|&r| (r, true)).collect();
-        while let Some((id, parent_moved)) = stack.pop() {
+        let mut changed: KeyMap<()> = KeyMap::default();
+        let mut stack: Vec<CliqueId> = self.roots.clone();
+        while let Some(id) = stack.pop() {
             let c = self.get(id);
-            let is_fresh = fresh.get(id).copied().unwrap_or(false);
-            if !(is_fresh || parent_moved) {
+            let recalculate =
+                fresh.get(id).copied().unwrap_or(false) || c.separator.iter().any(|k| changed.contains_key(k));
+            if !recalculate {
                 continue;
             }
             let x = self.solve_clique(c, delta);
             solved += c.frontals.len();
-            let mut moved = false;
             let mut row = 0;
             for (k, d) in c.frontals.iter().zip(&c.dims) {
                 let new = x.rows(row, *d).into_owned();
-                let old = delta.insert(*k, new.clone());
-                moved |= old.is_none_or(|o| (o - &new).amax() > wildfire);
+                if delta.insert(*k, new.clone()).is_none_or(|o| (o - &new).amax() >= wildfire) {
+                    changed.insert(*k, ());
+                }
                 row += d;
             }
-            for &ch in &c.children {
-                stack.push((ch, moved));
-            }
+            stack.extend_from_slice(&c.children);
         }
         solved
     }
@@ -284,6 +282,14 @@ fn scatter<'a>(
     }
 }
 
+/// A factor waiting in a variable's bucket: one of the graph's linearisations, an orphan's cached
+/// factor, or one an earlier elimination produced (by its index in the produced arena).
+#[derive(Clone, Copy)]
+enum Piece<'a> {
+    Given(&'a Hessian),
+    Produced(usize),
+}
+
 /// Eliminates `factors` and the orphans' cached factors in `order` (every key of every factor is
 /// in it; `dims` gives each key's dimension) into new cliques (Alg. 2: a variable joins its
 /// parent's clique when its separator is that clique's whole frame). An error names the first
@@ -291,89 +297,147 @@ fn scatter<'a>(
 pub(crate) fn eliminate(
     order: &[Key],
     dims: &KeyMap<usize>,
-    factors: Vec<Hessian>,
-    orphans: Vec<(CliqueId, Hessian)>,
+    factors: &[&Hessian],
+    orphans: &[(CliqueId, &Hessian)],
 ) -> Result<NewTop, Error> {
     let pos: KeyMap<usize> = order.iter().enumerate().map(|(i, k)| (*k, i)).collect();
-    let first = |h: &Hessian| h.keys.iter().map(|k| pos[k]).min();
-    let mut buckets: Vec<Vec<Hessian>> = vec![Vec::new(); order.len()];
+    let first = |keys: &[Key]| keys.iter().map(|k| pos[k]).min();
+    let mut buckets: Vec<Vec<Piece<'_>>> = vec![Vec::new(); order.len()];
     let mut consumed_at: Vec<Vec<CliqueId>> = vec![Vec::new(); order.len()];
     for f in factors {
-        if let Some(p) = first(&f) {
-            buckets[p].push(f);
+        if let Some(p) = first(&f.keys) {
+            buckets[p].push(Piece::Given(f));
         }
     }
     for (orphan, f) in orphans {
-        if let Some(p) = first(&f) {
-            buckets[p].push(f);
-            consumed_at[p].push(orphan);
+        if let Some(p) = first(&f.keys) {
+            buckets[p].push(Piece::Given(f));
+            consumed_at[p].push(*orphan);
         }
     }
+    let dim_at: Vec<usize> = order.iter().map(|k| dims[k]).collect();
+    let mut produced: Vec<Hessian> = Vec::with_capacity(order.len());
+    let mut produced_by: Vec<Option<usize>> = vec![None; order.len()];
+    let mut scratch = Scratch { local: vec![usize::MAX; order.len()], frame: Vec::new() };
     let mut conditionals = Vec::with_capacity(order.len());
     for (i, &key) in order.iter().enumerate() {
         let bucket = std::mem::take(&mut buckets[i]);
-        let c = eliminate_one(key, dims, &pos, bucket)?;
-        if let Some(f) = &c.produced
-            && let Some(p) = first(f)
-        {
-            buckets[p].push(f.clone());
+        let (c, made) = eliminate_one(i, key, &dim_at, order, &pos, &bucket, &produced, &mut scratch)?;
+        if let Some(f) = made {
+            if let Some(p) = first(&f.keys) {
+                buckets[p].push(Piece::Produced(produced.len()));
+            }
+            produced_by[i] = Some(produced.len());
+            produced.push(f);
         }
         conditionals.push(c);
     }
-    Ok(assemble(conditionals, &pos, consumed_at))
+    let mut produced: Vec<Option<Hessian>> = produced.into_iter().map(Some).collect();
+    let cached: Vec<Option<Hessian>> = produced_by.iter().map(|p| p.and_then(|p| produced[p].take())).collect();
+    Ok(assemble(conditionals, cached, &pos, consumed_at))
 }
 
-/// Eliminates `key` from the sum of `bucket`: its conditional and the Schur complement on the rest.
+/// Reused across eliminations: each position's offset in the frame being built, and the frame.
+struct Scratch {
+    local: Vec<usize>,
+    frame: Vec<usize>,
+}
+
+/// Eliminates the variable at position `i` (`key`) from the sum of `bucket`: its conditional and
+/// the Schur complement on the rest.
+#[allow(clippy::too_many_arguments)]
 fn eliminate_one(
+    i: usize,
     key: Key,
-    dims: &KeyMap<usize>,
+    dim_at: &[usize],
+    order: &[Key],
     pos: &KeyMap<usize>,
-    bucket: Vec<Hessian>,
-) -> Result<Conditional, Error> {
-    let mut frame: Vec<Key> = bucket.iter().flat_map(|f| f.keys.iter().copied()).collect();
-    frame.sort_unstable_by_key(|k| pos[k]);
+    bucket: &[Piece<'_>],
+    produced: &[Hessian],
+    scratch: &mut Scratch,
+) -> Result<(Conditional, Option<Hessian>), Error> {
+    let pieces: Vec<&Hessian> = bucket
+        .iter()
+        .map(|p| match p {
+            Piece::Given(h) => *h,
+            Piece::Produced(j) => &produced[*j],
+        })
+        .collect();
+    let frame = &mut scratch.frame;
+    frame.clear();
+    for f in &pieces {
+        frame.extend(f.keys.iter().map(|k| pos[k]));
+    }
+    frame.sort_unstable();
     frame.dedup();
-    if frame.first() != Some(&key) {
+    if frame.first() != Some(&i) {
         // no factor holds the variable at all
         return Err(Error::IndefiniteSystem { key });
     }
-    let fdims: Vec<usize> = frame.iter().map(|k| dims[k]).collect();
-    let offs = offsets(&fdims);
-    let n: usize = fdims.iter().sum();
-    let local: KeyMap<usize> = frame.iter().zip(&offs).map(|(k, o)| (*k, *o)).collect();
+    let mut n = 0;
+    for &p in frame.iter() {
+        scratch.local[p] = n;
+        n += dim_at[p];
+    }
     let mut h = DMatrix::zeros(n, n);
     let mut g = DVector::zeros(n);
     let mut c = 0.0;
-    for f in &bucket {
-        for (a, ka) in f.keys.iter().enumerate() {
-            let (oa, da, la) = (f.offsets[a], f.dim_at(a), local[ka]);
-            g.rows_mut(la, da).add_assign(&f.g.rows(oa, da));
-            for (b, kb) in f.keys.iter().enumerate() {
-                let (ob, db, lb) = (f.offsets[b], f.dim_at(b), local[kb]);
-                h.view_mut((la, lb), (da, db)).add_assign(&f.h.view((oa, ob), (da, db)));
+    for f in &pieces {
+        let local: Vec<usize> = f.keys.iter().map(|k| scratch.local[pos[k]]).collect();
+        for (a, la) in local.iter().enumerate() {
+            let (oa, da) = (f.offsets[a], f.dim_at(a));
+            g.rows_mut(*la, da).add_assign(&f.g.rows(oa, da));
+            for (b, lb) in local.iter().enumerate() {
+                let (ob, db) = (f.offsets[b], f.dim_at(b));
+                h.view_mut((*la, *lb), (da, db)).add_assign(&f.h.view((oa, ob), (da, db)));
             }
         }
         c += f.c;
     }
-    let d = fdims[0];
-    let chol = nalgebra::Cholesky::new(h.view((0, 0), (d, d)).into_owned()).ok_or(Error::IndefiniteSystem { key })?;
+    let d = dim_at[i];
+    let m = n - d;
+    let mut hjj = DMatrix::zeros(d, d);
+    hjj.copy_from(&h.view((0, 0), (d, d)));
+    let chol = nalgebra::Cholesky::new(hjj).ok_or(Error::IndefiniteSystem { key })?;
     let l = chol.l();
-    let t =
-        l.solve_lower_triangular(&h.view((0, d), (d, n - d)).into_owned()).ok_or(Error::IndefiniteSystem { key })?;
-    let dv = l.solve_lower_triangular(&g.rows(0, d).into_owned()).ok_or(Error::IndefiniteSystem { key })?;
-    let sep: Vec<(Key, usize)> = frame[1..].iter().copied().zip(fdims[1..].iter().copied()).collect();
-    let produced = (!sep.is_empty()).then(|| Hessian {
-        keys: frame[1..].to_vec(),
-        offsets: offsets(&fdims[1..]),
-        h: h.view((d, d), (n - d, n - d)) - t.tr_mul(&t),
-        g: g.rows(d, n - d) - t.tr_mul(&dv),
-        c: c - 0.5 * dv.norm_squared(),
+    let mut t = DMatrix::zeros(d, m);
+    t.copy_from(&h.view((0, d), (d, m)));
+    l.solve_lower_triangular_mut(&mut t);
+    let mut dv = DVector::zeros(d);
+    dv.copy_from(&g.rows(0, d));
+    l.solve_lower_triangular_mut(&mut dv);
+    if !(t.iter().all(|v| v.is_finite()) && dv.iter().all(|v| v.is_finite())) {
+        return Err(Error::IndefiniteSystem { key });
+    }
+    let sep_pos = &frame[1..];
+    let sep: Vec<(Key, usize)> = sep_pos.iter().map(|&p| (order[p], dim_at[p])).collect();
+    let made = (m > 0).then(|| {
+        let mut hss = DMatrix::zeros(m, m);
+        hss.copy_from(&h.view((d, d), (m, m)));
+        hss.gemm_tr(-1.0, &t, &t, 1.0);
+        let mut gs = DVector::zeros(m);
+        gs.copy_from(&g.rows(d, m));
+        gs.gemv_tr(-1.0, &t, &dv, 1.0);
+        let dims: Vec<usize> = sep.iter().map(|(_, d)| *d).collect();
+        Hessian {
+            keys: sep.iter().map(|(k, _)| *k).collect(),
+            offsets: offsets(&dims),
+            h: hss,
+            g: gs,
+            c: c - 0.5 * dv.norm_squared(),
+        }
     });
-    Ok(Conditional { key, dim: d, sep, r: l.transpose(), t, d: dv, produced })
+    Ok((Conditional { key, dim: d, sep, r: l.transpose(), t, d: dv }, made))
 }
 
 /// Groups the conditionals (in elimination order) into cliques, roots first.
-fn assemble(conditionals: Vec<Conditional>, pos: &KeyMap<usize>, consumed_at: Vec<Vec<CliqueId>>) -> NewTop {
+/// `cached[i]` is the factor the conditional at position `i` passed up.
+fn assemble(
+    conditionals: Vec<Conditional>,
+    mut cached: Vec<Option<Hessian>>,
+    pos: &KeyMap<usize>,
+    consumed_at: Vec<Vec<CliqueId>>,
+) -> NewTop {
     // each clique as the list of its conditionals (last-eliminated first while building)
     let mut members: Vec<Vec<usize>> = Vec::new();
     let mut parent: Vec<Option<usize>> = Vec::new();
@@ -414,7 +478,7 @@ fn assemble(conditionals: Vec<Conditional>, pos: &KeyMap<usize>, consumed_at: Ve
             d.rows_mut(row, c.dim).copy_from(&c.d);
             row += c.dim;
         }
-        let cached = parts.last().and_then(|c| c.produced.clone());
+        let cached = cached[*m.first().expect("a clique has a frontal")].take(); // ok: created with one
         let frontals = parts.iter().map(|c| c.key).collect();
         cliques.push(Clique { frontals, separator, dims, r, d, cached, parent: p, children: Vec::new() });
     }

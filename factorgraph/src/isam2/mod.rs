@@ -34,6 +34,7 @@
 //! # Ok::<(), factorgraph::Error>(())
 //! ```
 
+mod eliminate;
 pub mod harness;
 mod hessian;
 mod ordering;
@@ -373,7 +374,7 @@ impl Isam2 {
         for k in &affected {
             dims.insert(*k, self.theta.dim(*k)?);
         }
-        let new_top = tree::eliminate(&order, &dims, &gathered, &orphan_factors)?;
+        let new_top = eliminate::eliminate(&order, &dims, &gathered, &orphan_factors)?;
         let t2 = Instant::now();
         // nothing fails from here: commit
         let cliques = new_top.cliques.len();

@@ -8,6 +8,12 @@
 //! the conditional is `R_F = Lᵀ`, `R_S = L⁻¹ H_FS`, `d = L⁻¹ g_F`, and the separator's factor is
 //! `(H_SS − R_Sᵀ R_S, g_S − R_Sᵀ d, c − ½‖d‖²)`.
 
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization, cholesky_in_place, cholesky_in_place_scratch};
+use faer::linalg::matmul::matmul;
+use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
+use faer::reborrow::{Reborrow, ReborrowMut};
+use faer::{Accum, MatMut, Par};
 use nalgebra::{DMatrix, DVector};
 
 use super::hessian::{Hessian, offsets};
@@ -172,31 +178,45 @@ fn factor_clique(
         }
         c += f.c;
     }
-    let mut hff = DMatrix::zeros(nf, nf);
-    hff.copy_from(&h.view((0, 0), (nf, nf)));
-    let Some(chol) = nalgebra::Cholesky::new(hff.clone()) else {
-        return Err(Error::IndefiniteSystem { key: failing_frontal(&hff, frontals, dim_at, order) });
-    };
-    let l = chol.l();
-    let mut rs = DMatrix::zeros(nf, ns);
-    rs.copy_from(&h.view((0, nf), (nf, ns)));
-    l.solve_lower_triangular_mut(&mut rs);
-    let mut d = DVector::zeros(nf);
-    d.copy_from(&g.rows(0, nf));
-    l.solve_lower_triangular_mut(&mut d);
-    if !(rs.iter().all(|v| v.is_finite()) && d.iter().all(|v| v.is_finite())) {
-        return Err(Error::IndefiniteSystem { key: failing_frontal(&hff, frontals, dim_at, order) });
+    // the frontal block's Cholesky, R_S = L⁻¹ H_FS, d = L⁻¹ g_F and the Schur complement, in place
+    // in `h` and `g` with faer's dense kernels
+    {
+        let mut hm = MatMut::from_column_major_slice_mut(h.as_mut_slice(), size, size);
+        let (mut ff, mut fs, _, mut ss) = hm.rb_mut().split_at_mut(nf, nf);
+        let req = cholesky_in_place_scratch::<f64>(nf, Par::Seq, Default::default());
+        let mut mem = MemBuffer::new(req);
+        if let Err(LltError::NonPositivePivot { index }) = cholesky_in_place(
+            ff.rb_mut(),
+            LltRegularization::default(),
+            Par::Seq,
+            MemStack::new(&mut mem),
+            Default::default(),
+        ) {
+            return Err(Error::IndefiniteSystem { key: frontal_at(index, frontals, dim_at, order) });
+        }
+        solve_lower_triangular_in_place(ff.rb(), fs.rb_mut(), Par::Seq);
+        let mut gm = MatMut::from_column_major_slice_mut(g.as_mut_slice(), size, 1);
+        let (mut gf, mut gs) = gm.rb_mut().split_at_row_mut(nf);
+        solve_lower_triangular_in_place(ff.rb(), gf.rb_mut(), Par::Seq);
+        matmul(ss.rb_mut(), Accum::Add, fs.rb().transpose(), fs.rb(), -1.0, Par::Seq);
+        matmul(gs.rb_mut(), Accum::Add, fs.rb().transpose(), gf.rb(), -1.0, Par::Seq);
+    }
+    if !(h.iter().all(|v| v.is_finite()) && g.iter().all(|v| v.is_finite())) {
+        return Err(Error::IndefiniteSystem { key: frontal_at(0, frontals, dim_at, order) });
     }
     let mut r = DMatrix::zeros(nf, size);
-    r.view_mut((0, 0), (nf, nf)).copy_from(&l.transpose());
-    r.view_mut((0, nf), (nf, ns)).copy_from(&rs);
+    for col in 0..nf {
+        for row in 0..=col {
+            r[(row, col)] = h[(col, row)]; // Lᵀ from the lower triangle
+        }
+    }
+    r.view_mut((0, nf), (nf, ns)).copy_from(&h.view((0, nf), (nf, ns)));
+    let d = g.rows(0, nf).clone_owned();
     let passed = (ns > 0).then(|| {
         let mut hss = DMatrix::zeros(ns, ns);
         hss.copy_from(&h.view((nf, nf), (ns, ns)));
-        hss.gemm_tr(-1.0, &rs, &rs, 1.0);
         let mut gs = DVector::zeros(ns);
         gs.copy_from(&g.rows(nf, ns));
-        gs.gemv_tr(-1.0, &rs, &d, 1.0);
         let sep_dims: Vec<usize> = separator.iter().map(|&p| dim_at[p]).collect();
         Hessian {
             keys: separator.iter().map(|&p| order[p]).collect(),
@@ -219,14 +239,13 @@ fn factor_clique(
     Ok((clique, passed))
 }
 
-/// The first frontal whose leading block of `hff` is not positive definite (the variable the
-/// factors leave unconstrained).
-fn failing_frontal(hff: &DMatrix<f64>, frontals: &[usize], dim_at: &[usize], order: &[Key]) -> Key {
+/// The frontal holding scalar `index` of the frontal block (where the Cholesky found no positive
+/// pivot: the variable the factors leave unconstrained).
+fn frontal_at(index: usize, frontals: &[usize], dim_at: &[usize], order: &[Key]) -> Key {
     let mut end = 0;
     for &p in frontals {
         end += dim_at[p];
-        let lead = hff.view((0, 0), (end, end)).clone_owned();
-        if nalgebra::Cholesky::new(lead).is_none() {
+        if index < end {
             return order[p];
         }
     }

@@ -42,7 +42,7 @@ pub struct G2oArgs {
     #[arg(long, default_value_t = 10, requires = "incremental")]
     pub relinearize_skip: usize,
     /// With --incremental: write one line per step (step, milliseconds, variables relinearised,
-    /// re-eliminated and solved) as CSV.
+    /// re-eliminated, cliques made, variables solved, milliseconds per phase) as CSV.
     #[arg(long, requires = "incremental")]
     pub steps_csv: Option<PathBuf>,
 }

@@ -10,7 +10,10 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization, cholesky_in_place, cholesky_in_place_scratch};
-use faer::linalg::matmul::matmul;
+use faer::linalg::matmul::{
+    matmul,
+    triangular::{self, BlockStructure},
+};
 use faer::linalg::triangular_solve::solve_lower_triangular_in_place;
 use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::{Accum, MatMut, Par};
@@ -164,16 +167,22 @@ fn factor_clique(
     let mut h = DMatrix::zeros(size, size);
     let mut g = DVector::zeros(size);
     let mut c = 0.0;
-    let mut at = Vec::new();
+    // each piece added by runs of keys contiguous in both it and the frame (a child's passed-up
+    // factor is mostly one run)
+    let mut runs: Vec<(usize, usize, usize)> = Vec::new();
     for f in pieces {
-        at.clear();
-        at.extend(f.keys.iter().map(|k| local[pos[k]]));
-        for (a, la) in at.iter().enumerate() {
-            let (oa, da) = (f.offsets[a], f.dim_at(a));
-            g.rows_mut(*la, da).add_assign(&f.g.rows(oa, da));
-            for (b, lb) in at.iter().enumerate() {
-                let (ob, db) = (f.offsets[b], f.dim_at(b));
-                h.view_mut((*la, *lb), (da, db)).add_assign(&f.h.view((oa, ob), (da, db)));
+        runs.clear();
+        for (a, k) in f.keys.iter().enumerate() {
+            let (src, dst, len) = (f.offsets[a], local[pos[k]], f.dim_at(a));
+            match runs.last_mut() {
+                Some(r) if r.0 + r.2 == src && r.1 + r.2 == dst => r.2 += len,
+                _ => runs.push((src, dst, len)),
+            }
+        }
+        for &(sa, da, la) in &runs {
+            g.rows_mut(da, la).add_assign(&f.g.rows(sa, la));
+            for &(sb, db, lb) in &runs {
+                h.view_mut((da, db), (la, lb)).add_assign(&f.h.view((sa, sb), (la, lb)));
             }
         }
         c += f.c;
@@ -198,7 +207,18 @@ fn factor_clique(
         let mut gm = MatMut::from_column_major_slice_mut(g.as_mut_slice(), size, 1);
         let (mut gf, mut gs) = gm.rb_mut().split_at_row_mut(nf);
         solve_lower_triangular_in_place(ff.rb(), gf.rb_mut(), Par::Seq);
-        matmul(ss.rb_mut(), Accum::Add, fs.rb().transpose(), fs.rb(), -1.0, Par::Seq);
+        // the Schur complement's lower triangle (half the flops), mirrored below
+        triangular::matmul(
+            ss.rb_mut(),
+            BlockStructure::TriangularLower,
+            Accum::Add,
+            fs.rb().transpose(),
+            BlockStructure::Rectangular,
+            fs.rb(),
+            BlockStructure::Rectangular,
+            -1.0,
+            Par::Seq,
+        );
         matmul(gs.rb_mut(), Accum::Add, fs.rb().transpose(), gf.rb(), -1.0, Par::Seq);
     }
     if !(h.iter().all(|v| v.is_finite()) && g.iter().all(|v| v.is_finite())) {
@@ -215,6 +235,7 @@ fn factor_clique(
     let passed = (ns > 0).then(|| {
         let mut hss = DMatrix::zeros(ns, ns);
         hss.copy_from(&h.view((nf, nf), (ns, ns)));
+        hss.fill_upper_triangle_with_lower_triangle();
         let mut gs = DVector::zeros(ns);
         gs.copy_from(&g.rows(nf, ns));
         let sep_dims: Vec<usize> = separator.iter().map(|&p| dim_at[p]).collect();

@@ -186,14 +186,15 @@ impl BayesTree {
     fn solve_clique(&self, c: &Clique, delta: &KeyMap<DVector<f64>>) -> DVector<f64> {
         let nf = c.frontal_dim();
         let mut rhs = c.d.clone();
-        let mut col = nf;
-        for (k, d) in c.separator.iter().zip(&c.dims[c.frontals.len()..]) {
-            if let Some(x) = delta.get(k) {
-                rhs -= c.r.columns(col, *d) * x;
-            }
-            col += d;
+        if !c.separator.is_empty() {
+            let xs = gather(c.separator.iter().zip(&c.dims[c.frontals.len()..]), delta);
+            rhs.gemv(-1.0, &c.r.columns(nf, xs.len()), &xs, 1.0);
         }
-        c.r.columns(0, nf).solve_upper_triangular(&rhs).unwrap_or(rhs) // ok: R's diagonal is a Cholesky factor's, positive
+        if c.r.columns(0, nf).solve_upper_triangular_mut(&mut rhs) {
+            rhs
+        } else {
+            c.d.clone() // not reached: R's diagonal is a Cholesky factor's, positive
+        }
     }
 
     /// The marginal covariance of `key` (of dimension `dim`): `Σ = (RᵀR)⁻¹` restricted to it,

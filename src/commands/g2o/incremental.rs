@@ -21,16 +21,20 @@ pub fn run(a: &G2oArgs, pg: &PoseGraph) -> Result<Output, String> {
     };
     let r = run_incremental(pg, params.clone(), a.anchor_sigma).map_err(|e| e.to_string())?;
     if let Some(path) = &a.steps_csv {
-        let mut csv = String::from("step,ms,relinearized,eliminated,cliques,solved\n");
+        let mut csv =
+            String::from("step,ms,relinearized,eliminated,cliques,solved,linearize_ms,eliminate_ms,solve_ms\n");
         for (i, s) in r.steps.iter().enumerate() {
             let _ = writeln!(
                 csv,
-                "{i},{:.6},{},{},{},{}",
+                "{i},{:.6},{},{},{},{},{:.6},{:.6},{:.6}",
                 ms(s.time),
                 s.report.relinearized,
                 s.report.eliminated,
                 s.report.cliques,
-                s.report.solved
+                s.report.solved,
+                ms(s.report.times.linearize),
+                ms(s.report.times.eliminate),
+                ms(s.report.times.solve)
             );
         }
         std::fs::write(path, csv).map_err(|e| format!("{}: {e}", path.display()))?;

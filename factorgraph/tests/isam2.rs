@@ -3,7 +3,7 @@
 //! relinearised, re-eliminated or removed (wildfire 0); the marginals are the batch marginals;
 //! bad updates are refused by name and change nothing.
 
-use factorgraph::isam2::{FactorId, Isam2, Isam2Params, RelinearizeThreshold};
+use factorgraph::isam2::{FactorId, Isam2, Isam2Optimization, Isam2Params, RelinearizeThreshold};
 use factorgraph::sensors::{BearingRange2, BearingRange3};
 use factorgraph::{
     BetweenFactor, Error, Factor, Factor2, FactorGraph, L, Marginals, NoiseModel, Pose2, Pose3, PriorFactor, Rot3,
@@ -68,7 +68,7 @@ fn script(seed: u64, poses: usize, three_d: bool) -> Vec<Step> {
                 );
                 truth3[i - 1].compose(&mv)
             };
-            truth3.push(p.clone());
+            truth3.push(p);
             let guess = p.retract(&[0.1, -0.1, 0.05, 0.05, -0.03, 0.04].map(|s| s * rng.normal(1.0)));
             step.values.insert(key, guess).unwrap();
         } else {
@@ -89,9 +89,9 @@ fn script(seed: u64, poses: usize, three_d: bool) -> Vec<Step> {
         }
         if i == 0 {
             if three_d {
-                let p0 = truth3[0].clone();
+                let p0 = truth3[0];
                 step.factors.push(Rc::new(move || {
-                    Box::new(PriorFactor::new(X(0), p0.clone(), NoiseModel::isotropic(6, 1e-3).unwrap()).unwrap())
+                    Box::new(PriorFactor::new(X(0), p0, NoiseModel::isotropic(6, 1e-3).unwrap()).unwrap())
                 }));
             } else {
                 step.factors.push(Rc::new(|| {
@@ -110,7 +110,7 @@ fn script(seed: u64, poses: usize, three_d: bool) -> Vec<Step> {
                         BetweenFactor::new(
                             a,
                             b,
-                            m.clone(),
+                            m,
                             NoiseModel::diagonal(&[0.05, 0.05, 0.05, 0.1, 0.1, 0.1]).unwrap(),
                         )
                         .unwrap(),
@@ -253,6 +253,7 @@ fn exact(threshold: f64, skip: usize) -> Isam2Params {
         relinearize_threshold: RelinearizeThreshold::Uniform(threshold),
         relinearize_skip: skip,
         wildfire_threshold: 0.0,
+        ..Isam2Params::default()
     }
 }
 
@@ -351,4 +352,80 @@ fn an_unconstrained_variable_is_named_and_nothing_changes() {
     assert!(Isam2::new(bad).unwrap_err().to_string().contains("relinearize_skip"));
     let bad = Isam2Params { wildfire_threshold: f64::NAN, ..Isam2Params::default() };
     assert!(Isam2::new(bad).unwrap_err().to_string().contains("wildfire_threshold"));
+}
+
+fn dogleg(initial_delta: f64) -> Isam2Params {
+    Isam2Params { optimization: Isam2Optimization::Dogleg { initial_delta }, ..Isam2Params::default() }
+}
+
+/// Dogleg on SLAM runs with new poses and new landmarks at every update (GTSAM #301 crashed on
+/// new keys in a dogleg update): the estimate never has more error than the linearisation point,
+/// and the run ends near the Gauss-Newton run's error.
+#[test]
+fn dogleg_never_raises_the_error_and_takes_new_keys() {
+    for seed in 0..10 {
+        for three_d in [false, true] {
+            let steps = script(seed, 30, three_d);
+            let mut isam = Isam2::new(dogleg(1.0)).unwrap();
+            let mut gn = Isam2::new(Isam2Params::default()).unwrap();
+            let mut ids = Vec::new();
+            for step in &steps {
+                let graph = || {
+                    let mut g = FactorGraph::new();
+                    for f in &step.factors {
+                        g.add_boxed(f()).unwrap();
+                    }
+                    g
+                };
+                let remove: Vec<FactorId> = step.remove.iter().map(|&i| ids[i]).collect();
+                let r = isam.update(graph(), &step.values, &remove).unwrap();
+                gn.update(graph(), &step.values, &remove).unwrap();
+                ids.extend(r.new_factors);
+                let (at, est) = (isam.linearization_point(), isam.estimate().unwrap());
+                let (e0, e1) = (isam.error(at).unwrap(), isam.error(&est).unwrap());
+                assert!(e1 <= e0 * (1.0 + 1e-12) + 1e-12, "seed {seed}: the dogleg step raised the error {e0} to {e1}");
+                assert!(isam.trust_radius().unwrap() >= 1e-5);
+            }
+            let (d, g) = (isam.error(&isam.estimate().unwrap()).unwrap(), gn.error(&gn.estimate().unwrap()).unwrap());
+            assert!(d <= 1.5 * g + 1e-6, "seed {seed}: dogleg ends at {d}, Gauss-Newton at {g}");
+        }
+    }
+}
+
+/// On a linear problem the model is exact (ρ = 1): inside a large radius the dogleg step is the
+/// Gauss-Newton step, and the radius grows; a tiny radius gives a shorter step that still helps.
+#[test]
+fn dogleg_on_a_linear_problem_is_gauss_newton_inside_the_radius() {
+    let build = || {
+        let mut g = FactorGraph::new();
+        g.add(PriorFactor::new(X(0), Vector2::new(0.0, 0.0), NoiseModel::isotropic(2, 0.01).unwrap()).unwrap())
+            .unwrap();
+        for i in 0..5 {
+            let m = Vector2::new(1.0, 0.5 * i as f64);
+            g.add(BetweenFactor::new(X(i), X(i + 1), m, NoiseModel::isotropic(2, 0.1).unwrap()).unwrap()).unwrap();
+        }
+        g.add(BetweenFactor::new(X(0), X(5), Vector2::new(5.2, 5.0), NoiseModel::isotropic(2, 0.1).unwrap()).unwrap())
+            .unwrap();
+        let mut v = Values::new();
+        for i in 0..6 {
+            v.insert(X(i), Vector2::new(0.3 * i as f64, -0.2)).unwrap();
+        }
+        (g, v)
+    };
+    let (g, v) = build();
+    let mut gn = Isam2::new(exact(0.0, 1)).unwrap();
+    gn.update(g, &v, &[]).unwrap();
+    let (g, v) = build();
+    let mut dl = Isam2::new(dogleg(1e3)).unwrap();
+    dl.update(g, &v, &[]).unwrap();
+    assert!(gap(&gn.estimate().unwrap(), &dl.estimate().unwrap()) < 1e-9);
+    assert!(dl.trust_radius().unwrap() >= 1e3);
+    let (g, v) = build();
+    let mut short = Isam2::new(dogleg(0.05)).unwrap();
+    short.update(g, &v, &[]).unwrap();
+    let step: f64 = (0..6).map(|i| short.delta(X(i)).unwrap().norm_squared()).sum::<f64>().sqrt();
+    assert!(step <= 0.05 + 1e-12, "{step}");
+    assert!(short.error(&short.estimate().unwrap()).unwrap() < short.error(short.linearization_point()).unwrap());
+    let bad = dogleg(0.0);
+    assert!(Isam2::new(bad).unwrap_err().to_string().contains("initial_delta"));
 }

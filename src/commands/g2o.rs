@@ -32,7 +32,7 @@ pub struct G2oArgs {
     pub init: InitKind,
     /// Feed the graph to iSAM2 pose by pose instead (each step adds a pose, initialised by
     /// odometry from the current estimate, and the edges that end at it) and report the steps'
-    /// times and the final error.
+    /// times and the final error; Gauss-Newton steps, or dogleg with --optimizer dogleg.
     #[arg(long)]
     pub incremental: bool,
     /// With --incremental: relinearise a variable whose delta exceeds this (GTSAM's 0.1).

@@ -2,7 +2,7 @@
 //! Dellaert, "iSAM2: Incremental smoothing and mapping using the Bayes tree", IJRR 31(2), 2012),
 //! as GTSAM's `ISAM2`.
 //!
-//! The graph's linearisation is kept as a Bayes tree ([`tree`]). An [`Isam2::update`] adds
+//! The graph's linearisation is kept as a Bayes tree. An [`Isam2::update`] adds
 //! factors and variables and removes factors; it relinearises only the variables whose delta has
 //! moved beyond [`Isam2Params::relinearize_threshold`] (fluid relinearisation, Alg. 5), removes
 //! the cliques holding the touched variables and their ancestors, re-eliminates that top in a
@@ -34,6 +34,7 @@
 //! # Ok::<(), factorgraph::Error>(())
 //! ```
 
+mod dogleg;
 mod eliminate;
 pub mod harness;
 mod hessian;
@@ -75,6 +76,24 @@ pub struct Isam2Params {
     /// Back-substitution stops below a clique whose frontals moved by at most this (GTSAM's
     /// default 0.001); 0 solves all that moved at all.
     pub wildfire_threshold: f64,
+    /// The step each update takes.
+    pub optimization: Isam2Optimization,
+}
+
+/// The step an [`Isam2`] update takes from the Bayes tree (GTSAM's `ISAM2GaussNewtonParams` and
+/// `ISAM2DoglegParams`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Isam2Optimization {
+    /// The Gauss-Newton step: the tree's solution.
+    GaussNewton,
+    /// Powell's dogleg: the point between the steepest-descent (Cauchy) point and the
+    /// Gauss-Newton step within a trust radius, the radius starting at `initial_delta` and adapted
+    /// at each update from the whole graph's actual against predicted decrease; a step that would
+    /// raise the error is shortened until it does not (GTSAM's `SEARCH_EACH_ITERATION`).
+    Dogleg {
+        /// The first trust radius (GTSAM's 1), in tangent units.
+        initial_delta: f64,
+    },
 }
 
 impl Default for Isam2Params {
@@ -83,6 +102,7 @@ impl Default for Isam2Params {
             relinearize_threshold: RelinearizeThreshold::Uniform(0.1),
             relinearize_skip: 10,
             wildfire_threshold: 0.001,
+            optimization: Isam2Optimization::GaussNewton,
         }
     }
 }
@@ -110,6 +130,15 @@ impl Isam2Params {
         if self.relinearize_skip == 0 {
             return Err(Error::OutOfRange { what: "relinearize_skip".into(), value: 0.0, allowed: "[1, ∞)".into() });
         }
+        if let Isam2Optimization::Dogleg { initial_delta } = self.optimization
+            && !(initial_delta > 0.0 && initial_delta.is_finite())
+        {
+            return Err(Error::OutOfRange {
+                what: "optimization Dogleg initial_delta".into(),
+                value: initial_delta,
+                allowed: "(0, ∞)".into(),
+            });
+        }
         range("wildfire_threshold", self.wildfire_threshold)
     }
 
@@ -132,7 +161,7 @@ pub struct UpdateTimes {
     pub linearize: Duration,
     /// Finding the top to re-eliminate, ordering and eliminating it.
     pub eliminate: Duration,
-    /// Back-substitution.
+    /// Back-substitution (and with dogleg, choosing the step).
     pub solve: Duration,
 }
 
@@ -161,7 +190,10 @@ pub struct Isam2 {
     /// The live factors on each variable.
     var_factors: KeyMap<Vec<usize>>,
     theta: Values,
+    /// The Gauss-Newton solution of the tree (kept with partial back-substitution).
     delta: KeyMap<DVector<f64>>,
+    /// With dogleg, the step taken (the estimate is `theta ⊕ step`), and the trust radius.
+    step: Option<(KeyMap<DVector<f64>>, f64)>,
     dims: KeyMap<usize>,
     tree: BayesTree,
     updates: usize,
@@ -183,6 +215,10 @@ impl Isam2 {
     /// An empty smoother; the parameters are checked.
     pub fn new(params: Isam2Params) -> Result<Isam2, Error> {
         params.validate()?;
+        let step = match params.optimization {
+            Isam2Optimization::GaussNewton => None,
+            Isam2Optimization::Dogleg { initial_delta } => Some((KeyMap::default(), initial_delta)),
+        };
         Ok(Isam2 {
             params,
             factors: Vec::new(),
@@ -190,6 +226,7 @@ impl Isam2 {
             var_factors: KeyMap::default(),
             theta: Values::new(),
             delta: KeyMap::default(),
+            step,
             dims: KeyMap::default(),
             tree: BayesTree::default(),
             updates: 0,
@@ -219,13 +256,13 @@ impl Isam2 {
         self.updates += 1;
         let relin: Vec<Key> = if self.updates.is_multiple_of(self.params.relinearize_skip) {
             let mut r: Vec<Key> =
-                self.delta.iter().filter(|(k, d)| self.params.exceeds(**k, d)).map(|(k, _)| *k).collect();
+                self.current().iter().filter(|(k, d)| self.params.exceeds(**k, d)).map(|(k, _)| *k).collect();
             r.sort_unstable();
             r
         } else {
             Vec::new()
         };
-        let old_deltas: Vec<DVector<f64>> = relin.iter().map(|k| self.delta[k].clone()).collect();
+        let old_deltas: Vec<DVector<f64>> = relin.iter().map(|k| self.current()[k].clone()).collect();
         for (k, d) in relin.iter().zip(&old_deltas) {
             self.theta.retract_key(*k, d.as_slice())?;
         }
@@ -244,7 +281,14 @@ impl Isam2 {
                     }
                     self.factors.push(Some(f));
                 }
-                Ok(UpdateReport { new_factors: ids, ..report })
+                let mut times = report.times;
+                if self.step.is_some() {
+                    // the dogleg step weighs the whole graph's error: after the new factors are in
+                    let t = Instant::now();
+                    self.take_dogleg_step();
+                    times.solve += t.elapsed();
+                }
+                Ok(UpdateReport { new_factors: ids, times, ..report })
             }
             Err(e) => {
                 for k in &new_keys {
@@ -392,13 +436,15 @@ impl Isam2 {
         for (i, h) in fresh {
             self.linear[i] = Some(h);
         }
-        for k in relin {
-            self.delta.insert(*k, DVector::zeros(self.dims[k]));
-        }
         for k in new_keys {
-            let d = self.theta.dim(*k)?;
-            self.dims.insert(*k, d);
-            self.delta.insert(*k, DVector::zeros(d));
+            self.dims.insert(*k, self.theta.dim(*k)?);
+        }
+        for k in relin.iter().chain(new_keys) {
+            let zero = DVector::zeros(self.dims[k]);
+            if let Some((step, _)) = &mut self.step {
+                step.insert(*k, zero.clone());
+            }
+            self.delta.insert(*k, zero);
         }
         let new_ids = self.tree.replace_top(&top, new_top);
         let mut is_fresh = vec![false; new_ids.iter().max().map_or(0, |m| m + 1)];
@@ -421,7 +467,7 @@ impl Isam2 {
     /// (GTSAM's `calculateEstimate`).
     pub fn estimate(&self) -> Result<Values, Error> {
         let mut v = self.theta.clone();
-        for (k, d) in &self.delta {
+        for (k, d) in self.current() {
             v.retract_key(*k, d.as_slice())?;
         }
         Ok(v)
@@ -430,7 +476,7 @@ impl Isam2 {
     /// The current estimate of one variable.
     pub fn estimate_of<T: Variable>(&self, key: Key) -> Result<T, Error> {
         let x = self.theta.get::<T>(key)?;
-        Ok(match self.delta.get(&key) {
+        Ok(match self.current().get(&key) {
             Some(d) => x.retract(d.as_slice()),
             None => x.clone(),
         })
@@ -441,9 +487,20 @@ impl Isam2 {
         &self.theta
     }
 
-    /// The delta of `key` from its linearisation point (GTSAM's `getDelta`).
+    /// The delta of `key` from its linearisation point (GTSAM's `getDelta`): the Gauss-Newton
+    /// solution, or with dogleg the step taken.
     pub fn delta(&self, key: Key) -> Result<&DVector<f64>, Error> {
-        self.delta.get(&key).ok_or(Error::MissingKey(key))
+        self.current().get(&key).ok_or(Error::MissingKey(key))
+    }
+
+    /// With dogleg, the trust radius the next update starts from.
+    pub fn trust_radius(&self) -> Option<f64> {
+        self.step.as_ref().map(|(_, r)| *r)
+    }
+
+    /// The estimate's offset from the linearisation point, per variable.
+    fn current(&self) -> &KeyMap<DVector<f64>> {
+        self.step.as_ref().map_or(&self.delta, |(s, _)| s)
     }
 
     /// The marginal covariance of `key` in its tangent space at the linearisation point, from the

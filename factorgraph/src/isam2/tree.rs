@@ -197,6 +197,30 @@ impl BayesTree {
         }
     }
 
+    /// `Rᵀd` per variable: the negative gradient of `½‖Rx − d‖²` at `x = 0` (GTSAM's
+    /// `gradientAtZero`, negated).
+    pub fn rt_d(&self) -> KeyMap<DVector<f64>> {
+        let mut out = KeyMap::default();
+        for c in self.cliques.iter().flatten() {
+            let v = c.r.tr_mul(&c.d);
+            scatter(c.frontals.iter().chain(&c.separator).zip(&c.dims), &v, &mut out, 1.0);
+        }
+        out
+    }
+
+    /// `(‖Rx‖², ‖Rx − d‖², ‖d‖²)` over the tree.
+    pub fn norms_against_d(&self, x: &KeyMap<DVector<f64>>) -> (f64, f64, f64) {
+        let (mut rx2, mut res2, mut d2) = (0.0, 0.0, 0.0);
+        for c in self.cliques.iter().flatten() {
+            let xs = gather(c.frontals.iter().chain(&c.separator).zip(&c.dims), x);
+            let rx = &c.r * xs;
+            rx2 += rx.norm_squared();
+            res2 += (&rx - &c.d).norm_squared();
+            d2 += c.d.norm_squared();
+        }
+        (rx2, res2, d2)
+    }
+
     /// The marginal covariance of `key` (of dimension `dim`): `Σ = (RᵀR)⁻¹` restricted to it,
     /// solved along the path from its clique to the root only (where `Rᵀy = e` is non-zero), then
     /// back down that path.

@@ -80,7 +80,7 @@ pub struct Dogleg {
 }
 
 /// The point of the dogleg path at radius `delta`, into `out` (GTSAM's `ComputeDoglegPoint`).
-fn dogleg_point(delta: f64, dx_u: &[f64], dx_n: Option<&[f64]>, out: &mut [f64]) {
+pub(crate) fn dogleg_point(delta: f64, dx_u: &[f64], dx_n: Option<&[f64]>, out: &mut [f64]) {
     let nu = dot(dx_u, dx_u).sqrt();
     match dx_n {
         Some(n) if dot(n, n).sqrt() <= delta => out.copy_from_slice(n),

@@ -22,6 +22,7 @@ mod levenberg_marquardt;
 mod marginals;
 mod workspace;
 
+pub(crate) use dogleg::dogleg_point;
 pub use dogleg::{Dogleg, DoglegParams};
 pub use gauss_newton::{GaussNewton, GaussNewtonParams};
 pub use levenberg_marquardt::{LevenbergMarquardt, LevenbergMarquardtParams};

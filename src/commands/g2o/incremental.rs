@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use factorgraph::g2o::PoseGraph;
 use factorgraph::isam2::harness::{IncrementalRun, run_incremental};
-use factorgraph::isam2::{Isam2Params, RelinearizeThreshold};
+use factorgraph::isam2::{Isam2Optimization, Isam2Params, RelinearizeThreshold};
 
 use super::{G2oArgs, Output, dimension, ms};
 
@@ -17,6 +17,10 @@ pub fn run(a: &G2oArgs, pg: &PoseGraph) -> Result<Output, String> {
     let params = Isam2Params {
         relinearize_threshold: RelinearizeThreshold::Uniform(a.relinearize_threshold),
         relinearize_skip: a.relinearize_skip,
+        optimization: match a.optimizer {
+            super::OptimizerKind::Dogleg => Isam2Optimization::Dogleg { initial_delta: 1.0 },
+            _ => Isam2Optimization::GaussNewton,
+        },
         ..Isam2Params::default()
     };
     let r = run_incremental(pg, params.clone(), a.anchor_sigma).map_err(|e| e.to_string())?;
@@ -46,9 +50,13 @@ pub fn run(a: &G2oArgs, pg: &PoseGraph) -> Result<Output, String> {
     if a.json {
         say!(text, "{}", json_of(a, pg, &params, a.relinearize_threshold, &r));
     } else {
+        let steps = match params.optimization {
+            Isam2Optimization::GaussNewton => "Gauss-Newton",
+            Isam2Optimization::Dogleg { .. } => "dogleg",
+        };
         say!(
             text,
-            "{}: {} poses, {} edges ({}), fed to iSAM2 pose by pose",
+            "{}: {} poses, {} edges ({}), fed to iSAM2 pose by pose ({steps} steps)",
             a.file.display(),
             pg.vertex_count(),
             pg.edge_count(),
@@ -69,17 +77,16 @@ pub fn run(a: &G2oArgs, pg: &PoseGraph) -> Result<Output, String> {
 
 /// A batch-only option given with --incremental.
 fn batch_only_option(a: &G2oArgs) -> Option<&'static str> {
-    match (a.init, a.optimizer) {
-        (super::InitKind::Lago, _) => Some("--init lago"),
-        (_, super::OptimizerKind::Gn | super::OptimizerKind::Dogleg) => Some("--optimizer"),
-        _ => None,
+    match a.init {
+        super::InitKind::Lago => Some("--init lago"),
+        super::InitKind::File => None,
     }
 }
 
 fn json_of(a: &G2oArgs, pg: &PoseGraph, p: &Isam2Params, threshold: f64, r: &IncrementalRun) -> serde_json::Value {
     serde_json::json!({
         "file": a.file.display().to_string(),
-        "optimizer": "isam2",
+        "optimizer": match p.optimization { Isam2Optimization::GaussNewton => "isam2", Isam2Optimization::Dogleg { .. } => "isam2_dogleg" },
         "dimension": dimension(pg),
         "poses": pg.vertex_count(),
         "edges": pg.edge_count(),

@@ -147,3 +147,31 @@ fn a_bad_file_is_a_clear_error_not_a_panic() {
     assert!(String::from_utf8_lossy(&missing.stderr).contains("nope.g2o"));
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// `g2o --incremental` (iSAM2, pose by pose) ends within 0.1 % of the batch reference, writes one
+/// CSV line per step, and refuses the batch-only LAGO start by name.
+#[test]
+fn m3500_incremental_reaches_the_batch_reference() {
+    let file = data("M3500.g2o");
+    let csv = std::env::temp_dir().join(format!("dgpmp2-isam2-steps-{}.csv", std::process::id()));
+    let out = run(&["g2o", file.to_str().unwrap(), "--incremental", "--json", "--steps-csv", csv.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let expected = reference()["M3500"]["final_error"].as_f64().unwrap();
+    let got = v["final_error"].as_f64().unwrap();
+    assert!((got - expected).abs() / expected <= 1e-3, "final error {got}, batch {expected}");
+    assert_eq!(v["optimizer"], "isam2");
+    for q in ["p50", "p99", "max"] {
+        assert!(v["step_ms"][q].as_f64().unwrap() > 0.0, "{v}");
+    }
+    let steps = std::fs::read_to_string(&csv).unwrap();
+    std::fs::remove_file(&csv).ok();
+    assert_eq!(steps.lines().count(), 3501, "a header and one line per pose");
+    assert!(steps.starts_with("step,ms,relinearized,eliminated,cliques,solved,"));
+    let out = run(&["g2o", file.to_str().unwrap(), "--incremental", "--init", "lago"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--init lago is for the batch optimisers"));
+    let out = run(&["g2o", file.to_str().unwrap(), "--incremental", "--relinearize-skip", "0"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("relinearize_skip"), "{}", String::from_utf8_lossy(&out.stderr));
+}

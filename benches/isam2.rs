@@ -12,7 +12,7 @@ use factorgraph::isam2::{Isam2Params, harness::run_incremental};
 
 /// (data set, GTSAM 4.3 ISAM2 total seconds, its per-step p99 in ms), `bench-cmp/isam2.sh` medians.
 const REFERENCE: [(&str, f64, f64); 3] =
-    [("M3500", 2.52, 5.0), ("manhattanOlson3500", 2.66, 6.4), ("parking-garage", 2.03, 14.2)];
+    [("M3500", 2.60, 5.6), ("manhattanOlson3500", 2.73, 6.4), ("parking-garage", 2.11, 15.0)];
 
 fn path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/posegraph").join(format!("{name}.g2o"))

@@ -59,6 +59,7 @@ use crate::factor::Rule;
 
 mod attempt;
 mod emergency;
+pub use emergency::ESCAPE_WINDOW_FACTOR;
 mod rules;
 
 /// [`ColregPlanner::classify`] looks for the onset of a risk along the straight line every this

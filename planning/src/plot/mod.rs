@@ -145,6 +145,22 @@ type Chart<'a, DB> =
 /// A window `(x0, x1, y0, y1)` of the map, metres.
 type View = (f64, f64, f64, f64);
 
+/// The runs of consecutive points of `pts` inside `view` (x0, x1, y0, y1): plotters pins a point
+/// outside the chart to its border, so a path leaving the window would run along the frame.
+fn inside_runs(pts: impl IntoIterator<Item = (f64, f64)>, view: View) -> Vec<Vec<(f64, f64)>> {
+    let (x0, x1, y0, y1) = view;
+    let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for (x, y) in pts {
+        if (x0..=x1).contains(&x) && (y0..=y1).contains(&y) {
+            runs.last_mut().expect("never empty").push((x, y)); // ok: starts with one, refilled below
+        } else if !runs.last().expect("never empty").is_empty() {
+            runs.push(Vec::new());
+        }
+    }
+    runs.retain(|r| r.len() >= 2);
+    runs
+}
+
 /// A chart over the map (or the window `view` of it) with its signed distance drawn as the colour
 /// field (`blocks` × `blocks` rectangles) and, if positive, the safety-distance contour.
 fn map_chart<'a, DB: DrawingBackend>(

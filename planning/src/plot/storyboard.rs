@@ -121,17 +121,21 @@ fn draw_storyboard<DB: DrawingBackend>(
     blocks: usize,
 ) -> Result<(), Error> {
     let e = err(path);
-    let mut chart = map_chart(&root, &input.title, input.sdf, 0.0, Some(storyboard_view(input)), blocks, path)?;
+    let view = storyboard_view(input);
+    let inside = |q: &nalgebra::Vector2<f64>| (view.0..=view.1).contains(&q.x) && (view.2..=view.3).contains(&q.y);
+    let mut chart = map_chart(&root, &input.title, input.sdf, 0.0, Some(view), blocks, path)?;
     for (k, f) in input.fairways.iter().enumerate() {
         draw_fairway(&mut chart, f, k == 0, path)?;
     }
     let (orange, magenta) = (RGBColor(255, 120, 0), RGBColor(200, 0, 160));
     for (k, track) in input.targets.iter().enumerate() {
+        // (only the parts inside the window; the legend's entry even for a target never in it)
+        let mut runs = inside_runs(track.iter().map(|p| (p.x, p.y)), view);
+        if runs.is_empty() {
+            runs.push(vec![]);
+        }
         let s = chart
-            .draw_series(std::iter::once(PathElement::new(
-                track.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>(),
-                magenta.stroke_width(2),
-            )))
+            .draw_series(runs.into_iter().map(|run| PathElement::new(run, magenta.stroke_width(2))))
             .map_err(&e)?;
         if k == 0 {
             s.label("targets (safe radius at each mark)")
@@ -150,18 +154,19 @@ fn draw_storyboard<DB: DrawingBackend>(
         }
         next += every;
         for (k, track) in input.targets.iter().enumerate() {
-            let Some(q) = track.get(i) else { continue };
+            // a target outside the window is not marked (plotters would pin it to the frame)
+            let Some(q) = track.get(i).filter(|q| inside(q)) else { continue };
             chart
                 .draw_series(std::iter::once(PathElement::new(vec![(p.x, p.y), (q.x, q.y)], BLACK.mix(0.35))))
                 .map_err(&e)?;
             let r = input.safe_radii.get(k).copied().unwrap_or(0.0);
-            let circle: Vec<(f64, f64)> = (0..=48)
-                .map(|j| {
-                    let a = f64::from(j) * std::f64::consts::TAU / 48.0;
-                    (q.x + r * a.cos(), q.y + r * a.sin())
-                })
-                .collect();
-            chart.draw_series(std::iter::once(PathElement::new(circle, magenta.mix(0.4)))).map_err(&e)?;
+            let circle = (0..=48).map(|j| {
+                let a = f64::from(j) * std::f64::consts::TAU / 48.0;
+                (q.x + r * a.cos(), q.y + r * a.sin())
+            });
+            chart
+                .draw_series(inside_runs(circle, view).into_iter().map(|run| PathElement::new(run, magenta.mix(0.4))))
+                .map_err(&e)?;
             chart.draw_series(std::iter::once(Cross::new((q.x, q.y), 4, magenta.stroke_width(2)))).map_err(&e)?;
         }
         chart

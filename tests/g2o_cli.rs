@@ -173,5 +173,9 @@ fn m3500_incremental_reaches_the_batch_reference() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--init lago is for the batch optimisers"));
     let out = run(&["g2o", file.to_str().unwrap(), "--incremental", "--relinearize-skip", "0"]);
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("relinearize_skip"), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("relinearize_skip"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }

@@ -107,13 +107,8 @@ fn script(seed: u64, poses: usize, three_d: bool) -> Vec<Step> {
                 let m = truth3[j].between(&truth3[i]).retract(&[0.01, 0.01, -0.01, 0.02, -0.02, 0.01]);
                 step.factors.push(Rc::new(move || {
                     Box::new(
-                        BetweenFactor::new(
-                            a,
-                            b,
-                            m,
-                            NoiseModel::diagonal(&[0.05, 0.05, 0.05, 0.1, 0.1, 0.1]).unwrap(),
-                        )
-                        .unwrap(),
+                        BetweenFactor::new(a, b, m, NoiseModel::diagonal(&[0.05, 0.05, 0.05, 0.1, 0.1, 0.1]).unwrap())
+                            .unwrap(),
                     )
                 }));
             } else {

@@ -215,3 +215,14 @@ fn map_chart<'a, DB: DrawingBackend>(
     }
     Ok(chart)
 }
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_path_is_cut_where_it_leaves_the_window() {
+        let pts = [(0.0, 0.0), (1.0, 1.0), (5.0, 1.0), (2.0, 2.0), (3.0, 3.0), (9.0, 9.0)];
+        let runs = super::inside_runs(pts, (0.0, 4.0, 0.0, 4.0));
+        assert_eq!(runs, vec![vec![(0.0, 0.0), (1.0, 1.0)], vec![(2.0, 2.0), (3.0, 3.0)]]);
+        assert!(super::inside_runs([(9.0, 9.0), (8.0, 8.0)], (0.0, 4.0, 0.0, 4.0)).is_empty());
+    }
+}

@@ -59,7 +59,6 @@ use crate::factor::Rule;
 
 mod attempt;
 mod emergency;
-pub use emergency::ESCAPE_WINDOW_FACTOR;
 mod rules;
 
 /// [`ColregPlanner::classify`] looks for the onset of a risk along the straight line every this

@@ -9,10 +9,6 @@ use super::{ColregPlanner, EMERGENCY_COMMIT_S, EMERGENCY_RELEASE_RATIO, WarmStar
 use crate::Error;
 use crate::checker::{Report, check};
 
-/// A pass inside R is an immediate danger within this many times the time our own ship needs to
-/// move a target's R sideways at its speed (at least [`ColregSettings::emergency_within_s`](super::ColregSettings::emergency_within_s)).
-pub const ESCAPE_WINDOW_FACTOR: f64 = 1.5;
-
 impl ColregPlanner {
     /// Rule 2(b) / 17(b): where the rules' plan (`plan`, judged `report`) does not keep clear,
     /// collision avoidance comes before the rules. Cheapest first: the plan being flown continued
@@ -99,16 +95,11 @@ impl ColregPlanner {
     }
 
     /// Each target's closest pass within [`ColregSettings::emergency_within_s`](super::ColregSettings::emergency_within_s) over R (over 95 %
-    /// of the present range for one already inside R; infinite when the pass comes later). The
-    /// window is at least the time our own action needs against that target
-    /// ([`ESCAPE_WINDOW_FACTOR`] · R / our speed): a slow vessel meeting a large one is in
-    /// immediate danger sooner.
+    /// of the present range for one already inside R; infinite when the pass comes later).
     fn pass_ratios<'a>(&'a self, problem: &'a Problem, plan: &'a Plan) -> impl Iterator<Item = f64> + 'a {
         let start = position(&problem.start);
-        let own_speed = problem.start.fixed_rows::<2>(2).norm();
         problem.targets.iter().zip(&plan.targets).map(move |(t, r)| {
-            let escape = if own_speed > 0.1 { ESCAPE_WINDOW_FACTOR * r.safe_radius_m / own_speed } else { 0.0 };
-            if r.time_of_min_s <= self.colregs.emergency_within_s.max(escape) {
+            if r.time_of_min_s <= self.colregs.emergency_within_s {
                 r.min_separation_m / r.safe_radius_m.min(0.95 * (t.position - start).norm())
             } else {
                 f64::INFINITY

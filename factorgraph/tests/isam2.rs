@@ -424,3 +424,31 @@ fn dogleg_on_a_linear_problem_is_gauss_newton_inside_the_radius() {
     let bad = dogleg(0.0);
     assert!(Isam2::new(bad).unwrap_err().to_string().contains("initial_delta"));
 }
+
+/// Two robots that never meet (two trees in the forest), updates with nothing new, and a variable
+/// stripped of its only constraint (refused, naming it, nothing changed).
+#[test]
+fn disconnected_graphs_empty_updates_and_a_constraint_taken_away() {
+    let mut isam = Isam2::new(Isam2Params::default()).unwrap();
+    assert_eq!(isam.update(FactorGraph::new(), &Values::new(), &[]).unwrap().eliminated, 0);
+    let noise = NoiseModel::isotropic(3, 0.1).unwrap();
+    let mut g = FactorGraph::new();
+    let mut v = Values::new();
+    for (a, b, x) in [(X(0), X(1), 0.0), (L(0), L(1), 10.0)] {
+        g.add(PriorFactor::new(a, Pose2::new(x, 0.0, 0.0), noise.clone()).unwrap()).unwrap();
+        g.add(BetweenFactor::new(a, b, Pose2::new(1.0, 0.0, 0.0), noise.clone()).unwrap()).unwrap();
+        v.insert(a, Pose2::new(x + 0.1, 0.0, 0.0)).unwrap();
+        v.insert(b, Pose2::new(x + 1.3, 0.2, 0.0)).unwrap();
+    }
+    let r = isam.update(g, &v, &[]).unwrap();
+    assert!(isam.cliques() >= 2, "one tree per robot");
+    assert!((isam.estimate_of::<Pose2>(L(1)).unwrap().x() - 11.0).abs() < 1e-9);
+    assert!((isam.estimate_of::<Pose2>(X(1)).unwrap().x() - 1.0).abs() < 1e-9);
+    assert_eq!(isam.update(FactorGraph::new(), &Values::new(), &[]).unwrap().eliminated, 0);
+    let before = isam.estimate().unwrap();
+    let e = isam.update(FactorGraph::new(), &Values::new(), &[r.new_factors[3]]).unwrap_err();
+    assert_eq!(e, Error::IndefiniteSystem { key: L(1) });
+    assert!(gap(&before, &isam.estimate().unwrap()) == 0.0);
+    assert_eq!(isam.factors().iter().flatten().count(), 4);
+    assert!(isam.marginal_covariance(L(1)).unwrap()[(0, 0)] > 0.0);
+}

@@ -49,6 +49,18 @@ impl<T: Real> Rot2<T> {
     pub fn from_cos_sin(c: T, s: T) -> Rot2<T> {
         Rot2::normalized(c, s)
     }
+    /// The rotation with exactly this cosine and sine, taken as given: for restoring a stored
+    /// rotation to the bit (`c² + s² = 1` is the caller's to keep; [`from_cos_sin`](Rot2::from_cos_sin)
+    /// normalises).
+    ///
+    /// ```
+    /// use factorgraph::Rot2;
+    /// let r = Rot2::new(0.3);
+    /// assert_eq!(Rot2::from_cos_sin_exact(r.cos(), r.sin()), r);
+    /// ```
+    pub fn from_cos_sin_exact(c: T, s: T) -> Rot2<T> {
+        Rot2 { c, s }
+    }
     /// The angle in `(−π, π]`.
     pub fn angle(&self) -> T {
         self.s.atan2(self.c)

@@ -61,6 +61,8 @@ pub mod bench;
 pub mod contact;
 pub mod mission;
 pub mod own_ship;
+#[cfg(feature = "scenario")]
+pub mod scenario;
 pub mod selfplay;
 pub mod target;
 

@@ -99,16 +99,11 @@ impl Horizon {
     /// Sets the planner's intervals from `interval_s` (with the horizon, or the scenario's whole
     /// duration without one).
     pub fn apply(&self, settings: &mut planning::planner::PlannerSettings) -> Result<(), String> {
-        if let Some(dt) = self.interval_s {
-            planning::ranges::check("--interval-s", dt, (0.01, 1e4), "s").map_err(|e| e.to_string())?;
-            if let Some(h) = self.horizon_s.filter(|h| *h < dt) {
-                return Err(format!("--horizon-s {h} is shorter than one interval (--interval-s {dt})"));
-            }
-            let h = self.horizon_s.unwrap_or(settings.total_time_s).min(settings.total_time_s);
-            let (lo, hi) = planning::ranges::INTERVALS;
-            settings.intervals = ((h / dt).ceil() as usize).clamp(lo, hi);
-        }
-        Ok(())
+        let names = ("--horizon-s", "--interval-s");
+        ::sim::scenario::apply_interval(settings, self.horizon_s, self.interval_s, names).map_err(|e| match e {
+            ::sim::Error::Invalid { field, message } => format!("{field} {message}"),
+            e => e.to_string(),
+        })
     }
 }
 

@@ -45,7 +45,7 @@ pub fn run(a: &PlanArgs) -> Result<Output, String> {
     let mut scenario = planning::scenario::Scenario::load(&a.scenario).map_err(|e| e.to_string())?;
     // a long plan among targets in intervals short enough to resolve each encounter
     scenario.settings = scenario.settings.resolving_encounters(&scenario.problem);
-    let mut planned = plan_scenario(&scenario, colregs.as_ref())?;
+    let mut planned = sim::scenario::plan_scenario(&scenario, colregs.as_ref()).map_err(|e| e.to_string())?;
     planned.plan.timings.sdf_ms = scenario.sdf_ms;
     if let Some(csv) = &a.csv {
         write_file(csv, &csv_of(&scenario, &planned.plan)?)?;
@@ -77,56 +77,6 @@ pub fn run(a: &PlanArgs) -> Result<Output, String> {
     Ok(Output { stdout: out, failure })
 }
 
-/// A plan, the checker's report on it and, for D-GPMP2-COLREGs, the seed chosen of how many.
-struct Planned {
-    plan: planning::planner::Plan,
-    report: colregs::checker::Report,
-    /// Rules 9 and 10 on the scenario's fairways, judged on the plan.
-    fairways: Vec<colregs::fairway::FairwayVerdict>,
-    chosen: Option<(colregs::planner::Candidate, usize)>,
-    planner_name: &'static str,
-}
-
-/// Plans the scenario with D-GPMP2 (along its waypoints where it has them) or D-GPMP2-COLREGs.
-fn plan_scenario(
-    scenario: &planning::scenario::Scenario,
-    colregs: Option<&colregs::planner::ColregSettings>,
-) -> Result<Planned, String> {
-    let checker = colregs.map(|c| c.checker).unwrap_or_default();
-    let (plan, report, chosen) = match colregs {
-        None => {
-            let mut planner = planning::planner::Planner::new(scenario.settings.clone()).map_err(|e| e.to_string())?;
-            let plan = if scenario.waypoints.is_empty() {
-                planner.plan(&scenario.problem, None)
-            } else {
-                let p = &scenario.problem;
-                let points = std::iter::once(p.start.xy())
-                    .chain(scenario.waypoints.iter().copied())
-                    .chain(std::iter::once(p.goal.xy()))
-                    .collect();
-                planner.plan_along(p, &planning::route::Route::new(points)).map(|m| m.plan)
-            }
-            .map_err(|e| e.to_string())?;
-            let report =
-                colregs::checker::check(&plan.dense, &scenario.problem.targets, &scenario.settings.dynamic, &checker);
-            (plan, report, None)
-        }
-        Some(c) => {
-            let planner = colregs::planner::ColregPlanner::new(scenario.settings.clone(), c.clone())
-                .map_err(|e| e.to_string())?
-                .with_fairways(&scenario.fairways);
-            let t = std::time::Instant::now();
-            let res = planner.plan(&scenario.problem).map_err(|e| e.to_string())?;
-            let mut plan = res.plan;
-            plan.timings.total_ms = t.elapsed().as_secs_f64() * 1e3;
-            (plan, res.report, Some((res.candidates[res.chosen].clone(), res.candidates.len())))
-        }
-    };
-    let planner_name = if colregs.is_some() { "D-GPMP2-COLREGs" } else { "D-GPMP2" };
-    let fairways = colregs::fairway::judge_fairways(&plan.dense, &scenario.fairways);
-    Ok(Planned { plan, report, fairways, chosen, planner_name })
-}
-
 /// The dense trajectory as CSV (`t,x,y,vx,vy`, and with the map's datum each point's latitude and
 /// longitude too).
 fn csv_of(scenario: &planning::scenario::Scenario, plan: &planning::planner::Plan) -> Result<String, String> {
@@ -148,8 +98,8 @@ fn csv_of(scenario: &planning::scenario::Scenario, plan: &planning::planner::Pla
 }
 
 /// The JSON object of `plan --json`.
-fn json_of(scenario: &planning::scenario::Scenario, planned: &Planned) -> serde_json::Value {
-    let Planned { plan, report, fairways, chosen, planner_name } = planned;
+fn json_of(scenario: &planning::scenario::Scenario, planned: &sim::scenario::PlannedScenario) -> serde_json::Value {
+    let sim::scenario::PlannedScenario { plan, report, fairways, chosen, planner_name } = planned;
     let t = &plan.timings;
     serde_json::json!({
         "scenario": scenario.name,
@@ -195,8 +145,8 @@ fn json_of(scenario: &planning::scenario::Scenario, planned: &Planned) -> serde_
 }
 
 /// The text summary of `plan`.
-fn text_of(out: &mut String, scenario: &planning::scenario::Scenario, planned: &Planned) {
-    let Planned { plan, report, fairways, chosen, planner_name } = planned;
+fn text_of(out: &mut String, scenario: &planning::scenario::Scenario, planned: &sim::scenario::PlannedScenario) {
+    let sim::scenario::PlannedScenario { plan, report, fairways, chosen, planner_name } = planned;
     let t = &plan.timings;
     let (s, g) = (scenario.problem.start, scenario.problem.goal);
     say!(

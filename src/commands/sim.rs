@@ -85,19 +85,19 @@ pub fn run(a: &SimArgs) -> Result<Output, String> {
         (Some(_), None) => return Err("--ais needs --datum LAT,LON (or the scenario's map.datum_deg)".into()),
         _ => (None, None),
     };
-    let recorded = replay.as_ref().map(|(lines, frame)| sim::ais::recorded::recorded_vessels(lines, frame));
-    let settings = mission_settings(a, &scenario, horizon, replay);
-    let p = &scenario.problem;
-    let mut targets: Vec<Box<dyn sim::target::TargetModel>> = if settings.ais_replay.is_some() {
-        vec![]
-    } else {
-        sim::target::models(&p.targets, &scenario.target_behaviours)
+    let options = sim::scenario::MissionOptions {
+        model: a.model.own_model(),
+        colregs: a.colregs,
+        replan_hz: a.replan_hz,
+        max_time_s: a.max_time,
+        goal_tolerance_m: a.goal_tolerance,
+        horizon_s: horizon.horizon_s,
+        ais_interval_s: a.ais_interval,
     };
-    let r = sim::mission::run(p, &scenario.settings, &mut targets, &settings).map_err(|e| e.to_string())?;
+    let (r, judged) = sim::scenario::fly_scenario(&scenario, &options, replay).map_err(|e| e.to_string())?;
     if let Some(file) = &a.log {
         write_file(file, &log_csv(&r)?)?;
     }
-    let judged = judge_run(&scenario, &r, recorded.as_deref());
     if let Some(file) = &a.plot {
         storyboard(file, a.model, &scenario, &r, judged.as_ref())?;
     }
@@ -138,34 +138,6 @@ fn replay_of(file: &std::path::Path) -> Result<(Vec<(f64, String)>, sim::ais::re
     Ok((lines, stats))
 }
 
-/// The mission's settings: the command line's, else the scenario's `[mission]` table's.
-fn mission_settings(
-    a: &SimArgs,
-    scenario: &planning::scenario::Scenario,
-    horizon: super::Horizon,
-    replay: Option<(Vec<(f64, String)>, sim::ais::LocalFrame)>,
-) -> sim::mission::MissionSettings {
-    use sim::mission::{MissionSettings, PlannerKind};
-    let (ms, p) = (scenario.mission, &scenario.problem);
-    let route = (p.goal - p.start).fixed_rows::<2>(0).norm();
-    MissionSettings {
-        replan_hz: a.replan_hz,
-        max_time_s: a.max_time,
-        goal_tolerance_m: a.goal_tolerance.or(ms.goal_tolerance_m),
-        tracking_margin_m: ms.tracking_margin_m.unwrap_or(MissionSettings::default().tracking_margin_m),
-        horizon_s: horizon.horizon_s,
-        waypoints: scenario.waypoints.clone(),
-        fairways: scenario.fairways.clone(),
-        own_dimensions_m: ms.length_m.zip(ms.width_m).unwrap_or(MissionSettings::default().own_dimensions_m),
-        cruise_mps: (route / scenario.settings.total_time_s).max(0.1),
-        model: a.model.own_model(),
-        planner: if a.colregs { PlannerKind::Colregs(Default::default()) } else { PlannerKind::Dgpmp2 },
-        ais_interval_s: a.ais_interval,
-        ais_replay: replay,
-        ..Default::default()
-    }
-}
-
 /// The mission's log as CSV (t, own x, y, vx, vy, heading, speed, then each target's x, y).
 fn log_csv(r: &sim::mission::MissionResult) -> Result<String, String> {
     let n = r.log.iter().map(|l| l.targets.len()).max().unwrap_or(0);
@@ -197,7 +169,7 @@ fn storyboard(
     model: ModelKind,
     scenario: &planning::scenario::Scenario,
     r: &sim::mission::MissionResult,
-    judged: Option<&Judged>,
+    judged: Option<&sim::scenario::Judged>,
 ) -> Result<(), String> {
     let p = &scenario.problem;
     let own: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
@@ -244,7 +216,7 @@ fn json_of(
     a: &SimArgs,
     scenario: &planning::scenario::Scenario,
     r: &sim::mission::MissionResult,
-    judged: Option<&Judged>,
+    judged: Option<&sim::scenario::Judged>,
     replay_stats: Option<sim::ais::replay::ReplayStats>,
 ) -> serde_json::Value {
     let (p50, p99, max) = r.latency_summary();
@@ -345,69 +317,8 @@ fn text_of(out: &mut String, scenario: &planning::scenario::Scenario, r: &sim::m
     }
 }
 
-/// The checker's verdicts on the flown track: on a scenario's targets (at their constant
-/// velocity), or on a replay's traffic (each vessel that came into risk, judged against its
-/// reported track, the closest approaches first).
-struct Judged {
-    report: colregs::checker::Report,
-    /// What the storyboard draws: the motions judged and, for a replay, the other vessels that
-    /// passed within [`NEAR_M`], the closest first, [`MAX_DRAWN`] at most.
-    drawn: Vec<colregs::checker::Motion>,
-    /// A replay's vessels, one per verdict.
-    replayed: Option<Vec<sim::ais::recorded::RecordedVessel>>,
-    /// How many vessels the replay heard with a position.
-    heard: usize,
-}
-
-/// A replay's vessels that pass within this of the own ship are drawn in its storyboard, metres.
-const NEAR_M: f64 = 1000.0;
-
-/// At most this many of a replay's vessels are drawn.
-const MAX_DRAWN: usize = 12;
-
-/// [`Judged`] for a run (`recorded`: a replay's vessels); none without targets.
-fn judge_run(
-    scenario: &planning::scenario::Scenario,
-    r: &sim::mission::MissionResult,
-    recorded: Option<&[sim::ais::recorded::RecordedVessel]>,
-) -> Option<Judged> {
-    use colregs::checker::{CheckerParams, Motion, Report, check_motions};
-    let p = &scenario.problem;
-    let track: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
-    let dense = sim::bench::dense(&track);
-    let (model, checker) = (&scenario.settings.dynamic, CheckerParams::default());
-    let Some(vessels) = recorded else {
-        if p.targets.is_empty() {
-            return None;
-        }
-        // judged against what the targets did: a manoeuvring target against its flown track
-        let motions = sim::bench::motions(&r.log, &p.targets, &scenario.target_behaviours);
-        let report = check_motions(&dense, &motions, model, &checker);
-        return Some(Judged { report, drawn: motions, replayed: None, heard: 0 });
-    };
-    let motions: Vec<Motion> = vessels.iter().map(|v| v.motion(sim::ais::UNKNOWN_SIZE)).collect();
-    let all = check_motions(&dense, &motions, model, &checker);
-    let mut risk: Vec<usize> =
-        (0..vessels.len()).filter(|&k| all.verdicts[k].encounter != colregs::encounter::Encounter::NoRisk).collect();
-    risk.sort_by(|&a, &b| all.verdicts[a].cpa_m.total_cmp(&all.verdicts[b].cpa_m));
-    let verdicts: Vec<_> = risk.iter().map(|&k| all.verdicts[k].clone()).collect();
-    let score =
-        if verdicts.is_empty() { 1.0 } else { verdicts.iter().map(|v| v.score).sum::<f64>() / verdicts.len() as f64 };
-    let report = Report { compliant: verdicts.iter().all(|v| v.compliant), score, verdicts };
-    // the traffic near the route is drawn too, closest first
-    let mut near: Vec<usize> = (0..vessels.len()).filter(|&k| all.verdicts[k].cpa_m <= NEAR_M).collect();
-    near.sort_by(|&a, &b| all.verdicts[a].cpa_m.total_cmp(&all.verdicts[b].cpa_m));
-    let drawn = risk.iter().chain(near.iter().filter(|k| !risk.contains(k))).take(MAX_DRAWN);
-    Some(Judged {
-        report,
-        drawn: drawn.map(|&k| motions[k].clone()).collect(),
-        replayed: Some(risk.iter().map(|&k| vessels[k].clone()).collect()),
-        heard: vessels.len(),
-    })
-}
-
 /// A replay's traffic in the text report: how many vessels came into risk, and each of them.
-fn traffic_text(out: &mut String, j: &Judged) {
+fn traffic_text(out: &mut String, j: &sim::scenario::Judged) {
     let vessels = j.replayed.as_deref().unwrap_or_default();
     say!(out, "AIS traffic: {} vessels heard, {} came into risk (closest first)", j.heard, vessels.len());
     for (v, vessel) in j.report.verdicts.iter().zip(vessels) {

@@ -47,9 +47,7 @@ impl Output {
 pub const EXIT_UNSAFE: u8 = 3;
 
 /// Each item's report line (`Display`), as JSON and text print them.
-pub fn lines<T: ToString>(items: &[T]) -> Vec<String> {
-    items.iter().map(ToString::to_string).collect()
-}
+pub use ::sim::scenario::json::lines;
 
 /// CSV text of a header and rows (the csv crate quotes whatever needs quoting).
 pub fn csv_text(header: &[String], rows: impl Iterator<Item = Vec<String>>) -> Result<String, String> {
@@ -151,18 +149,6 @@ impl ModelKind {
             ModelKind::Kinematic => "kinematic",
         }
     }
-}
-
-/// One fairway's verdict (rules 9 and 10) as JSON, for `plan` and `sim`.
-pub fn fairway_json(f: &colregs::fairway::FairwayVerdict) -> serde_json::Value {
-    serde_json::json!({
-        "name": f.name,
-        "kind": f.kind,
-        "rule": f.rule,
-        "inside_s": f.inside_s,
-        "wrong_s": f.wrong_s,
-        "compliant": f.compliant,
-    })
 }
 
 /// One fairway's verdict as a line of text: what it is, the time in it and against its rule.

@@ -63,7 +63,7 @@ pub fn run(a: &PlanArgs) -> Result<Output, String> {
         planning::plot::plot_plan(file, &input).map_err(|e| e.to_string())?;
     }
     if a.json {
-        say!(out, "{}", json_of(&scenario, &planned));
+        say!(out, "{}", sim::scenario::json::plan_json(&scenario, &planned));
     } else {
         text_of(&mut out, &scenario, &planned);
     }
@@ -95,53 +95,6 @@ fn csv_of(scenario: &planning::scenario::Scenario, plan: &planning::planner::Pla
         row
     });
     super::csv_text(&header, rows)
-}
-
-/// The JSON object of `plan --json`.
-fn json_of(scenario: &planning::scenario::Scenario, planned: &sim::scenario::PlannedScenario) -> serde_json::Value {
-    let sim::scenario::PlannedScenario { plan, report, fairways, chosen, planner_name } = planned;
-    let t = &plan.timings;
-    serde_json::json!({
-        "scenario": scenario.name,
-        "path_length_m": plan.path_length_m,
-        "min_clearance_m": plan.min_clearance_m,
-        "safety_distance_m": scenario.settings.safety_distance_m,
-        "iterations": plan.iterations,
-        "final_error": plan.final_error,
-        "converged": plan.converged,
-        "feasible": plan.feasible(),
-        "infeasibilities": super::lines(&plan.infeasibilities),
-        "support_states": plan.support.len(),
-        "planner": planner_name,
-        "colregs_compliant": report.compliant && fairways.iter().all(|f| f.compliant),
-        "colregs_score": report.score,
-        "seed": chosen.as_ref().map(|c| c.0.seed),
-        "seeds": chosen.as_ref().map(|c| c.1),
-        "psi_deg": chosen.as_ref().map(|c| c.0.psi_deg),
-        "targets": plan.targets.iter().zip(&report.verdicts).map(|(r, v)| serde_json::json!({
-            "min_separation_m": r.min_separation_m,
-            "time_of_min_s": r.time_of_min_s,
-            "safe_radius_m": r.safe_radius_m,
-            "on_land": r.on_land,
-            "encounter": v.encounter.name(),
-            "pass_side": v.pass_side.name(),
-            "crossed_ahead": v.crossed_ahead,
-            "cpa_m": v.cpa_m,
-            "tcpa_s": v.tcpa_s,
-            "course_change_deg": v.course_change_deg,
-            "compliant": v.compliant,
-            "score": v.score,
-            "failures": super::lines(&v.failures),
-        })).collect::<Vec<_>>(),
-        "fairways": fairways.iter().map(super::fairway_json).collect::<Vec<_>>(),
-        "timings_ms": {
-            "sdf": t.sdf_ms,
-            "dynamic_model": t.dynamic_model_ms,
-            "graph": t.graph_ms,
-            "optimize": t.optimize_ms,
-            "total": t.total_ms + t.sdf_ms,
-        },
-    })
 }
 
 /// The text summary of `plan`.

@@ -102,7 +102,9 @@ pub fn run(a: &SimArgs) -> Result<Output, String> {
         storyboard(file, a.model, &scenario, &r, judged.as_ref())?;
     }
     if a.json {
-        say!(out, "{}", json_of(a, &scenario, &r, judged.as_ref(), replay_stats));
+        let names = (a.model.name(), if a.colregs { "D-GPMP2-COLREGs" } else { "D-GPMP2" });
+        let bad_time = replay_stats.map(|x| x.bad_time);
+        say!(out, "{}", sim::scenario::json::mission_json(&scenario, &r, judged.as_ref(), names, bad_time));
     } else {
         text_of(&mut out, &scenario, &r);
         if let Some(j) = judged.as_ref().filter(|j| j.replayed.is_some()) {
@@ -209,83 +211,6 @@ fn storyboard(
     input.title = format!("{}: closed loop, {model}, every {} s", scenario.name, input.mark_every_s());
     planning::plot::plot_storyboard(file, &input).map_err(|e| e.to_string())?;
     Ok(())
-}
-
-/// The JSON object of `sim --json`.
-fn json_of(
-    a: &SimArgs,
-    scenario: &planning::scenario::Scenario,
-    r: &sim::mission::MissionResult,
-    judged: Option<&sim::scenario::Judged>,
-    replay_stats: Option<sim::ais::replay::ReplayStats>,
-) -> serde_json::Value {
-    let (p50, p99, max) = r.latency_summary();
-    let colregs_json = judged.map(|j| {
-        let rep = &j.report;
-        let mut verdicts: Vec<serde_json::Value> = rep
-            .verdicts
-            .iter()
-            .map(|v| {
-                serde_json::json!({
-                    "encounter": v.encounter.name(),
-                    "onset_s": v.onset_s,
-                    "onset_range_m": v.onset_range_m,
-                    "safe_radius_m": v.safe_radius_m,
-                    "cpa_m": v.cpa_m,
-                    "tcpa_s": v.tcpa_s,
-                    "pass_side": v.pass_side.name(),
-                    "crossed_ahead": v.crossed_ahead,
-                    "course_change_deg": v.course_change_deg,
-                    "speed_change_frac": v.speed_change_frac,
-                    "action_range_m": v.action_range_m,
-                    "compliant": v.compliant,
-                    "failures": super::lines(&v.failures),
-                })
-            })
-            .collect();
-        // a replay's verdicts name the vessel: MMSI, name and size as heard
-        for (v, vessel) in verdicts.iter_mut().zip(j.replayed.iter().flatten()) {
-            let size = vessel.size(sim::ais::UNKNOWN_SIZE);
-            v["mmsi"] = vessel.mmsi.into();
-            v["name"] = vessel.name.clone().into();
-            v["length_m"] = size.length().into();
-            v["dimensions_m"] = vessel.dimensions.map(|d| d.to_vec()).into();
-        }
-        let mut c = serde_json::json!({ "compliant": rep.compliant, "score": rep.score, "verdicts": verdicts });
-        if let Some(vessels) = &j.replayed {
-            c["vessels_heard"] = j.heard.into();
-            c["came_into_risk"] = vessels.len().into();
-        }
-        c
-    });
-    let track: Vec<_> = r.log.iter().map(|l| (l.t, l.own)).collect();
-    let fairways = colregs::fairway::judge_fairways(&sim::bench::dense(&track), &scenario.fairways);
-    serde_json::json!({
-        "scenario": scenario.name,
-        "colregs": colregs_json,
-        "fairways": fairways.iter().map(super::fairway_json).collect::<Vec<_>>(),
-        "model": a.model.name(),
-        "planner": if a.colregs { "D-GPMP2-COLREGs" } else { "D-GPMP2" },
-        "reached_goal": r.reached_goal,
-        "goal_tolerance_m": r.goal_tolerance_m,
-        "collided": r.collided,
-        "min_hull_separation_m": r.min_hull_separation_m,
-        "min_separation_m": r.min_separation_m,
-        "min_separation_over_r": r.min_separation_over_r,
-        "path_length_m": r.path_length_m,
-        "mission_time_s": r.mission_time_s,
-        "min_clearance_m": r.min_clearance_m,
-        "replans": r.replan_latency_ms.len(),
-        "max_plan_horizon_s": r.max_plan_horizon_s,
-        "failed_replans": r.failed_replans,
-        "replan_latency_ms": { "p50": p50, "p99": p99, "max": max },
-        "ais": r.ais.map(|s| serde_json::json!({
-            "lines": s.lines, "decoded": s.decoded, "malformed": s.malformed,
-            "bad_checksum": s.bad_checksum, "unknown_type": s.unknown_type,
-            "dropped_fragments": s.dropped_fragments, "bad_position": s.bad_position,
-            "bad_time": replay_stats.map(|x| x.bad_time),
-        })),
-    })
 }
 
 /// The text summary of `sim`.

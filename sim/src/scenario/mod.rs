@@ -27,6 +27,8 @@
 //! # Ok(()) }
 //! ```
 
+pub mod json;
+
 use colregs::checker::{CheckerParams, Motion, Report, check_motions};
 use colregs::planner::{Candidate, ColregPlanner, ColregSettings};
 use planning::planner::{Plan, Planner, PlannerSettings};

@@ -87,7 +87,12 @@ def V(j: int) -> int:
 
 
 class symbol_shorthand:
-    """GTSAM's ``symbol_shorthand``: ``symbol_shorthand.X(3) == symbol('x', 3)``, A to Z."""
+    """GTSAM's ``symbol_shorthand``: ``symbol_shorthand.X(3) == symbol('x', 3)``, A to Z.
+
+    >>> from dgpmp2.factorgraph import key_string, symbol_shorthand
+    >>> key_string(symbol_shorthand.B(2))
+    'b2'
+    """
 
     @staticmethod
     def A(j: int) -> int:
@@ -211,6 +216,7 @@ def _kernel(kind: str) -> Callable[[float], RobustKernel]:
 class noiseModel:
     """GTSAM's ``noiseModel`` namespace.
 
+    >>> from dgpmp2.factorgraph import noiseModel
     >>> noiseModel.Isotropic.Sigma(3, 0.1).dim()
     3
     """
@@ -253,7 +259,13 @@ class noiseModel:
 
 
 class utilities:
-    """GTSAM's ``utilities``: ``extractPose2(values)`` (N × 3) and ``extractPose3(values)`` (N × 4 × 4)."""
+    """GTSAM's ``utilities``: ``extractPose2(values)`` (N × 3) and ``extractPose3(values)`` (N × 4 × 4).
+
+    >>> from dgpmp2.factorgraph import Pose2, Values, utilities
+    >>> v = Values(); v.insert(0, Pose2(1.0, 2.0, 0.0))
+    >>> utilities.extractPose2(v).shape
+    (1, 3)
+    """
 
     extractPose2 = staticmethod(extract_pose2)
     extractPose3 = staticmethod(extract_pose3)

@@ -112,6 +112,14 @@ impl PyGraph {
 
 /// Reads a g2o file into a graph of between factors (no prior: add one) and the initial values,
 /// keyed by the vertex ids; `is3D` is read from the file when not given.
+///
+/// >>> import os, tempfile
+/// >>> from dgpmp2.factorgraph import read_g2o
+/// >>> path = os.path.join(tempfile.mkdtemp(), "two.g2o")
+/// >>> _ = open(path, "w").write("VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\n")
+/// >>> graph, initial = read_g2o(path)
+/// >>> graph.size(), initial.keys()
+/// (1, [0, 1])
 #[pyfunction]
 #[pyo3(signature = (filename, is3D = None))]
 #[allow(non_snake_case)]
@@ -160,6 +168,15 @@ fn noise_of(py: Python<'_>, rows: Vec<Vec<f64>>) -> PyResult<Bound<'_, PyAny>> {
 
 /// Writes the graph's `BetweenFactorPose2`/`Pose3` factors as edges and the estimate's poses as
 /// vertices (GTSAM's `writeG2o`); other factors are not g2o edges and are left out.
+///
+/// >>> import os, tempfile
+/// >>> from dgpmp2.factorgraph import *
+/// >>> g = NonlinearFactorGraph([BetweenFactorPose2(0, 1, Pose2(1.0, 0.0, 0.0), noiseModel.Unit.Create(3))])
+/// >>> v = Values(); v.insert(0, Pose2()); v.insert(1, Pose2(1.0, 0.0, 0.0))
+/// >>> path = os.path.join(tempfile.mkdtemp(), "out.g2o")
+/// >>> write_g2o(g, v, path)
+/// >>> read_g2o(path)[0].size()
+/// 1
 #[pyfunction]
 pub fn write_g2o(py: Python<'_>, graph: &PyGraph, estimate: &PyValues, filename: &str) -> PyResult<()> {
     let vertex = |k: u64| -> PyResult<u64> {

@@ -12,12 +12,17 @@ mod graph;
 mod group;
 mod noise;
 mod optimize;
+mod planning;
 mod values;
 
 use factorgraph::Key;
 use pyo3::prelude::*;
 
 /// The key of symbol `c` with index `j` (GTSAM's `symbol('x', 3)`).
+///
+/// >>> from dgpmp2.factorgraph import symbol, key_string
+/// >>> key_string(symbol('x', 3))
+/// 'x3'
 #[pyfunction]
 fn symbol(c: &str, j: u64) -> PyResult<u64> {
     let mut chars = c.chars();
@@ -33,12 +38,20 @@ fn symbol(c: &str, j: u64) -> PyResult<u64> {
 }
 
 /// A key as text: `x3` for a symbol key, the number otherwise.
+///
+/// >>> from dgpmp2.factorgraph import key_string, L
+/// >>> key_string(L(2)), key_string(7)
+/// ('l2', '7')
 #[pyfunction]
 fn key_string(key: u64) -> String {
     Key(key).to_string()
 }
 
 /// `(character, index)` of a symbol key, `None` for a plain key.
+///
+/// >>> from dgpmp2.factorgraph import symbol_parts, X
+/// >>> symbol_parts(X(4)), symbol_parts(4)
+/// (('x', 4), None)
 #[pyfunction]
 fn symbol_parts(key: u64) -> Option<(char, u64)> {
     Key(key).chr().map(|c| (c, Key(key).index()))
@@ -63,6 +76,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(graph::read_g2o, m)?)?;
     m.add_function(wrap_pyfunction!(graph::write_g2o, m)?)?;
     optimize::register(m)?;
+    planning::register(m)?;
     m.add("IndeterminantLinearSystemError", m.py().get_type::<error::IndeterminantLinearSystemError>())?;
     Ok(())
 }

@@ -268,6 +268,11 @@ impl PyValues {
 
 /// The `Pose2` variables as an `N × 3` array of `(x, y, θ)`, in key order (GTSAM's
 /// `utilities.extractPose2`).
+///
+/// >>> from dgpmp2.factorgraph import Pose2, Values, extract_pose2
+/// >>> v = Values(); v.insert(1, Pose2(3.0, 4.0, 0.5)); v.insert(0, Pose2())
+/// >>> extract_pose2(v).tolist()
+/// [[0.0, 0.0, 0.0], [3.0, 4.0, 0.5]]
 #[pyfunction]
 pub fn extract_pose2<'py>(py: Python<'py>, values: &PyValues) -> Bound<'py, PyArray2<f64>> {
     let mut poses: Vec<(Key, &Pose2)> = values.0.iter_type::<Pose2>().collect();
@@ -279,6 +284,11 @@ pub fn extract_pose2<'py>(py: Python<'py>, values: &PyValues) -> Bound<'py, PyAr
 }
 
 /// The `Pose3` variables as an `N × 4 × 4` array of homogeneous matrices, in key order.
+///
+/// >>> from dgpmp2.factorgraph import Pose3, Rot3, Values, extract_pose3
+/// >>> v = Values(); v.insert(0, Pose3(Rot3(), [1.0, 2.0, 3.0]))
+/// >>> extract_pose3(v)[0, :3, 3].tolist()
+/// [1.0, 2.0, 3.0]
 #[pyfunction]
 pub fn extract_pose3<'py>(py: Python<'py>, values: &PyValues) -> Bound<'py, PyArray3<f64>> {
     let mut poses: Vec<(Key, &Pose3)> = values.0.iter_type::<Pose3>().collect();

@@ -72,6 +72,25 @@ pub fn plan_json(scenario: &Scenario, planned: &PlannedScenario) -> Value {
     })
 }
 
+/// One target's verdict by the COLREG checker as JSON (as `sim --json` lists them).
+pub fn verdict_json(v: &colregs::checker::Verdict) -> Value {
+    json!({
+        "encounter": v.encounter.name(),
+        "onset_s": v.onset_s,
+        "onset_range_m": v.onset_range_m,
+        "safe_radius_m": v.safe_radius_m,
+        "cpa_m": v.cpa_m,
+        "tcpa_s": v.tcpa_s,
+        "pass_side": v.pass_side.name(),
+        "crossed_ahead": v.crossed_ahead,
+        "course_change_deg": v.course_change_deg,
+        "speed_change_frac": v.speed_change_frac,
+        "action_range_m": v.action_range_m,
+        "compliant": v.compliant,
+        "failures": lines(&v.failures),
+    })
+}
+
 /// The JSON object of `dgpmp2 sim --json`: arrival, separations (time-aligned and hull to hull),
 /// the checker's verdicts, the fairways, the replans' latency and, for a replay, its AIS counts
 /// (`names`: the own-ship model's and the planner's names; `bad_time`: a replay's lines left out
@@ -86,27 +105,7 @@ pub fn mission_json(
     let (p50, p99, max) = r.latency_summary();
     let colregs_json = judged.map(|j| {
         let rep = &j.report;
-        let mut verdicts: Vec<Value> = rep
-            .verdicts
-            .iter()
-            .map(|v| {
-                json!({
-                    "encounter": v.encounter.name(),
-                    "onset_s": v.onset_s,
-                    "onset_range_m": v.onset_range_m,
-                    "safe_radius_m": v.safe_radius_m,
-                    "cpa_m": v.cpa_m,
-                    "tcpa_s": v.tcpa_s,
-                    "pass_side": v.pass_side.name(),
-                    "crossed_ahead": v.crossed_ahead,
-                    "course_change_deg": v.course_change_deg,
-                    "speed_change_frac": v.speed_change_frac,
-                    "action_range_m": v.action_range_m,
-                    "compliant": v.compliant,
-                    "failures": lines(&v.failures),
-                })
-            })
-            .collect();
+        let mut verdicts: Vec<Value> = rep.verdicts.iter().map(verdict_json).collect();
         // a replay's verdicts name the vessel: MMSI, name and size as heard
         for (v, vessel) in verdicts.iter_mut().zip(j.replayed.iter().flatten()) {
             let size = vessel.size(crate::ais::UNKNOWN_SIZE);

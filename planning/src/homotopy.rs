@@ -79,6 +79,14 @@ pub struct MultiStart {
     pub routes: Vec<Route>,
 }
 
+impl MultiStart {
+    /// The kept plan's total time made the whole choice's, since `t0`.
+    fn timed(mut self, t0: std::time::Instant) -> MultiStart {
+        self.plan.timings.total_ms = t0.elapsed().as_secs_f64() * 1e3;
+        self
+    }
+}
+
 /// The straight line's time-aligned closest approach to `target` as the planner sees it.
 fn seen(planner: &Planner, target: &Target) -> Target {
     match planner.settings().dynamic.prediction {
@@ -212,6 +220,11 @@ impl Planner {
     /// also from every homotopy guess, in parallel, and keeps the plan with the fewest violations,
     /// then the least final error (module docs).
     pub fn plan_multi_start(&mut self, problem: &Problem) -> Result<MultiStart, Error> {
+        let t0 = std::time::Instant::now();
+        self.multi_start_from(problem).map(|m| m.timed(t0))
+    }
+
+    fn multi_start_from(&mut self, problem: &Problem) -> Result<MultiStart, Error> {
         let own =
             self.solve(problem, PlanRequest { warm_start: Some(&self.initial_guess(problem)), ..Default::default() })?;
         let first = start_of(vec![], None, &own);
@@ -275,6 +288,11 @@ impl Planner {
     /// # Ok::<(), planning::Error>(())
     /// ```
     pub fn plan_along(&mut self, problem: &Problem, route: &Route) -> Result<MultiStart, Error> {
+        let t0 = std::time::Instant::now();
+        self.along_from(problem, route).map(|m| m.timed(t0))
+    }
+
+    fn along_from(&mut self, problem: &Problem, route: &Route) -> Result<MultiStart, Error> {
         let (n, total) = (self.settings().intervals, self.settings().total_time_s);
         let base = route.trajectory(n, total);
         let own = self.solve(problem, PlanRequest { warm_start: Some(&base), ..Default::default() })?;

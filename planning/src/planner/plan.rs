@@ -20,7 +20,9 @@ pub struct Timings {
     pub graph_ms: f64,
     /// Levenberg-Marquardt.
     pub optimize_ms: f64,
-    /// Graph and optimisation and the dense trajectory.
+    /// Graph and optimisation and the dense trajectory; for a plan chosen among several starts
+    /// (the multi-start, a plan along a route) the whole choice, every start and route search
+    /// included, while the other phases are the chosen start's.
     pub total_ms: f64,
 }
 

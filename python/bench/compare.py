@@ -1,10 +1,13 @@
-"""The Python package against GTSAM's wheel, from Python, interleaved: batch LM on pose graphs and
-the same graphs with their odometry as Python CustomFactors (the same error function for both).
+"""The Python package measured, interleaved in one run, medians over the rounds:
 
-    python bench-cmp/python_vs_gtsam.py [ROUNDS]   (dgpmp2 and gtsam installed in this Python)
+- batch LM from Python against GTSAM's wheel on M3500, city10000 and sphere2500, and M3500 with its
+  odometry as Python CustomFactors (the same error function for both libraries);
+- M3500 LM from Python against the Rust API's own time for the same solve (the report's total);
+- a scenario planned from Python against the command line's plan of it (the time it reports).
 
-Prints per case the median seconds of each over the rounds, the ratio (ours / GTSAM's) and both
-final errors.
+    python python/bench/compare.py [ROUNDS]   (dgpmp2, gtsam installed; the release build of dgpmp2)
+
+Prints each case's medians, the ratio and, for the pose graphs, both final errors.
 """
 
 import pathlib
@@ -12,12 +15,17 @@ import statistics
 import sys
 import time
 
+import json
+import subprocess
+
 import gtsam
 import numpy as np
 
 import dgpmp2.factorgraph as fg
+from dgpmp2.planning import Scenario, plan
 
-DATA = pathlib.Path(__file__).resolve().parents[1] / "data" / "posegraph"
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+DATA = ROOT / "data" / "posegraph"
 
 
 def between_error(lib, measured):
@@ -63,28 +71,58 @@ def problem(lib, name, custom):
 
 def solve(lib, graph, initial):
     t = time.perf_counter()
-    result = lib.LevenbergMarquardtOptimizer(graph, initial, lib.LevenbergMarquardtParams()).optimize()
-    return time.perf_counter() - t, graph.error(result)
+    optimizer = lib.LevenbergMarquardtOptimizer(graph, initial, lib.LevenbergMarquardtParams())
+    result = optimizer.optimize()
+    wall = time.perf_counter() - t
+    inside = optimizer.report()["times"]["total"] if lib is fg else None
+    return wall, graph.error(result), inside
+
+
+def plan_times(scenario_path):
+    """The command line's reported plan time (the map's signed distance field and the plan, ms) and
+    the same work from Python: plan()'s wall time plus the field's build, which Python does once
+    when it loads the scenario."""
+    scenario = Scenario.from_file(ROOT / scenario_path)
+    t = time.perf_counter()
+    r = plan(scenario)
+    ours = (time.perf_counter() - t) * 1e3 + r["timings_ms"]["sdf"]
+    exe = ROOT / "target" / "release" / "dgpmp2"
+    out = subprocess.run([str(exe), "plan", scenario_path, "--json"], cwd=ROOT, capture_output=True, text=True, check=True)
+    return ours, json.loads(out.stdout)["timings_ms"]["total"]
 
 
 def main():
     rounds = int(sys.argv[1]) if len(sys.argv) > 1 else 5
-    cases = [("M3500", False), ("sphere2500", False), ("M3500", True)]
+    cases = [("M3500", False), ("city10000", False), ("sphere2500", False), ("M3500", True)]
     problems = {(lib.__name__, c): problem(lib, *c) for c in cases for lib in (fg, gtsam)}
     times = {k: [] for k in problems}
-    errors = {}
+    inside, errors = [], {}
+    scenarios = ["scenarios/lake.toml", "scenarios/charts/drobak_narrows.toml"]
+    plans = {s: ([], []) for s in scenarios}
     for _ in range(rounds):
         for c in cases:
             for lib in (fg, gtsam):
                 k = (lib.__name__, c)
-                t, e = solve(lib, *problems[k])
+                t, e, rust = solve(lib, *problems[k])
                 times[k].append(t)
                 errors[k] = e
+                if lib is fg and c == ("M3500", False):
+                    inside.append(rust)
+        for s in scenarios:
+            ours, cli = plan_times(s)
+            plans[s][0].append(ours)
+            plans[s][1].append(cli)
+    med = statistics.median
     print(f"{'case':<26} {'dgpmp2 s':>10} {'gtsam s':>10} {'ratio':>7} {'dgpmp2 error':>16} {'gtsam error':>16}")
     for c in cases:
-        ours, theirs = (statistics.median(times[(n, c)]) for n in ("dgpmp2.factorgraph", "gtsam"))
+        ours, theirs = (med(times[(n, c)]) for n in ("dgpmp2.factorgraph", "gtsam"))
         label = f"{c[0]}{' CustomFactor' if c[1] else ''}"
-        print(f"{label:<26} {ours:>10.4f} {theirs:>10.4f} {ours / theirs:>7.2f} {errors[('dgpmp2.factorgraph', c)]:>16.6f} {errors[('gtsam', c)]:>16.6f}")
+        print(f"{label:<26} {ours:>10.4f} {theirs:>10.4f} {ours / theirs:>7.3f} {errors[('dgpmp2.factorgraph', c)]:>16.6f} {errors[('gtsam', c)]:>16.6f}")
+    wall = med(times[("dgpmp2.factorgraph", ("M3500", False))])
+    print(f"M3500 LM from Python {wall:.4f} s, the Rust API's own {med(inside):.4f} s: ratio {wall / med(inside):.3f}")
+    for s in scenarios:
+        ours, cli = med(plans[s][0]), med(plans[s][1])
+        print(f"{s}: plan() from Python {ours:.2f} ms, the command line's plan {cli:.2f} ms: ratio {ours / cli:.3f}")
 
 
 if __name__ == "__main__":

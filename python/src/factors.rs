@@ -131,6 +131,28 @@ impl PyFactor {
         Ok(dvec_out(slf.py(), &e))
     }
 
+    /// `∂e/∂δ` of each variable at `values` (unwhitened, `dim × dim(key)` each, in key order).
+    fn jacobians<'py>(slf: &Bound<'py, Self>, values: &PyValues) -> PyResult<Vec<Bound<'py, numpy::PyArray2<f64>>>> {
+        let (g, slot) = Self::one(slf);
+        let this = slf.get();
+        let m = this.noise.model.dim();
+        let dims: Vec<usize> = this.keys.iter().map(|&k| values.0.dim(k)).collect::<Result<_, _>>().py()?;
+        let mut e = vec![0.0; m];
+        let mut j = vec![0.0; m * dims.iter().sum::<usize>()];
+        let r = g.factors()[0].evaluate(&values.0, &mut e, Some(&mut j));
+        slot.raise(slf.py())?;
+        r.py()?;
+        let mut at = 0;
+        Ok(dims
+            .iter()
+            .map(|&d| {
+                let block = crate::convert::mat_out(slf.py(), m, d, &j[at * m..(at + d) * m]);
+                at += d;
+                block
+            })
+            .collect())
+    }
+
     /// `R e(x)`.
     #[pyo3(name = "whitenedError")]
     fn whitened_error<'py>(slf: &Bound<'py, Self>, values: &PyValues) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {

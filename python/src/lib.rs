@@ -10,6 +10,7 @@ mod geometry2;
 mod geometry3;
 mod graph;
 mod group;
+mod isam2;
 mod noise;
 mod optimize;
 mod planning;
@@ -76,6 +77,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(graph::read_g2o, m)?)?;
     m.add_function(wrap_pyfunction!(graph::write_g2o, m)?)?;
     optimize::register(m)?;
+    isam2::register(m)?;
     planning::register(m)?;
     m.add("IndeterminantLinearSystemError", m.py().get_type::<error::IndeterminantLinearSystemError>())?;
     Ok(())

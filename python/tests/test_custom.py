@@ -142,3 +142,22 @@ def test_construction_is_checked():
         fg.CustomFactor(fg.noiseModel.Unit.Create(2), [0, 0], lambda t, v, H: np.zeros(2))
     with pytest.raises(ValueError, match="number of keys"):
         fg.CustomFactor(fg.noiseModel.Unit.Create(2), [], lambda t, v, H: np.zeros(2))
+
+
+def test_the_jacobians_a_function_returns_are_central_differences(rng=None):
+    """The Jacobians the graph takes from a Python function (H) are the built-in factor's and the
+    numerically differentiated CustomFactor's."""
+    rng = np.random.default_rng(7)
+    noise = fg.noiseModel.Diagonal.Sigmas([0.2, 0.2, 0.1])
+    for _ in range(20):
+        m = tuple(rng.uniform(-2, 2, 3))
+        v = fg.Values()
+        v.insert(0, fg.Pose2(*rng.uniform(-3, 3, 3)))
+        v.insert(1, fg.Pose2(*rng.uniform(-3, 3, 3)))
+        analytic = fg.CustomFactor(noise, [0, 1], between_error(m)).jacobians(v)
+        numeric = fg.CustomFactor(noise, [0, 1], between_error(m), numerical=True).jacobians(v)
+        built_in = fg.BetweenFactorPose2(0, 1, fg.Pose2(*m), noise).jacobians(v)
+        for a, n, b in zip(analytic, numeric, built_in):
+            assert a.shape == (3, 3)
+            np.testing.assert_allclose(a, n, atol=1e-6)
+            np.testing.assert_allclose(a, b, atol=1e-9)

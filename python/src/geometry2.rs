@@ -190,6 +190,21 @@ group_class!(
             Ok(PyPose2(Pose2::new(x, y, theta)))
         }
 
+        /// From a 3 × 3 homogeneous matrix (its rotation block checked to be one).
+        #[staticmethod]
+        fn from_matrix(m: crate::convert::MatIn<'_>) -> PyResult<Self> {
+            let m = crate::convert::fixed_matrix::<3, 3>("T", &m)?;
+            let r = m.fixed_view::<2, 2>(0, 0);
+            let off = (r.transpose() * r - Matrix2::identity()).amax();
+            let last = m.row(2).iter().zip([0.0, 0.0, 1.0]).all(|(a, b)| (a - b).abs() <= 1e-9);
+            if off > 1e-6 || r.determinant() < 0.0 || !last {
+                let allowed = "a homogeneous SE(2) matrix (RᵀR = I within 1e-6, det R = +1, last row 0 0 1)";
+                return Err(crate::error::bad("the 3 × 3 matrix T", format!("{m}"), allowed));
+            }
+            let t = Vector2::new(m[(0, 2)], m[(1, 2)]);
+            Ok(PyPose2(Pose2::from_parts(t, Rot2::from_cos_sin(m[(0, 0)], m[(1, 0)]))))
+        }
+
         fn x(&self) -> f64 {
             self.0.x()
         }
@@ -254,6 +269,28 @@ group_class!(
             let (mut h1, mut h2) = (Matrix2x3::zeros(), Matrix2::zeros());
             let q = self.0.transform_to_jac(&p, Some(&mut h1), Some(&mut h2));
             with(py, vec_out(py, q.as_slice()), jacobians.then(|| vec![smat_out(py, &h1), smat_out(py, &h2)]))
+        }
+
+        /// `transformFrom` by its snake-case name.
+        #[pyo3(name = "transform_from", signature = (p, jacobians = false))]
+        fn transform_from_alias<'py>(
+            &self,
+            py: Python<'py>,
+            p: VecIn<'py>,
+            jacobians: bool,
+        ) -> PyResult<Bound<'py, PyAny>> {
+            self.transform_from(py, p, jacobians)
+        }
+
+        /// `transformTo` by its snake-case name.
+        #[pyo3(name = "transform_to", signature = (p, jacobians = false))]
+        fn transform_to_alias<'py>(
+            &self,
+            py: Python<'py>,
+            p: VecIn<'py>,
+            jacobians: bool,
+        ) -> PyResult<Bound<'py, PyAny>> {
+            self.transform_to(py, p, jacobians)
         }
 
         /// The distance to a point (or to another pose's position).

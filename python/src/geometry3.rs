@@ -301,6 +301,28 @@ group_class!(
             with(py, vec_out(py, q.as_slice()), jacobians.then(|| vec![smat_out(py, &h1), smat_out(py, &h2)]))
         }
 
+        /// `transformFrom` by its snake-case name.
+        #[pyo3(name = "transform_from", signature = (p, jacobians = false))]
+        fn transform_from_alias<'py>(
+            &self,
+            py: Python<'py>,
+            p: VecIn<'py>,
+            jacobians: bool,
+        ) -> PyResult<Bound<'py, PyAny>> {
+            self.transform_from(py, p, jacobians)
+        }
+
+        /// `transformTo` by its snake-case name.
+        #[pyo3(name = "transform_to", signature = (p, jacobians = false))]
+        fn transform_to_alias<'py>(
+            &self,
+            py: Python<'py>,
+            p: VecIn<'py>,
+            jacobians: bool,
+        ) -> PyResult<Bound<'py, PyAny>> {
+            self.transform_to(py, p, jacobians)
+        }
+
         /// The distance to a point (or another pose's position).
         #[pyo3(signature = (p, jacobians = false))]
         fn range<'py>(&self, py: Python<'py>, p: &Bound<'py, PyAny>, jacobians: bool) -> PyResult<Bound<'py, PyAny>> {

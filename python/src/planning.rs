@@ -345,7 +345,8 @@ pub fn run_mission<'py>(
 /// position reports; `msg_type, mmsi, name, callsign, ship_type, to_bow, to_stern, to_port,
 /// to_starboard, draught, destination, imo` for static data; a dimension of 0 is not available, a
 /// latitude, speed or course of `None` neither). `lines` is a string (one sentence per
-/// line) or a list of strings; what cannot be decoded is counted in the second item.
+/// line), a list of strings or a `pathlib.Path` of a file; what cannot be decoded is counted in the
+/// second item.
 ///
 /// >>> from dgpmp2.sim import decode_ais
 /// >>> messages, stats = decode_ais("!AIVDM,1,1,,B,15M67FC000G?ufbE`FepT@3n00Sa,0*5C")
@@ -356,9 +357,14 @@ pub fn decode_ais<'py>(
     py: Python<'py>,
     lines: &Bound<'py, PyAny>,
 ) -> PyResult<(Bound<'py, PyList>, Bound<'py, PyDict>)> {
-    let lines: Vec<String> = match lines.extract::<String>() {
-        Ok(text) => text.lines().map(str::to_string).collect(),
-        Err(_) => lines.extract().map_err(|_| PyTypeError::new_err("lines: a string or a list of strings"))?,
+    let lines: Vec<String> = if let Ok(text) = lines.extract::<String>() {
+        text.lines().map(str::to_string).collect()
+    } else if let Ok(path) = lines.extract::<std::path::PathBuf>() {
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("{}: {e}", path.display())))?;
+        text.lines().map(str::to_string).collect()
+    } else {
+        lines.extract().map_err(|_| PyTypeError::new_err("lines: a string, a list of strings or a file's path"))?
     };
     let mut decoder = sim::ais::AisDecoder::new();
     let out = PyList::empty(py);

@@ -157,3 +157,18 @@ def test_bad_input_is_a_value_error_naming_it(call, words):
     with pytest.raises(ValueError) as e:
         call()
     assert words in str(e.value)
+
+
+def test_snake_case_names_and_matrices(rng):
+    for _ in range(10):
+        a = random_pose2(rng)
+        p = rng.uniform(-3, 3, 2)
+        np.testing.assert_array_equal(a.transform_from(p), a.transformFrom(p))
+        np.testing.assert_array_equal(a.transform_to(p), a.transformTo(p))
+        assert Pose2.from_matrix(a.matrix()).equals(a, 1e-12)
+        b = random_pose3(rng)
+        q = rng.uniform(-3, 3, 3)
+        np.testing.assert_array_equal(b.transform_from(q), b.transformFrom(q))
+        assert Pose3(b.matrix()).equals(b, 1e-12)
+    with pytest.raises(ValueError, match="homogeneous SE"):
+        Pose2.from_matrix(np.diag([1.0, 2.0, 1.0]))

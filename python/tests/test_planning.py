@@ -91,6 +91,7 @@ def test_ais_decodes_as_pyais():
     pyais = pytest.importorskip("pyais")
     path = ROOT / "data" / "ais" / "dma_stream_example.nmea"
     ours, stats = decode_ais(path.read_text())
+    assert decode_ais(path)[1] == stats  # a file's path reads the file
     theirs = []
     for msg in pyais.stream.FileReaderStream(str(path)):
         try:
@@ -134,7 +135,8 @@ def test_ais_decodes_as_pyais():
         (lambda: run_mission(Scenario.from_file(SCENARIOS / "lake.toml"), interval_s=50.0, horizon_s=40.0), ValueError, "horizon_s"),
         (lambda: check(np.zeros((3, 4)), Scenario.from_file(SCENARIOS / "lake.toml")), ValueError, "shape of trajectory"),
         (lambda: check(np.zeros((3, 5)), Scenario.from_file(SCENARIOS / "lake.toml")), ValueError, "must increase"),
-        (lambda: decode_ais(3), TypeError, "a string or a list of strings"),
+        (lambda: decode_ais(3), TypeError, "a string, a list of strings or a file's path"),
+        (lambda: decode_ais(pathlib.Path("/nothing/here.nmea")), OSError, "here.nmea"),
     ],
 )
 def test_bad_input_is_named(call, exc, words):

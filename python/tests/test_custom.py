@@ -161,3 +161,22 @@ def test_the_jacobians_a_function_returns_are_central_differences(rng=None):
             assert a.shape == (3, 3)
             np.testing.assert_allclose(a, n, atol=1e-6)
             np.testing.assert_allclose(a, b, atol=1e-9)
+
+
+def pull_to_one(this, values, H):
+    """A module-level error function: it pickles, so its factor does."""
+    x = values.atVector(this.keys()[0])
+    if H is not None:
+        H[0] = np.eye(len(x))
+    return x - 1.0
+
+
+def test_a_custom_factor_pickles_with_its_function():
+    import pickle
+
+    f = fg.CustomFactor(fg.noiseModel.Isotropic.Sigma(2, 0.5), [fg.X(0)], pull_to_one, numerical=True)
+    v = fg.Values()
+    v.insert(fg.X(0), np.array([3.0, -1.0]))
+    back = pickle.loads(pickle.dumps(fg.NonlinearFactorGraph([f])))
+    assert back.error(v) == f.error(v) == pytest.approx(0.5 * (16.0 + 16.0))
+    assert back[0].keys() == [fg.X(0)]

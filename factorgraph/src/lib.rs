@@ -45,6 +45,7 @@ pub mod error;
 #[cfg(feature = "sprs")]
 pub mod export;
 pub mod factor;
+pub mod fixed_lag;
 pub mod g2o;
 pub mod geometry;
 pub mod graph;

@@ -27,6 +27,7 @@ unconstrained variable (naming it).
 from typing import Callable
 
 from ._native import (
+    BatchFixedLagSmoother,
     BearingRangeFactor2D,
     BearingRangeFactor3D,
     BetweenFactorPoint2,
@@ -274,6 +275,7 @@ class utilities:
 
 
 __all__ = [
+    "BatchFixedLagSmoother",
     "BearingRangeFactor2D",
     "BearingRangeFactor3D",
     "BetweenFactorPoint2",

@@ -6,6 +6,7 @@ mod convert;
 mod custom;
 mod error;
 mod factors;
+mod fixed_lag;
 mod geometry2;
 mod geometry3;
 mod graph;

@@ -228,18 +228,25 @@ macro_rules! optimizer_class {
     };
 }
 
+impl PyLmParams {
+    /// The library's parameters.
+    pub fn rust(&self) -> PyResult<LevenbergMarquardtParams> {
+        Ok(LevenbergMarquardtParams {
+            common: self.common()?,
+            lambda_initial: self.lambda_initial,
+            lambda_factor: self.lambda_factor,
+            lambda_upper_bound: self.lambda_upper_bound,
+            lambda_lower_bound: self.lambda_lower_bound,
+            diagonal_damping: self.diagonal_damping,
+            ..Default::default()
+        })
+    }
+}
+
 optimizer_class!(PyGn, "GaussNewtonOptimizer", PyGnParams, |p| Method::GaussNewton(GaussNewtonParams {
     common: p.common()?
 }));
-optimizer_class!(PyLm, "LevenbergMarquardtOptimizer", PyLmParams, |p| Method::Lm(LevenbergMarquardtParams {
-    common: p.common()?,
-    lambda_initial: p.lambda_initial,
-    lambda_factor: p.lambda_factor,
-    lambda_upper_bound: p.lambda_upper_bound,
-    lambda_lower_bound: p.lambda_lower_bound,
-    diagonal_damping: p.diagonal_damping,
-    ..Default::default()
-}));
+optimizer_class!(PyLm, "LevenbergMarquardtOptimizer", PyLmParams, |p| Method::Lm(p.rust()?));
 optimizer_class!(PyDogleg, "DoglegOptimizer", PyDoglegParams, |p| Method::Dogleg(DoglegParams {
     common: p.common()?,
     delta_initial: p.delta_initial,
@@ -297,6 +304,7 @@ impl PyMarginals {
 
 /// Registers the optimiser classes.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<crate::fixed_lag::PyFixedLag>()?;
     m.add_class::<PyGnParams>()?;
     m.add_class::<PyLmParams>()?;
     m.add_class::<PyDoglegParams>()?;

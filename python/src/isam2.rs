@@ -40,7 +40,11 @@ impl PyIsam2Params {
     #[new]
     fn new() -> Self {
         let d = Isam2Params::default();
-        let RelinearizeThreshold::Uniform(t) = d.relinearize_threshold else { unreachable!("the default is uniform") };
+        // GTSAM's default, the library's too (a uniform 0.1)
+        let t = match d.relinearize_threshold {
+            RelinearizeThreshold::Uniform(t) => t,
+            RelinearizeThreshold::PerSymbol(_) => 0.1,
+        };
         PyIsam2Params {
             relinearize_threshold: t,
             relinearize_skip: d.relinearize_skip,

@@ -1,0 +1,353 @@
+//! Targets from a live AIS feed (issue 32 items 2-3): tracks by MMSI, dead-reckoned between
+//! reports, expired after a silence, the own MMSI kept out, and what is implausible flagged and
+//! bounded instead of planned around: a report implying more than `max_speed_mps` over the last
+//! one (held until a second report confirms it), a reported speed beyond it, our own MMSI heard
+//! from elsewhere, a flood of new MMSIs. Nothing grows without bound: tracks, static data and alarms
+//! are capped.
+
+use std::collections::{HashMap, VecDeque};
+
+use nalgebra::Vector2;
+use planning::dynamic::{Target, TargetSize};
+use sim::ais::{AisDecoder, AisMessage, LocalFrame, UNKNOWN_SIZE};
+
+/// How the tracker filters (defaults in brackets).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackerSettings {
+    /// The own ship's MMSI: its reports are not targets (none).
+    pub own_mmsi: Option<u32>,
+    /// A track not heard for this long is dropped, seconds (180: three minutes, the slowest class
+    /// A/B reporting interval of a moving vessel is 30 s).
+    pub silence_s: f64,
+    /// Tracks farther than this from the own ship are not planned, metres (20 km).
+    pub max_range_m: f64,
+    /// Faster than this, reported or implied, is implausible, m/s (50 kn).
+    pub max_speed_mps: f64,
+    /// Most tracks held (1000); beyond it the farthest is dropped for a nearer one.
+    pub max_tracks: usize,
+    /// Most new MMSIs accepted per minute (200); more is a flood, refused and alarmed.
+    pub max_new_per_minute: usize,
+}
+
+impl Default for TrackerSettings {
+    fn default() -> Self {
+        TrackerSettings {
+            own_mmsi: None,
+            silence_s: 180.0,
+            max_range_m: 20_000.0,
+            max_speed_mps: 50.0 * crate::nmea::KNOT_MPS,
+            max_tracks: 1000,
+            max_new_per_minute: 200,
+        }
+    }
+}
+
+impl TrackerSettings {
+    /// Checks each setting; the error names it and its allowed range.
+    pub fn validate(&self) -> Result<(), String> {
+        let positive = |what: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{what} = {v} is outside the allowed range (0, ∞)"))
+            }
+        };
+        positive("silence_s", self.silence_s)?;
+        positive("max_range_m", self.max_range_m)?;
+        positive("max_speed_mps", self.max_speed_mps)?;
+        if self.max_tracks == 0 || self.max_new_per_minute == 0 {
+            return Err("max_tracks and max_new_per_minute must be at least 1".into());
+        }
+        Ok(())
+    }
+}
+
+/// Something implausible in the feed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Alarm {
+    /// A vessel's report is farther from its last than it could have gone (held back).
+    Jump {
+        /// The vessel.
+        mmsi: u32,
+        /// How far, metres.
+        metres: f64,
+        /// In how long, seconds.
+        seconds: f64,
+    },
+    /// A vessel reports a speed beyond the plausible one (not planned around until it drops).
+    TooFast {
+        /// The vessel.
+        mmsi: u32,
+        /// The reported speed, m/s.
+        speed_mps: f64,
+    },
+    /// Our own MMSI heard from somewhere we are not.
+    OwnMmsiElsewhere {
+        /// How far from the own ship, metres.
+        metres: f64,
+    },
+    /// More new MMSIs in the last minute than allowed: the new ones are refused.
+    Flood {
+        /// New MMSIs heard in the last minute.
+        new_in_minute: usize,
+    },
+}
+
+/// One vessel as tracked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LiveTrack {
+    /// The vessel.
+    pub mmsi: u32,
+    /// When its last accepted position report arrived, seconds.
+    pub heard_s: f64,
+    /// Position then, local metres.
+    pub position: Vector2<f64>,
+    /// Speed over ground, m/s.
+    pub speed_mps: f64,
+    /// Course over ground, degrees.
+    pub course_deg: f64,
+    /// Reports a speed beyond the plausible one: not planned.
+    pub too_fast: bool,
+    /// A report held back as a jump, waiting for a second to confirm it.
+    pending: Option<(Vector2<f64>, f64)>,
+}
+
+/// What the tracker has done.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct TrackerStats {
+    /// Position reports accepted.
+    pub positions: usize,
+    /// Reports of our own MMSI (never targets).
+    pub own: usize,
+    /// Reports held back as jumps.
+    pub jumps: usize,
+    /// New MMSIs refused in a flood.
+    pub refused: usize,
+    /// Tracks dropped for silence.
+    pub expired: usize,
+    /// Tracks dropped for a nearer one at the cap.
+    pub evicted: usize,
+}
+
+/// Most alarms kept (the oldest go first).
+const MAX_ALARMS: usize = 256;
+
+/// A report within this of where the own ship is counts as ours, metres.
+const OWN_TOLERANCE_M: f64 = 200.0;
+
+/// The live target picture (see the module).
+#[derive(Debug)]
+pub struct Tracker {
+    settings: TrackerSettings,
+    frame: LocalFrame,
+    decoder: AisDecoder,
+    tracks: HashMap<u32, LiveTrack>,
+    sizes: HashMap<u32, [u16; 4]>,
+    new_times: VecDeque<f64>,
+    last_flood_alarm_s: f64,
+    alarms: VecDeque<(f64, Alarm)>,
+    stats: TrackerStats,
+}
+
+impl Tracker {
+    /// An empty picture in `frame`.
+    pub fn new(frame: LocalFrame, settings: TrackerSettings) -> Result<Tracker, String> {
+        settings.validate()?;
+        Ok(Tracker {
+            settings,
+            frame,
+            decoder: AisDecoder::new(),
+            tracks: HashMap::new(),
+            sizes: HashMap::new(),
+            new_times: VecDeque::new(),
+            last_flood_alarm_s: f64::NEG_INFINITY,
+            alarms: VecDeque::new(),
+            stats: TrackerStats::default(),
+        })
+    }
+
+    /// Reads one line heard at `now_s` with the own ship at `own` (if known); returns the alarms
+    /// it raised. Lines that are not AIS are counted by the decoder and ignored.
+    pub fn push_line(&mut self, line: &str, now_s: f64, own: Option<Vector2<f64>>) -> Vec<Alarm> {
+        let mut raised = vec![];
+        for m in self.decoder.push_line(line) {
+            match m {
+                AisMessage::Position(p) => {
+                    let (Some(lat), Some(lon)) = (p.lat_deg, p.lon_deg) else { continue };
+                    let at = self.frame.to_local(lat, lon);
+                    let speed = p.sog_knots.unwrap_or(0.0) * crate::nmea::KNOT_MPS;
+                    let course = p.cog_deg.or(p.heading_deg.map(f64::from));
+                    let (speed, course) = if course.is_some() { (speed, course.unwrap_or(0.0)) } else { (0.0, 0.0) };
+                    raised.extend(self.position(p.mmsi, at, speed, course, now_s, own));
+                }
+                AisMessage::Static(s) => {
+                    if let Some(d) = s.dimensions
+                        && (self.tracks.contains_key(&s.mmsi) || self.sizes.len() < self.settings.max_tracks)
+                    {
+                        self.sizes.insert(s.mmsi, d);
+                    }
+                }
+            }
+        }
+        for a in &raised {
+            if self.alarms.len() == MAX_ALARMS {
+                self.alarms.pop_front();
+            }
+            self.alarms.push_back((now_s, a.clone()));
+        }
+        raised
+    }
+
+    fn position(
+        &mut self,
+        mmsi: u32,
+        at: Vector2<f64>,
+        speed: f64,
+        course: f64,
+        now_s: f64,
+        own: Option<Vector2<f64>>,
+    ) -> Vec<Alarm> {
+        let s = &self.settings;
+        if Some(mmsi) == s.own_mmsi {
+            self.stats.own += 1;
+            return match own.map(|o| (o - at).norm()).filter(|d| *d > OWN_TOLERANCE_M) {
+                Some(metres) => vec![Alarm::OwnMmsiElsewhere { metres }],
+                None => vec![],
+            };
+        }
+        let mut alarms = vec![];
+        let too_fast = speed > s.max_speed_mps;
+        if let Some(t) = self.tracks.get_mut(&mmsi) {
+            let plausible = |from: (Vector2<f64>, f64)| {
+                let dt = (now_s - from.1).max(0.1);
+                ((at - from.0).norm(), dt, (at - from.0).norm() <= s.max_speed_mps * dt + 50.0)
+            };
+            let (metres, seconds, ok) = plausible((t.position, t.heard_s));
+            let confirmed = t.pending.is_some_and(|p| plausible(p).2);
+            if !ok && !confirmed {
+                t.pending = Some((at, now_s));
+                self.stats.jumps += 1;
+                return vec![Alarm::Jump { mmsi, metres, seconds }];
+            }
+            if too_fast && !t.too_fast {
+                alarms.push(Alarm::TooFast { mmsi, speed_mps: speed });
+            }
+            *t = LiveTrack {
+                mmsi,
+                heard_s: now_s,
+                position: at,
+                speed_mps: speed,
+                course_deg: course,
+                too_fast,
+                pending: None,
+            };
+            self.stats.positions += 1;
+            return alarms;
+        }
+        // a new MMSI: within the minute's allowance, and within the cap (the farthest makes room)
+        while self.new_times.front().is_some_and(|t| now_s - t > 60.0) {
+            self.new_times.pop_front();
+        }
+        if self.new_times.len() >= s.max_new_per_minute {
+            self.stats.refused += 1;
+            if now_s - self.last_flood_alarm_s >= 60.0 {
+                self.last_flood_alarm_s = now_s;
+                alarms.push(Alarm::Flood { new_in_minute: self.new_times.len() + 1 });
+            }
+            return alarms;
+        }
+        if self.tracks.len() >= s.max_tracks {
+            let centre = own.unwrap_or_else(Vector2::zeros);
+            let farthest = self
+                .tracks
+                .values()
+                .max_by(|a, b| (a.position - centre).norm().total_cmp(&(b.position - centre).norm()));
+            match farthest {
+                Some(f) if (f.position - centre).norm() > (at - centre).norm() => {
+                    let k = f.mmsi;
+                    self.tracks.remove(&k);
+                    self.sizes.remove(&k);
+                    self.stats.evicted += 1;
+                }
+                _ => return alarms,
+            }
+        }
+        self.new_times.push_back(now_s);
+        if too_fast {
+            alarms.push(Alarm::TooFast { mmsi, speed_mps: speed });
+        }
+        self.tracks.insert(
+            mmsi,
+            LiveTrack {
+                mmsi,
+                heard_s: now_s,
+                position: at,
+                speed_mps: speed,
+                course_deg: course,
+                too_fast,
+                pending: None,
+            },
+        );
+        self.stats.positions += 1;
+        alarms
+    }
+
+    /// Drops the tracks silent for longer than the setting.
+    pub fn expire(&mut self, now_s: f64) {
+        let silence = self.settings.silence_s;
+        let before = self.tracks.len();
+        self.tracks.retain(|_, t| now_s - t.heard_s <= silence);
+        self.stats.expired += before - self.tracks.len();
+        let tracks = &self.tracks;
+        self.sizes.retain(|k, _| tracks.contains_key(k));
+    }
+
+    /// The planner's targets at `now_s`: every plausible track heard within the silence,
+    /// dead-reckoned to `now_s`, within range of `own`, nearest first.
+    pub fn targets(&self, now_s: f64, own: Vector2<f64>) -> Vec<(u32, Target)> {
+        let s = &self.settings;
+        let mut out: Vec<(f64, u32, Target)> = self
+            .tracks
+            .values()
+            .filter(|t| !t.too_fast && now_s - t.heard_s <= s.silence_s)
+            .filter_map(|t| {
+                let c = t.course_deg.to_radians();
+                let p = t.position + Vector2::new(c.sin(), c.cos()) * t.speed_mps * (now_s - t.heard_s).max(0.0);
+                let d = (p - own).norm();
+                let size = match self.sizes.get(&t.mmsi) {
+                    Some(&[a, b, c, dd]) if a + b > 0 => {
+                        TargetSize::Ais { a: a.into(), b: b.into(), c: c.into(), d: dd.into() }
+                    }
+                    _ => UNKNOWN_SIZE,
+                };
+                (d <= s.max_range_m).then_some((
+                    d,
+                    t.mmsi,
+                    Target { position: p, speed_mps: t.speed_mps, course_deg: t.course_deg, size },
+                ))
+            })
+            .collect();
+        out.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        out.into_iter().map(|(_, m, t)| (m, t)).collect()
+    }
+
+    /// The tracks held.
+    pub fn tracks(&self) -> impl Iterator<Item = &LiveTrack> {
+        self.tracks.values()
+    }
+
+    /// The last alarms with their times, oldest first (at most 256).
+    pub fn alarms(&self) -> impl Iterator<Item = &(f64, Alarm)> {
+        self.alarms.iter()
+    }
+
+    /// What the tracker has done.
+    pub fn stats(&self) -> TrackerStats {
+        self.stats
+    }
+
+    /// The AIS decoder's counts (malformed, bad checksums, ...).
+    pub fn ais_stats(&self) -> sim::ais::AisStats {
+        self.decoder.stats()
+    }
+}

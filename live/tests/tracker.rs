@@ -1,0 +1,113 @@
+//! The live target picture: dead reckoning, silence, range, the own MMSI, jumps, implausible
+//! speeds and a flood of new MMSIs, each with its alarm, and nothing growing without bound.
+
+use live::tracker::{Alarm, Tracker, TrackerSettings};
+use nalgebra::Vector2;
+use sim::ais::{Broadcast, LocalFrame};
+
+const DATUM: (f64, f64) = (59.9, 10.6);
+
+fn frame() -> LocalFrame {
+    LocalFrame::new(DATUM.0, DATUM.1)
+}
+
+/// The type-19 sentence of a vessel at local `p`.
+fn report(mmsi: u32, p: Vector2<f64>, sog_knots: f64, cog_deg: f64) -> String {
+    let (lat, lon) = frame().to_geodetic(p);
+    Broadcast {
+        mmsi,
+        lat_deg: lat,
+        lon_deg: lon,
+        sog_knots,
+        cog_deg,
+        second: 0,
+        name: "T".into(),
+        dimensions: [20, 10, 4, 4],
+    }
+    .sentence()
+}
+
+#[test]
+fn tracks_are_dead_reckoned_ranged_and_expired() -> Result<(), String> {
+    let mut t = Tracker::new(frame(), TrackerSettings { max_range_m: 5000.0, ..Default::default() })?;
+    let own = Vector2::zeros();
+    assert!(t.push_line(&report(1, Vector2::new(1000.0, 0.0), 10.0, 0.0), 0.0, Some(own)).is_empty());
+    t.push_line(&report(2, Vector2::new(9000.0, 0.0), 10.0, 0.0), 0.0, Some(own));
+    let targets = t.targets(10.0, own);
+    assert_eq!(targets.len(), 1, "the one 9 km away is out of range");
+    let (mmsi, target) = &targets[0];
+    assert_eq!(*mmsi, 1);
+    // 10 s north at 10 kn; 30 m long from the AIS dimensions
+    assert!(
+        (target.position - Vector2::new(1000.0, 10.0 * 10.0 * 1852.0 / 3600.0)).norm() < 1.0,
+        "{:?}",
+        target.position
+    );
+    assert_eq!(target.size.length(), 30.0);
+    t.expire(100.0);
+    assert_eq!(t.tracks().count(), 2);
+    t.expire(181.0);
+    assert_eq!(t.tracks().count(), 0);
+    assert_eq!(t.stats().expired, 2);
+    Ok(())
+}
+
+#[test]
+fn the_own_mmsi_is_never_a_target_and_heard_elsewhere_is_an_alarm() -> Result<(), String> {
+    let mut t = Tracker::new(frame(), TrackerSettings { own_mmsi: Some(7), ..Default::default() })?;
+    let own = Vector2::new(10.0, 10.0);
+    assert!(t.push_line(&report(7, own, 5.0, 90.0), 0.0, Some(own)).is_empty());
+    let a = t.push_line(&report(7, Vector2::new(4000.0, 0.0), 5.0, 90.0), 1.0, Some(own));
+    assert!(matches!(a[..], [Alarm::OwnMmsiElsewhere { metres }] if metres > 3900.0), "{a:?}");
+    assert!(t.targets(1.0, own).is_empty());
+    assert_eq!(t.stats().own, 2);
+    Ok(())
+}
+
+#[test]
+fn a_jump_is_held_until_confirmed_and_a_100_knot_target_is_not_planned() -> Result<(), String> {
+    let mut t = Tracker::new(frame(), TrackerSettings::default())?;
+    let own = Vector2::zeros();
+    t.push_line(&report(3, Vector2::new(500.0, 0.0), 0.0, 0.0), 0.0, Some(own));
+    let a = t.push_line(&report(3, Vector2::new(5500.0, 0.0), 0.0, 0.0), 10.0, Some(own));
+    assert!(matches!(a[..], [Alarm::Jump { mmsi: 3, .. }]), "{a:?}");
+    assert!((t.targets(10.0, own)[0].1.position.x - 500.0).abs() < 1.0, "held at its last plausible place");
+    t.push_line(&report(3, Vector2::new(5505.0, 0.0), 0.0, 0.0), 20.0, Some(own));
+    assert!((t.targets(20.0, own)[0].1.position.x - 5505.0).abs() < 1.0, "confirmed");
+    let a = t.push_line(&report(4, Vector2::new(0.0, 800.0), 100.0, 180.0), 20.0, Some(own));
+    assert!(matches!(a[..], [Alarm::TooFast { mmsi: 4, .. }]), "{a:?}");
+    assert_eq!(t.targets(20.0, own).iter().filter(|(m, _)| *m == 4).count(), 0);
+    // alarms are kept with their times
+    assert_eq!(t.alarms().count(), 2);
+    Ok(())
+}
+
+#[test]
+fn a_flood_of_new_mmsis_is_bounded_and_alarmed() -> Result<(), String> {
+    let settings = TrackerSettings { max_tracks: 300, max_new_per_minute: 100, ..Default::default() };
+    let mut t = Tracker::new(frame(), settings)?;
+    let own = Vector2::zeros();
+    let mut floods = 0;
+    for i in 0..5000u32 {
+        let p = Vector2::new(100.0 + (i % 100) as f64 * 50.0, (i / 100) as f64 * 50.0);
+        let a = t.push_line(&report(100_000 + i, p, 5.0, 0.0), i as f64 * 0.01, Some(own));
+        floods += a.iter().filter(|a| matches!(a, Alarm::Flood { .. })).count();
+    }
+    assert_eq!(t.tracks().count(), 100, "one minute's allowance");
+    assert_eq!(floods, 1, "one alarm per minute");
+    assert_eq!(t.stats().refused, 4900);
+    // over ten minutes the cap holds the picture at 300, the nearest kept
+    for i in 0..2000u32 {
+        let p = Vector2::new(20_000.0 - i as f64 * 5.0, 0.0);
+        t.push_line(&report(200_000 + i, p, 5.0, 0.0), 60.0 + i as f64 * 0.3, Some(own));
+    }
+    assert!(t.tracks().count() <= 300);
+    assert!(t.alarms().count() <= 256);
+    Ok(())
+}
+
+#[test]
+fn bad_settings_are_named() {
+    let e = Tracker::new(frame(), TrackerSettings { silence_s: -1.0, ..Default::default() }).unwrap_err();
+    assert!(e.contains("silence_s = -1"), "{e}");
+}

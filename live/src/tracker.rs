@@ -198,6 +198,7 @@ impl Tracker {
         raised
     }
 
+    /// One position report: our own, a known vessel's, or a new one's.
     fn position(
         &mut self,
         mmsi: u32,
@@ -207,89 +208,92 @@ impl Tracker {
         now_s: f64,
         own: Option<Vector2<f64>>,
     ) -> Vec<Alarm> {
-        let s = &self.settings;
-        if Some(mmsi) == s.own_mmsi {
+        if Some(mmsi) == self.settings.own_mmsi {
             self.stats.own += 1;
             return match own.map(|o| (o - at).norm()).filter(|d| *d > OWN_TOLERANCE_M) {
                 Some(metres) => vec![Alarm::OwnMmsiElsewhere { metres }],
                 None => vec![],
             };
         }
-        let mut alarms = vec![];
-        let too_fast = speed > s.max_speed_mps;
-        if let Some(t) = self.tracks.get_mut(&mmsi) {
-            let plausible = |from: (Vector2<f64>, f64)| {
-                let dt = (now_s - from.1).max(0.1);
-                ((at - from.0).norm(), dt, (at - from.0).norm() <= s.max_speed_mps * dt + 50.0)
-            };
-            let (metres, seconds, ok) = plausible((t.position, t.heard_s));
-            let confirmed = t.pending.is_some_and(|p| plausible(p).2);
-            if !ok && !confirmed {
-                t.pending = Some((at, now_s));
-                self.stats.jumps += 1;
-                return vec![Alarm::Jump { mmsi, metres, seconds }];
-            }
-            if too_fast && !t.too_fast {
-                alarms.push(Alarm::TooFast { mmsi, speed_mps: speed });
-            }
-            *t = LiveTrack {
-                mmsi,
-                heard_s: now_s,
-                position: at,
-                speed_mps: speed,
-                course_deg: course,
-                too_fast,
-                pending: None,
-            };
-            self.stats.positions += 1;
-            return alarms;
+        let heard = LiveTrack {
+            mmsi,
+            heard_s: now_s,
+            position: at,
+            speed_mps: speed,
+            course_deg: course,
+            too_fast: speed > self.settings.max_speed_mps,
+            pending: None,
+        };
+        if self.tracks.contains_key(&mmsi) {
+            return self.known(heard);
         }
-        // a new MMSI: within the minute's allowance, and within the cap (the farthest makes room)
+        if let Some(refused) = self.admit(&heard, own) {
+            return refused;
+        }
+        let alarms = if heard.too_fast { vec![Alarm::TooFast { mmsi, speed_mps: speed }] } else { vec![] };
+        self.tracks.insert(mmsi, heard);
+        self.stats.positions += 1;
+        alarms
+    }
+
+    /// A known vessel's report: held back if it jumped (until a second report confirms it), else
+    /// the track's new state.
+    fn known(&mut self, heard: LiveTrack) -> Vec<Alarm> {
+        let max = self.settings.max_speed_mps;
+        let Some(t) = self.tracks.get_mut(&heard.mmsi) else { return vec![] };
+        let plausible = |from: (Vector2<f64>, f64)| {
+            let dt = (heard.heard_s - from.1).max(0.1);
+            let d = (heard.position - from.0).norm();
+            (d, dt, d <= max * dt + 50.0)
+        };
+        let (metres, seconds, ok) = plausible((t.position, t.heard_s));
+        if !ok && !t.pending.is_some_and(|p| plausible(p).2) {
+            t.pending = Some((heard.position, heard.heard_s));
+            self.stats.jumps += 1;
+            return vec![Alarm::Jump { mmsi: heard.mmsi, metres, seconds }];
+        }
+        let alarms = if heard.too_fast && !t.too_fast {
+            vec![Alarm::TooFast { mmsi: heard.mmsi, speed_mps: heard.speed_mps }]
+        } else {
+            vec![]
+        };
+        *t = heard;
+        self.stats.positions += 1;
+        alarms
+    }
+
+    /// Room for a new vessel: within the minute's allowance of new MMSIs, and within the cap (the
+    /// farthest track makes room for a nearer one). `Some(alarms)` when it is refused.
+    fn admit(&mut self, heard: &LiveTrack, own: Option<Vector2<f64>>) -> Option<Vec<Alarm>> {
+        let now_s = heard.heard_s;
         while self.new_times.front().is_some_and(|t| now_s - t > 60.0) {
             self.new_times.pop_front();
         }
-        if self.new_times.len() >= s.max_new_per_minute {
+        if self.new_times.len() >= self.settings.max_new_per_minute {
             self.stats.refused += 1;
+            let mut alarms = vec![];
             if now_s - self.last_flood_alarm_s >= 60.0 {
                 self.last_flood_alarm_s = now_s;
                 alarms.push(Alarm::Flood { new_in_minute: self.new_times.len() + 1 });
             }
-            return alarms;
+            return Some(alarms);
         }
-        if self.tracks.len() >= s.max_tracks {
+        if self.tracks.len() >= self.settings.max_tracks {
             let centre = own.unwrap_or_else(Vector2::zeros);
-            let farthest = self
-                .tracks
-                .values()
-                .max_by(|a, b| (a.position - centre).norm().total_cmp(&(b.position - centre).norm()));
+            let range = |p: Vector2<f64>| (p - centre).norm();
+            let farthest = self.tracks.values().max_by(|a, b| range(a.position).total_cmp(&range(b.position)));
             match farthest {
-                Some(f) if (f.position - centre).norm() > (at - centre).norm() => {
+                Some(f) if range(f.position) > range(heard.position) => {
                     let k = f.mmsi;
                     self.tracks.remove(&k);
                     self.sizes.remove(&k);
                     self.stats.evicted += 1;
                 }
-                _ => return alarms,
+                _ => return Some(vec![]),
             }
         }
         self.new_times.push_back(now_s);
-        if too_fast {
-            alarms.push(Alarm::TooFast { mmsi, speed_mps: speed });
-        }
-        self.tracks.insert(
-            mmsi,
-            LiveTrack {
-                mmsi,
-                heard_s: now_s,
-                position: at,
-                speed_mps: speed,
-                course_deg: course,
-                too_fast,
-                pending: None,
-            },
-        );
-        self.stats.positions += 1;
-        alarms
+        None
     }
 
     /// Drops the tracks silent for longer than the setting.

@@ -55,12 +55,13 @@ impl Hull for Kinematic {
         ShipState { position: self.position, heading: self.course, nu: Vector3::new(self.speed, 0.0, 0.0) }
     }
 
-    fn step(&mut self, path: Option<&Path>, t: f64, dt: f64) {
+    fn order(&self, path: &Path, t: f64) -> (f64, f64) {
+        guidance(self.position, self.course, path, t, self.lookahead_m, 2.0, 0.2, self.speed_range.1)
+    }
+
+    fn step_order(&mut self, order: Option<(f64, f64)>, dt: f64) {
         let (lo, hi) = self.speed_range;
-        let (course_d, u_d) = match path {
-            Some(path) => guidance(self.position, self.course, path, t, self.lookahead_m, 2.0, 0.2, hi),
-            None => (self.course, self.speed),
-        };
+        let (course_d, u_d) = order.unwrap_or((self.course, self.speed));
         let r_max = self.max_yaw_rate_dps.to_radians();
         let before = Vector2::new(self.course.sin(), self.course.cos()) * self.speed;
         let chi_dot = (wrap_pi(course_d - self.course) / self.t_chi_s).clamp(-r_max, r_max);

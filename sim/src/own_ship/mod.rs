@@ -57,8 +57,11 @@ pub fn wrap_pi(a: f64) -> f64 {
     if t == -std::f64::consts::PI { std::f64::consts::PI } else { t }
 }
 
+/// One sample of a plan's path: `(t, position, velocity)`.
+pub type PathPoint = (f64, Vector2<f64>, Vector2<f64>);
+
 /// A plan's path for a tracker: `(t, position, velocity)` samples, increasing `t`.
-pub type Path = [(f64, Vector2<f64>, Vector2<f64>)];
+pub type Path = [PathPoint];
 
 /// Line-of-sight guidance shared by the trackers (Fossen 2011, §10.3.2, lookahead-based): the
 /// desired course points at the point `lookahead_m` along the path from the point of it closest
@@ -123,14 +126,24 @@ pub fn guidance(
     (course, (v_lead + k_along * lag).clamp(0.0, max_speed))
 }
 
-/// An own-ship model a mission can fly: it follows a plan's path with its own guidance and
-/// control, and says what it can do.
+/// An own-ship model a mission can fly: it follows a plan's path with its own guidance (which
+/// turns the path into a course and speed order, as a boat's navigation computer does) and control
+/// (which steers and drives to the order, as its autopilot does), and says what it can do.
 pub trait Hull: Send {
     /// Where it is and how it moves.
     fn state(&self) -> ShipState;
+    /// The guidance's order to follow `path` at time `t` from the state now: `(course rad
+    /// clockwise from north, speed m/s)`.
+    fn order(&self, path: &Path, t: f64) -> (f64, f64);
+    /// Advances `dt` seconds steering and driving to `order` (`(course rad, speed m/s)`; `None`:
+    /// no order yet, the hull's own idle behaviour).
+    fn step_order(&mut self, order: Option<(f64, f64)>, dt: f64);
     /// Advances `dt` seconds following `path` at time `t` (`None`: no plan yet, hold course and
-    /// speed).
-    fn step(&mut self, path: Option<&Path>, t: f64, dt: f64);
+    /// speed): [`order`](Self::order), then [`step_order`](Self::step_order).
+    fn step(&mut self, path: Option<&Path>, t: f64, dt: f64) {
+        let order = path.map(|p| self.order(p, t));
+        self.step_order(order, dt);
+    }
     /// Its limits, for the planner.
     fn limits(&self) -> VesselLimits;
     /// Length and width, metres.

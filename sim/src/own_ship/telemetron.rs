@@ -161,14 +161,13 @@ impl Hull for Telemetron {
         self.state
     }
 
-    fn step(&mut self, path: Option<&Path>, t: f64, dt: f64) {
-        let (course, u_d) = match path {
-            Some(path) => {
-                let top = self.params.top_speed();
-                guidance(self.state.position, self.state.heading, path, t, self.lookahead_m, 3.0, 0.2, top)
-            }
-            None => (self.hold.1, self.hold.0),
-        };
+    fn order(&self, path: &Path, t: f64) -> (f64, f64) {
+        let top = self.params.top_speed();
+        guidance(self.state.position, self.state.heading, path, t, self.lookahead_m, 3.0, 0.2, top)
+    }
+
+    fn step_order(&mut self, order: Option<(f64, f64)>, dt: f64) {
+        let (course, u_d) = order.unwrap_or((self.hold.1, self.hold.0));
         let (x, y) = self.control(course, u_d);
         self.step_forces(x, y, dt);
     }

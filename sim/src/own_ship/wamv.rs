@@ -202,14 +202,20 @@ impl Default for Autopilot {
 
 impl Autopilot {
     /// Thrust commands `(port, starboard)` to follow `path` (`(t, position, velocity)` samples of the
-    /// plan, increasing `t`) at time `t` from `model`'s state.
+    /// plan, increasing `t`) at time `t` from `model`'s state: [`guide`](Self::guide), then
+    /// [`control`](Self::control).
     pub fn command(&self, model: &ThreeDof, path: &[(f64, Vector2<f64>, Vector2<f64>)], t: f64) -> (f64, f64) {
-        let s = &model.state;
-        let p = &model.params;
         if path.len() < 2 {
             return (0.0, 0.0);
         }
-        let (psi_d, u_d) = crate::own_ship::guidance(
+        let (psi_d, u_d) = self.guide(model, path, t);
+        self.control(model, psi_d, u_d)
+    }
+
+    /// The guidance's desired heading (rad) and speed (m/s) to follow `path` at time `t`.
+    pub fn guide(&self, model: &ThreeDof, path: &[(f64, Vector2<f64>, Vector2<f64>)], t: f64) -> (f64, f64) {
+        let s = &model.state;
+        crate::own_ship::guidance(
             s.position,
             s.heading,
             path,
@@ -217,8 +223,14 @@ impl Autopilot {
             self.lookahead_m,
             self.lead_s,
             self.k_along,
-            p.top_speed(),
-        );
+            model.params.top_speed(),
+        )
+    }
+
+    /// Thrust commands `(port, starboard)` that steer `model` to heading `psi_d` (rad) and drive it
+    /// at `u_d` (m/s).
+    pub fn control(&self, model: &ThreeDof, psi_d: f64, u_d: f64) -> (f64, f64) {
+        let (s, p) = (&model.state, &model.params);
         let u = s.nu.x;
         let surge = p.linear[0] * u_d + p.quadratic[0] * u_d.abs() * u_d + self.kp_u * (u_d - u);
         let yaw = self.kp_psi * wrap_pi(psi_d - s.heading) - self.kd_psi * s.nu.z;
@@ -245,6 +257,18 @@ impl Hull for WamV {
         self.model.state
     }
 
+    fn order(&self, path: &Path, t: f64) -> (f64, f64) {
+        self.autopilot.guide(&self.model, path, t)
+    }
+
+    /// No order: no thrust.
+    fn step_order(&mut self, order: Option<(f64, f64)>, dt: f64) {
+        let cmd = order.map_or((0.0, 0.0), |(psi_d, u_d)| self.autopilot.control(&self.model, psi_d, u_d));
+        self.model.step(cmd, dt);
+    }
+
+    /// The plan's path through [`Autopilot::command`] (no thrust on a path of fewer than two
+    /// samples).
     fn step(&mut self, path: Option<&Path>, t: f64, dt: f64) {
         let cmd = path.map_or((0.0, 0.0), |p| self.autopilot.command(&self.model, p, t));
         self.model.step(cmd, dt);

@@ -83,7 +83,7 @@ pub struct Observation {
 ///
 /// ```
 /// # use std::sync::Arc;
-/// # use nalgebra::Vector2;
+/// # use nalgebra::{Vector2, Vector4};
 /// # use planning::map::OccupancyGrid;
 /// # use planning::planner::{PlannerSettings, Problem};
 /// # use planning::sdf::SignedDistanceField;

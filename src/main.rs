@@ -42,6 +42,13 @@ enum Command {
     /// Self-play: vessels on a circle, each bound for the point opposite, all running the planner
     /// and seeing one another only as targets; report each vessel as `sim` reports the own ship.
     Selfplay(commands::selfplay::SelfplayArgs),
+    /// Run the planner on a boat: listen for the own fix and AIS (NMEA 0183 over UDP or TCP),
+    /// replan at its rate, send autopilot orders and the plan, and stream JSON status lines.
+    #[command(allow_negative_numbers = true)]
+    Run(commands::live::RunArgs),
+    /// Play the boat to `dgpmp2 run` from the same mission file: the hull model steers to the
+    /// orders it hears, the targets move, the fix and their AIS go out; report what was sailed.
+    Boat(commands::live::BoatArgs),
 }
 
 fn main() -> ExitCode {
@@ -53,6 +60,8 @@ fn main() -> ExitCode {
         Command::Ais(a) => commands::ais::run(a),
         Command::G2o(a) => commands::g2o::run(a),
         Command::Selfplay(a) => commands::selfplay::run(a),
+        Command::Run(a) => commands::live::run(a),
+        Command::Boat(a) => commands::live::boat(a),
     };
     let error = |message: &str| {
         let _ = writeln!(std::io::stderr(), "error: {message}");

@@ -452,3 +452,86 @@ fn leg_sentences(
         .to_string(),
     ]
 }
+
+/// `ddmm.mmmmmm` of the degrees' magnitude, six decimals of minutes (0.2 mm: a simulated boat's fix is
+/// not quantised).
+fn dm6(deg: f64, width: usize) -> String {
+    let a = deg.abs();
+    let (mut d, mut m) = (a.floor(), (a - a.floor()) * 60.0);
+    if (m * 1e6).round() >= 60e6 {
+        (d, m) = (d + 1.0, 0.0);
+    }
+    format!("{:0width$}{:09.6}", d as u32, m, width = width)
+}
+
+/// The sentences a boat's GNSS compass sends for a fix at `position` (local metres) moving at
+/// `velocity` (m/s east, north) on `heading_deg` turning at `rate_dps`, at `utc_s` seconds of the
+/// day: `RMC` (position, speed and course over ground), `HDT` (heading) and `ROT` (rate of turn).
+///
+/// ```
+/// use live::nmea::{OwnShipFix, fix_sentences};
+/// use nalgebra::Vector2;
+/// let frame = sim::ais::LocalFrame::new(50.0, -4.0);
+/// let lines = fix_sentences("GP", Vector2::new(120.0, -40.0), Vector2::new(1.0, 2.0), 30.0, 0.5, &frame, 3600.0);
+/// let mut fix = OwnShipFix::new(frame);
+/// for l in &lines { fix.push(l, 0.0)?; }
+/// let s = fix.state(0.0).expect("a fix");
+/// assert!((s.position - Vector2::new(120.0, -40.0)).norm() < 0.01);
+/// assert_eq!((s.heading_deg, s.rate_of_turn_dps), (Some(30.0), Some(0.5)));
+/// # Ok::<(), live::nmea::Rejected>(())
+/// ```
+pub fn fix_sentences(
+    talker: &str,
+    position: Vector2<f64>,
+    velocity: Vector2<f64>,
+    heading_deg: f64,
+    rate_dps: f64,
+    frame: &LocalFrame,
+    utc_s: f64,
+) -> Vec<String> {
+    let (lat, lon) = frame.to_geodetic(position);
+    let day = utc_s.rem_euclid(86_400.0);
+    let (h, m, s) = ((day / 3600.0).floor(), ((day % 3600.0) / 60.0).floor(), day % 60.0);
+    let time = format!("{:02}{:02}{:05.2}", h as u32, m as u32, s);
+    let (la, lo) = (dm6(lat, 2), dm6(lon, 3));
+    let (ns, ew) = (if lat < 0.0 { "S" } else { "N" }, if lon < 0.0 { "W" } else { "E" });
+    let sog = format!("{:.3}", velocity.norm() / KNOT_MPS);
+    let cog = format!("{:.2}", bearing(Vector2::zeros(), velocity));
+    let hdg = format!("{:.2}", heading_deg.rem_euclid(360.0));
+    let rot = format!("{:.2}", rate_dps * 60.0);
+    vec![
+        Sentence::new(talker, "RMC", &[&time, "A", &la, ns, &lo, ew, &sog, &cog, "241226", "", "", "A"]).to_string(),
+        Sentence::new(talker, "HDT", &[&hdg, "T"]).to_string(),
+        Sentence::new(talker, "ROT", &[&rot, "A"]).to_string(),
+    ]
+}
+
+/// An autopilot order as a boat hears it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Heard {
+    /// `HSC`: the heading to steer, degrees true.
+    Heading(f64),
+    /// `$PDGPS`: the speed to hold, m/s.
+    Speed(f64),
+}
+
+/// The order in `line`, if it is a checksummed `HSC` or `$PDGPS` sentence with its fields in range.
+///
+/// ```
+/// use live::nmea::{Heard, Order, heard_order};
+/// let lines = Order::HeadingSpeed { heading_deg: 95.0, speed_mps: 4.0 }.sentences("EC");
+/// assert_eq!(heard_order(&lines[0]), Some(Heard::Heading(95.0)));
+/// assert_eq!(heard_order(&lines[1]), Some(Heard::Speed(4.0)));
+/// assert_eq!(heard_order("$ECHSC,95.0,T,,M*00"), None); // checksum
+/// ```
+pub fn heard_order(line: &str) -> Option<Heard> {
+    let body = checked_body(line).ok()?;
+    let f: Vec<&str> = body.split(',').collect();
+    match f[0] {
+        "PDGPS" => number("PDGPS", &f, 3, (0.0, 100.0), "m/s").ok().map(Heard::Speed),
+        name if name.get(2..) == Some("HSC") && field(&f, 2) == "T" => {
+            number("HSC", &f, 1, (0.0, 360.0), "degrees").ok().map(Heard::Heading)
+        }
+        _ => None,
+    }
+}

@@ -16,6 +16,7 @@ macro_rules! say {
 pub mod ais;
 pub mod bench;
 pub mod g2o;
+pub mod live;
 pub mod plan;
 pub mod selfplay;
 pub mod sim;

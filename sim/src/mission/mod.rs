@@ -62,11 +62,15 @@ pub fn run(
     targets: &mut [Box<dyn TargetModel>],
     settings: &MissionSettings,
 ) -> Result<MissionResult, crate::Error> {
-    let replanner: Box<dyn Replanner> = match &settings.planner {
+    Ok(Mission::new(problem, planner_settings, targets, settings, replanner(settings)?)?.fly())
+}
+
+/// The replanner of [`MissionSettings::planner`], D-GPMP2-COLREGs with the mission's fairways.
+pub fn replanner(settings: &MissionSettings) -> Result<Box<dyn Replanner>, crate::Error> {
+    Ok(match &settings.planner {
         PlannerKind::Colregs(c) => Box::new(ColregReplanner::new(c.clone())?.with_fairways(&settings.fairways)),
         PlannerKind::Dgpmp2 => settings.planner.replanner()?,
-    };
-    Ok(Mission::new(problem, planner_settings, targets, settings, replanner)?.fly())
+    })
 }
 
 /// What the own ship knows of the targets at one step, and what they truly are.
@@ -273,9 +277,27 @@ impl<'a> Mission<'a> {
     /// Moves the own ship along the plan being flown (exactly, or by its hull model) and the
     /// targets by one step.
     pub fn advance(&mut self) {
+        self.step_all(None);
+    }
+
+    /// Moves the own ship by one step steering to `order` (`(course rad, speed m/s)`, `None`: no
+    /// order yet) instead of along its own plan, and the targets: the own ship of a companion boat
+    /// whose planner runs elsewhere (`dgpmp2 boat`). The perfect tracker has no autopilot to
+    /// order: it stays where it is.
+    pub fn advance_by(&mut self, order: Option<(f64, f64)>) {
+        self.step_all(Some(order));
+    }
+
+    /// One step (`external`: an order from outside instead of the plan).
+    fn step_all(&mut self, external: Option<Option<(f64, f64)>>) {
         let dt = self.settings.dt_s;
         let before = self.own.position;
         match (&mut self.vessel, &self.nav.followed) {
+            (Some(hull), _) if external.is_some() => {
+                hull.step_order(external.flatten(), dt);
+                self.own = hull.state();
+            }
+            (None, _) if external.is_some() => {}
             (None, Some(f)) => {
                 let x = f.at(self.t + dt);
                 self.own = ShipState::new(position(&x), velocity(&x));

@@ -1,0 +1,226 @@
+//! `dgpmp2 boat`: a companion that plays the boat to `dgpmp2 run` across processes, as a boat's
+//! own components would. It flies the mission file's scenario in (scaled) real time: its hull model
+//! starts at the scenario's start and steers to the autopilot orders it hears (`HSC` heading,
+//! `$PDGPS` speed) on the mission's autopilot address, the targets move as the scenario says, and
+//! it sends the own fix (`RMC`, `HDT`, `ROT`) and every target's AIS (type 19) to the mission's
+//! NMEA input (sent by UDP, or served on TCP as a multiplexer does). It measures what the
+//! in-process `sim` measures (separations from the true states, hull contact, arrival) and the
+//! checker judges the track it sailed.
+//!
+//! It waits for the first order before its clock starts (sending the start's fix and the AIS
+//! meanwhile), so the planner's start-up time is not flown.
+
+use std::time::{Duration, Instant};
+
+use sim::mission::{Mission, MissionResult};
+use sim::scenario::{Judged, MissionOptions};
+
+use crate::Error;
+use crate::config::{Endpoint, LiveMission};
+use crate::link::{Inbox, Outlet, TcpFanout};
+use crate::nmea::{Heard, heard_order};
+
+/// How the boat plays.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoatOptions {
+    /// Mission seconds per wall-clock second.
+    pub time_scale: f64,
+    /// Give up after this many mission seconds.
+    pub max_time_s: f64,
+    /// Each target broadcasts its AIS report every this many seconds.
+    pub ais_interval_s: f64,
+    /// Own fixes per second.
+    pub fix_hz: f64,
+    /// Give up when no order has come in this many wall-clock seconds from the start.
+    pub first_order_timeout_s: f64,
+    /// Our MMSI (sent as `!AIVDO` with the fix) — none: no own AIS.
+    pub own_mmsi: Option<u32>,
+}
+
+impl Default for BoatOptions {
+    fn default() -> Self {
+        BoatOptions {
+            time_scale: 1.0,
+            max_time_s: 600.0,
+            ais_interval_s: 2.0,
+            fix_hz: 10.0,
+            first_order_timeout_s: 60.0,
+            own_mmsi: None,
+        }
+    }
+}
+
+/// Where the boat's NMEA goes.
+enum Feed {
+    Udp(Outlet),
+    Tcp(TcpFanout),
+}
+
+impl Feed {
+    fn send(&mut self, lines: &[String]) {
+        match self {
+            Feed::Udp(o) => {
+                o.send(lines);
+            }
+            Feed::Tcp(f) => f.send(lines),
+        }
+    }
+}
+
+/// The latest order heard.
+#[derive(Debug, Default, Clone, Copy)]
+struct Orders {
+    heading_deg: Option<f64>,
+    speed_mps: Option<f64>,
+    heard: usize,
+}
+
+impl Orders {
+    fn read(&mut self, inbox: &Inbox, until: Instant) {
+        while let Some(r) = inbox.recv_until(until) {
+            match heard_order(&r.line) {
+                Some(Heard::Heading(h)) => self.heading_deg = Some(h),
+                Some(Heard::Speed(v)) => self.speed_mps = Some(v),
+                None => continue,
+            }
+            self.heard += 1;
+        }
+    }
+
+    fn order(&self) -> Option<(f64, f64)> {
+        self.heading_deg.zip(self.speed_mps).map(|(h, v)| (h.to_radians(), v))
+    }
+}
+
+/// Plays the mission's scenario to a planner elsewhere (module docs) and judges what was sailed.
+pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResult, Option<Judged>), Error> {
+    planning::ranges::check("--time-scale", options.time_scale, (0.01, 1000.0), "×")?;
+    planning::ranges::check("--ais-interval", options.ais_interval_s, (0.1, 600.0), "s")?;
+    planning::ranges::check("--fix-hz", options.fix_hz, (0.1, 100.0), "Hz")?;
+    let scenario = &mission.scenario;
+    let sim_options = MissionOptions {
+        model: mission.hull,
+        colregs: mission.colregs,
+        max_time_s: options.max_time_s,
+        ..Default::default()
+    };
+    let settings = sim::scenario::mission_settings(scenario, &sim_options, None);
+    let p = &scenario.problem;
+    let mut targets = sim::target::models(&p.targets, &scenario.target_behaviours);
+    // (the mission's own replanner is never called: the planner is the other process)
+    let mut m =
+        Mission::new(p, &scenario.settings, &mut targets, &settings, Box::new(sim::mission::Dgpmp2Replanner::new()))?;
+    let mut feed = match mission.nmea_in.first() {
+        Some(&Endpoint::Udp(a)) => Feed::Udp(Outlet::open(Endpoint::Udp(a))?),
+        Some(&Endpoint::Tcp(a)) => Feed::Tcp(TcpFanout::bind(a)?),
+        None => return Err(Error::invalid("input.nmea", "no input to feed")),
+    };
+    let orders_in = Inbox::open(&[mission.autopilot], 4096)?;
+    let mut orders = Orders::default();
+    let frame = mission.frame;
+    let dt = settings.dt_s;
+    let (fix_every, ais_every) = (1.0 / options.fix_hz, options.ais_interval_s);
+    let (mut next_fix, mut next_ais) = (0.0, 0.0);
+    // the start's fix and the AIS until the first order
+    let give_up = Instant::now() + Duration::from_secs_f64(options.first_order_timeout_s);
+    while orders.order().is_none() {
+        let seen = m.observe();
+        feed.send(&own_lines(&m, 0.0, &frame, options.own_mmsi));
+        feed.send(&ais_lines(&seen.truth, &frame, 0.0));
+        orders.read(&orders_in, Instant::now() + Duration::from_millis(100));
+        if Instant::now() >= give_up {
+            return Err(Error::invalid(
+                "output.autopilot",
+                format!(
+                    "no order (HSC and $PDGPS) heard on {:?} in {} s",
+                    mission.autopilot, options.first_order_timeout_s
+                ),
+            ));
+        }
+    }
+    let start = Instant::now();
+    loop {
+        let t = m.time_s();
+        let seen = m.observe();
+        m.measure(&seen);
+        if m.arrived() || m.out_of_time() {
+            break;
+        }
+        if t + 1e-9 >= next_fix {
+            next_fix += fix_every;
+            feed.send(&own_lines(&m, t, &frame, options.own_mmsi));
+        }
+        if t + 1e-9 >= next_ais {
+            next_ais += ais_every;
+            feed.send(&ais_lines(&seen.truth, &frame, t));
+        }
+        let wall = start + Duration::from_secs_f64((t + dt) / options.time_scale);
+        orders.read(&orders_in, wall);
+        m.advance_by(orders.order());
+    }
+    let r = m.finish();
+    let judged = sim::scenario::judge_run(scenario, &r, None);
+    Ok((r, judged))
+}
+
+/// The own fix's sentences now (and our `!AIVDO` with an MMSI).
+fn own_lines(m: &Mission<'_>, t: f64, frame: &sim::ais::LocalFrame, mmsi: Option<u32>) -> Vec<String> {
+    let own = m.own();
+    let mut lines = crate::nmea::fix_sentences(
+        "GP",
+        own.position,
+        own.velocity(),
+        own.heading.to_degrees(),
+        own.nu.z.to_degrees(),
+        frame,
+        43_200.0 + t,
+    );
+    if let Some(mmsi) = mmsi {
+        let (lat, lon) = frame.to_geodetic(own.position);
+        let v = own.velocity();
+        let b = sim::ais::Broadcast {
+            mmsi,
+            lat_deg: lat,
+            lon_deg: lon,
+            sog_knots: v.norm() / crate::nmea::KNOT_MPS,
+            cog_deg: v.x.atan2(v.y).to_degrees().rem_euclid(360.0),
+            second: (t as u64 % 60) as u8,
+            name: "OWN SHIP".into(),
+            dimensions: [3, 2, 1, 1],
+        };
+        // the same report as our own transponder's: VDO, checksummed again
+        let vdm = b.sentence();
+        let body = vdm.trim_start_matches('!').split('*').next().unwrap_or("").replacen("AIVDM", "AIVDO", 1);
+        lines.push(format!("!{body}*{:02X}", crate::nmea::checksum(&body)));
+    }
+    lines
+}
+
+/// Every target's AIS report now (MMSIs `200000000 + k`, as the simulated AIS of `sim`).
+fn ais_lines(truth: &[planning::dynamic::Target], frame: &sim::ais::LocalFrame, t: f64) -> Vec<String> {
+    truth
+        .iter()
+        .enumerate()
+        .map(|(k, tg)| {
+            let (lat, lon) = frame.to_geodetic(tg.position);
+            let dims = match tg.size {
+                planning::dynamic::TargetSize::Ais { a, b, c, d } => [a, b, c, d].map(|v| v.round() as u16),
+                planning::dynamic::TargetSize::LengthWidth { length, width } => {
+                    let (l, w) = ((length / 2.0).round() as u16, (width / 2.0).round() as u16);
+                    [l, l, w, w]
+                }
+            };
+            sim::ais::Broadcast {
+                mmsi: 200_000_000 + k as u32,
+                lat_deg: lat,
+                lon_deg: lon,
+                sog_knots: tg.speed_mps / crate::nmea::KNOT_MPS,
+                cog_deg: tg.course_deg,
+                second: (t as u64 % 60) as u8,
+                name: format!("TARGET {k}"),
+                dimensions: dims,
+            }
+            .sentence()
+        })
+        .collect()
+}

@@ -1,0 +1,340 @@
+//! The links NMEA lines travel on: an [`Inbox`] that listens on UDP or reads from TCP servers
+//! (reconnecting with backoff when a server goes away) into one bounded queue, and an [`Outlet`]
+//! that sends lines by UDP or to a TCP server (reconnecting the same way). Lines are bounded in
+//! length and the queue in size: a burst beyond it is dropped and counted, never buffered without
+//! bound.
+
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpStream, UdpSocket};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use crate::Error;
+use crate::config::Endpoint;
+
+/// The longest line kept, bytes (NMEA's limit is 82; AIS with tag blocks runs longer).
+pub const MAX_LINE: usize = 1024;
+
+/// Backoff between reconnection attempts: from the first to the longest, doubling.
+pub const BACKOFF: (Duration, Duration) = (Duration::from_millis(100), Duration::from_secs(5));
+
+/// A line as received: its text and when it arrived.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Received {
+    /// The line without its line ending.
+    pub line: String,
+    /// When it arrived.
+    pub at: Instant,
+}
+
+/// What the links have done.
+#[derive(Debug, Default)]
+pub struct LinkCounts {
+    /// Lines received.
+    pub lines: AtomicUsize,
+    /// Lines dropped because the queue was full (a burst beyond what the planner reads).
+    pub dropped: AtomicUsize,
+    /// Lines longer than [`MAX_LINE`], dropped.
+    pub too_long: AtomicUsize,
+    /// Connections made (TCP), the first included.
+    pub connects: AtomicUsize,
+    /// Connections lost or refused (TCP).
+    pub disconnects: AtomicUsize,
+}
+
+/// Lines from every input, in order of arrival (module docs).
+///
+/// ```
+/// use live::config::Endpoint;
+/// use live::link::{Inbox, Outlet};
+/// let port = std::net::UdpSocket::bind("127.0.0.1:0")?.local_addr()?.port();
+/// let at: std::net::SocketAddr = format!("127.0.0.1:{port}").parse()?;
+/// let inbox = Inbox::open(&[Endpoint::Udp(at)], 64)?;
+/// let mut out = Outlet::open(Endpoint::Udp(at))?;
+/// out.send(&["$GPHDT,90.0,T*0C".to_string()]);
+/// let got = inbox.recv_until(std::time::Instant::now() + std::time::Duration::from_secs(2));
+/// assert_eq!(got.map(|r| r.line).as_deref(), Some("$GPHDT,90.0,T*0C"));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct Inbox {
+    rx: Receiver<Received>,
+    counts: Arc<LinkCounts>,
+    stop: Arc<AtomicBool>,
+    threads: Vec<JoinHandle<()>>,
+}
+
+impl Inbox {
+    /// Listens on every UDP endpoint and connects to every TCP one; at most `capacity` lines wait.
+    pub fn open(endpoints: &[Endpoint], capacity: usize) -> Result<Inbox, Error> {
+        let (tx, rx) = sync_channel(capacity.max(1));
+        let counts = Arc::new(LinkCounts::default());
+        let stop = Arc::new(AtomicBool::new(false));
+        let mut threads = vec![];
+        for e in endpoints {
+            let (tx, counts, stop) = (tx.clone(), counts.clone(), stop.clone());
+            threads.push(match *e {
+                Endpoint::Udp(addr) => {
+                    let socket =
+                        UdpSocket::bind(addr).map_err(|err| Error::io(format!("listening on udp://{addr}"), err))?;
+                    socket
+                        .set_read_timeout(Some(Duration::from_millis(50)))
+                        .map_err(|err| Error::io(format!("udp://{addr}"), err))?;
+                    std::thread::spawn(move || udp_lines(socket, &tx, &counts, &stop))
+                }
+                Endpoint::Tcp(addr) => std::thread::spawn(move || tcp_lines(addr, &tx, &counts, &stop)),
+            });
+        }
+        Ok(Inbox { rx, counts, stop, threads })
+    }
+
+    /// The next line, waiting until `deadline` at most.
+    pub fn recv_until(&self, deadline: Instant) -> Option<Received> {
+        let wait = deadline.saturating_duration_since(Instant::now());
+        self.rx.recv_timeout(wait).ok()
+    }
+
+    /// What the links have done.
+    pub fn counts(&self) -> &LinkCounts {
+        &self.counts
+    }
+}
+
+impl Drop for Inbox {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        for t in self.threads.drain(..) {
+            let _ = t.join();
+        }
+    }
+}
+
+/// Splits `bytes` into lines, queues each (`pending`: an unfinished line from the last read).
+fn queue_lines(bytes: &[u8], pending: &mut Vec<u8>, tx: &SyncSender<Received>, counts: &LinkCounts) {
+    for &b in bytes {
+        if b == b'\n' || b == b'\r' {
+            if !pending.is_empty() {
+                if pending.len() > MAX_LINE {
+                    counts.too_long.fetch_add(1, Ordering::Relaxed);
+                } else {
+                    let line = String::from_utf8_lossy(pending).into_owned();
+                    counts.lines.fetch_add(1, Ordering::Relaxed);
+                    if let Err(TrySendError::Full(_)) = tx.try_send(Received { line, at: Instant::now() }) {
+                        counts.dropped.fetch_add(1, Ordering::Relaxed);
+                    }
+                }
+                pending.clear();
+            }
+        } else if pending.len() <= MAX_LINE {
+            pending.push(b);
+        }
+    }
+}
+
+fn udp_lines(socket: UdpSocket, tx: &SyncSender<Received>, counts: &LinkCounts, stop: &AtomicBool) {
+    let mut buf = vec![0u8; 65_536];
+    let mut pending = Vec::with_capacity(MAX_LINE + 1);
+    while !stop.load(Ordering::Relaxed) {
+        if let Ok((n, _)) = socket.recv_from(&mut buf) {
+            queue_lines(&buf[..n], &mut pending, tx, counts);
+            // a datagram is a whole number of lines: a last one without its ending counts too
+            queue_lines(b"\n", &mut pending, tx, counts);
+        }
+    }
+}
+
+fn tcp_lines(addr: SocketAddr, tx: &SyncSender<Received>, counts: &LinkCounts, stop: &AtomicBool) {
+    let mut backoff = BACKOFF.0;
+    let mut buf = vec![0u8; 16_384];
+    while !stop.load(Ordering::Relaxed) {
+        let Ok(mut stream) = TcpStream::connect_timeout(&addr, Duration::from_millis(500)) else {
+            counts.disconnects.fetch_add(1, Ordering::Relaxed);
+            sleep_unless_stopped(backoff, stop);
+            backoff = (backoff * 2).min(BACKOFF.1);
+            continue;
+        };
+        counts.connects.fetch_add(1, Ordering::Relaxed);
+        backoff = BACKOFF.0;
+        let _ = stream.set_read_timeout(Some(Duration::from_millis(50)));
+        let mut pending = Vec::with_capacity(MAX_LINE + 1);
+        while !stop.load(Ordering::Relaxed) {
+            match stream.read(&mut buf) {
+                Ok(0) => break,
+                Ok(n) => queue_lines(&buf[..n], &mut pending, tx, counts),
+                Err(e) if matches!(e.kind(), std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut) => {}
+                Err(_) => break,
+            }
+        }
+        counts.disconnects.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+fn sleep_unless_stopped(d: Duration, stop: &AtomicBool) {
+    let until = Instant::now() + d;
+    while !stop.load(Ordering::Relaxed) && Instant::now() < until {
+        std::thread::sleep(Duration::from_millis(20).min(until.saturating_duration_since(Instant::now())));
+    }
+}
+
+/// Where lines are sent (module docs); a TCP server that is down is retried with backoff, the
+/// lines sent meanwhile are dropped and counted.
+pub struct Outlet {
+    endpoint: Endpoint,
+    udp: Option<UdpSocket>,
+    tcp: Option<TcpStream>,
+    retry_at: Instant,
+    backoff: Duration,
+    /// Lines sent.
+    pub sent: usize,
+    /// Lines that could not be sent (the link down).
+    pub failed: usize,
+    /// Connections made (TCP).
+    pub connects: usize,
+}
+
+impl Outlet {
+    /// An outlet to `endpoint` (a TCP one connects at the first send).
+    pub fn open(endpoint: Endpoint) -> Result<Outlet, Error> {
+        let udp = match endpoint {
+            Endpoint::Udp(addr) => {
+                let any: SocketAddr = if addr.is_ipv4() { "0.0.0.0:0" } else { "[::]:0" }.parse().expect("an address");
+                Some(UdpSocket::bind(any).map_err(|e| Error::io(format!("sending to udp://{addr}"), e))?)
+            }
+            Endpoint::Tcp(_) => None,
+        };
+        Ok(Outlet {
+            endpoint,
+            udp,
+            tcp: None,
+            retry_at: Instant::now(),
+            backoff: BACKOFF.0,
+            sent: 0,
+            failed: 0,
+            connects: 0,
+        })
+    }
+
+    /// Sends `lines` (each with `\r\n`, in one datagram or write); `false` if the link was down.
+    pub fn send(&mut self, lines: &[String]) -> bool {
+        if lines.is_empty() {
+            return true;
+        }
+        let mut bytes = Vec::with_capacity(lines.iter().map(|l| l.len() + 2).sum());
+        for l in lines {
+            bytes.extend_from_slice(l.as_bytes());
+            bytes.extend_from_slice(b"\r\n");
+        }
+        let ok = match (self.endpoint, &self.udp) {
+            (Endpoint::Udp(addr), Some(s)) => s.send_to(&bytes, addr).is_ok(),
+            (Endpoint::Tcp(addr), _) => self.send_tcp(addr, &bytes),
+            _ => false,
+        };
+        if ok {
+            self.sent += lines.len()
+        } else {
+            self.failed += lines.len()
+        }
+        ok
+    }
+
+    fn send_tcp(&mut self, addr: SocketAddr, bytes: &[u8]) -> bool {
+        if self.tcp.is_none() {
+            if Instant::now() < self.retry_at {
+                return false;
+            }
+            match TcpStream::connect_timeout(&addr, Duration::from_millis(200)) {
+                Ok(s) => {
+                    let _ = s.set_write_timeout(Some(Duration::from_millis(200)));
+                    let _ = s.set_nodelay(true);
+                    self.tcp = Some(s);
+                    self.connects += 1;
+                    self.backoff = BACKOFF.0;
+                }
+                Err(_) => {
+                    self.retry_at = Instant::now() + self.backoff;
+                    self.backoff = (self.backoff * 2).min(BACKOFF.1);
+                    return false;
+                }
+            }
+        }
+        let ok = self.tcp.as_mut().is_some_and(|s| s.write_all(bytes).is_ok());
+        if !ok {
+            self.tcp = None;
+            self.retry_at = Instant::now() + self.backoff;
+        }
+        ok
+    }
+}
+
+/// A TCP server that sends every line given to it to each client connected (the companion boat
+/// serving NMEA as a boat's multiplexer does); clients come and go.
+pub struct TcpFanout {
+    clients: Arc<Mutex<Vec<TcpStream>>>,
+    stop: Arc<AtomicBool>,
+    accept: Option<JoinHandle<()>>,
+}
+
+impl TcpFanout {
+    /// Listens on `addr`.
+    pub fn bind(addr: SocketAddr) -> Result<TcpFanout, Error> {
+        let listener =
+            std::net::TcpListener::bind(addr).map_err(|e| Error::io(format!("listening on tcp://{addr}"), e))?;
+        listener.set_nonblocking(true).map_err(|e| Error::io(format!("tcp://{addr}"), e))?;
+        let clients: Arc<Mutex<Vec<TcpStream>>> = Arc::default();
+        let stop = Arc::new(AtomicBool::new(false));
+        let (c, s) = (clients.clone(), stop.clone());
+        let accept = std::thread::spawn(move || {
+            while !s.load(Ordering::Relaxed) {
+                match listener.accept() {
+                    Ok((stream, _)) => {
+                        let _ = stream.set_nonblocking(false);
+                        let _ = stream.set_write_timeout(Some(Duration::from_millis(200)));
+                        if let Ok(mut v) = c.lock() {
+                            v.push(stream);
+                        }
+                    }
+                    Err(_) => std::thread::sleep(Duration::from_millis(20)),
+                }
+            }
+        });
+        Ok(TcpFanout { clients, stop, accept: Some(accept) })
+    }
+
+    /// Sends `lines` to every client; a client that cannot take them is dropped.
+    pub fn send(&self, lines: &[String]) {
+        let mut bytes = vec![];
+        for l in lines {
+            bytes.extend_from_slice(l.as_bytes());
+            bytes.extend_from_slice(b"\r\n");
+        }
+        if let Ok(mut v) = self.clients.lock() {
+            v.retain_mut(|s| s.write_all(&bytes).is_ok());
+        }
+    }
+
+    /// Clients connected now.
+    pub fn clients(&self) -> usize {
+        self.clients.lock().map_or(0, |v| v.len())
+    }
+
+    /// Drops every client (a multiplexer restarting); they reconnect.
+    pub fn drop_clients(&self) {
+        if let Ok(mut v) = self.clients.lock() {
+            for s in v.drain(..) {
+                let _ = s.shutdown(std::net::Shutdown::Both);
+            }
+        }
+    }
+}
+
+impl Drop for TcpFanout {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        self.drop_clients();
+        if let Some(t) = self.accept.take() {
+            let _ = t.join();
+        }
+    }
+}

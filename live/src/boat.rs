@@ -17,11 +17,12 @@ use sim::scenario::{Judged, MissionOptions};
 
 use crate::Error;
 use crate::config::{Endpoint, LiveMission};
+use crate::faults::{Fault, Injector};
 use crate::link::{Inbox, Outlet, TcpFanout};
 use crate::nmea::{Heard, heard_order};
 
 /// How the boat plays.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct BoatOptions {
     /// Mission seconds per wall-clock second.
     pub time_scale: f64,
@@ -35,6 +36,10 @@ pub struct BoatOptions {
     pub first_order_timeout_s: f64,
     /// Our MMSI (sent as `!AIVDO` with the fix) — none: no own AIS.
     pub own_mmsi: Option<u32>,
+    /// Faults injected into what is sent ([`crate::faults`]).
+    pub faults: Vec<Fault>,
+    /// The seed of the random faults.
+    pub seed: u64,
 }
 
 impl Default for BoatOptions {
@@ -46,6 +51,8 @@ impl Default for BoatOptions {
             fix_hz: 10.0,
             first_order_timeout_s: 60.0,
             own_mmsi: None,
+            faults: vec![],
+            seed: 1,
         }
     }
 }
@@ -58,6 +65,9 @@ enum Feed {
 
 impl Feed {
     fn send(&mut self, lines: &[String]) {
+        if lines.is_empty() {
+            return;
+        }
         match self {
             Feed::Udp(o) => {
                 o.send(lines);
@@ -123,11 +133,16 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
     let (mut next_fix, mut next_ais) = (0.0, 0.0);
     // the start's fix and the AIS until the first order
     let give_up = Instant::now() + Duration::from_secs_f64(options.first_order_timeout_s);
+    let wall = |mission_s: f64| Duration::from_secs_f64(mission_s / options.time_scale);
+    let mut ais_at = Instant::now();
     while orders.order().is_none() {
         let seen = m.observe();
         feed.send(&own_lines(&m, 0.0, &frame, options.own_mmsi));
-        feed.send(&ais_lines(&seen.truth, &frame, 0.0));
-        orders.read(&orders_in, Instant::now() + Duration::from_millis(100));
+        if Instant::now() >= ais_at {
+            feed.send(&ais_lines(&seen.truth, &frame, 0.0));
+            ais_at += wall(ais_every);
+        }
+        orders.read(&orders_in, Instant::now() + wall(fix_every));
         if Instant::now() >= give_up {
             return Err(Error::invalid(
                 "output.autopilot",
@@ -139,6 +154,7 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
         }
     }
     let start = Instant::now();
+    let mut faults = Injector::new(options.faults.clone(), options.seed);
     loop {
         let t = m.time_s();
         let seen = m.observe();
@@ -146,16 +162,24 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
         if m.arrived() || m.out_of_time() {
             break;
         }
+        let mut lines = vec![];
         if t + 1e-9 >= next_fix {
             next_fix += fix_every;
-            feed.send(&own_lines(&m, t, &frame, options.own_mmsi));
+            if !faults.fix_lost(t) {
+                lines.extend(own_lines(&m, t, &frame, options.own_mmsi));
+            }
         }
         if t + 1e-9 >= next_ais {
             next_ais += ais_every;
-            feed.send(&ais_lines(&seen.truth, &frame, t));
+            lines.extend(ais_lines(&seen.truth, &frame, t));
         }
-        let wall = start + Duration::from_secs_f64((t + dt) / options.time_scale);
-        orders.read(&orders_in, wall);
+        if let Feed::Tcp(f) = &feed
+            && faults.link_down(t)
+        {
+            f.drop_clients();
+        }
+        feed.send(&faults.apply(t, dt, lines));
+        orders.read(&orders_in, start + wall(t + dt));
         m.advance_by(orders.order());
     }
     let r = m.finish();

@@ -118,15 +118,14 @@ impl Endpoint {
         let bad = |why: String| Error::invalid(field, why);
         let (scheme, rest) =
             text.split_once("://").ok_or_else(|| bad(format!("'{text}' is not udp://host:port or tcp://host:port")))?;
+        if !matches!(scheme, "udp" | "tcp") {
+            return Err(bad(format!("the scheme '{scheme}' is not one of udp://host:port, tcp://host:port")));
+        }
         let addr: SocketAddr = std::net::ToSocketAddrs::to_socket_addrs(rest)
             .ok()
             .and_then(|mut a| a.next())
             .ok_or_else(|| bad(format!("'{rest}' is not a host:port address")))?;
-        match scheme {
-            "udp" => Ok(Endpoint::Udp(addr)),
-            "tcp" => Ok(Endpoint::Tcp(addr)),
-            other => Err(bad(format!("the scheme '{other}' is not one of udp://, tcp://"))),
-        }
+        Ok(if scheme == "udp" { Endpoint::Udp(addr) } else { Endpoint::Tcp(addr) })
     }
 }
 

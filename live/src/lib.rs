@@ -2,7 +2,7 @@
 //! ([`nmea`]), the live AIS target picture ([`tracker`]), the mission file ([`config`]), the links
 //! the lines travel on ([`link`]), the long-running planner process of `dgpmp2 run` ([`runner`])
 //! and the companion boat of `dgpmp2 boat` that plays a scenario to it over the same links
-//! ([`boat`]).
+//! ([`boat`]), with the faults it can inject ([`faults`]).
 //!
 //! ```
 //! let s = live::nmea::Sentence::new("GP", "HDT", &["90.0", "T"]);
@@ -12,6 +12,7 @@
 
 pub mod boat;
 pub mod config;
+pub mod faults;
 pub mod link;
 pub mod nmea;
 pub mod runner;

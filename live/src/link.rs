@@ -227,7 +227,7 @@ impl Outlet {
             bytes.extend_from_slice(b"\r\n");
         }
         let ok = match (self.endpoint, &self.udp) {
-            (Endpoint::Udp(addr), Some(s)) => s.send_to(&bytes, addr).is_ok(),
+            (Endpoint::Udp(addr), Some(s)) => datagrams(&bytes).all(|d| s.send_to(d, addr).is_ok()),
             (Endpoint::Tcp(addr), _) => self.send_tcp(addr, &bytes),
             _ => false,
         };
@@ -266,6 +266,28 @@ impl Outlet {
         }
         ok
     }
+}
+
+/// Most bytes in one datagram: lines beyond it go in the next (a UDP datagram holds 65 507 bytes
+/// at most, and a receiver's buffer takes small ones best).
+pub const MAX_DATAGRAM: usize = 8192;
+
+/// `bytes` (whole lines, each ending in `\n`) cut at line ends into datagrams of at most
+/// [`MAX_DATAGRAM`] bytes (a longer line alone in its own).
+fn datagrams(bytes: &[u8]) -> impl Iterator<Item = &[u8]> {
+    let mut rest = bytes;
+    std::iter::from_fn(move || {
+        if rest.is_empty() {
+            return None;
+        }
+        let mut end = rest.len().min(MAX_DATAGRAM);
+        if end < rest.len() {
+            end = rest[..end].iter().rposition(|&b| b == b'\n').map_or(end, |k| k + 1);
+        }
+        let (d, r) = rest.split_at(end);
+        rest = r;
+        Some(d)
+    })
 }
 
 /// A TCP server that sends every line given to it to each client connected (the companion boat

@@ -66,6 +66,8 @@ pub struct RunSummary {
     pub alarms: usize,
     /// Lines received, and dropped in a burst.
     pub lines: (usize, usize),
+    /// Input connections made and lost (TCP inputs).
+    pub links: (usize, usize),
     /// Order sentences sent, and not sent (the link down).
     pub orders: (usize, usize),
     /// What the own fix read.
@@ -211,6 +213,7 @@ pub fn run(mission: &LiveMission, options: &RunOptions, status: &mut dyn Write) 
         infeasible_plans: r.counts.infeasible,
         alarms: r.senses.alarms,
         lines: (counts.lines.load(Ordering::Relaxed), counts.dropped.load(Ordering::Relaxed)),
+        links: (counts.connects.load(Ordering::Relaxed), counts.disconnects.load(Ordering::Relaxed)),
         orders: (r.autopilot.sent, r.autopilot.failed),
         fix: r.senses.fix.stats(),
         tracker: r.senses.tracker.stats(),
@@ -456,6 +459,7 @@ pub fn summary_json(s: &RunSummary) -> Value {
            "failed_replans": s.failed_replans, "infeasible_plans": s.infeasible_plans,
            "latency_ms": {"p50": q(0.5), "p99": q(0.99), "max": l.last()},
            "alarms": s.alarms, "lines": s.lines.0, "lines_dropped": s.lines.1,
+           "input_connects": s.links.0, "input_disconnects": s.links.1,
            "orders_sent": s.orders.0, "orders_unsent": s.orders.1,
            "fix": {"accepted": f.accepted, "malformed": f.malformed, "bad_checksum": f.bad_checksum,
                    "ignored": f.ignored, "no_fix": f.no_fix, "invalid": f.invalid, "jumps": f.jumps},

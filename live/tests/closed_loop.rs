@@ -15,6 +15,10 @@ use sim::scenario::{Judged, MissionOptions};
 
 const TIME_SCALE: f64 = 20.0;
 
+/// One case at a time: the planner's latency is part of what is measured, and two cores shared by
+/// several planners and boats at 20× real time would measure the scheduler.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn free_port() -> u16 {
     UdpSocket::bind("127.0.0.1:0").and_then(|s| s.local_addr()).map(|a| a.port()).expect("a free port")
 }
@@ -55,6 +59,7 @@ fn in_process(m: &LiveMission) -> (MissionResult, Option<Judged>) {
 }
 
 fn check(name: &str, scenario: &str, compliance_too: bool) {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let m = mission(scenario, "");
     let (live, live_j, summary) = across(&m);
     let (sim, sim_j) = in_process(&m);

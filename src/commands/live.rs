@@ -68,6 +68,13 @@ pub struct BoatArgs {
     /// Give up if no order comes in this many seconds.
     #[arg(long, default_value_t = 60.0)]
     pub first_order_timeout: f64,
+    /// Inject a fault into what is sent, `KIND[=VALUE]@FROM-TO` mission seconds (repeatable):
+    /// fix-loss, drop=P, duplicate, corrupt=P, reorder, delay=S, burst=N (per second), link-down.
+    #[arg(long)]
+    pub fault: Vec<String>,
+    /// Seed of the random faults.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
     /// Print one JSON object (as `sim --json`) instead of text.
     #[arg(long)]
     pub json: bool,
@@ -86,6 +93,13 @@ pub fn boat(a: &BoatArgs) -> Result<Output, String> {
         fix_hz: a.fix_hz,
         first_order_timeout_s: a.first_order_timeout,
         own_mmsi: mission.own_mmsi,
+        faults: a
+            .fault
+            .iter()
+            .map(|f| live::faults::Fault::parse(f))
+            .collect::<Result<_, _>>()
+            .map_err(|e| e.to_string())?,
+        seed: a.seed,
     };
     let (r, judged) = live::boat::play(&mission, &options).map_err(|e| e.to_string())?;
     let mut out = String::new();

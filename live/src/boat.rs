@@ -40,6 +40,9 @@ pub struct BoatOptions {
     pub faults: Vec<Fault>,
     /// The seed of the random faults.
     pub seed: u64,
+    /// Where the fix and the AIS go (default: the mission's first NMEA input; give gpsd's UDP
+    /// device here when `run` reads gpsd).
+    pub feed: Option<Endpoint>,
 }
 
 impl Default for BoatOptions {
@@ -53,6 +56,7 @@ impl Default for BoatOptions {
             own_mmsi: None,
             faults: vec![],
             seed: 1,
+            feed: None,
         }
     }
 }
@@ -120,9 +124,15 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
     // (the mission's own replanner is never called: the planner is the other process)
     let mut m =
         Mission::new(p, &scenario.settings, &mut targets, &settings, Box::new(sim::mission::Dgpmp2Replanner::new()))?;
-    let mut feed = match mission.nmea_in.first() {
-        Some(&Endpoint::Udp(a)) => Feed::Udp(Outlet::open(Endpoint::Udp(a))?),
-        Some(&Endpoint::Tcp(a)) => Feed::Tcp(TcpFanout::bind(a)?),
+    let mut feed = match options.feed.or(mission.nmea_in.first().copied()) {
+        Some(Endpoint::Udp(a)) => Feed::Udp(Outlet::open(Endpoint::Udp(a))?),
+        Some(Endpoint::Tcp(a)) => Feed::Tcp(TcpFanout::bind(a)?),
+        Some(Endpoint::Gpsd(a)) => {
+            return Err(Error::invalid(
+                "--feed",
+                format!("the mission reads gpsd at {a}: give the boat gpsd's device to feed (--feed udp://host:port)"),
+            ));
+        }
         None => return Err(Error::invalid("input.nmea", "no input to feed")),
     };
     let orders_in = Inbox::open(&[mission.autopilot], 4096)?;
@@ -135,9 +145,12 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
     let give_up = Instant::now() + Duration::from_secs_f64(options.first_order_timeout_s);
     let wall = |mission_s: f64| Duration::from_secs_f64(mission_s / options.time_scale);
     let mut ais_at = Instant::now();
+    // the receiver's clock runs while the boat waits (a fix's time never repeats)
+    let waiting = Instant::now();
+    let utc_waited = || waiting.elapsed().as_secs_f64() * options.time_scale;
     while orders.order().is_none() {
         let seen = m.observe();
-        feed.send(&own_lines(&m, 0.0, &frame, options.own_mmsi));
+        feed.send(&own_lines(&m, utc_waited(), &frame, options.own_mmsi));
         if Instant::now() >= ais_at {
             feed.send(&ais_lines(&seen.truth, &frame, 0.0));
             ais_at += wall(ais_every);
@@ -154,6 +167,7 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
         }
     }
     let start = Instant::now();
+    let utc0 = utc_waited();
     let mut faults = Injector::new(options.faults.clone(), options.seed);
     loop {
         let t = m.time_s();
@@ -166,7 +180,7 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
         if t + 1e-9 >= next_fix {
             next_fix += fix_every;
             if !faults.fix_lost(t) {
-                lines.extend(own_lines(&m, t, &frame, options.own_mmsi));
+                lines.extend(own_lines(&m, utc0 + t, &frame, options.own_mmsi));
             }
         }
         if t + 1e-9 >= next_ais {
@@ -187,7 +201,7 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
     Ok((r, judged))
 }
 
-/// The own fix's sentences now (and our `!AIVDO` with an MMSI).
+/// The own fix's sentences now, `t` seconds after noon UTC (and our `!AIVDO` with an MMSI).
 fn own_lines(m: &Mission<'_>, t: f64, frame: &sim::ais::LocalFrame, mmsi: Option<u32>) -> Vec<String> {
     let own = m.own();
     let mut lines = crate::nmea::fix_sentences(

@@ -7,12 +7,14 @@
 //! hull = "wamv"                 # kinematic | wamv | telemetron: guidance, limits and size
 //! colregs = true                # plan with D-GPMP2-COLREGs (else D-GPMP2)
 //! replan_hz = 2.0               # replans per second
+//! listen_s = 10.0               # listen to the AIS this long after the first fix before planning
 //! order_hz = 10.0               # autopilot orders per second
 //! own_mmsi = 257000001          # our transponder: its reports are not a target
 //! datum_deg = [50.0, -4.0]      # the local frame's origin, when the scenario's map has none
 //!
 //! [input]
 //! nmea = ["udp://127.0.0.1:10110"]   # NMEA 0183 (own fix and AIS): listened to on UDP, read from TCP
+//! # gpsd = "127.0.0.1:2947"          # and/or gpsd's JSON: TPV, ATT and its decoded AIS
 //!
 //! [output]
 //! autopilot = "udp://127.0.0.1:10111" # HSC + $PDGPS speed, XTE/APB/RMB of the plan's next leg
@@ -50,6 +52,7 @@ struct MissionFile {
     #[serde(default)]
     colregs: bool,
     replan_hz: Option<f64>,
+    listen_s: Option<f64>,
     order_hz: Option<f64>,
     own_mmsi: Option<u32>,
     datum_deg: Option<[f64; 2]>,
@@ -68,7 +71,9 @@ fn default_hull() -> String {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct InputSpec {
+    #[serde(default)]
     nmea: Vec<String>,
+    gpsd: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -104,6 +109,8 @@ pub enum Endpoint {
     Udp(SocketAddr),
     /// TCP: connected to as a client, reconnected with backoff when the link drops.
     Tcp(SocketAddr),
+    /// A gpsd daemon: connected to as a client (reconnected the same way), its JSON watched.
+    Gpsd(SocketAddr),
 }
 
 impl Endpoint {
@@ -163,13 +170,16 @@ pub struct LiveMission {
     pub colregs: bool,
     /// Replans per second (2).
     pub replan_hz: f64,
+    /// Seconds of listening to the AIS after the first fix before the first plan (10: a class A
+    /// vessel under way reports every 2 to 10 s), so that the first plan knows the traffic.
+    pub listen_s: f64,
     /// Autopilot orders per second (10).
     pub order_hz: f64,
     /// Our MMSI.
     pub own_mmsi: Option<u32>,
     /// The local frame (the scenario map's datum, else `datum_deg`, else 50° N 4° W).
     pub frame: LocalFrame,
-    /// Where NMEA comes in.
+    /// Where NMEA (and gpsd's JSON) comes in.
     pub nmea_in: Vec<Endpoint>,
     /// Where the autopilot's orders go.
     pub autopilot: Endpoint,
@@ -216,6 +226,8 @@ impl LiveMission {
             Ok(v)
         };
         let replan_hz = rate("replan_hz", f.replan_hz, 2.0)?;
+        let listen_s = f.listen_s.unwrap_or(10.0);
+        planning::ranges::check("listen_s", listen_s, (0.0, 600.0), "s")?;
         let order_hz = rate("order_hz", f.order_hz, 10.0)?;
         let frame = match (scenario.datum, f.datum_deg) {
             (Some(d), _) => d,
@@ -226,16 +238,28 @@ impl LiveMission {
             }
             (None, None) => LocalFrame::new(DEFAULT_DATUM_DEG[0], DEFAULT_DATUM_DEG[1]),
         };
-        if f.input.nmea.is_empty() {
-            return Err(Error::invalid("input.nmea", "no input: give at least one udp:// or tcp:// address"));
+        if f.input.nmea.is_empty() && f.input.gpsd.is_none() {
+            return Err(Error::invalid(
+                "input",
+                "no input: give input.gpsd = \"host:port\" or at least one udp:// or tcp:// address in input.nmea",
+            ));
         }
-        let nmea_in = f
+        let mut nmea_in = f
             .input
             .nmea
             .iter()
             .enumerate()
             .map(|(k, e)| Endpoint::parse(e, &format!("input.nmea[{k}]")))
             .collect::<Result<Vec<_>, _>>()?;
+        if let Some(g) = &f.input.gpsd {
+            let addr = std::net::ToSocketAddrs::to_socket_addrs(g.as_str())
+                .ok()
+                .and_then(|mut a| a.next())
+                .ok_or_else(|| {
+                    Error::invalid("input.gpsd", format!("'{g}' is not a host:port address (gpsd's is 127.0.0.1:2947)"))
+                })?;
+            nmea_in.push(Endpoint::Gpsd(addr));
+        }
         let autopilot = Endpoint::parse(&f.output.autopilot, "output.autopilot")?;
         let plotter = f.output.plotter.as_deref().map(|p| Endpoint::parse(p, "output.plotter")).transpose()?;
         let talker = f.output.talker.unwrap_or_else(|| "EC".into());
@@ -270,6 +294,7 @@ impl LiveMission {
             hull,
             colregs: f.colregs,
             replan_hz,
+            listen_s,
             order_hz,
             own_mmsi: f.own_mmsi,
             frame,

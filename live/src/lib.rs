@@ -1,5 +1,5 @@
 //! Live operation of the planners on a boat (issue 32): the NMEA 0183 sentences in and out
-//! ([`nmea`]), the live AIS target picture ([`tracker`]), the mission file ([`config`]), the links
+//! ([`nmea`]), gpsd's JSON ([`gpsd`]), the live AIS target picture ([`tracker`]), the mission file ([`config`]), the links
 //! the lines travel on ([`link`]), the long-running planner process of `dgpmp2 run` ([`runner`])
 //! and the companion boat of `dgpmp2 boat` that plays a scenario to it over the same links
 //! ([`boat`]), with the faults it can inject ([`faults`]).
@@ -13,6 +13,7 @@
 pub mod boat;
 pub mod config;
 pub mod faults;
+pub mod gpsd;
 pub mod link;
 pub mod nmea;
 pub mod runner;

@@ -84,7 +84,10 @@ impl Inbox {
                         .map_err(|err| Error::io(format!("udp://{addr}"), err))?;
                     std::thread::spawn(move || udp_lines(socket, &tx, &counts, &stop))
                 }
-                Endpoint::Tcp(addr) => std::thread::spawn(move || tcp_lines(addr, &tx, &counts, &stop)),
+                Endpoint::Tcp(addr) => std::thread::spawn(move || tcp_lines(addr, None, &tx, &counts, &stop)),
+                Endpoint::Gpsd(addr) => {
+                    std::thread::spawn(move || tcp_lines(addr, Some(crate::gpsd::WATCH), &tx, &counts, &stop))
+                }
             });
         }
         Ok(Inbox { rx, counts, stop, threads })
@@ -145,7 +148,9 @@ fn udp_lines(socket: UdpSocket, tx: &SyncSender<Received>, counts: &LinkCounts, 
     }
 }
 
-fn tcp_lines(addr: SocketAddr, tx: &SyncSender<Received>, counts: &LinkCounts, stop: &AtomicBool) {
+/// Lines from a TCP server (`hello`: what to send it first, as gpsd's `?WATCH`), reconnected
+/// with backoff.
+fn tcp_lines(addr: SocketAddr, hello: Option<&str>, tx: &SyncSender<Received>, counts: &LinkCounts, stop: &AtomicBool) {
     let mut backoff = BACKOFF.0;
     let mut buf = vec![0u8; 16_384];
     while !stop.load(Ordering::Relaxed) {
@@ -155,6 +160,11 @@ fn tcp_lines(addr: SocketAddr, tx: &SyncSender<Received>, counts: &LinkCounts, s
             backoff = (backoff * 2).min(BACKOFF.1);
             continue;
         };
+        if hello.is_some_and(|h| stream.write_all(h.as_bytes()).is_err()) {
+            counts.disconnects.fetch_add(1, Ordering::Relaxed);
+            sleep_unless_stopped(backoff, stop);
+            continue;
+        }
         counts.connects.fetch_add(1, Ordering::Relaxed);
         backoff = BACKOFF.0;
         let _ = stream.set_read_timeout(Some(Duration::from_millis(50)));
@@ -202,7 +212,7 @@ impl Outlet {
                 let any: SocketAddr = if addr.is_ipv4() { "0.0.0.0:0" } else { "[::]:0" }.parse().expect("an address");
                 Some(UdpSocket::bind(any).map_err(|e| Error::io(format!("sending to udp://{addr}"), e))?)
             }
-            Endpoint::Tcp(_) => None,
+            Endpoint::Tcp(_) | Endpoint::Gpsd(_) => None,
         };
         Ok(Outlet {
             endpoint,
@@ -228,7 +238,7 @@ impl Outlet {
         }
         let ok = match (self.endpoint, &self.udp) {
             (Endpoint::Udp(addr), Some(s)) => datagrams(&bytes).all(|d| s.send_to(d, addr).is_ok()),
-            (Endpoint::Tcp(addr), _) => self.send_tcp(addr, &bytes),
+            (Endpoint::Tcp(addr) | Endpoint::Gpsd(addr), _) => self.send_tcp(addr, &bytes),
             _ => false,
         };
         if ok {

@@ -199,8 +199,82 @@ impl OwnShipFix {
     /// gave nothing (and is counted in [`stats`](Self::stats)).
     pub fn push(&mut self, line: &str, now_s: f64) -> Result<(), Rejected> {
         let r = self.read(line, now_s);
+        self.count(&r);
+        r
+    }
+
+    /// Takes a fix already decoded (gpsd's `TPV`): latitude and longitude in degrees, speed over
+    /// ground in m/s and course over ground in degrees where known, heard at `now_s`; checked
+    /// and counted as a sentence's.
+    pub fn push_fix(
+        &mut self,
+        lat_deg: f64,
+        lon_deg: f64,
+        sog_mps: Option<f64>,
+        cog_deg: Option<f64>,
+        now_s: f64,
+    ) -> Result<(), Rejected> {
+        let r = self.read_fix(lat_deg, lon_deg, sog_mps, cog_deg, now_s);
+        self.count(&r);
+        r
+    }
+
+    fn read_fix(
+        &mut self,
+        lat_deg: f64,
+        lon_deg: f64,
+        sog_mps: Option<f64>,
+        cog_deg: Option<f64>,
+        now_s: f64,
+    ) -> Result<(), Rejected> {
+        let invalid = |field: usize, v: f64, allowed: &'static str| Rejected::Invalid {
+            sentence: "TPV".into(),
+            field,
+            value: v.to_string(),
+            allowed,
+        };
+        if !(-90.0..=90.0).contains(&lat_deg) {
+            return Err(invalid(1, lat_deg, "a latitude in [-90, 90]"));
+        }
+        if !(-180.0..=180.0).contains(&lon_deg) {
+            return Err(invalid(2, lon_deg, "a longitude in [-180, 180]"));
+        }
+        if let Some(v) = sog_mps.filter(|v| !(0.0..=500.0).contains(v)) {
+            return Err(invalid(3, v, "a speed in [0, 500] m/s"));
+        }
+        if let Some(c) = cog_deg.filter(|c| !(0.0..=360.0).contains(c)) {
+            return Err(invalid(4, c, "a course in [0, 360]"));
+        }
+        self.position_at(self.frame.to_local(lat_deg, lon_deg), now_s)?;
+        if let Some(v) = sog_mps {
+            self.sog_mps = v;
+        }
+        if let Some(c) = cog_deg {
+            self.cog_deg = c;
+        }
+        Ok(())
+    }
+
+    /// Takes a compass heading already decoded (gpsd's `ATT`), degrees, heard at `now_s`.
+    pub fn push_heading(&mut self, heading_deg: f64, now_s: f64) -> Result<(), Rejected> {
+        let r = if (0.0..=360.0).contains(&heading_deg) {
+            self.heading = Some((heading_deg, now_s));
+            Ok(())
+        } else {
+            Err(Rejected::Invalid {
+                sentence: "ATT".into(),
+                field: 1,
+                value: heading_deg.to_string(),
+                allowed: "a heading in [0, 360]",
+            })
+        };
+        self.count(&r);
+        r
+    }
+
+    fn count(&mut self, r: &Result<(), Rejected>) {
         let s = &mut self.stats;
-        match &r {
+        match r {
             Ok(()) => s.accepted += 1,
             Err(Rejected::Malformed) => s.malformed += 1,
             Err(Rejected::Checksum) => s.bad_checksum += 1,
@@ -209,7 +283,6 @@ impl OwnShipFix {
             Err(Rejected::Invalid { .. }) => s.invalid += 1,
             Err(Rejected::Jump { .. }) => s.jumps += 1,
         }
-        r
     }
 
     fn read(&mut self, line: &str, now_s: f64) -> Result<(), Rejected> {

@@ -6,6 +6,9 @@
 //! `XTE`/`APB`/`RMB` of the plan's current leg), sends the plan to a chart plotter as a route, and
 //! writes one JSON status line per replan and per alarm.
 //!
+//! It listens for `listen_s` after the first fix before it plans (the first plan then knows the
+//! traffic), and orders nothing before its first plan.
+//!
 //! Faults: no fix yet, nothing is ordered; a fix older than `faults.fix_stale_s` is alarmed and
 //! the plan flown from the dead-reckoned fix; older than `faults.fix_lost_s`, the fix-loss order
 //! (stop, or hold the last course and speed) until a fix returns. A replan that fails keeps the plan
@@ -27,6 +30,7 @@ use sim::own_ship::{PathPoint, ShipState};
 
 use crate::Error;
 use crate::config::{FixLoss, LiveMission};
+use crate::gpsd::Report;
 use crate::link::{Inbox, Outlet};
 use crate::nmea::{FixStats, Order, OwnShipFix, OwnShipState};
 use crate::tracker::{Alarm, Tracker, TrackerStats};
@@ -74,6 +78,8 @@ pub struct RunSummary {
     pub fix: FixStats,
     /// What the AIS tracker did.
     pub tracker: TrackerStats,
+    /// gpsd lines that were not the JSON objects expected.
+    pub gpsd_rejected: usize,
 }
 
 /// Plan points for the route follower and the plotter this many plan seconds apart.
@@ -162,8 +168,17 @@ pub fn run(mission: &LiveMission, options: &RunOptions, status: &mut dyn Write) 
         fix: OwnShipFix::new(mission.frame),
         tracker: Tracker::new(mission.frame, mission.tracker.clone()).map_err(|e| Error::invalid("tracker", e))?,
         alarms: 0,
+        gpsd_rejected: 0,
     };
-    let first = senses.first_fix(&inbox, &clock, options.first_fix_timeout_s, mission)?;
+    let mut first = senses.first_fix(&inbox, &clock, options.first_fix_timeout_s, mission)?;
+    // listen to the traffic before the first plan
+    let listen_until = clock.now() + mission.listen_s;
+    while clock.now() < listen_until {
+        if let Some(r) = inbox.recv_until(clock.instant(listen_until)) {
+            senses.read(&r.line, clock.at(r.at), &mut std::io::sink());
+        }
+    }
+    first = senses.fix.state(clock.now()).unwrap_or(first);
     // the plan starts from the first fix; the targets are what AIS says
     let scenario = &mission.scenario;
     let mut problem = scenario.problem.clone();
@@ -217,6 +232,7 @@ pub fn run(mission: &LiveMission, options: &RunOptions, status: &mut dyn Write) 
         orders: (r.autopilot.sent, r.autopilot.failed),
         fix: r.senses.fix.stats(),
         tracker: r.senses.tracker.stats(),
+        gpsd_rejected: r.senses.gpsd_rejected,
     };
     emit(r.status, summary_json(&summary));
     Ok(summary)
@@ -227,19 +243,42 @@ struct Senses {
     fix: OwnShipFix,
     tracker: Tracker,
     alarms: usize,
+    /// gpsd lines that were not the JSON objects expected.
+    gpsd_rejected: usize,
 }
 
 impl Senses {
     /// One line received at `t`: AIS to the tracker (its alarms to `status`), the rest to the fix.
     fn read(&mut self, line: &str, t: f64, status: &mut dyn Write) {
-        if line.starts_with('!') {
-            let own = self.fix.state(t).map(|f| f.position);
-            for a in self.tracker.push_line(line, t, own) {
-                self.alarms += 1;
-                emit(status, alarm_json(t, &a));
+        let own = self.fix.state(t).map(|f| f.position);
+        let alarms = if line.starts_with('!') {
+            self.tracker.push_line(line, t, own)
+        } else if line.starts_with('{') {
+            match crate::gpsd::parse(line) {
+                Ok(Report::Fix { lat_deg, lon_deg, course_deg, speed_mps }) => {
+                    let _ = self.fix.push_fix(lat_deg, lon_deg, speed_mps, course_deg, t);
+                    vec![]
+                }
+                Ok(Report::Heading(h)) => {
+                    let _ = self.fix.push_heading(h, t);
+                    vec![]
+                }
+                Ok(Report::Ais(messages)) => {
+                    messages.iter().flat_map(|m| self.tracker.push_message(m, t, own)).collect()
+                }
+                Ok(Report::NoFix | Report::Other(_)) => vec![],
+                Err(_) => {
+                    self.gpsd_rejected += 1;
+                    vec![]
+                }
             }
         } else {
             let _ = self.fix.push(line, t);
+            vec![]
+        };
+        for a in alarms {
+            self.alarms += 1;
+            emit(status, alarm_json(t, &a));
         }
     }
 
@@ -459,7 +498,7 @@ pub fn summary_json(s: &RunSummary) -> Value {
            "failed_replans": s.failed_replans, "infeasible_plans": s.infeasible_plans,
            "latency_ms": {"p50": q(0.5), "p99": q(0.99), "max": l.last()},
            "alarms": s.alarms, "lines": s.lines.0, "lines_dropped": s.lines.1,
-           "input_connects": s.links.0, "input_disconnects": s.links.1,
+           "input_connects": s.links.0, "input_disconnects": s.links.1, "gpsd_rejected": s.gpsd_rejected,
            "orders_sent": s.orders.0, "orders_unsent": s.orders.1,
            "fix": {"accepted": f.accepted, "malformed": f.malformed, "bad_checksum": f.bad_checksum,
                    "ignored": f.ignored, "no_fix": f.no_fix, "invalid": f.invalid, "jumps": f.jumps},

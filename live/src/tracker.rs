@@ -171,21 +171,29 @@ impl Tracker {
     pub fn push_line(&mut self, line: &str, now_s: f64, own: Option<Vector2<f64>>) -> Vec<Alarm> {
         let mut raised = vec![];
         for m in self.decoder.push_line(line) {
-            match m {
-                AisMessage::Position(p) => {
-                    let (Some(lat), Some(lon)) = (p.lat_deg, p.lon_deg) else { continue };
-                    let at = self.frame.to_local(lat, lon);
-                    let speed = p.sog_knots.unwrap_or(0.0) * crate::nmea::KNOT_MPS;
-                    let course = p.cog_deg.or(p.heading_deg.map(f64::from));
-                    let (speed, course) = if course.is_some() { (speed, course.unwrap_or(0.0)) } else { (0.0, 0.0) };
-                    raised.extend(self.position(p.mmsi, at, speed, course, now_s, own));
-                }
-                AisMessage::Static(s) => {
-                    if let Some(d) = s.dimensions
-                        && (self.tracks.contains_key(&s.mmsi) || self.sizes.len() < self.settings.max_tracks)
-                    {
-                        self.sizes.insert(s.mmsi, d);
-                    }
+            raised.extend(self.push_message(&m, now_s, own));
+        }
+        raised
+    }
+
+    /// Takes one decoded message heard at `now_s` (from gpsd's JSON, say) as [`push_line`](Self::push_line)
+    /// takes a sentence's; returns the alarms it raised.
+    pub fn push_message(&mut self, m: &AisMessage, now_s: f64, own: Option<Vector2<f64>>) -> Vec<Alarm> {
+        let mut raised = vec![];
+        match m {
+            AisMessage::Position(p) => {
+                let (Some(lat), Some(lon)) = (p.lat_deg, p.lon_deg) else { return raised };
+                let at = self.frame.to_local(lat, lon);
+                let speed = p.sog_knots.unwrap_or(0.0) * crate::nmea::KNOT_MPS;
+                let course = p.cog_deg.or(p.heading_deg.map(f64::from));
+                let (speed, course) = if course.is_some() { (speed, course.unwrap_or(0.0)) } else { (0.0, 0.0) };
+                raised.extend(self.position(p.mmsi, at, speed, course, now_s, own));
+            }
+            AisMessage::Static(s) => {
+                if let Some(d) = s.dimensions
+                    && (self.tracks.contains_key(&s.mmsi) || self.sizes.len() < self.settings.max_tracks)
+                {
+                    self.sizes.insert(s.mmsi, d);
                 }
             }
         }

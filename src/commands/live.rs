@@ -75,6 +75,10 @@ pub struct BoatArgs {
     /// Seed of the random faults.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Where the fix and the AIS go, udp://host:port or tcp://host:port (default: the mission's
+    /// first NMEA input; gpsd's device when `run` reads gpsd).
+    #[arg(long)]
+    pub feed: Option<String>,
     /// Print one JSON object (as `sim --json`) instead of text.
     #[arg(long)]
     pub json: bool,
@@ -100,6 +104,12 @@ pub fn boat(a: &BoatArgs) -> Result<Output, String> {
             .collect::<Result<_, _>>()
             .map_err(|e| e.to_string())?,
         seed: a.seed,
+        feed: a
+            .feed
+            .as_deref()
+            .map(|f| live::config::Endpoint::parse(f, "--feed"))
+            .transpose()
+            .map_err(|e| e.to_string())?,
     };
     let (r, judged) = live::boat::play(&mission, &options).map_err(|e| e.to_string())?;
     let mut out = String::new();

@@ -107,6 +107,14 @@ impl Orders {
 }
 
 /// Plays the mission's scenario to a planner elsewhere (module docs) and judges what was sailed.
+///
+/// ```no_run
+/// let mission = live::config::LiveMission::load("scenarios/live/ros_mission.toml".as_ref())?;
+/// let options = live::boat::BoatOptions { time_scale: 10.0, ..Default::default() };
+/// let (sailed, judged) = live::boat::play(&mission, &options)?;
+/// assert!(sailed.reached_goal && !sailed.collided);
+/// # Ok::<(), live::Error>(())
+/// ```
 pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResult, Option<Judged>), Error> {
     planning::ranges::check("--time-scale", options.time_scale, (0.01, 1000.0), "×")?;
     planning::ranges::check("--ais-interval", options.ais_interval_s, (0.1, 600.0), "s")?;

@@ -205,6 +205,29 @@ impl LiveMission {
     }
 
     /// The mission file in `text`, its scenario's path relative to `base`.
+    ///
+    /// ```
+    /// use live::config::{Endpoint, LiveMission};
+    /// let dir = std::env::temp_dir().join(format!("live-config-doc-{}", std::process::id()));
+    /// std::fs::create_dir_all(&dir).unwrap();
+    /// let scenario = "[map]\nwidth_m = 300.0\nheight_m = 100.0\ncell_m = 1.0\n\
+    ///                 [start]\nx_m = 20.0\ny_m = 50.0\n[goal]\nx_m = 280.0\ny_m = 50.0\n";
+    /// std::fs::write(dir.join("open_water.toml"), scenario).unwrap();
+    /// let text = r#"
+    ///     scenario = "open_water.toml"
+    ///     hull = "wamv"
+    ///     [input]
+    ///     gpsd = "127.0.0.1:2947"
+    ///     [output]
+    ///     autopilot = "tcp://127.0.0.1:10111"
+    /// "#;
+    /// let m = LiveMission::from_toml(text, &dir)?;
+    /// assert!(matches!(m.nmea_in[..], [Endpoint::Gpsd(_)]) && matches!(m.autopilot, Endpoint::Tcp(_)));
+    /// assert_eq!((m.replan_hz, m.listen_s, m.talker.as_str()), (2.0, 10.0, "EC"));
+    /// let bad = LiveMission::from_toml(&text.replace("wamv", "tanker"), &dir).unwrap_err();
+    /// assert!(bad.to_string().contains("kinematic, wamv, telemetron"));
+    /// # Ok::<(), live::Error>(())
+    /// ```
     pub fn from_toml(text: &str, base: &Path) -> Result<LiveMission, Error> {
         let f: MissionFile = toml::from_str(text).map_err(|e| Error::invalid("mission file", e.to_string()))?;
         let mut scenario = Scenario::load(base.join(&f.scenario))?;

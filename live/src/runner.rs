@@ -160,6 +160,13 @@ fn legs(path: &[PathPoint]) -> Vec<(f64, Vector2<f64>)> {
 
 /// Runs the mission (module docs) until the goal, `options.max_time_s` or an error, writing status
 /// lines to `status`.
+///
+/// ```no_run
+/// let mission = live::config::LiveMission::load("scenarios/live/ros_mission.toml".as_ref())?;
+/// let summary = live::runner::run(&mission, &Default::default(), &mut std::io::stdout())?;
+/// println!("arrived: {}, {} replans", summary.arrived, summary.replan_latency_ms.len());
+/// # Ok::<(), live::Error>(())
+/// ```
 pub fn run(mission: &LiveMission, options: &RunOptions, status: &mut dyn Write) -> Result<RunSummary, Error> {
     planning::ranges::check("--time-scale", options.time_scale, (0.01, 1000.0), "×")?;
     let clock = Clock { start: Instant::now(), scale: options.time_scale };

@@ -99,6 +99,11 @@ impl Inbox {
         self.rx.recv_timeout(wait).ok()
     }
 
+    /// The next line if one is waiting.
+    pub fn try_recv(&self) -> Option<Received> {
+        self.rx.try_recv().ok()
+    }
+
     /// What the links have done.
     pub fn counts(&self) -> &LinkCounts {
         &self.counts

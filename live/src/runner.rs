@@ -2,8 +2,8 @@
 //! AIS on the mission file's inputs ([`crate::link::Inbox`]), tracks the targets
 //! ([`crate::tracker::Tracker`]), replans at its rate with the mission's planner from the fix and
 //! the tracks (a [`sim::mission::Navigator`]: the same replans `dgpmp2 sim` makes), turns the plan
-//! into autopilot orders with the hull's guidance at the order rate (`HSC` + `$PDGPS` speed, and
-//! `XTE`/`APB`/`RMB` of the plan's current leg), sends the plan to a chart plotter as a route, and
+//! into an autopilot order with the hull's guidance at every new fix, and at the order rate without
+//! one (`HSC` + `$PDGPS` speed, and `XTE`/`APB`/`RMB` of the plan's current leg), sends the plan to a chart plotter as a route, and
 //! writes one JSON status line per replan and per alarm.
 //!
 //! It listens for `listen_s` after the first fix before it plans (the first plan then knows the
@@ -62,6 +62,8 @@ pub struct RunSummary {
     pub time_s: f64,
     /// Wall-clock time of each replan, milliseconds.
     pub replan_latency_ms: Vec<f64>,
+    /// Wall-clock time from a new fix's arrival to the order made from it, milliseconds.
+    pub order_latency_ms: Vec<f64>,
     /// Replans that failed (the plan being flown kept).
     pub failed_replans: usize,
     /// Plans that came back infeasible.
@@ -231,6 +233,7 @@ pub fn run(mission: &LiveMission, options: &RunOptions, status: &mut dyn Write) 
         arrived,
         time_s: end,
         replan_latency_ms: std::mem::take(&mut r.counts.latency),
+        order_latency_ms: std::mem::take(&mut r.counts.order_latency),
         failed_replans: r.counts.failed,
         infeasible_plans: r.counts.infeasible,
         alarms: r.senses.alarms,
@@ -343,11 +346,7 @@ impl Runner<'_, '_> {
         let (replan_every, order_every) = (1.0 / m.replan_hz, 1.0 / m.order_hz);
         let (mut next_replan, mut next_order) = (t0, t0);
         loop {
-            let tick = next_order.min(next_replan);
-            while let Some(r) = self.inbox.recv_until(self.clock.instant(tick)) {
-                let t = self.clock.at(r.at);
-                self.senses.read(&r.line, t, self.status);
-            }
+            let fresh = self.read_until(next_order.min(next_replan));
             let now = self.clock.now();
             let Some(f) = self.senses.fix.state(now) else { continue };
             self.check_fix(now, &f);
@@ -366,11 +365,31 @@ impl Runner<'_, '_> {
                     self.replan(now, &f, &own);
                 }
             }
-            if now >= next_order {
-                next_order = next_after(next_order, now, order_every);
+            // an order for every new fix, and at the order rate without one (the fix-loss order)
+            if fresh.is_some() || now >= next_order {
+                next_order = now + order_every;
                 self.order(now, &own);
+                if let Some(heard) = fresh {
+                    self.counts.order_latency.push(heard.elapsed().as_secs_f64() * 1e3);
+                }
             }
         }
+    }
+
+    /// Reads the inputs until mission time `until`, or until a new own position has come in (then
+    /// with what else is already queued: the rest of its cycle); `Some(arrival)` of that position.
+    fn read_until(&mut self, until: f64) -> Option<Instant> {
+        while let Some(r) = self.inbox.recv_until(self.clock.instant(until)) {
+            let before = self.senses.fix.fixed_at();
+            self.senses.read(&r.line, self.clock.at(r.at), self.status);
+            if self.senses.fix.fixed_at() != before {
+                while let Some(q) = self.inbox.try_recv() {
+                    self.senses.read(&q.line, self.clock.at(q.at), self.status);
+                }
+                return Some(r.at);
+            }
+        }
+        None
     }
 
     /// Alarms a change of the fix's health.
@@ -491,19 +510,25 @@ fn next_after(tick: f64, now: f64, every: f64) -> f64 {
 #[derive(Default)]
 struct Summary {
     latency: Vec<f64>,
+    order_latency: Vec<f64>,
     failed: usize,
     infeasible: usize,
 }
 
 /// The run's last status line.
 pub fn summary_json(s: &RunSummary) -> Value {
-    let mut l = s.replan_latency_ms.clone();
-    l.sort_by(f64::total_cmp);
-    let q = |p: f64| l.get(((l.len() as f64 - 1.0) * p).round() as usize).copied();
+    let sorted = |v: &[f64]| {
+        let mut l = v.to_vec();
+        l.sort_by(f64::total_cmp);
+        l
+    };
+    let (l, o) = (sorted(&s.replan_latency_ms), sorted(&s.order_latency_ms));
+    let q = |l: &[f64], p: f64| l.get(((l.len() as f64 - 1.0) * p).round() as usize).copied();
     let f = &s.fix;
     json!({"kind": "end", "arrived": s.arrived, "time_s": s.time_s, "replans": l.len(),
            "failed_replans": s.failed_replans, "infeasible_plans": s.infeasible_plans,
-           "latency_ms": {"p50": q(0.5), "p99": q(0.99), "max": l.last()},
+           "latency_ms": {"p50": q(&l, 0.5), "p99": q(&l, 0.99), "max": l.last()},
+           "order_latency_ms": {"p50": q(&o, 0.5), "p99": q(&o, 0.99), "max": o.last(), "orders": o.len()},
            "alarms": s.alarms, "lines": s.lines.0, "lines_dropped": s.lines.1,
            "input_connects": s.links.0, "input_disconnects": s.links.1, "gpsd_rejected": s.gpsd_rejected,
            "orders_sent": s.orders.0, "orders_unsent": s.orders.1,

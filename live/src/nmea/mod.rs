@@ -380,6 +380,11 @@ impl OwnShipFix {
         })
     }
 
+    /// When the last position was taken, seconds on the caller's clock (`None` before one).
+    pub fn fixed_at(&self) -> Option<f64> {
+        self.position.map(|p| p.1)
+    }
+
     /// What has been read.
     pub fn stats(&self) -> FixStats {
         self.stats

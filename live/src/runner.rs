@@ -60,9 +60,12 @@ pub struct RunSummary {
     pub arrived: bool,
     /// Mission seconds from the first fix to the end.
     pub time_s: f64,
-    /// Wall-clock time of each replan, milliseconds.
+    /// Replans made.
+    pub replans: usize,
+    /// Wall-clock time of each replan, milliseconds (the last [`KEPT_SAMPLES`]).
     pub replan_latency_ms: Vec<f64>,
-    /// Wall-clock time from a new fix's arrival to the order made from it, milliseconds.
+    /// Wall-clock time from a new fix's arrival to the order made from it, milliseconds (the last
+    /// [`KEPT_SAMPLES`]).
     pub order_latency_ms: Vec<f64>,
     /// Replans that failed (the plan being flown kept).
     pub failed_replans: usize,
@@ -166,7 +169,7 @@ fn legs(path: &[PathPoint]) -> Vec<(f64, Vector2<f64>)> {
 /// ```no_run
 /// let mission = live::config::LiveMission::load("scenarios/live/ros_mission.toml".as_ref())?;
 /// let summary = live::runner::run(&mission, &Default::default(), &mut std::io::stdout())?;
-/// println!("arrived: {}, {} replans", summary.arrived, summary.replan_latency_ms.len());
+/// println!("arrived: {}, {} replans", summary.arrived, summary.replans);
 /// # Ok::<(), live::Error>(())
 /// ```
 pub fn run(mission: &LiveMission, options: &RunOptions, status: &mut dyn Write) -> Result<RunSummary, Error> {
@@ -232,8 +235,9 @@ pub fn run(mission: &LiveMission, options: &RunOptions, status: &mut dyn Write) 
     let summary = RunSummary {
         arrived,
         time_s: end,
-        replan_latency_ms: std::mem::take(&mut r.counts.latency),
-        order_latency_ms: std::mem::take(&mut r.counts.order_latency),
+        replans: r.counts.replans,
+        replan_latency_ms: std::mem::take(&mut r.counts.latency).into(),
+        order_latency_ms: std::mem::take(&mut r.counts.order_latency).into(),
         failed_replans: r.counts.failed,
         infeasible_plans: r.counts.infeasible,
         alarms: r.senses.alarms,
@@ -410,6 +414,7 @@ impl Runner<'_, '_> {
             tracker.targets(now, own.position).into_iter().map(|(m, t)| (m as usize, t)).collect();
         let done = self.nav.replan(now, own, &picture);
         self.counts.latency.push(done.latency_ms);
+        self.counts.replans += 1;
         let plan = self.nav.plan().map(|(_, p)| p);
         let feasible = plan.map(|p| p.feasible());
         let why: Vec<String> = plan.map(|p| sim::scenario::json::lines(&p.infeasibilities)).unwrap_or_default();
@@ -509,10 +514,33 @@ fn next_after(tick: f64, now: f64, every: f64) -> f64 {
 
 #[derive(Default)]
 struct Summary {
-    latency: Vec<f64>,
-    order_latency: Vec<f64>,
+    replans: usize,
+    latency: Recent,
+    order_latency: Recent,
     failed: usize,
     infeasible: usize,
+}
+
+/// The last [`KEPT_SAMPLES`] of a measurement (a run of days would otherwise grow without bound).
+#[derive(Default)]
+struct Recent(std::collections::VecDeque<f64>);
+
+/// How many replan and order latencies a run keeps: the last 65 536 (nearly two hours at 10 Hz).
+pub const KEPT_SAMPLES: usize = 65_536;
+
+impl Recent {
+    fn push(&mut self, v: f64) {
+        if self.0.len() == KEPT_SAMPLES {
+            self.0.pop_front();
+        }
+        self.0.push_back(v);
+    }
+}
+
+impl From<Recent> for Vec<f64> {
+    fn from(r: Recent) -> Vec<f64> {
+        r.0.into()
+    }
 }
 
 /// The run's last status line.
@@ -525,7 +553,7 @@ pub fn summary_json(s: &RunSummary) -> Value {
     let (l, o) = (sorted(&s.replan_latency_ms), sorted(&s.order_latency_ms));
     let q = |l: &[f64], p: f64| l.get(((l.len() as f64 - 1.0) * p).round() as usize).copied();
     let f = &s.fix;
-    json!({"kind": "end", "arrived": s.arrived, "time_s": s.time_s, "replans": l.len(),
+    json!({"kind": "end", "arrived": s.arrived, "time_s": s.time_s, "replans": s.replans,
            "failed_replans": s.failed_replans, "infeasible_plans": s.infeasible_plans,
            "latency_ms": {"p50": q(&l, 0.5), "p99": q(&l, 0.99), "max": l.last()},
            "order_latency_ms": {"p50": q(&o, 0.5), "p99": q(&o, 0.99), "max": o.last(), "orders": o.len()},

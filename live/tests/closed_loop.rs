@@ -76,7 +76,7 @@ fn check(name: &str, scenario: &str, compliance_too: bool) {
         sim.mission_time_s,
         sim.min_separation_over_r,
         compliant(&sim_j),
-        summary.replan_latency_ms.len(),
+        summary.replans,
         live::runner::summary_json(&summary)["latency_ms"]["p99"],
         summary.orders.0,
     );

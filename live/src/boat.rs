@@ -143,7 +143,14 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
         }
         None => return Err(Error::invalid("input.nmea", "no input to feed")),
     };
-    let orders_in = Inbox::open(&[mission.autopilot], 4096)?;
+    // the autopilot's side of the orders' link: listening, on UDP or as a TCP server
+    let (orders_in, server) = match mission.autopilot {
+        Endpoint::Tcp(a) => {
+            let (inbox, server) = Inbox::listen_tcp(a, 4096)?;
+            (inbox, Some(server))
+        }
+        e => (Inbox::open(&[e], 4096)?, None),
+    };
     let mut orders = Orders::default();
     let frame = mission.frame;
     let dt = settings.dt_s;
@@ -188,7 +195,7 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
         if t + 1e-9 >= next_fix {
             next_fix += fix_every;
             if !faults.fix_lost(t) {
-                lines.extend(own_lines(&m, utc0 + t, &frame, options.own_mmsi));
+                lines.extend(own_lines(&m, utc0 + t + faults.time_offset(t), &frame, options.own_mmsi));
             }
         }
         if t + 1e-9 >= next_ais {
@@ -199,6 +206,9 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
             && faults.link_down(t)
         {
             f.drop_clients();
+        }
+        if let Some(server) = &server {
+            server.set_down(faults.autopilot_down(t));
         }
         feed.send(&faults.apply(t, dt, lines));
         orders.read(&orders_in, start + wall(t + dt));

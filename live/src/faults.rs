@@ -27,6 +27,11 @@ pub enum FaultKind {
     Burst(f64),
     /// Nothing is sent (a multiplexer restarting); a TCP feed drops its clients at the start.
     LinkDown,
+    /// The autopilot's TCP server is down (its link restarting): the planner's connection drops
+    /// and is refused until it comes back.
+    AutopilotDown,
+    /// The GNSS time in the fixes jumps by this many seconds (a receiver's clock reset).
+    TimeJump(f64),
 }
 
 /// One fault and when it is active, mission seconds `[from_s, to_s)`.
@@ -43,7 +48,7 @@ pub struct Fault {
 impl Fault {
     /// `KIND[=VALUE]@FROM-TO`: `fix-loss@10-25`, `drop=0.3@0-600`, `duplicate@0-600`,
     /// `corrupt=0.1@0-600`, `reorder@0-600`, `delay=0.5@0-600`, `burst=2000@20-30`,
-    /// `link-down@15-18`.
+    /// `link-down@15-18`, `autopilot-down@15-18`, `time-jump=-86400@10-600`.
     ///
     /// ```
     /// use live::faults::{Fault, FaultKind};
@@ -77,9 +82,12 @@ impl Fault {
             "delay" => FaultKind::Delay(in_range(value, 0.0, 60.0, "[0, 60] s")?),
             "burst" => FaultKind::Burst(in_range(value, 0.0, 100_000.0, "[0, 100000] per second")?),
             "link-down" => FaultKind::LinkDown,
+            "autopilot-down" => FaultKind::AutopilotDown,
+            "time-jump" => FaultKind::TimeJump(in_range(value, -1e6, 1e6, "[-1000000, 1000000] s")?),
             _ => {
                 return Err(bad(
-                    "the kind is not one of fix-loss, drop, duplicate, corrupt, reorder, delay, burst, link-down",
+                    "the kind is not one of fix-loss, drop, duplicate, corrupt, reorder, delay, burst, link-down, \
+                     autopilot-down, time-jump",
                 ));
             }
         };
@@ -121,6 +129,20 @@ impl Injector {
     /// The fix is being lost at `t`.
     pub fn fix_lost(&self, t: f64) -> bool {
         self.faults.iter().any(|f| f.kind == FaultKind::FixLoss && f.active(t))
+    }
+
+    /// The autopilot's server is down at `t`.
+    pub fn autopilot_down(&self, t: f64) -> bool {
+        self.faults.iter().any(|f| f.kind == FaultKind::AutopilotDown && f.active(t))
+    }
+
+    /// How far the GNSS time is off at `t`, seconds.
+    pub fn time_offset(&self, t: f64) -> f64 {
+        self.faults
+            .iter()
+            .filter(|f| f.active(t))
+            .map(|f| if let FaultKind::TimeJump(s) = f.kind { s } else { 0.0 })
+            .sum()
     }
 
     /// The link is down at `t`.

@@ -93,6 +93,19 @@ impl Inbox {
         Ok(Inbox { rx, counts, stop, threads })
     }
 
+    /// Lines from the clients of a TCP server listening on `addr` (a boat's autopilot that takes
+    /// orders from whoever connects); the [`Listening`] handle takes the server down and up again.
+    pub fn listen_tcp(addr: SocketAddr, capacity: usize) -> Result<(Inbox, Listening), Error> {
+        let (tx, rx) = sync_channel(capacity.max(1));
+        let counts = Arc::new(LinkCounts::default());
+        let stop = Arc::new(AtomicBool::new(false));
+        let down = Arc::new(AtomicBool::new(false));
+        let listener = bind_listener(addr)?;
+        let (c, st, dn) = (counts.clone(), stop.clone(), down.clone());
+        let server = std::thread::spawn(move || serve_lines(listener, addr, &tx, &c, &st, &dn));
+        Ok((Inbox { rx, counts, stop, threads: vec![server] }, Listening { down }))
+    }
+
     /// The next line, waiting until `deadline` at most.
     pub fn recv_until(&self, deadline: Instant) -> Option<Received> {
         let wait = deadline.saturating_duration_since(Instant::now());
@@ -115,6 +128,70 @@ impl Drop for Inbox {
         self.stop.store(true, Ordering::Relaxed);
         for t in self.threads.drain(..) {
             let _ = t.join();
+        }
+    }
+}
+
+/// Takes a TCP server of [`Inbox::listen_tcp`] down (connections refused, clients dropped) and up.
+#[derive(Debug, Clone)]
+pub struct Listening {
+    down: Arc<AtomicBool>,
+}
+
+impl Listening {
+    /// Down (`true`) or up.
+    pub fn set_down(&self, down: bool) {
+        self.down.store(down, Ordering::Relaxed);
+    }
+}
+
+fn bind_listener(addr: SocketAddr) -> Result<std::net::TcpListener, Error> {
+    let listener = std::net::TcpListener::bind(addr).map_err(|e| Error::io(format!("listening on tcp://{addr}"), e))?;
+    listener.set_nonblocking(true).map_err(|e| Error::io(format!("tcp://{addr}"), e))?;
+    Ok(listener)
+}
+
+/// Accepts clients and reads their lines (one at a time: an autopilot has one master); while
+/// `down`, the listening socket is closed, so connections are refused.
+fn serve_lines(
+    listener: std::net::TcpListener,
+    addr: SocketAddr,
+    tx: &SyncSender<Received>,
+    counts: &LinkCounts,
+    stop: &AtomicBool,
+    down: &AtomicBool,
+) {
+    let mut listener = Some(listener);
+    let mut client: Option<(TcpStream, Vec<u8>)> = None;
+    let mut buf = vec![0u8; 16_384];
+    while !stop.load(Ordering::Relaxed) {
+        if down.load(Ordering::Relaxed) {
+            if listener.take().is_some() | client.take().is_some() {
+                counts.disconnects.fetch_add(1, Ordering::Relaxed);
+            }
+            std::thread::sleep(Duration::from_millis(10));
+            continue;
+        }
+        if listener.is_none() {
+            listener = bind_listener(addr).ok();
+        }
+        if let Some(l) = &listener
+            && let Ok((stream, _)) = l.accept()
+        {
+            let _ = stream.set_nonblocking(false);
+            let _ = stream.set_read_timeout(Some(Duration::from_millis(10)));
+            counts.connects.fetch_add(1, Ordering::Relaxed);
+            client = Some((stream, Vec::with_capacity(MAX_LINE + 1)));
+        }
+        let Some((stream, pending)) = client.as_mut() else {
+            std::thread::sleep(Duration::from_millis(10));
+            continue;
+        };
+        match stream.read(&mut buf) {
+            Ok(0) => client = None,
+            Ok(n) => queue_lines(&buf[..n], pending, tx, counts),
+            Err(e) if matches!(e.kind(), std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut) => {}
+            Err(_) => client = None,
         }
     }
 }

@@ -32,11 +32,15 @@ struct Case {
 }
 
 fn fly(fault: &str, input: &str) -> Case {
+    fly_with(fault, input, "udp")
+}
+
+fn fly_with(fault: &str, input: &str, output: &str) -> Case {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let (nmea, orders) = (free_port(), free_port());
     let text = format!(
         "scenario = \"scenarios/missions/ros_mission.toml\"\nhull = \"wamv\"\ncolregs = true\nreplan_hz = 10.0\n\
-         order_hz = 20.0\n[input]\nnmea = [\"{input}://127.0.0.1:{nmea}\"]\n[output]\nautopilot = \"udp://127.0.0.1:{orders}\"\n"
+         order_hz = 20.0\n[input]\nnmea = [\"{input}://127.0.0.1:{nmea}\"]\n[output]\nautopilot = \"{output}://127.0.0.1:{orders}\"\n"
     );
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let m = LiveMission::from_toml(&text, &root).expect("a mission file");
@@ -137,4 +141,22 @@ fn a_tcp_feed_that_restarts_is_reconnected() {
     let c = fly("link-down@10-12", "tcp");
     safe(&c, "tcp link restart");
     assert!(c.run.links.0 >= 2, "connections {:?}", c.run.links);
+}
+
+#[test]
+fn an_autopilot_link_that_restarts_is_alarmed_and_reconnected() {
+    let c = fly_with("autopilot-down@10-13", "udp", "tcp");
+    safe(&c, "autopilot restart");
+    for a in ["autopilot_link_down", "autopilot_link_up"] {
+        assert!(c.alarms.contains(a), "{a}: {:?}", c.alarms);
+    }
+    assert!(c.run.orders.1 > 0, "orders could not be sent while it was down");
+}
+
+/// The process runs on its own monotonic clock: the GNSS time going back a day moves nothing.
+#[test]
+fn a_gnss_clock_that_jumps_moves_nothing() {
+    let c = fly("time-jump=-86400@5-300", "udp");
+    safe(&c, "time jump");
+    assert!(!c.alarms.iter().any(|a| a.starts_with("fix_")), "{:?}", c.alarms);
 }

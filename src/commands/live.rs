@@ -69,7 +69,8 @@ pub struct BoatArgs {
     #[arg(long, default_value_t = 60.0)]
     pub first_order_timeout: f64,
     /// Inject a fault into what is sent, `KIND[=VALUE]@FROM-TO` mission seconds (repeatable):
-    /// fix-loss, drop=P, duplicate, corrupt=P, reorder, delay=S, burst=N (per second), link-down.
+    /// fix-loss, drop=P, duplicate, corrupt=P, reorder, delay=S, burst=N (per second), link-down,
+    /// autopilot-down, time-jump=S.
     #[arg(long)]
     pub fault: Vec<String>,
     /// Seed of the random faults.

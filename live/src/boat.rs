@@ -3,7 +3,8 @@
 //! starts at the scenario's start and steers to the autopilot orders it hears (`HSC` heading,
 //! `$PDGPS` speed) on the mission's autopilot address, the targets move as the scenario says, and
 //! it sends the own fix (`RMC`, `HDT`, `ROT`) and every target's AIS (type 19) to the mission's
-//! NMEA input (sent by UDP, or served on TCP as a multiplexer does). It measures what the
+//! NMEA input (sent by UDP, or served on TCP as a multiplexer does), or, for a mission whose only
+//! input is its ROS 1 node, publishes its odometry and the targets there. It measures what the
 //! in-process `sim` measures (separations from the true states, hull contact, arrival) and the
 //! checker judges the track it sailed.
 //!
@@ -20,6 +21,7 @@ use crate::config::{Endpoint, LiveMission};
 use crate::faults::{Fault, Injector};
 use crate::link::{Inbox, Outlet, TcpFanout};
 use crate::nmea::{Heard, heard_order};
+use crate::ros::RosBoat;
 
 /// How the boat plays.
 #[derive(Debug, Clone, PartialEq)]
@@ -65,6 +67,7 @@ impl Default for BoatOptions {
 enum Feed {
     Udp(Outlet),
     Tcp(TcpFanout),
+    Ros(RosBoat),
 }
 
 impl Feed {
@@ -77,6 +80,7 @@ impl Feed {
                 o.send(lines);
             }
             Feed::Tcp(f) => f.send(lines),
+            Feed::Ros(_) => {}
         }
     }
 }
@@ -133,6 +137,7 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
     let mut m =
         Mission::new(p, &scenario.settings, &mut targets, &settings, Box::new(sim::mission::Dgpmp2Replanner::new()))?;
     let mut feed = match options.feed.or(mission.nmea_in.first().copied()) {
+        None if mission.ros.is_some() => Feed::Ros(RosBoat::start(mission.ros.as_ref().expect("a [ros] table"))?),
         Some(Endpoint::Udp(a)) => Feed::Udp(Outlet::open(Endpoint::Udp(a))?),
         Some(Endpoint::Tcp(a)) => Feed::Tcp(TcpFanout::bind(a)?),
         Some(Endpoint::Gpsd(a)) => {
@@ -166,8 +171,14 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
     while orders.order().is_none() {
         let seen = m.observe();
         feed.send(&own_lines(&m, utc_waited(), &frame, options.own_mmsi));
+        if let Feed::Ros(r) = &feed {
+            r.publish_own(&m.own());
+        }
         if Instant::now() >= ais_at {
             feed.send(&ais_lines(&seen.truth, &frame, 0.0));
+            if let Feed::Ros(r) = &feed {
+                r.publish_targets(&seen.truth);
+            }
             ais_at += wall(ais_every);
         }
         orders.read(&orders_in, Instant::now() + wall(fix_every));
@@ -196,11 +207,17 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
             next_fix += fix_every;
             if !faults.fix_lost(t) {
                 lines.extend(own_lines(&m, utc0 + t + faults.time_offset(t), &frame, options.own_mmsi));
+                if let Feed::Ros(r) = &feed {
+                    r.publish_own(&m.own());
+                }
             }
         }
         if t + 1e-9 >= next_ais {
             next_ais += ais_every;
             lines.extend(ais_lines(&seen.truth, &frame, t));
+            if let Feed::Ros(r) = &feed {
+                r.publish_targets(&seen.truth);
+            }
         }
         if let Feed::Tcp(f) = &feed
             && faults.link_down(t)

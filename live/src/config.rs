@@ -26,6 +26,9 @@
 //! fix_lost_s = 10.0             # ... for this long: the fix-loss order
 //! on_fix_loss = "stop"          # stop | hold_course
 //!
+//! [ros]                         # a ROS 1 node (feature `ros`): /odom and /dgpmp2/targets in,
+//! master = "http://127.0.0.1:11311"  # /dgpmp2/plan (nav_msgs/Path) and /dgpmp2/status out
+//!
 //! [tracker]                     # live::tracker::TrackerSettings (every field optional)
 //! silence_s = 180.0
 //! max_range_m = 20000.0
@@ -56,19 +59,53 @@ struct MissionFile {
     order_hz: Option<f64>,
     own_mmsi: Option<u32>,
     datum_deg: Option<[f64; 2]>,
+    #[serde(default)]
     input: InputSpec,
     output: OutputSpec,
     #[serde(default)]
     faults: FaultSpec,
     #[serde(default)]
     tracker: TrackerSpec,
+    ros: Option<RosSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RosSpec {
+    master: String,
+    node: Option<String>,
+    odometry: Option<String>,
+    targets: Option<String>,
+    path: Option<String>,
+    status: Option<String>,
+    frame_id: Option<String>,
+}
+
+/// The ROS 1 node's settings (`[ros]`; the node needs the feature `ros`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RosConfig {
+    /// The master's URI (`http://host:11311`).
+    pub master: String,
+    /// The node's name (`dgpmp2`).
+    pub node: String,
+    /// The own ship's `nav_msgs/Odometry` (`/odom`): pose in the mission's local frame (x east,
+    /// y north: REP-103's ENU at the datum), twist in the body frame (x forward, y left).
+    pub odometry: String,
+    /// The targets, `dgpmp2_msgs/TargetArray` (`/dgpmp2/targets`).
+    pub targets: String,
+    /// Where each plan goes, `nav_msgs/Path` (`/dgpmp2/plan`).
+    pub path: String,
+    /// Where each replan's status line goes, `std_msgs/String` of JSON (`/dgpmp2/status`).
+    pub status: String,
+    /// The frame the plan is published in (`map`).
+    pub frame_id: String,
 }
 
 fn default_hull() -> String {
     "kinematic".into()
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct InputSpec {
     #[serde(default)]
@@ -191,6 +228,40 @@ pub struct LiveMission {
     pub faults: Faults,
     /// The AIS tracker's settings.
     pub tracker: TrackerSettings,
+    /// The ROS 1 node, if any.
+    pub ros: Option<RosConfig>,
+}
+
+/// `[ros]` checked: an `http://` master and global topic names.
+fn ros_config(r: RosSpec) -> Result<RosConfig, Error> {
+    if !r.master.starts_with("http://") {
+        return Err(Error::invalid("ros.master", format!("'{}' is not an http://host:port URI", r.master)));
+    }
+    let topic = |field: &str, v: Option<String>, default: &str| -> Result<String, Error> {
+        let t = v.unwrap_or_else(|| default.to_string());
+        let ok = t.starts_with('/')
+            && t.len() > 1
+            && t.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'/')
+            && !t.contains("//");
+        if ok {
+            Ok(t)
+        } else {
+            Err(Error::invalid(format!("ros.{field}"), format!("'{t}' is not a global ROS name (/a/b_c)")))
+        }
+    };
+    let node = r.node.unwrap_or_else(|| "dgpmp2".into());
+    if node.is_empty() || !node.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_') {
+        return Err(Error::invalid("ros.node", format!("'{node}' is not a ROS node name (letters, digits, _)")));
+    }
+    Ok(RosConfig {
+        master: r.master,
+        node,
+        odometry: topic("odometry", r.odometry, "/odom")?,
+        targets: topic("targets", r.targets, "/dgpmp2/targets")?,
+        path: topic("path", r.path, "/dgpmp2/plan")?,
+        status: topic("status", r.status, "/dgpmp2/status")?,
+        frame_id: r.frame_id.unwrap_or_else(|| "map".into()),
+    })
 }
 
 /// The local frame of a scenario whose map has no datum (the simulated AIS's).
@@ -261,10 +332,10 @@ impl LiveMission {
             }
             (None, None) => LocalFrame::new(DEFAULT_DATUM_DEG[0], DEFAULT_DATUM_DEG[1]),
         };
-        if f.input.nmea.is_empty() && f.input.gpsd.is_none() {
+        if f.input.nmea.is_empty() && f.input.gpsd.is_none() && f.ros.is_none() {
             return Err(Error::invalid(
                 "input",
-                "no input: give input.gpsd = \"host:port\" or at least one udp:// or tcp:// address in input.nmea",
+                "no input: give input.gpsd = \"host:port\", a [ros] master, or at least one udp:// or tcp:// address in input.nmea",
             ));
         }
         let mut nmea_in = f
@@ -311,6 +382,7 @@ impl LiveMission {
             max_new_per_minute: t.max_new_per_minute.unwrap_or(d.max_new_per_minute),
         };
         tracker.validate().map_err(|e| Error::invalid("tracker", e))?;
+        let ros = f.ros.map(ros_config).transpose()?;
         Ok(LiveMission {
             scenario,
             hull_name: f.hull,
@@ -327,6 +399,7 @@ impl LiveMission {
             talker,
             faults: Faults { fix_stale_s, fix_lost_s, on_fix_loss },
             tracker,
+            ros,
         })
     }
 }

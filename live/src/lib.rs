@@ -16,6 +16,7 @@ pub mod faults;
 pub mod gpsd;
 pub mod link;
 pub mod nmea;
+pub mod ros;
 pub mod runner;
 pub mod tracker;
 

@@ -61,6 +61,7 @@ pub struct LinkCounts {
 /// ```
 pub struct Inbox {
     rx: Receiver<Received>,
+    tx: SyncSender<Received>,
     counts: Arc<LinkCounts>,
     stop: Arc<AtomicBool>,
     threads: Vec<JoinHandle<()>>,
@@ -90,7 +91,12 @@ impl Inbox {
                 }
             });
         }
-        Ok(Inbox { rx, counts, stop, threads })
+        Ok(Inbox { rx, tx, counts, stop, threads })
+    }
+
+    /// A handle that queues lines into this inbox from elsewhere (the ROS 1 node's subscribers).
+    pub fn sender(&self) -> LineSender {
+        LineSender { tx: self.tx.clone(), counts: self.counts.clone() }
     }
 
     /// Lines from the clients of a TCP server listening on `addr` (a boat's autopilot that takes
@@ -101,9 +107,9 @@ impl Inbox {
         let stop = Arc::new(AtomicBool::new(false));
         let down = Arc::new(AtomicBool::new(false));
         let listener = bind_listener(addr)?;
-        let (c, st, dn) = (counts.clone(), stop.clone(), down.clone());
-        let server = std::thread::spawn(move || serve_lines(listener, addr, &tx, &c, &st, &dn));
-        Ok((Inbox { rx, counts, stop, threads: vec![server] }, Listening { down }))
+        let (c, st, dn, t) = (counts.clone(), stop.clone(), down.clone(), tx.clone());
+        let server = std::thread::spawn(move || serve_lines(listener, addr, &t, &c, &st, &dn));
+        Ok((Inbox { rx, tx, counts, stop, threads: vec![server] }, Listening { down }))
     }
 
     /// The next line, waiting until `deadline` at most.
@@ -128,6 +134,23 @@ impl Drop for Inbox {
         self.stop.store(true, Ordering::Relaxed);
         for t in self.threads.drain(..) {
             let _ = t.join();
+        }
+    }
+}
+
+/// Queues lines into an [`Inbox`] from another source; a full queue drops and counts them.
+#[derive(Debug, Clone)]
+pub struct LineSender {
+    tx: SyncSender<Received>,
+    counts: Arc<LinkCounts>,
+}
+
+impl LineSender {
+    /// Queues `line` as received now.
+    pub fn send(&self, line: String) {
+        self.counts.lines.fetch_add(1, Ordering::Relaxed);
+        if let Err(TrySendError::Full(_)) = self.tx.try_send(Received { line, at: Instant::now() }) {
+            self.counts.dropped.fetch_add(1, Ordering::Relaxed);
         }
     }
 }

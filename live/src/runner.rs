@@ -33,6 +33,7 @@ use crate::config::{FixLoss, LiveMission};
 use crate::gpsd::Report;
 use crate::link::{Inbox, Outlet};
 use crate::nmea::{FixStats, Order, OwnShipFix, OwnShipState};
+use crate::ros::RosPlanner;
 use crate::tracker::{Alarm, Tracker, TrackerStats};
 
 /// How the process runs (beyond its mission file).
@@ -176,6 +177,7 @@ pub fn run(mission: &LiveMission, options: &RunOptions, status: &mut dyn Write) 
     planning::ranges::check("--time-scale", options.time_scale, (0.01, 1000.0), "×")?;
     let clock = Clock { start: Instant::now(), scale: options.time_scale };
     let inbox = Inbox::open(&mission.nmea_in, 4096)?;
+    let ros = mission.ros.as_ref().map(|c| RosPlanner::start(c, mission.frame, inbox.sender())).transpose()?;
     let mut senses = Senses {
         fix: OwnShipFix::new(mission.frame),
         tracker: Tracker::new(mission.frame, mission.tracker.clone()).map_err(|e| Error::invalid("tracker", e))?,
@@ -219,6 +221,7 @@ pub fn run(mission: &LiveMission, options: &RunOptions, status: &mut dyn Write) 
         inbox,
         autopilot: Outlet::open(mission.autopilot)?,
         plotter: mission.plotter.map(Outlet::open).transpose()?,
+        ros,
         senses,
         nav,
         status,
@@ -331,6 +334,7 @@ struct Runner<'a, 'w> {
     inbox: Inbox,
     autopilot: Outlet,
     plotter: Option<Outlet>,
+    ros: Option<RosPlanner>,
     senses: Senses,
     nav: Navigator<'a>,
     status: &'w mut dyn Write,
@@ -434,13 +438,22 @@ impl Runner<'_, '_> {
                 json!({"mmsi": m, "encounter": e.name(), "range_m": (tg.position - own.position).norm()})
             })
             .collect();
-        emit(
-            self.status,
-            json!({"t_s": now, "kind": "replan", "fix_age_s": f.age_s, "own": [own.position.x, own.position.y],
+        let line = json!({"t_s": now, "kind": "replan", "fix_age_s": f.age_s, "own": [own.position.x, own.position.y],
                    "tracked": self.senses.tracker.tracks().count(), "planned": encounters,
                    "feasible": feasible, "infeasible": why, "error": done.error, "latency_ms": done.latency_ms,
-                   "horizon_s": done.horizon_s, "lines_dropped": dropped}),
-        );
+                   "horizon_s": done.horizon_s, "lines_dropped": dropped});
+        if let Some(ros) = &self.ros {
+            ros.publish_status(&line.to_string());
+            if let Some(path) = self.nav.path() {
+                let (clock, now_wall) = (self.clock, std::time::SystemTime::now());
+                let wall = |t: f64| {
+                    let d = Duration::from_secs_f64(((t - now) / clock.scale).abs());
+                    if t >= now { now_wall + d } else { now_wall.checked_sub(d).unwrap_or(now_wall) }
+                };
+                ros.publish_plan(&path, wall);
+            }
+        }
+        emit(self.status, line);
         // alarms when the plan turns infeasible (not at every replan it stays so) and after a burst
         if feasible.is_some() && feasible != self.was_feasible {
             self.senses.alarms += usize::from(feasible == Some(false));

@@ -1,0 +1,9 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>nav_msgs</name>
+  <version>1.13.1</version>
+  <description>nav_msgs message definitions (a subset), from ROS 1 (BSD)</description>
+  <maintainer email="none@example.com">none</maintainer>
+  <license>BSD</license>
+  <buildtool_depend>catkin</buildtool_depend>
+</package>

@@ -28,10 +28,13 @@ fn run_and_boat_fly_the_ros_mission_as_two_processes() {
         ),
     );
     let status = dir.join("status.jsonl");
+    let plot = dir.join("run.png");
     let exe = env!("CARGO_BIN_EXE_dgpmp2");
     let mut run = Command::new(exe)
         .args(["run", mission.to_str().unwrap(), "--time-scale", "20", "--max-time", "300", "--status"])
         .arg(&status)
+        .arg("--plot")
+        .arg(&plot)
         .spawn()
         .expect("dgpmp2 run starts");
     let boat = Command::new(exe)
@@ -51,8 +54,15 @@ fn run_and_boat_fly_the_ros_mission_as_two_processes() {
         .map(|l| serde_json::from_str(l).expect("JSON lines"))
         .collect();
     assert_eq!(lines[0]["kind"], "start");
-    let end = lines.last().expect("an end line");
+    let end = &lines[lines.len() - 2];
     assert_eq!((end["kind"].as_str(), end["arrived"].as_bool()), (Some("end"), Some(true)));
+    // the verdict on what the fix says was sailed, against the traffic as tracked
+    let verdict = lines.last().expect("a verdict line");
+    assert_eq!((verdict["kind"].as_str(), verdict["reached_goal"].as_bool()), (Some("verdict"), Some(true)));
+    assert_eq!(verdict["colregs"]["came_into_risk"], 1);
+    let (ours, boats) = (verdict["min_separation_m"].as_f64().unwrap(), sailed["min_separation_m"].as_f64().unwrap());
+    assert!((ours - boats).abs() < 1.0, "the run's separation {ours} m against the boat's {boats} m");
+    assert!(std::fs::metadata(&plot).map(|m| m.len() > 10_000).unwrap_or(false), "the storyboard");
     assert!(end["ais"]["own"].as_u64().unwrap() > 0, "our own !AIVDO heard as ours: {end}");
     let replans = lines.iter().filter(|l| l["kind"] == "replan").count();
     assert!(replans > 300, "{replans} replans in about 42 s at 10 Hz");

@@ -21,6 +21,7 @@ use std::io::Write;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
+use colregs::checker::TrackSample;
 use colregs::encounter::{ClassifierParams, OwnShip, classify};
 use nalgebra::{Vector2, Vector3};
 use planning::dynamic::Target;
@@ -59,6 +60,8 @@ impl Default for RunOptions {
 pub struct RunSummary {
     /// The goal was reached (within the mission's tolerance, by the fix).
     pub arrived: bool,
+    /// That tolerance, metres.
+    pub goal_tolerance_m: f64,
     /// Mission seconds from the first fix to the end.
     pub time_s: f64,
     /// Replans made.
@@ -86,7 +89,20 @@ pub struct RunSummary {
     pub tracker: TrackerStats,
     /// gpsd lines that were not the JSON objects expected.
     pub gpsd_rejected: usize,
+    /// The own ship as the fix had it, once a second (the last [`KEPT_TRACK_S`] seconds).
+    pub track: Vec<sim::mission::LogRow>,
+    /// The traffic as tracked, once a second, by MMSI (the same span, the [`KEPT_VESSELS`]
+    /// nearest at each sample).
+    pub traffic: Vec<sim::ais::recorded::RecordedVessel>,
 }
+
+/// How much of the run's track and traffic is kept for the storyboard and the verdicts at its
+/// end, seconds of mission time (six hours, at one sample a second, of the own ship and the
+/// [`KEPT_VESSELS`] nearest vessels: 40 MB at most).
+pub const KEPT_TRACK_S: f64 = 21_600.0;
+
+/// The nearest vessels whose tracks are kept, at each sample.
+pub const KEPT_VESSELS: usize = 50;
 
 /// Plan points for the route follower and the plotter this many plan seconds apart.
 pub const LEG_S: f64 = 10.0;
@@ -226,6 +242,7 @@ pub fn run(mission: &LiveMission, options: &RunOptions, status: &mut dyn Write) 
         nav,
         status,
         counts: Summary::default(),
+        log: Log::default(),
         health: FixHealth::Fresh,
         last_order: None,
         link_up: true,
@@ -237,6 +254,7 @@ pub fn run(mission: &LiveMission, options: &RunOptions, status: &mut dyn Write) 
     let counts = r.inbox.counts();
     let summary = RunSummary {
         arrived,
+        goal_tolerance_m: r.nav.goal_tolerance_m(),
         time_s: end,
         replans: r.counts.replans,
         replan_latency_ms: std::mem::take(&mut r.counts.latency).into(),
@@ -250,6 +268,18 @@ pub fn run(mission: &LiveMission, options: &RunOptions, status: &mut dyn Write) 
         fix: r.senses.fix.stats(),
         tracker: r.senses.tracker.stats(),
         gpsd_rejected: r.senses.gpsd_rejected,
+        track: r.log.track.into(),
+        traffic: r
+            .log
+            .traffic
+            .into_iter()
+            .map(|(mmsi, (dimensions, samples))| sim::ais::recorded::RecordedVessel {
+                mmsi,
+                name: None,
+                dimensions,
+                samples: samples.into(),
+            })
+            .collect(),
     };
     emit(r.status, summary_json(&summary));
     Ok(summary)
@@ -339,6 +369,7 @@ struct Runner<'a, 'w> {
     nav: Navigator<'a>,
     status: &'w mut dyn Write,
     counts: Summary,
+    log: Log,
     health: FixHealth,
     /// The last order made from a fix: `(course rad, speed m/s)`.
     last_order: Option<(f64, f64)>,
@@ -416,6 +447,7 @@ impl Runner<'_, '_> {
         tracker.expire(now);
         let picture: Vec<(usize, Target)> =
             tracker.targets(now, own.position).into_iter().map(|(m, t)| (m as usize, t)).collect();
+        self.log.record(now, own, &picture);
         let done = self.nav.replan(now, own, &picture);
         self.counts.latency.push(done.latency_ms);
         self.counts.replans += 1;
@@ -534,6 +566,54 @@ struct Summary {
     infeasible: usize,
 }
 
+/// The track and the traffic, once a second, for the end of the run.
+#[derive(Default)]
+struct Log {
+    last_s: f64,
+    track: std::collections::VecDeque<sim::mission::LogRow>,
+    traffic: std::collections::BTreeMap<u32, (Option<[u16; 4]>, std::collections::VecDeque<TrackSample>)>,
+}
+
+impl Log {
+    fn record(&mut self, t: f64, own: &ShipState, picture: &[(usize, Target)]) {
+        if !self.track.is_empty() && t - self.last_s < 1.0 {
+            return;
+        }
+        self.last_s = t;
+        let v = own.velocity();
+        self.track.push_back(sim::mission::LogRow {
+            t,
+            own: own.position,
+            velocity: v,
+            heading_deg: own.heading.to_degrees().rem_euclid(360.0),
+            speed_mps: v.norm(),
+            targets: vec![],
+            seen: picture.len(),
+        });
+        for (id, tg) in picture.iter().take(KEPT_VESSELS) {
+            let dims = match tg.size {
+                planning::dynamic::TargetSize::Ais { a, b, c, d } => Some([a, b, c, d].map(|x| x.round() as u16)),
+                _ => None,
+            };
+            let velocity = planning::dynamic::course_to_unit(tg.course_deg) * tg.speed_mps;
+            let entry = self.traffic.entry(*id as u32).or_default();
+            entry.0 = dims.or(entry.0);
+            entry.1.push_back(TrackSample { t_s: t, position: tg.position, velocity });
+        }
+        // the span kept: older samples go, and vessels left with none
+        let oldest = t - KEPT_TRACK_S;
+        while self.track.front().is_some_and(|r| r.t < oldest) {
+            self.track.pop_front();
+        }
+        for (_, samples) in self.traffic.values_mut() {
+            while samples.front().is_some_and(|s| s.t_s < oldest) {
+                samples.pop_front();
+            }
+        }
+        self.traffic.retain(|_, v| !v.1.is_empty());
+    }
+}
+
 /// The last [`KEPT_SAMPLES`] of a measurement (a run of days would otherwise grow without bound).
 #[derive(Default)]
 struct Recent(std::collections::VecDeque<f64>);
@@ -554,6 +634,60 @@ impl From<Recent> for Vec<f64> {
     fn from(r: Recent) -> Vec<f64> {
         r.0.into()
     }
+}
+
+/// What a run sailed, measured as `sim` measures a mission from its log (separations and hull
+/// gaps to the traffic as tracked, at the log's times) and judged as a replay is (every vessel
+/// against its tracked motion; those that came into risk listed): for `dgpmp2 run --plot` and
+/// its verdicts.
+pub fn sailed(mission: &LiveMission, s: &RunSummary) -> (sim::mission::MissionResult, Option<sim::scenario::Judged>) {
+    let scenario = &mission.scenario;
+    let model = &scenario.settings.dynamic;
+    let motions: Vec<_> = s.traffic.iter().map(|v| v.motion(sim::ais::UNKNOWN_SIZE)).collect();
+    let (l, w) = s
+        .track
+        .first()
+        .and_then(|r| mission.hull.hull(ShipState::new(r.own, r.velocity)))
+        .map_or((4.0, 2.0), |h| h.dimensions());
+    let (mut min_sep, mut min_ratio, mut min_hull) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    let mut path = 0.0;
+    for (k, row) in s.track.iter().enumerate() {
+        if k > 0 {
+            path += (row.own - s.track[k - 1].own).norm();
+        }
+        let own = sim::contact::rectangle(row.own, row.heading_deg.to_radians(), l / 2.0, l / 2.0, w / 2.0, w / 2.0);
+        for (v, m) in s.traffic.iter().zip(&motions) {
+            let (first, last) = (v.samples.first().map_or(0.0, |x| x.t_s), v.samples.last().map_or(0.0, |x| x.t_s));
+            if row.t < first || row.t > last {
+                continue;
+            }
+            let tg = m.at(row.t);
+            let d = (tg.position - row.own).norm();
+            min_sep = min_sep.min(d);
+            min_ratio = min_ratio.min(d / model.safe_radius(&tg));
+            min_hull = min_hull.min(sim::contact::distance(&own, &sim::contact::target_rectangle(&tg)));
+        }
+    }
+    let r = sim::mission::MissionResult {
+        reached_goal: s.arrived,
+        goal_tolerance_m: s.goal_tolerance_m,
+        collided: min_hull <= 0.0,
+        min_hull_separation_m: min_hull,
+        min_separation_m: min_sep,
+        min_separation_over_r: min_ratio,
+        path_length_m: path,
+        mission_time_s: s.time_s,
+        replan_latency_ms: s.replan_latency_ms.clone(),
+        max_plan_horizon_s: 0.0,
+        failed_replans: s.failed_replans,
+        first_seen_s: vec![],
+        first_replan_after_seen_s: vec![],
+        min_clearance_m: s.track.iter().map(|r| scenario.problem.sdf.value(&r.own)).fold(f64::INFINITY, f64::min),
+        log: s.track.clone(),
+        ais: None,
+    };
+    let judged = sim::scenario::judge_run(scenario, &r, Some(&s.traffic));
+    (r, judged)
 }
 
 /// The run's last status line.

@@ -1,6 +1,7 @@
 //! `dgpmp2 run` (the planner as a long-running process on a boat, `live::runner`) and `dgpmp2
 //! boat` (a companion that plays the boat to it from the same mission file, `live::boat`).
 
+use std::io::Write as _;
 use std::path::PathBuf;
 
 use super::Output;
@@ -24,6 +25,9 @@ pub struct RunArgs {
     /// Give up if no own fix comes in this many seconds.
     #[arg(long, default_value_t = 60.0)]
     pub first_fix_timeout: f64,
+    /// At the end, draw a storyboard of the track sailed and the traffic as tracked (PNG).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
 }
 
 /// Runs `dgpmp2 run`: the status lines stream as they come; the exit status is 0 at the goal.
@@ -34,15 +38,29 @@ pub fn run(a: &RunArgs) -> Result<Output, String> {
         max_time_s: a.max_time,
         first_fix_timeout_s: a.first_fix_timeout,
     };
-    let summary = match &a.status {
+    let mut status: Box<dyn std::io::Write> = match &a.status {
         Some(path) => {
             let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
-            let mut w = std::io::BufWriter::new(file);
-            live::runner::run(&mission, &options, &mut w)
+            Box::new(std::io::BufWriter::new(file))
         }
-        None => live::runner::run(&mission, &options, &mut std::io::stdout().lock()),
+        None => Box::new(std::io::stdout()),
+    };
+    let summary = live::runner::run(&mission, &options, &mut status).map_err(|e| e.to_string())?;
+    // the verdicts on what was sailed, against the traffic as tracked: the last status line
+    let (sailed, judged) = live::runner::sailed(&mission, &summary);
+    let names = (mission.hull_name.as_str(), if mission.colregs { "D-GPMP2-COLREGs" } else { "D-GPMP2" });
+    let mut verdict = sim::scenario::json::mission_json(&mission.scenario, &sailed, judged.as_ref(), names, None);
+    verdict["kind"] = "verdict".into();
+    verdict.as_object_mut().map(|o| o.remove("replan_latency_ms"));
+    writeln!(status, "{verdict}").and_then(|()| status.flush()).map_err(|e| format!("writing the status: {e}"))?;
+    if let Some(file) = &a.plot {
+        let model = match mission.hull_name.as_str() {
+            "wamv" => super::ModelKind::ThreeDof,
+            "telemetron" => super::ModelKind::Telemetron,
+            _ => super::ModelKind::Kinematic,
+        };
+        super::sim::storyboard(file, model, &mission.scenario, &sailed, judged.as_ref())?;
     }
-    .map_err(|e| e.to_string())?;
     let failure = (!summary.arrived).then(|| format!("the goal was not reached in {:.1} s", summary.time_s));
     Ok(Output { stdout: String::new(), failure })
 }

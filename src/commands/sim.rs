@@ -166,7 +166,7 @@ fn log_csv(r: &sim::mission::MissionResult) -> Result<String, String> {
 }
 
 /// The mission's storyboard.
-fn storyboard(
+pub fn storyboard(
     file: &std::path::Path,
     model: ModelKind,
     scenario: &planning::scenario::Scenario,

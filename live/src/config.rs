@@ -30,7 +30,8 @@
 //! master = "http://127.0.0.1:11311"  # /dgpmp2/plan (nav_msgs/Path) and /dgpmp2/status out
 //!
 //! [tracker]                     # live::tracker::TrackerSettings (every field optional)
-//! silence_s = 180.0
+//! silence_s = 180.0            # the longest silence (an anchored vessel's rate)
+//! missed_reports = 3.0          # sooner: this many of the vessel's own reporting intervals
 //! max_range_m = 20000.0
 //! ```
 
@@ -133,6 +134,7 @@ struct FaultSpec {
 #[serde(deny_unknown_fields)]
 struct TrackerSpec {
     silence_s: Option<f64>,
+    missed_reports: Option<f64>,
     max_range_m: Option<f64>,
     max_speed_mps: Option<f64>,
     max_tracks: Option<usize>,
@@ -376,6 +378,7 @@ impl LiveMission {
         let tracker = TrackerSettings {
             own_mmsi: f.own_mmsi,
             silence_s: t.silence_s.unwrap_or(d.silence_s),
+            missed_reports: t.missed_reports.unwrap_or(d.missed_reports),
             max_range_m: t.max_range_m.unwrap_or(d.max_range_m),
             max_speed_mps: t.max_speed_mps.unwrap_or(d.max_speed_mps),
             max_tracks: t.max_tracks.unwrap_or(d.max_tracks),

@@ -16,9 +16,13 @@ use sim::ais::{AisDecoder, AisMessage, LocalFrame, UNKNOWN_SIZE};
 pub struct TrackerSettings {
     /// The own ship's MMSI: its reports are not targets (none).
     pub own_mmsi: Option<u32>,
-    /// A track not heard for this long is dropped, seconds (180: three minutes, the slowest class
-    /// A/B reporting interval of a moving vessel is 30 s).
+    /// A track not heard for this long is dropped whatever it is, seconds (180: the longest
+    /// reporting interval of ITU-R M.1371, a vessel at anchor or a slow class B).
     pub silence_s: f64,
+    /// A track is dropped sooner, after this many of its own reporting intervals without a report
+    /// ([`reporting_interval_s`]: a class A vessel under way at 10 kn every 10 s, a class B every
+    /// 30 s), so a silent fast ship is not dead-reckoned for minutes (3).
+    pub missed_reports: f64,
     /// Tracks farther than this from the own ship are not planned, metres (20 km).
     pub max_range_m: f64,
     /// Faster than this, reported or implied, is implausible, m/s (50 kn).
@@ -34,6 +38,7 @@ impl Default for TrackerSettings {
         TrackerSettings {
             own_mmsi: None,
             silence_s: 180.0,
+            missed_reports: 3.0,
             max_range_m: 20_000.0,
             max_speed_mps: 50.0 * crate::nmea::KNOT_MPS,
             max_tracks: 1000,
@@ -53,6 +58,7 @@ impl TrackerSettings {
             }
         };
         positive("silence_s", self.silence_s)?;
+        positive("missed_reports", self.missed_reports)?;
         positive("max_range_m", self.max_range_m)?;
         positive("max_speed_mps", self.max_speed_mps)?;
         if self.max_tracks == 0 || self.max_new_per_minute == 0 {
@@ -108,6 +114,8 @@ pub struct LiveTrack {
     pub course_deg: f64,
     /// Reports a speed beyond the plausible one: not planned.
     pub too_fast: bool,
+    /// How long it may go unheard before it is dropped, seconds.
+    pub expires_after_s: f64,
     /// A report held back as a jump, waiting for a second to confirm it.
     pending: Option<(Vector2<f64>, f64)>,
 }
@@ -127,6 +135,28 @@ pub struct TrackerStats {
     pub expired: usize,
     /// Tracks dropped for a nearer one at the cap.
     pub evicted: usize,
+}
+
+/// The interval at which a vessel reports its position, seconds, after ITU-R M.1371-5 (Annex 1,
+/// Tables 1 and 2): class A at anchor or moored (navigational status 1 or 5) and not faster than
+/// 3 kn every 3 min, under way every 10 s up to 14 kn, 6 s up to 23 kn, 2 s beyond; class B (a
+/// carrier-sense unit, types 18 and 19) every 3 min up to 2 kn, else every 30 s.
+///
+/// ```
+/// use live::tracker::reporting_interval_s;
+/// assert_eq!(reporting_interval_s(false, 12.0, Some(0)), 10.0);
+/// assert_eq!(reporting_interval_s(false, 0.5, Some(1)), 180.0);
+/// assert_eq!(reporting_interval_s(true, 6.0, None), 30.0);
+/// ```
+pub fn reporting_interval_s(class_b: bool, speed_knots: f64, status: Option<u8>) -> f64 {
+    match (class_b, speed_knots) {
+        (true, v) if v <= 2.0 => 180.0,
+        (true, _) => 30.0,
+        (false, v) if v <= 3.0 && matches!(status, Some(1 | 5)) => 180.0,
+        (false, v) if v <= 14.0 => 10.0,
+        (false, v) if v <= 23.0 => 6.0,
+        (false, _) => 2.0,
+    }
 }
 
 /// Most alarms kept (the oldest go first).
@@ -187,7 +217,10 @@ impl Tracker {
                 let speed = p.sog_knots.unwrap_or(0.0) * crate::nmea::KNOT_MPS;
                 let course = p.cog_deg.or(p.heading_deg.map(f64::from));
                 let (speed, course) = if course.is_some() { (speed, course.unwrap_or(0.0)) } else { (0.0, 0.0) };
-                raised.extend(self.position(p.mmsi, at, speed, course, now_s, own));
+                let interval =
+                    reporting_interval_s(matches!(p.msg_type, 18 | 19), speed / crate::nmea::KNOT_MPS, p.status);
+                let expires = (self.settings.missed_reports * interval).min(self.settings.silence_s);
+                raised.extend(self.position(p.mmsi, at, (speed, course), expires, now_s, own));
             }
             AisMessage::Static(s) => {
                 if let Some(d) = s.dimensions
@@ -211,8 +244,8 @@ impl Tracker {
         &mut self,
         mmsi: u32,
         at: Vector2<f64>,
-        speed: f64,
-        course: f64,
+        (speed, course): (f64, f64),
+        expires_after_s: f64,
         now_s: f64,
         own: Option<Vector2<f64>>,
     ) -> Vec<Alarm> {
@@ -230,6 +263,7 @@ impl Tracker {
             speed_mps: speed,
             course_deg: course,
             too_fast: speed > self.settings.max_speed_mps,
+            expires_after_s,
             pending: None,
         };
         if self.tracks.contains_key(&mmsi) {
@@ -306,9 +340,8 @@ impl Tracker {
 
     /// Drops the tracks silent for longer than the setting.
     pub fn expire(&mut self, now_s: f64) {
-        let silence = self.settings.silence_s;
         let before = self.tracks.len();
-        self.tracks.retain(|_, t| now_s - t.heard_s <= silence);
+        self.tracks.retain(|_, t| now_s - t.heard_s <= t.expires_after_s);
         self.stats.expired += before - self.tracks.len();
         let tracks = &self.tracks;
         self.sizes.retain(|k, _| tracks.contains_key(k));
@@ -321,7 +354,7 @@ impl Tracker {
         let mut out: Vec<(f64, u32, Target)> = self
             .tracks
             .values()
-            .filter(|t| !t.too_fast && now_s - t.heard_s <= s.silence_s)
+            .filter(|t| !t.too_fast && now_s - t.heard_s <= t.expires_after_s)
             .filter_map(|t| {
                 let c = t.course_deg.to_radians();
                 let p = t.position + Vector2::new(c.sin(), c.cos()) * t.speed_mps * (now_s - t.heard_s).max(0.0);

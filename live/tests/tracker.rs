@@ -44,10 +44,55 @@ fn tracks_are_dead_reckoned_ranged_and_expired() -> Result<(), String> {
         target.position
     );
     assert_eq!(target.size.length(), 30.0);
-    t.expire(100.0);
+    // class B (type 19) at 10 kn reports every 30 s: gone after three missed reports
+    t.expire(89.0);
     assert_eq!(t.tracks().count(), 2);
-    t.expire(181.0);
+    t.expire(91.0);
     assert_eq!(t.tracks().count(), 0);
+    assert_eq!(t.stats().expired, 2);
+    Ok(())
+}
+
+/// A class A position report (type 1) of a vessel at local `p`, decoded.
+fn class_a(mmsi: u32, p: Vector2<f64>, sog_knots: f64, status: u8) -> sim::ais::AisMessage {
+    let (lat, lon) = frame().to_geodetic(p);
+    sim::ais::AisMessage::Position(sim::ais::PositionReport {
+        msg_type: 1,
+        mmsi,
+        lat_deg: Some(lat),
+        lon_deg: Some(lon),
+        lat_raw: (lat * 600_000.0) as i32,
+        lon_raw: (lon * 600_000.0) as i32,
+        sog_knots: Some(sog_knots),
+        cog_deg: Some(90.0),
+        heading_deg: None,
+        second: 0,
+        status: Some(status),
+        accuracy: true,
+    })
+}
+
+/// A silent ship is not dead-reckoned for minutes: each class and speed expires after three of
+/// its own reporting intervals (ITU-R M.1371), an anchored one after the three-minute silence.
+#[test]
+fn silence_is_judged_by_the_reporting_rate_of_the_class_and_speed() -> Result<(), String> {
+    let mut t = Tracker::new(frame(), TrackerSettings::default())?;
+    let own = Vector2::zeros();
+    t.push_message(&class_a(1, Vector2::new(500.0, 0.0), 20.0, 0), 0.0, Some(own)); // every 6 s
+    t.push_message(&class_a(2, Vector2::new(800.0, 0.0), 8.0, 0), 0.0, Some(own)); // every 10 s
+    t.push_message(&class_a(3, Vector2::new(900.0, 0.0), 0.0, 1), 0.0, Some(own)); // at anchor
+    t.push_line(&report(4, Vector2::new(600.0, 0.0), 8.0, 0.0), 0.0, Some(own)); // class B, 30 s
+    let alive = |t: &Tracker, at: f64| {
+        let mut ids: Vec<u32> = t.targets(at, own).into_iter().map(|x| x.0).collect();
+        ids.sort();
+        ids
+    };
+    assert_eq!(alive(&t, 17.0), vec![1, 2, 3, 4]);
+    assert_eq!(alive(&t, 19.0), vec![2, 3, 4]);
+    assert_eq!(alive(&t, 31.0), vec![3, 4]);
+    assert_eq!(alive(&t, 91.0), vec![3]);
+    assert_eq!(alive(&t, 181.0), Vec::<u32>::new());
+    t.expire(31.0);
     assert_eq!(t.stats().expired, 2);
     Ok(())
 }

@@ -29,7 +29,9 @@ pub struct TrackerSettings {
     pub max_speed_mps: f64,
     /// Most tracks held (1000); beyond it the farthest is dropped for a nearer one.
     pub max_tracks: usize,
-    /// Most new MMSIs accepted per minute (200); more is a flood, refused and alarmed.
+    /// Most new MMSIs accepted per minute (1000: a receiver in a large port hears several hundred
+    /// in its first minutes; a spoofer makes thousands a second); more is a flood, refused and
+    /// alarmed.
     pub max_new_per_minute: usize,
 }
 
@@ -42,7 +44,7 @@ impl Default for TrackerSettings {
             max_range_m: 20_000.0,
             max_speed_mps: 50.0 * crate::nmea::KNOT_MPS,
             max_tracks: 1000,
-            max_new_per_minute: 200,
+            max_new_per_minute: 1000,
         }
     }
 }

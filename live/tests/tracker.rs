@@ -156,3 +156,25 @@ fn bad_settings_are_named() {
     let e = Tracker::new(frame(), TrackerSettings { silence_s: -1.0, ..Default::default() }).unwrap_err();
     assert!(e.contains("silence_s = -1"), "{e}");
 }
+
+/// A busy harbour: 500 vessels heard in the first minute are all tracked (no flood alarm), and
+/// the planner's picture holds those in range, nearest first.
+#[test]
+fn a_busy_harbour_of_500_vessels_is_tracked_and_ranged() -> Result<(), String> {
+    let mut t = Tracker::new(frame(), TrackerSettings { max_range_m: 3000.0, ..Default::default() })?;
+    let own = Vector2::zeros();
+    let mut alarms = 0;
+    for i in 0..500u32 {
+        let a = i as f64 * 2.399_963; // golden-angle spiral out to 10 km
+        let r = 10_000.0 * ((i as f64 + 0.5) / 500.0).sqrt();
+        let p = Vector2::new(r * a.sin(), r * a.cos());
+        alarms += t.push_line(&report(300_000 + i, p, 3.0, 0.0), i as f64 * 0.1, Some(own)).len();
+    }
+    assert_eq!((alarms, t.tracks().count(), t.stats().refused), (0, 500, 0));
+    let picture = t.targets(50.0, own);
+    // within 3 km of the spiral's 10 km: about 9 % of 500
+    assert!((40..=50).contains(&picture.len()), "{}", picture.len());
+    let ranges: Vec<f64> = picture.iter().map(|(_, x)| x.position.norm()).collect();
+    assert!(ranges.windows(2).all(|w| w[0] <= w[1]) && ranges.iter().all(|r| *r <= 3000.0));
+    Ok(())
+}

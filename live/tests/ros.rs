@@ -60,13 +60,37 @@ fn rosmaster(port: u16) -> Option<Master> {
     Some(m)
 }
 
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn ros_mission_through_rosmaster() {
+    through_rosmaster("ros mission", "scenarios/missions/ros_mission.toml", 10.0, false);
+}
+
+#[test]
+fn imazu_01_through_rosmaster() {
+    through_rosmaster("imazu 01", "scenarios/encounters_wamv/imazu_01.toml", 20.0, true);
+}
+
+#[test]
+fn imazu_05_through_rosmaster() {
+    through_rosmaster("imazu 05", "scenarios/encounters_wamv/imazu_05.toml", 20.0, true);
+}
+
+#[test]
+fn imazu_11_through_rosmaster() {
+    through_rosmaster("imazu 11", "scenarios/encounters_wamv/imazu_11.toml", 20.0, true);
+}
+
+/// The mission across ROS with the in-process outcomes (arrival, no contact, ≥ R; compliance too
+/// where it is not a coin toss in process).
+fn through_rosmaster(name: &str, scenario: &str, time_scale: f64, compliance_too: bool) {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let (port, orders) = (free_port(), free_port());
     let Some(_master) = rosmaster(port) else { return };
     let master = format!("http://127.0.0.1:{port}");
     let text = format!(
-        "scenario = \"scenarios/missions/ros_mission.toml\"\nhull = \"wamv\"\ncolregs = true\nreplan_hz = 10.0\n\
+        "scenario = \"{scenario}\"\nhull = \"wamv\"\ncolregs = true\nreplan_hz = 10.0\n\
          order_hz = 20.0\n[output]\nautopilot = \"udp://127.0.0.1:{orders}\"\n[ros]\nmaster = \"{master}\"\n"
     );
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -95,10 +119,10 @@ fn ros_mission_through_rosmaster() {
     });
     let planner_side = m.clone();
     let planner = std::thread::spawn(move || {
-        let options = RunOptions { time_scale: 10.0, max_time_s: Some(300.0), first_fix_timeout_s: 30.0 };
+        let options = RunOptions { time_scale, max_time_s: Some(700.0), first_fix_timeout_s: 30.0 };
         live::runner::run(&planner_side, &options, &mut std::io::sink())
     });
-    let options = BoatOptions { time_scale: 10.0, max_time_s: 300.0, fix_hz: 20.0, ..Default::default() };
+    let options = BoatOptions { time_scale, max_time_s: 700.0, fix_hz: 20.0, ..Default::default() };
     let (boat, judged) = live::boat::play(&m, &options).expect("the boat plays");
     let summary = planner.join().expect("the planner thread").expect("the planner runs");
     std::thread::sleep(Duration::from_millis(300));
@@ -106,14 +130,14 @@ fn ros_mission_through_rosmaster() {
         model: OwnModel::ThreeDof(Default::default(), Default::default()),
         colregs: true,
         replan_hz: 10.0,
-        max_time_s: 300.0,
+        max_time_s: 700.0,
         ais_interval_s: Some(2.0),
         ..Default::default()
     };
-    let (sim, _) = sim::scenario::fly_scenario(&m.scenario, &sim_options, None).expect("sim flies");
+    let (sim, sim_j) = sim::scenario::fly_scenario(&m.scenario, &sim_options, None).expect("sim flies");
     let (plans, statuses) = (plans.load(Ordering::Relaxed), statuses.load(Ordering::Relaxed));
     eprintln!(
-        "ros mission through rosmaster: arrived {} in {:.1} s, {:.2} R, compliant {:?} (in process {} in {:.1} s, {:.2} R); \
+        "{name} through rosmaster: arrived {} in {:.1} s, {:.2} R, compliant {:?} (in process {} in {:.1} s, {:.2} R); \
          {} odometry fixes, {} target reports; {} plans heard ({} poses in the last), {} status lines, {} replans",
         boat.reached_goal,
         boat.mission_time_s,
@@ -134,4 +158,8 @@ fn ros_mission_through_rosmaster() {
     assert!(!boat.collided && boat.min_separation_over_r >= 1.0, "{:.2} R", boat.min_separation_over_r);
     assert!(plans * 10 >= summary.replans * 9, "{plans} plans heard of {} replans", summary.replans);
     assert!(statuses * 10 >= summary.replans * 9, "{statuses} status lines heard of {} replans", summary.replans);
+    if compliance_too {
+        let compliant = |j: &Option<sim::scenario::Judged>| j.as_ref().is_none_or(|j| j.report.compliant);
+        assert_eq!(compliant(&judged), compliant(&sim_j), "{name}: compliance as in process");
+    }
 }

@@ -19,11 +19,35 @@ fn run_and_boat_fly_the_ros_mission_as_two_processes() {
     let dir = tempdir();
     let scenario = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/missions/ros_mission.toml");
     let (nmea, orders) = (free_port(), free_port());
+    // a chart plotter listening for the plan as a route
+    let plotter = UdpSocket::bind("127.0.0.1:0").expect("a plotter socket");
+    plotter.set_read_timeout(Some(std::time::Duration::from_millis(200))).expect("a timeout");
+    let plotter_port = plotter.local_addr().expect("an address").port();
+    let heard = std::thread::spawn(move || {
+        let (mut wpl, mut rte, mut bad) = (0, 0, 0);
+        let mut buf = vec![0u8; 65_536];
+        let mut quiet = 0;
+        while quiet < 10 {
+            let Ok(n) = plotter.recv(&mut buf) else {
+                quiet += 1;
+                continue;
+            };
+            quiet = 0;
+            for line in String::from_utf8_lossy(&buf[..n]).lines() {
+                let ok = sim::ais::nmea::checked_body(line).is_ok();
+                bad += usize::from(!ok);
+                wpl += usize::from(ok && line.get(3..6) == Some("WPL"));
+                rte += usize::from(ok && line.get(3..6) == Some("RTE"));
+            }
+        }
+        (wpl, rte, bad)
+    });
     let mission = mission_file(
         &dir,
         &format!(
             "scenario = {:?}\nhull = \"wamv\"\ncolregs = true\nreplan_hz = 10.0\norder_hz = 20.0\nown_mmsi = 257000001\n\
-             [input]\nnmea = [\"udp://127.0.0.1:{nmea}\"]\n[output]\nautopilot = \"udp://127.0.0.1:{orders}\"\n",
+             [input]\nnmea = [\"udp://127.0.0.1:{nmea}\"]\n[output]\nautopilot = \"udp://127.0.0.1:{orders}\"\n\
+             plotter = \"udp://127.0.0.1:{plotter_port}\"\n",
             scenario.display().to_string()
         ),
     );
@@ -66,6 +90,19 @@ fn run_and_boat_fly_the_ros_mission_as_two_processes() {
     assert!(end["ais"]["own"].as_u64().unwrap() > 0, "our own !AIVDO heard as ours: {end}");
     let replans = lines.iter().filter(|l| l["kind"] == "replan").count();
     assert!(replans > 300, "{replans} replans in about 42 s at 10 Hz");
+    // every replan line names each planned target's encounter, range and report age
+    let planned = lines
+        .iter()
+        .filter(|l| l["kind"] == "replan")
+        .flat_map(|l| l["planned"].as_array().cloned().unwrap_or_default());
+    assert!(
+        planned.clone().count() > 100
+            && planned.clone().all(|p| p["age_s"].as_f64().is_some_and(|a| (0.0..10.0).contains(&a)))
+    );
+    // the plan went to the plotter as WPL waypoints and RTE routes, every sentence checksummed
+    let (wpl, rte, bad) = heard.join().expect("the plotter thread");
+    assert!(wpl > replans && rte >= replans, "{wpl} WPL and {rte} RTE for {replans} replans");
+    assert_eq!(bad, 0);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

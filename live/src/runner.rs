@@ -462,12 +462,15 @@ impl Runner<'_, '_> {
         let dropped = self.inbox.counts().dropped.load(Ordering::Relaxed);
         let model = &self.nav.planner_settings().dynamic;
         let me = OwnShip { position: own.position, velocity: own.velocity() };
+        let heard: std::collections::HashMap<u32, f64> =
+            self.senses.tracker.tracks().map(|t| (t.mmsi, t.heard_s)).collect();
         let encounters: Vec<Value> = picture
             .iter()
             .filter(|(m, _)| done.planned.contains(m))
             .map(|(m, tg)| {
                 let e = classify(&me, tg, model.safe_radius(tg), &ClassifierParams::default());
-                json!({"mmsi": m, "encounter": e.name(), "range_m": (tg.position - own.position).norm()})
+                let age = heard.get(&(*m as u32)).map(|h| now - h);
+                json!({"mmsi": m, "encounter": e.name(), "range_m": (tg.position - own.position).norm(), "age_s": age})
             })
             .collect();
         let line = json!({"t_s": now, "kind": "replan", "fix_age_s": f.age_s, "own": [own.position.x, own.position.y],

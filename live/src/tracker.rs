@@ -14,7 +14,7 @@ use sim::ais::{AisDecoder, AisMessage, LocalFrame, UNKNOWN_SIZE};
 /// How the tracker filters (defaults in brackets).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrackerSettings {
-    /// The own ship's MMSI: its reports are not targets (none).
+    /// The own ship's MMSI: its reports are not targets (none: learnt from the first `VDO`).
     pub own_mmsi: Option<u32>,
     /// A track not heard for this long is dropped whatever it is, seconds (180: the longest
     /// reporting interval of ITU-R M.1371, a vessel at anchor or a slow class B).
@@ -161,6 +161,11 @@ pub fn reporting_interval_s(class_b: bool, speed_knots: f64, status: Option<u8>)
     }
 }
 
+/// A `!xxVDO` sentence (after any tag block): the own vessel's own report.
+fn is_vdo(line: &str) -> bool {
+    sim::ais::nmea::without_tag_block(line).and_then(|l| l.get(3..6)) == Some("VDO")
+}
+
 /// Most alarms kept (the oldest go first).
 const MAX_ALARMS: usize = 256;
 
@@ -201,11 +206,27 @@ impl Tracker {
     /// Reads one line heard at `now_s` with the own ship at `own` (if known); returns the alarms
     /// it raised. Lines that are not AIS are counted by the decoder and ignored.
     pub fn push_line(&mut self, line: &str, now_s: f64, own: Option<Vector2<f64>>) -> Vec<Alarm> {
+        // `VDO` is our own transponder's report: never a target, and its MMSI is ours
+        let ours = is_vdo(line);
         let mut raised = vec![];
         for m in self.decoder.push_line(line) {
+            let mmsi = match &m {
+                AisMessage::Position(p) => p.mmsi,
+                AisMessage::Static(s) => s.mmsi,
+            };
+            if ours {
+                self.settings.own_mmsi.get_or_insert(mmsi);
+                self.stats.own += usize::from(matches!(m, AisMessage::Position(_)));
+                continue;
+            }
             raised.extend(self.push_message(&m, now_s, own));
         }
         raised
+    }
+
+    /// The own ship's MMSI: the settings', else the one our transponder's `VDO` reports carry.
+    pub fn own_mmsi(&self) -> Option<u32> {
+        self.settings.own_mmsi
     }
 
     /// Takes one decoded message heard at `now_s` (from gpsd's JSON, say) as [`push_line`](Self::push_line)

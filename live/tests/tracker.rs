@@ -178,3 +178,20 @@ fn a_busy_harbour_of_500_vessels_is_tracked_and_ranged() -> Result<(), String> {
     assert!(ranges.windows(2).all(|w| w[0] <= w[1]) && ranges.iter().all(|r| *r <= 3000.0));
     Ok(())
 }
+
+/// Our own transponder's `VDO` is never a target, and teaches the tracker our MMSI: that MMSI
+/// reported from elsewhere is then alarmed.
+#[test]
+fn our_vdo_is_ours_without_being_told_the_mmsi() -> Result<(), String> {
+    let mut t = Tracker::new(frame(), TrackerSettings::default())?;
+    let own = Vector2::new(5.0, 5.0);
+    let vdm = report(257_000_001, own, 4.0, 90.0);
+    let body = vdm.trim_start_matches('!').split('*').next().unwrap_or("").replacen("AIVDM", "AIVDO", 1);
+    let vdo = format!("!{body}*{:02X}", live::nmea::checksum(&body));
+    assert!(t.push_line(&vdo, 0.0, Some(own)).is_empty());
+    assert_eq!((t.tracks().count(), t.own_mmsi(), t.stats().own), (0, Some(257_000_001), 1));
+    let a = t.push_line(&report(257_000_001, Vector2::new(3000.0, 0.0), 4.0, 90.0), 1.0, Some(own));
+    assert!(matches!(a[..], [Alarm::OwnMmsiElsewhere { .. }]), "{a:?}");
+    assert!(t.targets(1.0, own).is_empty());
+    Ok(())
+}

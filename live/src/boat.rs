@@ -71,6 +71,47 @@ enum Feed {
 }
 
 impl Feed {
+    /// Where the mission's planner listens (`options.feed` first).
+    fn open(mission: &LiveMission, options: &BoatOptions) -> Result<Feed, Error> {
+        Ok(match options.feed.or(mission.nmea_in.first().copied()) {
+            None if mission.ros.is_some() => Feed::Ros(RosBoat::start(mission.ros.as_ref().expect("a [ros] table"))?),
+            Some(Endpoint::Udp(a)) => Feed::Udp(Outlet::open(Endpoint::Udp(a))?),
+            Some(Endpoint::Tcp(a)) => Feed::Tcp(TcpFanout::bind(a)?),
+            Some(Endpoint::Gpsd(a)) => {
+                return Err(Error::invalid(
+                    "--feed",
+                    format!(
+                        "the mission reads gpsd at {a}: give the boat gpsd's device to feed (--feed udp://host:port)"
+                    ),
+                ));
+            }
+            None => return Err(Error::invalid("input.nmea", "no input to feed")),
+        })
+    }
+
+    /// The own fix now, `utc_s` seconds after noon: its sentences to send (a ROS node publishes
+    /// its odometry instead, at once).
+    fn own(&self, m: &Mission<'_>, utc_s: f64, frame: &sim::ais::LocalFrame, mmsi: Option<u32>) -> Vec<String> {
+        match self {
+            Feed::Ros(r) => {
+                r.publish_own(&m.own());
+                vec![]
+            }
+            _ => own_lines(m, utc_s, frame, mmsi),
+        }
+    }
+
+    /// The targets' AIS now: the sentences to send (a ROS node publishes them instead).
+    fn targets(&self, truth: &[planning::dynamic::Target], frame: &sim::ais::LocalFrame, t: f64) -> Vec<String> {
+        match self {
+            Feed::Ros(r) => {
+                r.publish_targets(truth);
+                vec![]
+            }
+            _ => ais_lines(truth, frame, t),
+        }
+    }
+
     fn send(&mut self, lines: &[String]) {
         if lines.is_empty() {
             return;
@@ -136,18 +177,7 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
     // (the mission's own replanner is never called: the planner is the other process)
     let mut m =
         Mission::new(p, &scenario.settings, &mut targets, &settings, Box::new(sim::mission::Dgpmp2Replanner::new()))?;
-    let mut feed = match options.feed.or(mission.nmea_in.first().copied()) {
-        None if mission.ros.is_some() => Feed::Ros(RosBoat::start(mission.ros.as_ref().expect("a [ros] table"))?),
-        Some(Endpoint::Udp(a)) => Feed::Udp(Outlet::open(Endpoint::Udp(a))?),
-        Some(Endpoint::Tcp(a)) => Feed::Tcp(TcpFanout::bind(a)?),
-        Some(Endpoint::Gpsd(a)) => {
-            return Err(Error::invalid(
-                "--feed",
-                format!("the mission reads gpsd at {a}: give the boat gpsd's device to feed (--feed udp://host:port)"),
-            ));
-        }
-        None => return Err(Error::invalid("input.nmea", "no input to feed")),
-    };
+    let mut feed = Feed::open(mission, options)?;
     // the autopilot's side of the orders' link: listening, on UDP or as a TCP server
     let (orders_in, server) = match mission.autopilot {
         Endpoint::Tcp(a) => {
@@ -157,43 +187,11 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
         e => (Inbox::open(&[e], 4096)?, None),
     };
     let mut orders = Orders::default();
-    let frame = mission.frame;
-    let dt = settings.dt_s;
+    let utc0 = wait_for_first_order(&mut m, &mut feed, &orders_in, &mut orders, mission, options)?;
+    let (dt, frame) = (settings.dt_s, mission.frame);
     let (fix_every, ais_every) = (1.0 / options.fix_hz, options.ais_interval_s);
     let (mut next_fix, mut next_ais) = (0.0, 0.0);
-    // the start's fix and the AIS until the first order
-    let give_up = Instant::now() + Duration::from_secs_f64(options.first_order_timeout_s);
-    let wall = |mission_s: f64| Duration::from_secs_f64(mission_s / options.time_scale);
-    let mut ais_at = Instant::now();
-    // the receiver's clock runs while the boat waits (a fix's time never repeats)
-    let waiting = Instant::now();
-    let utc_waited = || waiting.elapsed().as_secs_f64() * options.time_scale;
-    while orders.order().is_none() {
-        let seen = m.observe();
-        feed.send(&own_lines(&m, utc_waited(), &frame, options.own_mmsi));
-        if let Feed::Ros(r) = &feed {
-            r.publish_own(&m.own());
-        }
-        if Instant::now() >= ais_at {
-            feed.send(&ais_lines(&seen.truth, &frame, 0.0));
-            if let Feed::Ros(r) = &feed {
-                r.publish_targets(&seen.truth);
-            }
-            ais_at += wall(ais_every);
-        }
-        orders.read(&orders_in, Instant::now() + wall(fix_every));
-        if Instant::now() >= give_up {
-            return Err(Error::invalid(
-                "output.autopilot",
-                format!(
-                    "no order (HSC and $PDGPS) heard on {:?} in {} s",
-                    mission.autopilot, options.first_order_timeout_s
-                ),
-            ));
-        }
-    }
     let start = Instant::now();
-    let utc0 = utc_waited();
     let mut faults = Injector::new(options.faults.clone(), options.seed);
     loop {
         let t = m.time_s();
@@ -206,18 +204,12 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
         if t + 1e-9 >= next_fix {
             next_fix += fix_every;
             if !faults.fix_lost(t) {
-                lines.extend(own_lines(&m, utc0 + t + faults.time_offset(t), &frame, options.own_mmsi));
-                if let Feed::Ros(r) = &feed {
-                    r.publish_own(&m.own());
-                }
+                lines.extend(feed.own(&m, utc0 + t + faults.time_offset(t), &frame, options.own_mmsi));
             }
         }
         if t + 1e-9 >= next_ais {
             next_ais += ais_every;
-            lines.extend(ais_lines(&seen.truth, &frame, t));
-            if let Feed::Ros(r) = &feed {
-                r.publish_targets(&seen.truth);
-            }
+            lines.extend(feed.targets(&seen.truth, &frame, t));
         }
         if let Feed::Tcp(f) = &feed
             && faults.link_down(t)
@@ -228,12 +220,49 @@ pub fn play(mission: &LiveMission, options: &BoatOptions) -> Result<(MissionResu
             server.set_down(faults.autopilot_down(t));
         }
         feed.send(&faults.apply(t, dt, lines));
-        orders.read(&orders_in, start + wall(t + dt));
+        orders.read(&orders_in, start + Duration::from_secs_f64((t + dt) / options.time_scale));
         m.advance_by(orders.order());
     }
     let r = m.finish();
     let judged = sim::scenario::judge_run(scenario, &r, None);
     Ok((r, judged))
+}
+
+/// Sends the start's fix and the AIS until the first order comes (the boat's clock stands
+/// still meanwhile; the receiver's does not: a fix's time never repeats); the UTC seconds waited.
+fn wait_for_first_order(
+    m: &mut Mission<'_>,
+    feed: &mut Feed,
+    orders_in: &Inbox,
+    orders: &mut Orders,
+    mission: &LiveMission,
+    options: &BoatOptions,
+) -> Result<f64, Error> {
+    let give_up = Instant::now() + Duration::from_secs_f64(options.first_order_timeout_s);
+    let wall = |mission_s: f64| Duration::from_secs_f64(mission_s / options.time_scale);
+    let waiting = Instant::now();
+    let utc_waited = || waiting.elapsed().as_secs_f64() * options.time_scale;
+    let mut ais_at = Instant::now();
+    while orders.order().is_none() {
+        let seen = m.observe();
+        let mut lines = feed.own(m, utc_waited(), &mission.frame, options.own_mmsi);
+        if Instant::now() >= ais_at {
+            lines.extend(feed.targets(&seen.truth, &mission.frame, 0.0));
+            ais_at += wall(options.ais_interval_s);
+        }
+        feed.send(&lines);
+        orders.read(orders_in, Instant::now() + wall(1.0 / options.fix_hz));
+        if Instant::now() >= give_up {
+            return Err(Error::invalid(
+                "output.autopilot",
+                format!(
+                    "no order (HSC and $PDGPS) heard on {:?} in {} s",
+                    mission.autopilot, options.first_order_timeout_s
+                ),
+            ));
+        }
+    }
+    Ok(utc_waited())
 }
 
 /// The own fix's sentences now, `t` seconds after noon UTC (and our `!AIVDO` with an MMSI).

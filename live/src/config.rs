@@ -234,6 +234,38 @@ pub struct LiveMission {
     pub ros: Option<RosConfig>,
 }
 
+/// `[faults]` checked.
+fn faults(spec: &FaultSpec) -> Result<Faults, Error> {
+    let fix_stale_s = spec.fix_stale_s.unwrap_or(2.0);
+    planning::ranges::check("faults.fix_stale_s", fix_stale_s, (0.1, 600.0), "s")?;
+    let fix_lost_s = spec.fix_lost_s.unwrap_or(10.0);
+    planning::ranges::check("faults.fix_lost_s", fix_lost_s, (fix_stale_s, 3600.0), "s")?;
+    let on_fix_loss = match spec.on_fix_loss.as_deref().unwrap_or("stop") {
+        "stop" => FixLoss::Stop,
+        "hold_course" => FixLoss::HoldCourse,
+        other => {
+            return Err(Error::invalid("faults.on_fix_loss", format!("'{other}' is not one of stop, hold_course")));
+        }
+    };
+    Ok(Faults { fix_stale_s, fix_lost_s, on_fix_loss })
+}
+
+/// `[tracker]` checked, with our MMSI.
+fn tracker(spec: &TrackerSpec, own_mmsi: Option<u32>) -> Result<TrackerSettings, Error> {
+    let d = TrackerSettings::default();
+    let tracker = TrackerSettings {
+        own_mmsi,
+        silence_s: spec.silence_s.unwrap_or(d.silence_s),
+        missed_reports: spec.missed_reports.unwrap_or(d.missed_reports),
+        max_range_m: spec.max_range_m.unwrap_or(d.max_range_m),
+        max_speed_mps: spec.max_speed_mps.unwrap_or(d.max_speed_mps),
+        max_tracks: spec.max_tracks.unwrap_or(d.max_tracks),
+        max_new_per_minute: spec.max_new_per_minute.unwrap_or(d.max_new_per_minute),
+    };
+    tracker.validate().map_err(|e| Error::invalid("tracker", e))?;
+    Ok(tracker)
+}
+
 /// `[ros]` checked: an `http://` master and global topic names.
 fn ros_config(r: RosSpec) -> Result<RosConfig, Error> {
     if !r.master.starts_with("http://") {
@@ -362,29 +394,8 @@ impl LiveMission {
         if talker.len() != 2 || !talker.bytes().all(|b| b.is_ascii_uppercase()) {
             return Err(Error::invalid("output.talker", format!("'{talker}' is not two capital letters")));
         }
-        let fix_stale_s = f.faults.fix_stale_s.unwrap_or(2.0);
-        planning::ranges::check("faults.fix_stale_s", fix_stale_s, (0.1, 600.0), "s")?;
-        let fix_lost_s = f.faults.fix_lost_s.unwrap_or(10.0);
-        planning::ranges::check("faults.fix_lost_s", fix_lost_s, (fix_stale_s, 3600.0), "s")?;
-        let on_fix_loss = match f.faults.on_fix_loss.as_deref().unwrap_or("stop") {
-            "stop" => FixLoss::Stop,
-            "hold_course" => FixLoss::HoldCourse,
-            other => {
-                return Err(Error::invalid("faults.on_fix_loss", format!("'{other}' is not one of stop, hold_course")));
-            }
-        };
-        let d = TrackerSettings::default();
-        let t = f.tracker;
-        let tracker = TrackerSettings {
-            own_mmsi: f.own_mmsi,
-            silence_s: t.silence_s.unwrap_or(d.silence_s),
-            missed_reports: t.missed_reports.unwrap_or(d.missed_reports),
-            max_range_m: t.max_range_m.unwrap_or(d.max_range_m),
-            max_speed_mps: t.max_speed_mps.unwrap_or(d.max_speed_mps),
-            max_tracks: t.max_tracks.unwrap_or(d.max_tracks),
-            max_new_per_minute: t.max_new_per_minute.unwrap_or(d.max_new_per_minute),
-        };
-        tracker.validate().map_err(|e| Error::invalid("tracker", e))?;
+        let faults = faults(&f.faults)?;
+        let tracker = tracker(&f.tracker, f.own_mmsi)?;
         let ros = f.ros.map(ros_config).transpose()?;
         Ok(LiveMission {
             scenario,
@@ -400,7 +411,7 @@ impl LiveMission {
             autopilot,
             plotter,
             talker,
-            faults: Faults { fix_stale_s, fix_lost_s, on_fix_loss },
+            faults,
             tracker,
             ros,
         })

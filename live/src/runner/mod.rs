@@ -21,7 +21,6 @@ use std::io::Write;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
-use colregs::checker::TrackSample;
 use colregs::encounter::{ClassifierParams, OwnShip, classify};
 use nalgebra::{Vector2, Vector3};
 use planning::dynamic::Target;
@@ -31,11 +30,16 @@ use sim::own_ship::{PathPoint, ShipState};
 
 use crate::Error;
 use crate::config::{FixLoss, LiveMission};
-use crate::gpsd::Report;
 use crate::link::{Inbox, Outlet};
 use crate::nmea::{FixStats, Order, OwnShipFix, OwnShipState};
 use crate::ros::RosPlanner;
 use crate::tracker::{Alarm, Tracker, TrackerStats};
+
+mod record;
+mod senses;
+pub use record::{KEPT_SAMPLES, KEPT_TRACK_S, KEPT_VESSELS, sailed, summary_json};
+use record::{Log, Summary};
+use senses::Senses;
 
 /// How the process runs (beyond its mission file).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,14 +99,6 @@ pub struct RunSummary {
     /// nearest at each sample).
     pub traffic: Vec<sim::ais::recorded::RecordedVessel>,
 }
-
-/// How much of the run's track and traffic is kept for the storyboard and the verdicts at its
-/// end, seconds of mission time (six hours, at one sample a second, of the own ship and the
-/// [`KEPT_VESSELS`] nearest vessels: 40 MB at most).
-pub const KEPT_TRACK_S: f64 = 21_600.0;
-
-/// The nearest vessels whose tracks are kept, at each sample.
-pub const KEPT_VESSELS: usize = 50;
 
 /// Plan points for the route follower and the plotter this many plan seconds apart.
 pub const LEG_S: f64 = 10.0;
@@ -200,27 +196,9 @@ pub fn run(mission: &LiveMission, options: &RunOptions, status: &mut dyn Write) 
         alarms: 0,
         gpsd_rejected: 0,
     };
-    let mut first = senses.first_fix(&inbox, &clock, options.first_fix_timeout_s, mission)?;
-    // listen to the traffic before the first plan
-    let listen_until = clock.now() + mission.listen_s;
-    while clock.now() < listen_until {
-        if let Some(r) = inbox.recv_until(clock.instant(listen_until)) {
-            senses.read(&r.line, clock.at(r.at), &mut std::io::sink());
-        }
-    }
-    first = senses.fix.state(clock.now()).unwrap_or(first);
-    // the plan starts from the first fix; the targets are what AIS says
+    let first = senses.listen(&inbox, &clock, options.first_fix_timeout_s, mission)?;
+    let (problem, settings) = from_fix(mission, &first);
     let scenario = &mission.scenario;
-    let mut problem = scenario.problem.clone();
-    problem.start = nalgebra::Vector4::new(first.position.x, first.position.y, first.velocity.x, first.velocity.y);
-    problem.targets.clear();
-    let sim_options = sim::scenario::MissionOptions {
-        model: mission.hull,
-        colregs: mission.colregs,
-        replan_hz: mission.replan_hz,
-        ..Default::default()
-    };
-    let settings: MissionSettings = sim::scenario::mission_settings(scenario, &sim_options, None);
     let hull0 = mission.hull.hull(ship_state(&first));
     let replanner = sim::mission::replanner(&settings)?;
     let nav = Navigator::new(&problem, &scenario.settings, &settings, replanner, hull0.as_deref())?;
@@ -250,111 +228,25 @@ pub fn run(mission: &LiveMission, options: &RunOptions, status: &mut dyn Write) 
         was_feasible: Some(true),
     };
     let arrived = r.fly(t0, options.max_time_s);
-    let end = r.clock.now() - t0;
-    let counts = r.inbox.counts();
-    let summary = RunSummary {
-        arrived,
-        goal_tolerance_m: r.nav.goal_tolerance_m(),
-        time_s: end,
-        replans: r.counts.replans,
-        replan_latency_ms: std::mem::take(&mut r.counts.latency).into(),
-        order_latency_ms: std::mem::take(&mut r.counts.order_latency).into(),
-        failed_replans: r.counts.failed,
-        infeasible_plans: r.counts.infeasible,
-        alarms: r.senses.alarms,
-        lines: (counts.lines.load(Ordering::Relaxed), counts.dropped.load(Ordering::Relaxed)),
-        links: (counts.connects.load(Ordering::Relaxed), counts.disconnects.load(Ordering::Relaxed)),
-        orders: (r.autopilot.sent, r.autopilot.failed),
-        fix: r.senses.fix.stats(),
-        tracker: r.senses.tracker.stats(),
-        gpsd_rejected: r.senses.gpsd_rejected,
-        track: r.log.track.into(),
-        traffic: r
-            .log
-            .traffic
-            .into_iter()
-            .map(|(mmsi, (dimensions, samples))| sim::ais::recorded::RecordedVessel {
-                mmsi,
-                name: None,
-                dimensions,
-                samples: samples.into(),
-            })
-            .collect(),
-    };
-    emit(r.status, summary_json(&summary));
+    let summary = r.summary(arrived, t0);
+    emit(status, summary_json(&summary));
     Ok(summary)
 }
 
-/// The own fix and the AIS picture, and the alarms they raised.
-struct Senses {
-    fix: OwnShipFix,
-    tracker: Tracker,
-    alarms: usize,
-    /// gpsd lines that were not the JSON objects expected.
-    gpsd_rejected: usize,
-}
-
-impl Senses {
-    /// One line received at `t`: AIS to the tracker (its alarms to `status`), the rest to the fix.
-    fn read(&mut self, line: &str, t: f64, status: &mut dyn Write) {
-        let own = self.fix.state(t).map(|f| f.position);
-        let alarms = if line.starts_with('!') {
-            self.tracker.push_line(line, t, own)
-        } else if line.starts_with('{') {
-            match crate::gpsd::parse(line) {
-                Ok(Report::Fix { lat_deg, lon_deg, course_deg, speed_mps }) => {
-                    let _ = self.fix.push_fix(lat_deg, lon_deg, speed_mps, course_deg, t);
-                    vec![]
-                }
-                Ok(Report::Heading(h)) => {
-                    let _ = self.fix.push_heading(h, t);
-                    vec![]
-                }
-                Ok(Report::Ais(messages)) => {
-                    messages.iter().flat_map(|m| self.tracker.push_message(m, t, own)).collect()
-                }
-                Ok(Report::NoFix | Report::Other(_)) => vec![],
-                Err(_) => {
-                    self.gpsd_rejected += 1;
-                    vec![]
-                }
-            }
-        } else {
-            let _ = self.fix.push(line, t);
-            vec![]
-        };
-        for a in alarms {
-            self.alarms += 1;
-            emit(status, alarm_json(t, &a));
-        }
-    }
-
-    /// Reads until the first fix, or fails after `timeout_s` wall-clock seconds.
-    fn first_fix(
-        &mut self,
-        inbox: &Inbox,
-        clock: &Clock,
-        timeout_s: f64,
-        mission: &LiveMission,
-    ) -> Result<OwnShipState, Error> {
-        let give_up = Instant::now() + Duration::from_secs_f64(timeout_s);
-        loop {
-            if let Some(r) = inbox.recv_until(give_up.min(Instant::now() + Duration::from_millis(100))) {
-                let t = clock.at(r.at);
-                self.read(&r.line, t, &mut std::io::sink());
-                if let Some(s) = self.fix.state(t) {
-                    return Ok(s);
-                }
-            }
-            if Instant::now() >= give_up {
-                let inputs: Vec<String> = mission.nmea_in.iter().map(|e| format!("{e:?}")).collect();
-                return Err(Error::invalid(
-                    "input.nmea",
-                    format!("no own fix (RMC or GGA) in {timeout_s} s on {}", inputs.join(", ")),
-                ));
-            }
-        }
-    }
+/// The problem and the mission's settings of a run whose first fix is `first`: the plan starts
+/// there, and its targets are what AIS says.
+fn from_fix(mission: &LiveMission, first: &OwnShipState) -> (planning::planner::Problem, MissionSettings) {
+    let scenario = &mission.scenario;
+    let mut problem = scenario.problem.clone();
+    problem.start = nalgebra::Vector4::new(first.position.x, first.position.y, first.velocity.x, first.velocity.y);
+    problem.targets.clear();
+    let sim_options = sim::scenario::MissionOptions {
+        model: mission.hull,
+        colregs: mission.colregs,
+        replan_hz: mission.replan_hz,
+        ..Default::default()
+    };
+    (problem, sim::scenario::mission_settings(scenario, &sim_options, None))
 }
 
 /// A run in progress.
@@ -379,6 +271,34 @@ struct Runner<'a, 'w> {
 }
 
 impl Runner<'_, '_> {
+    /// What the run did, once it ended (`arrived`) after starting at `t0`.
+    fn summary(mut self, arrived: bool, t0: f64) -> RunSummary {
+        let counts = self.inbox.counts();
+        let load = |a: &std::sync::atomic::AtomicUsize| a.load(Ordering::Relaxed);
+        let traffic = std::mem::take(&mut self.log.traffic).into_iter().map(|(mmsi, (dimensions, samples))| {
+            sim::ais::recorded::RecordedVessel { mmsi, name: None, dimensions, samples: samples.into() }
+        });
+        RunSummary {
+            arrived,
+            goal_tolerance_m: self.nav.goal_tolerance_m(),
+            time_s: self.clock.now() - t0,
+            replans: self.counts.replans,
+            replan_latency_ms: std::mem::take(&mut self.counts.latency).into(),
+            order_latency_ms: std::mem::take(&mut self.counts.order_latency).into(),
+            failed_replans: self.counts.failed,
+            infeasible_plans: self.counts.infeasible,
+            alarms: self.senses.alarms,
+            lines: (load(&counts.lines), load(&counts.dropped)),
+            links: (load(&counts.connects), load(&counts.disconnects)),
+            orders: (self.autopilot.sent, self.autopilot.failed),
+            fix: self.senses.fix.stats(),
+            tracker: self.senses.tracker.stats(),
+            gpsd_rejected: self.senses.gpsd_rejected,
+            track: std::mem::take(&mut self.log.track).into(),
+            traffic: traffic.collect(),
+        }
+    }
+
     /// Reads, replans and orders until the goal (`true`) or `max_time_s` after `t0`.
     fn fly(&mut self, t0: f64, max_time_s: Option<f64>) -> bool {
         let m = self.mission;
@@ -558,162 +478,6 @@ impl Runner<'_, '_> {
 /// The next tick of a period after `now` (ticks missed while busy are skipped, not caught up).
 fn next_after(tick: f64, now: f64, every: f64) -> f64 {
     tick + every * ((now - tick) / every).floor().max(0.0) + every
-}
-
-#[derive(Default)]
-struct Summary {
-    replans: usize,
-    latency: Recent,
-    order_latency: Recent,
-    failed: usize,
-    infeasible: usize,
-}
-
-/// The track and the traffic, once a second, for the end of the run.
-#[derive(Default)]
-struct Log {
-    last_s: f64,
-    track: std::collections::VecDeque<sim::mission::LogRow>,
-    traffic: std::collections::BTreeMap<u32, (Option<[u16; 4]>, std::collections::VecDeque<TrackSample>)>,
-}
-
-impl Log {
-    fn record(&mut self, t: f64, own: &ShipState, picture: &[(usize, Target)]) {
-        if !self.track.is_empty() && t - self.last_s < 1.0 {
-            return;
-        }
-        self.last_s = t;
-        let v = own.velocity();
-        self.track.push_back(sim::mission::LogRow {
-            t,
-            own: own.position,
-            velocity: v,
-            heading_deg: own.heading.to_degrees().rem_euclid(360.0),
-            speed_mps: v.norm(),
-            targets: vec![],
-            seen: picture.len(),
-        });
-        for (id, tg) in picture.iter().take(KEPT_VESSELS) {
-            let dims = match tg.size {
-                planning::dynamic::TargetSize::Ais { a, b, c, d } => Some([a, b, c, d].map(|x| x.round() as u16)),
-                _ => None,
-            };
-            let velocity = planning::dynamic::course_to_unit(tg.course_deg) * tg.speed_mps;
-            let entry = self.traffic.entry(*id as u32).or_default();
-            entry.0 = dims.or(entry.0);
-            entry.1.push_back(TrackSample { t_s: t, position: tg.position, velocity });
-        }
-        // the span kept: older samples go, and vessels left with none
-        let oldest = t - KEPT_TRACK_S;
-        while self.track.front().is_some_and(|r| r.t < oldest) {
-            self.track.pop_front();
-        }
-        for (_, samples) in self.traffic.values_mut() {
-            while samples.front().is_some_and(|s| s.t_s < oldest) {
-                samples.pop_front();
-            }
-        }
-        self.traffic.retain(|_, v| !v.1.is_empty());
-    }
-}
-
-/// The last [`KEPT_SAMPLES`] of a measurement (a run of days would otherwise grow without bound).
-#[derive(Default)]
-struct Recent(std::collections::VecDeque<f64>);
-
-/// How many replan and order latencies a run keeps: the last 65 536 (nearly two hours at 10 Hz).
-pub const KEPT_SAMPLES: usize = 65_536;
-
-impl Recent {
-    fn push(&mut self, v: f64) {
-        if self.0.len() == KEPT_SAMPLES {
-            self.0.pop_front();
-        }
-        self.0.push_back(v);
-    }
-}
-
-impl From<Recent> for Vec<f64> {
-    fn from(r: Recent) -> Vec<f64> {
-        r.0.into()
-    }
-}
-
-/// What a run sailed, measured as `sim` measures a mission from its log (separations and hull
-/// gaps to the traffic as tracked, at the log's times) and judged as a replay is (every vessel
-/// against its tracked motion; those that came into risk listed): for `dgpmp2 run --plot` and
-/// its verdicts.
-pub fn sailed(mission: &LiveMission, s: &RunSummary) -> (sim::mission::MissionResult, Option<sim::scenario::Judged>) {
-    let scenario = &mission.scenario;
-    let model = &scenario.settings.dynamic;
-    let motions: Vec<_> = s.traffic.iter().map(|v| v.motion(sim::ais::UNKNOWN_SIZE)).collect();
-    let (l, w) = s
-        .track
-        .first()
-        .and_then(|r| mission.hull.hull(ShipState::new(r.own, r.velocity)))
-        .map_or((4.0, 2.0), |h| h.dimensions());
-    let (mut min_sep, mut min_ratio, mut min_hull) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
-    let mut path = 0.0;
-    for (k, row) in s.track.iter().enumerate() {
-        if k > 0 {
-            path += (row.own - s.track[k - 1].own).norm();
-        }
-        let own = sim::contact::rectangle(row.own, row.heading_deg.to_radians(), l / 2.0, l / 2.0, w / 2.0, w / 2.0);
-        for (v, m) in s.traffic.iter().zip(&motions) {
-            let (first, last) = (v.samples.first().map_or(0.0, |x| x.t_s), v.samples.last().map_or(0.0, |x| x.t_s));
-            if row.t < first || row.t > last {
-                continue;
-            }
-            let tg = m.at(row.t);
-            let d = (tg.position - row.own).norm();
-            min_sep = min_sep.min(d);
-            min_ratio = min_ratio.min(d / model.safe_radius(&tg));
-            min_hull = min_hull.min(sim::contact::distance(&own, &sim::contact::target_rectangle(&tg)));
-        }
-    }
-    let r = sim::mission::MissionResult {
-        reached_goal: s.arrived,
-        goal_tolerance_m: s.goal_tolerance_m,
-        collided: min_hull <= 0.0,
-        min_hull_separation_m: min_hull,
-        min_separation_m: min_sep,
-        min_separation_over_r: min_ratio,
-        path_length_m: path,
-        mission_time_s: s.time_s,
-        replan_latency_ms: s.replan_latency_ms.clone(),
-        max_plan_horizon_s: 0.0,
-        failed_replans: s.failed_replans,
-        first_seen_s: vec![],
-        first_replan_after_seen_s: vec![],
-        min_clearance_m: s.track.iter().map(|r| scenario.problem.sdf.value(&r.own)).fold(f64::INFINITY, f64::min),
-        log: s.track.clone(),
-        ais: None,
-    };
-    let judged = sim::scenario::judge_run(scenario, &r, Some(&s.traffic));
-    (r, judged)
-}
-
-/// The run's last status line.
-pub fn summary_json(s: &RunSummary) -> Value {
-    let sorted = |v: &[f64]| {
-        let mut l = v.to_vec();
-        l.sort_by(f64::total_cmp);
-        l
-    };
-    let (l, o) = (sorted(&s.replan_latency_ms), sorted(&s.order_latency_ms));
-    let q = |l: &[f64], p: f64| l.get(((l.len() as f64 - 1.0) * p).round() as usize).copied();
-    let f = &s.fix;
-    json!({"kind": "end", "arrived": s.arrived, "time_s": s.time_s, "replans": s.replans,
-           "failed_replans": s.failed_replans, "infeasible_plans": s.infeasible_plans,
-           "latency_ms": {"p50": q(&l, 0.5), "p99": q(&l, 0.99), "max": l.last()},
-           "order_latency_ms": {"p50": q(&o, 0.5), "p99": q(&o, 0.99), "max": o.last(), "orders": o.len()},
-           "alarms": s.alarms, "lines": s.lines.0, "lines_dropped": s.lines.1,
-           "input_connects": s.links.0, "input_disconnects": s.links.1, "gpsd_rejected": s.gpsd_rejected,
-           "orders_sent": s.orders.0, "orders_unsent": s.orders.1,
-           "fix": {"accepted": f.accepted, "malformed": f.malformed, "bad_checksum": f.bad_checksum,
-                   "ignored": f.ignored, "no_fix": f.no_fix, "invalid": f.invalid, "jumps": f.jumps},
-           "ais": {"positions": s.tracker.positions, "own": s.tracker.own, "jumps": s.tracker.jumps,
-                   "refused": s.tracker.refused, "expired": s.tracker.expired}})
 }
 
 /// How old the fix is, against the fault settings.

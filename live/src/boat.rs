@@ -74,7 +74,6 @@ impl Feed {
     /// Where the mission's planner listens (`options.feed` first).
     fn open(mission: &LiveMission, options: &BoatOptions) -> Result<Feed, Error> {
         Ok(match options.feed.or(mission.nmea_in.first().copied()) {
-            None if mission.ros.is_some() => Feed::Ros(RosBoat::start(mission.ros.as_ref().expect("a [ros] table"))?),
             Some(Endpoint::Udp(a)) => Feed::Udp(Outlet::open(Endpoint::Udp(a))?),
             Some(Endpoint::Tcp(a)) => Feed::Tcp(TcpFanout::bind(a)?),
             Some(Endpoint::Gpsd(a)) => {
@@ -85,7 +84,10 @@ impl Feed {
                     ),
                 ));
             }
-            None => return Err(Error::invalid("input.nmea", "no input to feed")),
+            None => match &mission.ros {
+                Some(ros) => Feed::Ros(RosBoat::start(ros)?),
+                None => return Err(Error::invalid("input.nmea", "no input to feed")),
+            },
         })
     }
 
@@ -300,29 +302,5 @@ fn own_lines(m: &Mission<'_>, t: f64, frame: &sim::ais::LocalFrame, mmsi: Option
 
 /// Every target's AIS report now (MMSIs `200000000 + k`, as the simulated AIS of `sim`).
 fn ais_lines(truth: &[planning::dynamic::Target], frame: &sim::ais::LocalFrame, t: f64) -> Vec<String> {
-    truth
-        .iter()
-        .enumerate()
-        .map(|(k, tg)| {
-            let (lat, lon) = frame.to_geodetic(tg.position);
-            let dims = match tg.size {
-                planning::dynamic::TargetSize::Ais { a, b, c, d } => [a, b, c, d].map(|v| v.round() as u16),
-                planning::dynamic::TargetSize::LengthWidth { length, width } => {
-                    let (l, w) = ((length / 2.0).round() as u16, (width / 2.0).round() as u16);
-                    [l, l, w, w]
-                }
-            };
-            sim::ais::Broadcast {
-                mmsi: 200_000_000 + k as u32,
-                lat_deg: lat,
-                lon_deg: lon,
-                sog_knots: tg.speed_mps / crate::nmea::KNOT_MPS,
-                cog_deg: tg.course_deg,
-                second: (t as u64 % 60) as u8,
-                name: format!("TARGET {k}"),
-                dimensions: dims,
-            }
-            .sentence()
-        })
-        .collect()
+    truth.iter().enumerate().map(|(k, tg)| sim::ais::Broadcast::of_target(k, tg, frame, t).sentence()).collect()
 }

@@ -234,6 +234,43 @@ pub struct LiveMission {
     pub ros: Option<RosConfig>,
 }
 
+/// The local frame: the scenario map's datum, else the mission's `datum_deg`, else the default.
+fn frame(datum: Option<LocalFrame>, datum_deg: Option<[f64; 2]>) -> Result<LocalFrame, Error> {
+    Ok(match (datum, datum_deg) {
+        (Some(d), _) => d,
+        (None, Some([lat, lon])) => {
+            planning::ranges::check("datum_deg[0]", lat, (-89.0, 89.0), "°")?;
+            planning::ranges::check("datum_deg[1]", lon, (-180.0, 180.0), "°")?;
+            LocalFrame::new(lat, lon)
+        }
+        (None, None) => LocalFrame::new(DEFAULT_DATUM_DEG[0], DEFAULT_DATUM_DEG[1]),
+    })
+}
+
+/// `[input]` checked (`ros`: a `[ros]` table is an input too).
+fn inputs(input: &InputSpec, ros: bool) -> Result<Vec<Endpoint>, Error> {
+    if input.nmea.is_empty() && input.gpsd.is_none() && !ros {
+        return Err(Error::invalid(
+            "input",
+            "no input: give input.gpsd = \"host:port\", a [ros] master, or at least one udp:// or tcp:// address in input.nmea",
+        ));
+    }
+    let mut nmea_in = input
+        .nmea
+        .iter()
+        .enumerate()
+        .map(|(k, e)| Endpoint::parse(e, &format!("input.nmea[{k}]")))
+        .collect::<Result<Vec<_>, _>>()?;
+    if let Some(g) = &input.gpsd {
+        let addr =
+            std::net::ToSocketAddrs::to_socket_addrs(g.as_str()).ok().and_then(|mut a| a.next()).ok_or_else(|| {
+                Error::invalid("input.gpsd", format!("'{g}' is not a host:port address (gpsd's is 127.0.0.1:2947)"))
+            })?;
+        nmea_in.push(Endpoint::Gpsd(addr));
+    }
+    Ok(nmea_in)
+}
+
 /// `[faults]` checked.
 fn faults(spec: &FaultSpec) -> Result<Faults, Error> {
     let fix_stale_s = spec.fix_stale_s.unwrap_or(2.0);
@@ -357,37 +394,8 @@ impl LiveMission {
         let listen_s = f.listen_s.unwrap_or(10.0);
         planning::ranges::check("listen_s", listen_s, (0.0, 600.0), "s")?;
         let order_hz = rate("order_hz", f.order_hz, 10.0)?;
-        let frame = match (scenario.datum, f.datum_deg) {
-            (Some(d), _) => d,
-            (None, Some([lat, lon])) => {
-                planning::ranges::check("datum_deg[0]", lat, (-89.0, 89.0), "°")?;
-                planning::ranges::check("datum_deg[1]", lon, (-180.0, 180.0), "°")?;
-                LocalFrame::new(lat, lon)
-            }
-            (None, None) => LocalFrame::new(DEFAULT_DATUM_DEG[0], DEFAULT_DATUM_DEG[1]),
-        };
-        if f.input.nmea.is_empty() && f.input.gpsd.is_none() && f.ros.is_none() {
-            return Err(Error::invalid(
-                "input",
-                "no input: give input.gpsd = \"host:port\", a [ros] master, or at least one udp:// or tcp:// address in input.nmea",
-            ));
-        }
-        let mut nmea_in = f
-            .input
-            .nmea
-            .iter()
-            .enumerate()
-            .map(|(k, e)| Endpoint::parse(e, &format!("input.nmea[{k}]")))
-            .collect::<Result<Vec<_>, _>>()?;
-        if let Some(g) = &f.input.gpsd {
-            let addr = std::net::ToSocketAddrs::to_socket_addrs(g.as_str())
-                .ok()
-                .and_then(|mut a| a.next())
-                .ok_or_else(|| {
-                    Error::invalid("input.gpsd", format!("'{g}' is not a host:port address (gpsd's is 127.0.0.1:2947)"))
-                })?;
-            nmea_in.push(Endpoint::Gpsd(addr));
-        }
+        let frame = frame(scenario.datum, f.datum_deg)?;
+        let nmea_in = inputs(&f.input, f.ros.is_some())?;
         let autopilot = Endpoint::parse(&f.output.autopilot, "output.autopilot")?;
         let plotter = f.output.plotter.as_deref().map(|p| Endpoint::parse(p, "output.plotter")).transpose()?;
         let talker = f.output.talker.unwrap_or_else(|| "EC".into());

@@ -314,7 +314,9 @@ impl Outlet {
     pub fn open(endpoint: Endpoint) -> Result<Outlet, Error> {
         let udp = match endpoint {
             Endpoint::Udp(addr) => {
-                let any: SocketAddr = if addr.is_ipv4() { "0.0.0.0:0" } else { "[::]:0" }.parse().expect("an address");
+                let any: SocketAddr = if addr.is_ipv4() { "0.0.0.0:0" } else { "[::]:0" }
+                    .parse()
+                    .expect("a literal socket address parses");
                 Some(UdpSocket::bind(any).map_err(|e| Error::io(format!("sending to udp://{addr}"), e))?)
             }
             Endpoint::Tcp(_) | Endpoint::Gpsd(_) => None,

@@ -644,6 +644,38 @@ pub struct Broadcast {
 }
 
 impl Broadcast {
+    /// The report simulated target `k` sends at mission time `t` (MMSI `200000000 + k`, named
+    /// `TARGET k`, its AIS dimensions or its length and width halved about its centre), positions
+    /// in `frame`: what `sim`'s simulated AIS and the companion boat of `dgpmp2 boat` broadcast.
+    ///
+    /// ```
+    /// use planning::dynamic::{Target, TargetSize};
+    /// let size = TargetSize::LengthWidth { length: 6.0, width: 3.0 };
+    /// let tg = Target { position: Default::default(), speed_mps: 1.0, course_deg: 90.0, size };
+    /// let b = sim::ais::Broadcast::of_target(2, &tg, &sim::ais::LocalFrame::new(50.0, -4.0), 61.0);
+    /// assert_eq!((b.mmsi, b.second, b.dimensions), (200_000_002, 1, [3, 3, 2, 2]));
+    /// ```
+    pub fn of_target(k: usize, tg: &planning::dynamic::Target, frame: &LocalFrame, t: f64) -> Broadcast {
+        let (lat, lon) = frame.to_geodetic(tg.position);
+        let dimensions = match tg.size {
+            planning::dynamic::TargetSize::Ais { a, b, c, d } => [a, b, c, d].map(|v| v.round() as u16),
+            planning::dynamic::TargetSize::LengthWidth { length, width } => {
+                let (l, w) = ((length / 2.0).round() as u16, (width / 2.0).round() as u16);
+                [l, l, w, w]
+            }
+        };
+        Broadcast {
+            mmsi: 200_000_000 + k as u32,
+            lat_deg: lat,
+            lon_deg: lon,
+            sog_knots: tg.speed_mps * 3600.0 / 1852.0,
+            cog_deg: tg.course_deg,
+            second: (t as u64 % 60) as u8,
+            name: format!("TARGET {k}"),
+            dimensions,
+        }
+    }
+
     /// The `!AIVDM` sentence on channel A.
     ///
     /// ```

@@ -79,24 +79,7 @@ impl Picture {
                     let appears = self.appears_s.get(k).copied().unwrap_or(0.0);
                     if t + 1e-9 >= appears && t + 1e-9 >= self.next_broadcast[k] {
                         self.next_broadcast[k] = t + every;
-                        let (lat, lon) = self.frame.to_geodetic(tg.position);
-                        let dims = match tg.size {
-                            planning::dynamic::TargetSize::Ais { a, b, c, d } => [a, b, c, d].map(|v| v.round() as u16),
-                            planning::dynamic::TargetSize::LengthWidth { length, width } => {
-                                let (l, w) = ((length / 2.0).round() as u16, (width / 2.0).round() as u16);
-                                [l, l, w, w]
-                            }
-                        };
-                        let b = Broadcast {
-                            mmsi: 200_000_000 + k as u32,
-                            lat_deg: lat,
-                            lon_deg: lon,
-                            sog_knots: tg.speed_mps * 3600.0 / 1852.0,
-                            cog_deg: tg.course_deg,
-                            second: (t as u64 % 60) as u8,
-                            name: format!("TARGET {k}"),
-                            dimensions: dims,
-                        };
+                        let b = Broadcast::of_target(k, tg, &self.frame, t);
                         for m in decoder.push_line(&b.sentence()) {
                             table.update(&m, t);
                         }
